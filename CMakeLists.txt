@@ -1,0 +1,98 @@
+cmake_minimum_required(VERSION 3.20)
+project(dynkern VERSION 0.1.0 DESCRIPTION "Structured-kernel inverse dynamics learning" LANGUAGES C CXX)
+
+option(DYNKERN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DYNKERN_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(DYNKERN_BUILD_CLI "Build the dynkern command-line tool" ON)
+option(DYNKERN_NATIVE "Compile the library for this machine's CPU (-march=native)" ON)
+option(DYNKERN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# ---- dependencies (all from Debian's packages; scripts/install-deps.sh) ----
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+set(BLA_VENDOR OpenBLAS)
+find_package(BLAS REQUIRED)
+find_package(LAPACK REQUIRED)
+find_package(CHOLMOD REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# ---- internal flag targets (never global CMAKE_CXX_FLAGS edits) ----
+add_library(dynkern_warnings INTERFACE)
+target_compile_options(dynkern_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor>
+  # GCC 12 false positives inside inlined AVX-512 intrinsics and std::string copies.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized -Wno-restrict>)
+
+add_library(dynkern_arch INTERFACE)
+if(DYNKERN_NATIVE)
+  target_compile_options(dynkern_arch INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-march=native>)
+endif()
+
+add_library(dynkern_sanitize INTERFACE)
+if(DYNKERN_SANITIZE)
+  target_compile_options(dynkern_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(dynkern_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+
+# ---- the library ----
+add_library(dynkern)
+add_library(dynkern::dynkern ALIAS dynkern)
+target_compile_features(dynkern PUBLIC cxx_std_20)
+target_include_directories(dynkern
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The library may be compiled with wider vectors than its users: one Eigen
+# allocation alignment on both sides keeps heap blocks interchangeable
+# (docs/design.md, "Eigen alignment").
+target_compile_definitions(dynkern PUBLIC EIGEN_MAX_ALIGN_BYTES=64)
+target_link_libraries(dynkern
+  PUBLIC Eigen3::Eigen
+  PRIVATE OpenMP::OpenMP_CXX BLAS::BLAS LAPACK::LAPACK CHOLMOD::CHOLMOD
+          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+          $<BUILD_INTERFACE:dynkern_warnings> $<BUILD_INTERFACE:dynkern_arch>
+          $<BUILD_INTERFACE:dynkern_sanitize>)
+set_target_properties(dynkern PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_subdirectory(src)
+
+if(DYNKERN_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+  add_subdirectory(cli)
+endif()
+
+if(DYNKERN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(DYNKERN_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# ---- install and export: find_package(dynkern) from an install prefix ----
+install(TARGETS dynkern EXPORT dynkernTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/dynkern DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT dynkernTargets NAMESPACE dynkern:: FILE dynkernTargets.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dynkern)
+configure_package_config_file(cmake/dynkernConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/dynkernConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dynkern)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dynkernConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dynkernConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/dynkernConfigVersion.cmake
+              cmake/FindCHOLMOD.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dynkern)

@@ -1,0 +1,11 @@
+#pragma once
+// Registration of the dynkern sub-commands, one file each (cli/cmd_<name>.cpp).
+// Each adds its sub-command and options to the app and sets a callback that
+// runs it; errors are thrown and turned into one-line messages by main.
+
+#include <CLI/CLI.hpp>
+
+namespace dynkern::cli {
+
+
+}  // namespace dynkern::cli

@@ -1,0 +1,48 @@
+#pragma once
+/// \file
+/// The data-set CSV format (see docs/guide.md, "Data files").
+///
+/// A header row names the columns `q1..qN`, `qd1..qdN`, `qdd1..qddN` and,
+/// for training or evaluation data, `tau1..tauN`; N is read from the header.
+/// Columns may come in any order; missing, extra, duplicated or misnamed
+/// columns are errors. Every value must be a finite number.
+
+#include <string>
+#include <vector>
+
+#include "dynkern/core/types.hpp"
+
+namespace dynkern {
+
+/// Samples of an N-joint robot: inputs x = (q, q̇, q̈) and, optionally, torques.
+struct Dataset {
+  int dof = 0;  ///< N, the number of joints
+  Matrix X;     ///< n × 3N: columns q1..qN, qd1..qdN, qdd1..qddN (rad, rad/s, rad/s²)
+  Matrix tau;   ///< n × N joint torques, or 0 × 0 when the file has none
+
+  Index size() const { return X.rows(); }
+  bool has_tau() const { return tau.cols() > 0; }
+};
+
+/// Whether `read_dataset_csv` requires, accepts or rejects the tau columns.
+enum class TauColumns { Required, Optional };
+
+/// Reads a data-set CSV. Parsing runs in parallel over lines; an error names
+/// the file, the line number (1-based, the header is line 1) and the column.
+/// Throws `IoError` when the file cannot be read and `DataError` for any
+/// malformed content (including an empty file or one with only a header).
+Dataset read_dataset_csv(const std::string& path, TauColumns tau = TauColumns::Optional);
+
+/// The canonical header of a data set with `dof` joints.
+std::vector<std::string> dataset_header(int dof, bool with_tau);
+
+/// Writes a data set (with tau when present) in the canonical column order,
+/// 17 significant digits, atomically.
+void write_dataset_csv(const std::string& path, const Dataset& data);
+
+/// Writes a matrix under the given header, 17 significant digits, atomically.
+/// Throws `InvalidArgument` when the header size differs from the column count.
+void write_csv(const std::string& path, const std::vector<std::string>& header,
+               const MatrixCRef& values);
+
+}  // namespace dynkern

@@ -1,0 +1,60 @@
+#pragma once
+/// \file
+/// The radial basis kernels "rbf" (paper eq. (25)) and "rbfs" (eq. (24)).
+
+#include "dynkern/kernels/point_set.hpp"
+
+namespace dynkern {
+
+/// k_rbf(x, y) = exp(−‖x − y‖² / (2σ)) on the raw 3N-vector x = (q, q̇, q̈)  (eq. 25);
+/// ignored joints' q columns are left out of the distance.
+class RbfKernel {
+ public:
+  /// Throws `InvalidArgument` unless σ > 0 (finite) and dof ≥ 1.
+  RbfKernel(int dof, double sigma, JointSelection joints);
+  RbfKernel(int dof, double sigma) : RbfKernel(dof, sigma, JointSelection(dof)) {}
+
+  int dof() const { return joints_.dof(); }
+  double sigma() const { return sigma_; }
+  const JointSelection& joints() const { return joints_; }
+
+  /// Features [q_a, q̇, q̈] of the rows of X (n × 3N).
+  PointSet prepare(const MatrixCRef& X) const;
+  void prepare_into(const MatrixCRef& X, PointSet& out) const;
+  /// Column-major tile of k(a_i, b_j), see `PolKernel::tile`. O(tile·d).
+  void tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
+            Index ld) const;
+  double diagonal(const PointSet&, Index) const { return 1.0; }
+  double flops_per_entry() const;
+
+ private:
+  JointSelection joints_;
+  double sigma_;
+};
+
+/// k_rbfs(x, y) = exp(−‖φ(x) − φ(y)‖² / (2σ)), φ(x) = (cos q, sin q, q̇, q̈)  (eq. 24);
+/// ignored joints' cos/sin features are left out.
+class RbfsKernel {
+ public:
+  /// Throws `InvalidArgument` unless σ > 0 (finite) and dof ≥ 1.
+  RbfsKernel(int dof, double sigma, JointSelection joints);
+  RbfsKernel(int dof, double sigma) : RbfsKernel(dof, sigma, JointSelection(dof)) {}
+
+  int dof() const { return joints_.dof(); }
+  double sigma() const { return sigma_; }
+  const JointSelection& joints() const { return joints_; }
+
+  /// Features φ = [cos q_a, sin q_a, q̇, q̈] (the same layout as `PolKernel`'s).
+  PointSet prepare(const MatrixCRef& X) const;
+  void prepare_into(const MatrixCRef& X, PointSet& out) const;
+  void tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
+            Index ld) const;
+  double diagonal(const PointSet&, Index) const { return 1.0; }
+  double flops_per_entry() const;
+
+ private:
+  JointSelection joints_;
+  double sigma_;
+};
+
+}  // namespace dynkern

@@ -1,0 +1,328 @@
+#include "dynkern/io/csv.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <optional>
+#include <string_view>
+
+#include "dynkern/core/error.hpp"
+#include "dynkern/io/atomic_file.hpp"
+
+namespace dynkern {
+
+namespace {
+
+// Read-only view of a whole file (memory-mapped; empty files have no mapping).
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path) {
+    fd_ = ::open(path.c_str(), O_RDONLY);
+    if (fd_ < 0) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd_);
+      throw IoError("cannot read '" + path + "': not a regular file");
+    }
+    size_ = static_cast<std::size_t>(st.st_size);
+    if (size_ > 0) {
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
+      if (p == MAP_FAILED) {
+        ::close(fd_);
+        throw IoError("cannot read '" + path + "': " + std::strerror(errno));
+      }
+      data_ = static_cast<const char*>(p);
+    }
+  }
+  ~MappedFile() {
+    if (data_ != nullptr) ::munmap(const_cast<char*>(data_), size_);
+    if (fd_ >= 0) ::close(fd_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view view() const { return {data_, size_}; }
+
+ private:
+  int fd_ = -1;
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+bool is_blank(std::string_view line) { return trim(line).empty(); }
+
+enum class Kind { Q = 0, Qd = 1, Qdd = 2, Tau = 3 };
+
+// Parses "q12" / "qd3" / "qdd1" / "tau7" into (kind, 1-based index).
+std::optional<std::pair<Kind, int>> parse_column_name(std::string_view name) {
+  Kind kind;
+  if (name.starts_with("qdd")) {
+    kind = Kind::Qdd;
+    name.remove_prefix(3);
+  } else if (name.starts_with("qd")) {
+    kind = Kind::Qd;
+    name.remove_prefix(2);
+  } else if (name.starts_with("q")) {
+    kind = Kind::Q;
+    name.remove_prefix(1);
+  } else if (name.starts_with("tau")) {
+    kind = Kind::Tau;
+    name.remove_prefix(3);
+  } else {
+    return std::nullopt;
+  }
+  if (name.empty() || name.front() == '0') return std::nullopt;
+  int index = 0;
+  const auto r = std::from_chars(name.data(), name.data() + name.size(), index);
+  if (r.ec != std::errc() || r.ptr != name.data() + name.size() || index < 1) return std::nullopt;
+  return std::make_pair(kind, index);
+}
+
+const char* kind_prefix(Kind k) {
+  switch (k) {
+    case Kind::Q: return "q";
+    case Kind::Qd: return "qd";
+    case Kind::Qdd: return "qdd";
+    case Kind::Tau: return "tau";
+  }
+  return "?";
+}
+
+struct ParseError {
+  std::size_t line = SIZE_MAX;  // 1-based file line
+  std::string message;
+};
+
+void append_number(std::string& out, double v) {
+  char buffer[32];
+  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general, 17);
+  out.append(buffer, r.ptr);
+}
+
+}  // namespace
+
+std::vector<std::string> dataset_header(int dof, bool with_tau) {
+  std::vector<std::string> header;
+  for (const char* prefix : {"q", "qd", "qdd"}) {
+    for (int i = 1; i <= dof; ++i) header.push_back(prefix + std::to_string(i));
+  }
+  if (with_tau) {
+    for (int i = 1; i <= dof; ++i) header.push_back("tau" + std::to_string(i));
+  }
+  return header;
+}
+
+Dataset read_dataset_csv(const std::string& path, TauColumns tau_mode) {
+  MappedFile file(path);
+  std::string_view text = file.view();
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte-order mark
+  if (is_blank(text)) throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN])");
+
+  // Line starts (file offsets); the header is line 1.
+  std::vector<std::size_t> starts;
+  starts.reserve(text.size() / 64 + 2);
+  starts.push_back(0);
+  for (std::size_t pos = 0;;) {
+    const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
+    if (nl == nullptr) break;
+    pos = static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) + 1;
+    if (pos < text.size()) starts.push_back(pos);
+  }
+  auto line_at = [&](std::size_t i) {
+    const std::size_t begin = starts[i];
+    const std::size_t end = i + 1 < starts.size() ? starts[i + 1] - 1 : text.size();
+    return text.substr(begin, end - begin);
+  };
+  std::size_t line_count = starts.size();
+  while (line_count > 1 && is_blank(line_at(line_count - 1))) --line_count;  // trailing blank lines
+
+  // Header.
+  const std::string_view header_line = line_at(0);
+  std::vector<std::pair<Kind, int>> columns;
+  std::vector<std::string> names;
+  for (std::size_t pos = 0;;) {
+    const std::size_t comma = header_line.find(',', pos);
+    std::string_view field =
+        trim(header_line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos));
+    if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
+    const auto parsed = parse_column_name(field);
+    if (!parsed) {
+      throw DataError(path + ":1: unknown column '" + std::string(field) +
+                      "' (expected q1..qN, qd1..qdN, qdd1..qddN and optionally tau1..tauN)");
+    }
+    columns.push_back(*parsed);
+    names.emplace_back(field);
+    if (comma == std::string_view::npos) break;
+    pos = comma + 1;
+  }
+  int dof = 0;
+  for (const auto& [kind, index] : columns) {
+    if (kind == Kind::Q) dof = std::max(dof, index);
+  }
+  if (dof == 0) throw DataError(path + ":1: no joint-position columns q1..qN in the header");
+  // slot[kind][index-1] = column number
+  std::vector<std::vector<int>> slot(4, std::vector<int>(static_cast<std::size_t>(dof), -1));
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const auto [kind, index] = columns[c];
+    if (index > dof) {
+      throw DataError(path + ":1: column '" + names[c] + "' has no matching 'q" + std::to_string(index) +
+                      "' (the header has q1..q" + std::to_string(dof) + ")");
+    }
+    int& s = slot[static_cast<int>(kind)][static_cast<std::size_t>(index - 1)];
+    if (s >= 0) throw DataError(path + ":1: duplicate column '" + names[c] + "'");
+    s = static_cast<int>(c);
+  }
+  bool any_tau = false;
+  for (int i = 0; i < dof; ++i) any_tau = any_tau || slot[3][static_cast<std::size_t>(i)] >= 0;
+  for (int k = 0; k < 4; ++k) {
+    if (k == 3 && !any_tau) continue;
+    for (int i = 0; i < dof; ++i) {
+      if (slot[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] < 0) {
+        throw DataError(path + ":1: missing column '" + kind_prefix(static_cast<Kind>(k)) + std::to_string(i + 1) +
+                        "' (N = " + std::to_string(dof) + " from the q columns)");
+      }
+    }
+  }
+  if (tau_mode == TauColumns::Required && !any_tau) {
+    throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(dof) + " (needed to fit)");
+  }
+  if (line_count < 2) throw DataError(path + ": no data rows after the header");
+
+  const Index n = static_cast<Index>(line_count - 1);
+  const std::size_t ncols = columns.size();
+  Dataset data;
+  data.dof = dof;
+  data.X.resize(n, 3 * dof);
+  if (any_tau) data.tau.resize(n, dof);
+  // Destination of each column: (matrix, column) with tau → matrix 1.
+  std::vector<std::pair<int, Index>> dest(ncols);
+  for (std::size_t c = 0; c < ncols; ++c) {
+    const auto [kind, index] = columns[c];
+    if (kind == Kind::Tau) {
+      dest[c] = {1, index - 1};
+    } else {
+      dest[c] = {0, static_cast<Index>(kind) * dof + index - 1};
+    }
+  }
+
+  ParseError first_error;
+#pragma omp parallel
+  {
+    ParseError local;
+#pragma omp for schedule(static) nowait
+    for (Index r = 0; r < n; ++r) {
+      const std::size_t line_no = static_cast<std::size_t>(r) + 2;
+      if (line_no >= local.line) continue;  // this thread already failed earlier
+      const std::string_view line = line_at(static_cast<std::size_t>(r) + 1);
+      std::size_t pos = 0;
+      std::size_t c = 0;
+      for (;; ++c) {
+        const std::size_t comma = line.find(',', pos);
+        const std::string_view raw =
+            line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
+        if (c >= ncols) {
+          local = {line_no, path + ":" + std::to_string(line_no) + ": too many fields (expected " +
+                                std::to_string(ncols) + ")"};
+          break;
+        }
+        std::string_view field = trim(raw);
+        if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+        double value = 0.0;
+        const auto res = std::from_chars(field.data(), field.data() + field.size(), value);
+        if (field.empty() || res.ec != std::errc() || res.ptr != field.data() + field.size()) {
+          local = {line_no, path + ":" + std::to_string(line_no) + ": column '" + names[c] + "': " +
+                                (field.empty() ? std::string("empty field")
+                                               : "not a number ('" + std::string(trim(raw)) + "')")};
+          break;
+        }
+        if (!std::isfinite(value)) {
+          local = {line_no, path + ":" + std::to_string(line_no) + ": column '" + names[c] + "': " +
+                                (std::isnan(value) ? "NaN" : "infinite value") + " is not allowed"};
+          break;
+        }
+        const auto [m, col] = dest[c];
+        (m == 0 ? data.X : data.tau)(r, col) = value;
+        if (comma == std::string_view::npos) break;
+        pos = comma + 1;
+      }
+      if (local.line == line_no) continue;
+      if (c + 1 < ncols) {
+        local = {line_no, path + ":" + std::to_string(line_no) + ": short row: " + std::to_string(c + 1) +
+                              " fields, expected " + std::to_string(ncols)};
+      }
+    }
+#pragma omp critical(dynkern_csv_error)
+    if (local.line < first_error.line) first_error = std::move(local);
+  }
+  if (first_error.line != SIZE_MAX) throw DataError(first_error.message);
+  return data;
+}
+
+void write_csv(const std::string& path, const std::vector<std::string>& header, const MatrixCRef& values) {
+  if (static_cast<Index>(header.size()) != values.cols()) {
+    throw_invalid("header", std::to_string(values.cols()) + " names", std::to_string(header.size()));
+  }
+  AtomicOutputFile file(path);
+  std::ofstream& out = file.stream();
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    if (c > 0) out << ',';
+    out << header[c];
+  }
+  out << '\n';
+  // Rows are formatted in parallel, a batch of chunks at a time, and written in order.
+  const Index rows = values.rows();
+  const Index chunk = 2048;
+  const Index chunks = (rows + chunk - 1) / chunk;
+  const Index batch = 64;
+  std::vector<std::string> text(static_cast<std::size_t>(std::min(batch, std::max<Index>(chunks, 1))));
+  for (Index b0 = 0; b0 < chunks; b0 += batch) {
+    const Index b1 = std::min(chunks, b0 + batch);
+#pragma omp parallel for schedule(static)
+    for (Index b = b0; b < b1; ++b) {
+      std::string& s = text[static_cast<std::size_t>(b - b0)];
+      s.clear();
+      const Index r1 = std::min(rows, (b + 1) * chunk);
+      for (Index r = b * chunk; r < r1; ++r) {
+        for (Index c = 0; c < values.cols(); ++c) {
+          if (c > 0) s.push_back(',');
+          append_number(s, values(r, c));
+        }
+        s.push_back('\n');
+      }
+    }
+    for (Index b = b0; b < b1; ++b) out << text[static_cast<std::size_t>(b - b0)];
+  }
+  file.commit();
+}
+
+void write_dataset_csv(const std::string& path, const Dataset& data) {
+  if (data.X.cols() != 3 * data.dof) {
+    throw_invalid("Dataset::X columns", std::to_string(3 * data.dof), std::to_string(data.X.cols()));
+  }
+  if (data.has_tau() && (data.tau.rows() != data.X.rows() || data.tau.cols() != data.dof)) {
+    throw_invalid("Dataset::tau size", std::to_string(data.X.rows()) + " x " + std::to_string(data.dof),
+                  std::to_string(data.tau.rows()) + " x " + std::to_string(data.tau.cols()));
+  }
+  if (!data.has_tau()) {
+    write_csv(path, dataset_header(data.dof, false), data.X);
+    return;
+  }
+  Matrix all(data.X.rows(), 4 * data.dof);
+  all << data.X, data.tau;
+  write_csv(path, dataset_header(data.dof, true), all);
+}
+
+}  // namespace dynkern

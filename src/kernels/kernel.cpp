@@ -1,0 +1,109 @@
+#include "dynkern/kernels/kernel.hpp"
+
+#include <string>
+
+#include "dynkern/core/error.hpp"
+
+namespace dynkern {
+
+namespace {
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+Kernel::Variant make_variant(const KernelParams& p) {
+  JointSelection joints(p.dof, p.ignore_q);
+  switch (p.type) {
+    case KernelType::Pol: return PolKernel(p.dof, p.sigma, joints);
+    case KernelType::Rbf: return RbfKernel(p.dof, p.sigma, joints);
+    case KernelType::Rbfs: return RbfsKernel(p.dof, p.sigma, joints);
+    case KernelType::Mkl: return MklKernel(p.dof, p.sigma, p.sigma_rbfs, p.delta, joints, p.trace_scale);
+  }
+  throw_invalid("kernel type", "pol, rbf, rbfs or mkl", std::to_string(static_cast<int>(p.type)));
+}
+}  // namespace
+
+const char* to_string(KernelType type) {
+  switch (type) {
+    case KernelType::Pol: return "pol";
+    case KernelType::Rbf: return "rbf";
+    case KernelType::Rbfs: return "rbfs";
+    case KernelType::Mkl: return "mkl";
+  }
+  return "unknown";
+}
+
+KernelType parse_kernel_type(std::string_view name) {
+  for (KernelType t : {KernelType::Pol, KernelType::Rbf, KernelType::Rbfs, KernelType::Mkl}) {
+    if (name == to_string(t)) return t;
+  }
+  throw_invalid("kernel", "one of pol, rbf, rbfs, mkl", "'" + std::string(name) + "'");
+}
+
+Kernel::Kernel(const KernelParams& params) : kernel_(make_variant(params)) {}
+
+KernelParams Kernel::params() const {
+  KernelParams p;
+  p.type = type();
+  p.dof = dof();
+  p.ignore_q = joints().ignored();
+  visit(Overloaded{
+      [&](const MklKernel& k) {
+        p.sigma = k.sigma_pol();
+        p.sigma_rbfs = k.sigma_rbfs();
+        p.delta = k.delta();
+        p.trace_scale = k.trace_scale();
+      },
+      [&](const auto& k) { p.sigma = k.sigma(); },
+  });
+  return p;
+}
+
+int Kernel::dof() const {
+  return visit([](const auto& k) { return k.dof(); });
+}
+
+const JointSelection& Kernel::joints() const {
+  return visit([](const auto& k) -> const JointSelection& { return k.joints(); });
+}
+
+std::string Kernel::describe() const {
+  const KernelParams p = params();
+  std::string s = std::string(to_string(p.type)) + "(sigma=" + format_value(p.sigma);
+  if (p.type == KernelType::Mkl) {
+    s += ", sigma_rbfs=" + format_value(p.sigma_rbfs) + ", delta=" + format_value(p.delta) +
+         ", trace_scale=" + format_value(p.trace_scale);
+  }
+  if (!p.ignore_q.empty()) {
+    s += ", ignore_q=";
+    for (std::size_t k = 0; k < p.ignore_q.size(); ++k) s += (k ? "," : "") + std::to_string(p.ignore_q[k]);
+  }
+  return s + ")";
+}
+
+PointSet Kernel::prepare(const MatrixCRef& X) const {
+  return visit([&](const auto& k) { return k.prepare(X); });
+}
+
+void Kernel::prepare_into(const MatrixCRef& X, PointSet& out) const {
+  visit([&](const auto& k) { k.prepare_into(X, out); });
+}
+
+void Kernel::tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
+                  Index ld) const {
+  visit([&](const auto& k) { k.tile(a, i0, i1, b, j0, j1, out, ld); });
+}
+
+double Kernel::diagonal(const PointSet& a, Index i) const {
+  return visit([&](const auto& k) { return k.diagonal(a, i); });
+}
+
+Kernel Kernel::fitted_to(const PointSet& train) const {
+  if (const auto* mkl = std::get_if<MklKernel>(&kernel_)) return Kernel(mkl->with_trace_scale_of(train));
+  return *this;
+}
+
+}  // namespace dynkern

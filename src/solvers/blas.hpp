@@ -1,0 +1,44 @@
+#pragma once
+// Fortran BLAS/LAPACK symbols used by dynkern (OpenBLAS). Declared here so
+// that no BLAS header is needed anywhere, public or private.
+
+#include <cstddef>
+
+extern "C" {
+void dgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k, const double* alpha,
+            const double* a, const int* lda, const double* b, const int* ldb, const double* beta, double* c,
+            const int* ldc, std::size_t, std::size_t);
+void dsyrk_(const char* uplo, const char* trans, const int* n, const int* k, const double* alpha, const double* a,
+            const int* lda, const double* beta, double* c, const int* ldc, std::size_t, std::size_t);
+void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info, std::size_t);
+}
+
+namespace dynkern::blas {
+
+inline int to_int(long v) { return static_cast<int>(v); }
+
+/// C ← α·op(A)·op(B) + β·C (column-major).
+inline void gemm(char ta, char tb, long m, long n, long k, double alpha, const double* a, long lda, const double* b,
+                 long ldb, double beta, double* c, long ldc) {
+  const int im = to_int(m), in = to_int(n), ik = to_int(k), ilda = to_int(lda), ildb = to_int(ldb),
+            ildc = to_int(ldc);
+  dgemm_(&ta, &tb, &im, &in, &ik, &alpha, a, &ilda, b, &ildb, &beta, c, &ildc, 1, 1);
+}
+
+/// C ← α·A·Aᵀ + β·C on the lower (uplo = 'L') triangle of C (n × n), A n × k.
+inline void syrk(char uplo, char trans, long n, long k, double alpha, const double* a, long lda, double beta,
+                 double* c, long ldc) {
+  const int in = to_int(n), ik = to_int(k), ilda = to_int(lda), ildc = to_int(ldc);
+  dsyrk_(&uplo, &trans, &in, &ik, &alpha, a, &ilda, &beta, c, &ildc, 1, 1);
+}
+
+/// LAPACK dpotrf on the lower triangle; returns LAPACK's info.
+inline int potrf_lower(long n, double* a, long lda) {
+  const char uplo = 'L';
+  const int in = to_int(n), ilda = to_int(lda);
+  int info = 0;
+  dpotrf_(&uplo, &in, a, &ilda, &info, 1);
+  return info;
+}
+
+}  // namespace dynkern::blas
