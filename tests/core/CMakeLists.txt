@@ -1,0 +1,1 @@
+dynkern_test(test_core_random test_random.cpp)
