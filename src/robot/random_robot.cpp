@@ -1,0 +1,80 @@
+#include "dynkern/robot/random_robot.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "dynkern/core/error.hpp"
+#include "robot/streams.hpp"
+
+namespace dynkern {
+
+void RandomRobotOptions::validate() const {
+  a.validate("a");
+  alpha.validate("alpha");
+  d.validate("d");
+  theta_offset.validate("theta_offset");
+  mass.validate("mass");
+  if (!(mass.lo > 0.0)) throw_invalid("mass", "a range of values > 0", format_value(mass.lo) + "," + format_value(mass.hi));
+  spread.validate("spread");
+  if (!(spread.lo > 0.0)) {
+    throw_invalid("spread", "a range of values > 0", format_value(spread.lo) + "," + format_value(spread.hi));
+  }
+  if (!std::isfinite(com_margin) || com_margin < 0.0) throw_invalid("com_margin", "a finite value >= 0", format_value(com_margin));
+  viscous.validate("viscous");
+  if (viscous.lo < 0.0) throw_invalid("viscous", "a range of values >= 0", format_value(viscous.lo) + "," + format_value(viscous.hi));
+  coulomb.validate("coulomb");
+  if (coulomb.lo < 0.0) throw_invalid("coulomb", "a range of values >= 0", format_value(coulomb.lo) + "," + format_value(coulomb.hi));
+  for (int k = 0; k < 3; ++k) {
+    if (!std::isfinite(gravity(k))) throw_invalid("gravity", "finite components", format_value(gravity(k)));
+  }
+}
+
+RobotModel random_robot(int dof, std::uint64_t seed, const RandomRobotOptions& options) {
+  if (dof < 1) throw_invalid("dof", "an integer >= 1", std::to_string(dof));
+  options.validate();
+  Rng rng(seed, robot_streams::tag(robot_streams::kRobot, static_cast<std::uint64_t>(dof)));
+  std::vector<LinkParameters> links(static_cast<std::size_t>(dof));
+  for (LinkParameters& link : links) {
+    link.a = options.a.draw(rng);
+    link.alpha = options.alpha.draw(rng);
+    link.d = options.d.draw(rng);
+    link.theta_offset = options.theta_offset.draw(rng);
+    link.mass = options.mass.draw(rng);
+    // Origin i−1 seen from frame i is −p* = −(a, d sin α, d cos α); the link
+    // lies in the box spanned by it and origin i (0), widened by the margin.
+    const double p[3] = {link.a, link.d * std::sin(link.alpha), link.d * std::cos(link.alpha)};
+    for (int k = 0; k < 3; ++k) {
+      const Range box{std::min(-p[k], 0.0) - options.com_margin, std::max(-p[k], 0.0) + options.com_margin};
+      link.com(k) = box.draw(rng);
+    }
+    double second[3];
+    for (double& s : second) {
+      const double spread = options.spread.draw(rng);
+      s = link.mass * spread * spread;
+    }
+    const Eigen::Vector3d principal(second[1] + second[2], second[0] + second[2], second[0] + second[1]);
+    // Uniform random rotation (Shoemake 1992): unit quaternion from three uniforms.
+    const double u1 = rng.uniform();
+    const double u2 = rng.uniform();
+    const double u3 = rng.uniform();
+    const double two_pi = 2.0 * std::numbers::pi;
+    const double r1 = std::sqrt(1.0 - u1);
+    const double r2 = std::sqrt(u1);
+    const double qx = r1 * std::sin(two_pi * u2);
+    const double qy = r1 * std::cos(two_pi * u2);
+    const double qz = r2 * std::sin(two_pi * u3);
+    const double qw = r2 * std::cos(two_pi * u3);
+    Eigen::Matrix3d rot;
+    rot << 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw),  //
+        2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw),     //
+        2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy);
+    const Eigen::Matrix3d inertia = rot * principal.asDiagonal() * rot.transpose();
+    link.inertia = 0.5 * (inertia + inertia.transpose());
+    link.viscous = options.viscous.draw(rng);
+    link.coulomb = options.coulomb.draw(rng);
+  }
+  return RobotModel(std::move(links), options.gravity);
+}
+
+}  // namespace dynkern

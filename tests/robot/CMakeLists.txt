@@ -1,0 +1,8 @@
+# KDL (Debian's liborocos-kdl-dev) is a reference for the tests only, never
+# linked into the library.
+find_package(orocos_kdl REQUIRED)
+
+dynkern_test(test_robot_rnea test_rnea.cpp)
+target_compile_definitions(test_robot_rnea PRIVATE DYNKERN_TEST_WITH_KDL)
+target_include_directories(test_robot_rnea SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(test_robot_rnea PRIVATE ${orocos_kdl_LIBRARIES})
