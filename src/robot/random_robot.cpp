@@ -1,10 +1,12 @@
 #include "dynkern/robot/random_robot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/robot/rnea.hpp"
 #include "robot/streams.hpp"
 
 namespace dynkern {
@@ -73,6 +75,29 @@ RobotModel random_robot(int dof, std::uint64_t seed, const RandomRobotOptions& o
     link.inertia = 0.5 * (inertia + inertia.transpose());
     link.viscous = options.viscous.draw(rng);
     link.coulomb = options.coulomb.draw(rng);
+  }
+  if (options.friction_scaling == FrictionScaling::Absolute) return RobotModel(std::move(links), options.gravity);
+
+  // Relative friction: scale β, γ by each joint's rigid-body torque range over
+  // probe states drawn from the same stream.
+  const RobotModel rigid(links, options.gravity);
+  RneaWorkspace ws(rigid);
+  const std::size_t n = static_cast<std::size_t>(dof);
+  std::vector<double> q(n), qd(n), qdd(n), tau(n), reference(n, 0.0);
+  const Range probe_q{-std::numbers::pi, std::numbers::pi}, probe_qd{-2.0, 2.0}, probe_qdd{-4.0, 4.0};
+  constexpr int kProbes = 256;
+  for (int p = 0; p < kProbes; ++p) {
+    for (double& v : q) v = probe_q.draw(rng);
+    for (double& v : qd) v = probe_qd.draw(rng);
+    for (double& v : qdd) v = probe_qdd.draw(rng);
+    rnea(rigid, ws, q.data(), qd.data(), qdd.data(), tau.data());
+    for (std::size_t i = 0; i < n; ++i) reference[i] = std::max(reference[i], std::abs(tau[i]));
+  }
+  constexpr double kReferenceVelocity = 2.0;  // rad/s
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = reference[i] > 0.0 ? reference[i] : 1.0;
+    links[i].viscous *= r / kReferenceVelocity;
+    links[i].coulomb *= r;
   }
   return RobotModel(std::move(links), options.gravity);
 }

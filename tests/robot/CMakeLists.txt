@@ -6,3 +6,8 @@ dynkern_test(test_robot_rnea test_rnea.cpp)
 target_compile_definitions(test_robot_rnea PRIVATE DYNKERN_TEST_WITH_KDL)
 target_include_directories(test_robot_rnea SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(test_robot_rnea PRIVATE ${orocos_kdl_LIBRARIES})
+
+dynkern_test(test_robot_random_robot test_random_robot.cpp)
+
+dynkern_test(test_robot_json test_robot_json.cpp)
+target_link_libraries(test_robot_json PRIVATE nlohmann_json::nlohmann_json)

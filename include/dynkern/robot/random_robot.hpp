@@ -12,6 +12,20 @@
 
 namespace dynkern {
 
+/// How the friction ranges of `RandomRobotOptions` are read.
+enum class FrictionScaling {
+  /// Fractions of each joint's own torque range, so that friction matters
+  /// about equally for every joint and every N: with τ_ref,i the largest
+  /// |τ_i| of the rigid-body torques over a fixed probe set of 256 states
+  /// (uniform, q ∈ [−π, π], q̇ ∈ ±2 rad/s, q̈ ∈ ±4 rad/s², drawn from the
+  /// robot's own stream), b_i = β_i·τ_ref,i / (2 rad/s) and c_i = γ_i·τ_ref,i
+  /// with β_i from `viscous` and γ_i from `coulomb`: at 2 rad/s the viscous
+  /// part is β_i of the joint's torque range.
+  Relative,
+  /// Absolute coefficients: b_i (N·m·s/rad) from `viscous`, c_i (N·m) from `coulomb`.
+  Absolute,
+};
+
 /// The ranges of a random robot's parameters, per link, all uniform. The
 /// defaults describe arms of a few tenths of a metre per link with masses
 /// of a few kilograms.
@@ -29,8 +43,10 @@ struct RandomRobotOptions {
   /// I_3 = Σ_1 + Σ_2, which satisfy the triangle inequality by construction
   /// (they are those of a real mass distribution).
   Range spread{0.02, 0.15};
-  Range viscous{0.1, 1.0};       ///< viscous friction b (N·m·s/rad)
-  Range coulomb{0.1, 1.0};       ///< Coulomb friction c (N·m)
+  /// How `viscous` and `coulomb` are read (default: relative to each joint's torque range).
+  FrictionScaling friction_scaling = FrictionScaling::Relative;
+  Range viscous{0.05, 0.15};     ///< viscous friction: β (relative) or b (N·m·s/rad, absolute)
+  Range coulomb{0.05, 0.15};     ///< Coulomb friction: γ (relative) or c (N·m, absolute)
   /// Gravity in the base frame (m/s²): 9.81 along −z (SPEC §4).
   Eigen::Vector3d gravity = RobotModel::standard_gravity();
 
