@@ -11,3 +11,9 @@ dynkern_test(test_robot_random_robot test_random_robot.cpp)
 
 dynkern_test(test_robot_json test_robot_json.cpp)
 target_link_libraries(test_robot_json PRIVATE nlohmann_json::nlohmann_json)
+
+dynkern_test(test_robot_sampling test_sampling.cpp)
+
+dynkern_test(test_robot_dataset test_dataset.cpp)
+
+dynkern_test(test_robot_pol_end_to_end test_pol_end_to_end.cpp)
