@@ -7,5 +7,6 @@
 
 namespace dynkern::cli {
 
+void add_simulate_command(CLI::App& app);  ///< `dynkern simulate` (cmd_simulate.cpp)
 
 }  // namespace dynkern::cli

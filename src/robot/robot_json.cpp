@@ -159,32 +159,36 @@ RobotModel load_robot_json(const std::string& path) {
 }
 
 std::string robot_to_json(const RobotModel& robot) {
-  using Ordered = nlohmann::ordered_json;
-  Ordered j;
+  // One line per link, arrays inline: readable and diff-friendly. Numbers are
+  // formatted by nlohmann (shortest representation that round-trips).
+  auto num = [](double v) { return Json(v).dump(); };
+  auto vec = [&](const double* v, int n) {
+    std::string s = "[";
+    for (int i = 0; i < n; ++i) s += (i ? ", " : "") + num(v[i]);
+    return s + "]";
+  };
+  std::string out = "{\n";
   const Eigen::Vector3d& g = robot.gravity();
-  j["gravity"] = {g.x(), g.y(), g.z()};
-  Ordered links = Ordered::array();
-  for (const LinkParameters& l : robot.links()) {
-    Ordered o;
-    o["a"] = l.a;
-    o["alpha"] = l.alpha;
-    o["d"] = l.d;
-    o["theta_offset"] = l.theta_offset;
-    o["mass"] = l.mass;
-    o["com"] = {l.com.x(), l.com.y(), l.com.z()};
-    Ordered inertia = Ordered::array();
-    for (int r = 0; r < 3; ++r) inertia.push_back({l.inertia(r, 0), l.inertia(r, 1), l.inertia(r, 2)});
-    o["inertia"] = inertia;
-    o["viscous"] = l.viscous;
-    o["coulomb"] = l.coulomb;
-    links.push_back(o);
+  out += "  \"gravity\": " + vec(g.data(), 3) + ",\n  \"links\": [\n";
+  for (int i = 0; i < robot.dof(); ++i) {
+    const LinkParameters& l = robot.link(i);
+    double rows[3][3];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) rows[r][c] = l.inertia(r, c);
+    out += "    {\"a\": " + num(l.a) + ", \"alpha\": " + num(l.alpha) + ", \"d\": " + num(l.d) +
+           ", \"theta_offset\": " + num(l.theta_offset) + ", \"mass\": " + num(l.mass) +
+           ", \"com\": " + vec(l.com.data(), 3) + ", \"inertia\": [" + vec(rows[0], 3) + ", " + vec(rows[1], 3) +
+           ", " + vec(rows[2], 3) + "], \"viscous\": " + num(l.viscous) + ", \"coulomb\": " + num(l.coulomb) + "}";
+    out += i + 1 < robot.dof() ? ",\n" : "\n";
   }
-  j["links"] = links;
+  out += "  ]";
   if (robot.has_torque_scale()) {
-    j["torque_scale"] = robot.torque_scale();
-    if (robot.torque_scale_friction().has_value()) j["torque_scale_friction"] = *robot.torque_scale_friction();
+    out += ",\n  \"torque_scale\": " + vec(robot.torque_scale().data(), robot.dof());
+    if (robot.torque_scale_friction().has_value()) {
+      out += std::string(",\n  \"torque_scale_friction\": ") + (*robot.torque_scale_friction() ? "true" : "false");
+    }
   }
-  return j.dump(2) + "\n";
+  return out + "\n}\n";
 }
 
 void save_robot_json(const std::string& path, const RobotModel& robot) {

@@ -31,7 +31,7 @@ RobotModel parse_robot_json(std::string_view text, std::string_view source = "ro
 /// Reads and parses a robot file; `IoError` when it cannot be read.
 RobotModel load_robot_json(const std::string& path);
 
-/// The robot as JSON text (2-space indentation, shortest round-trip doubles:
+/// The robot as JSON text (one line per link, shortest round-trip doubles:
 /// parsing it back gives the same model bit for bit).
 std::string robot_to_json(const RobotModel& robot);
 

@@ -1,0 +1,214 @@
+// dynkern simulate: data sets of random or given serial robots (docs/robot.md).
+#include <charconv>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "commands.hpp"
+#include "dynkern/core/error.hpp"
+#include "dynkern/core/threads.hpp"
+#include "dynkern/io/csv.hpp"
+#include "dynkern/robot/dataset.hpp"
+#include "dynkern/robot/random_robot.hpp"
+#include "dynkern/robot/robot_json.hpp"
+
+namespace dynkern::cli {
+
+namespace {
+
+struct SimulateArgs {
+  int dof = 0;
+  long long samples = 0;
+  std::string seed;
+  std::string robot;
+  std::string robot_seed;
+  std::string robot_out;
+  bool friction = false;
+  bool normalize = false;
+  double noise = 0.0;
+  bool trajectory = false;
+  int harmonics = 0;
+  std::string band;
+  double rate = 0.0;
+  int count = 0;
+  std::string q_range, qd_range, qdd_range;
+  std::string out, clean_out;
+  int threads = 0;
+  // Which options were given.
+  CLI::Option *dof_opt, *samples_opt, *seed_opt, *robot_opt, *robot_seed_opt, *out_opt;
+  CLI::Option *harmonics_opt, *band_opt, *rate_opt, *count_opt;
+};
+
+// "lo,hi" → Range; `option` names the flag in errors.
+Range parse_range(const std::string& text, const std::string& option) {
+  const auto comma = text.find(',');
+  auto number = [&](std::string_view s, double& v) {
+    while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
+    while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
+    if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    return !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size();
+  };
+  Range range;
+  if (comma == std::string::npos ||
+      !number(std::string_view(text).substr(0, comma), range.lo) ||
+      !number(std::string_view(text).substr(comma + 1), range.hi)) {
+    throw_invalid(option, "lo,hi (two numbers separated by a comma)", "'" + text + "'");
+  }
+  return range;
+}
+
+// A seed: a decimal integer in [0, 2^64).
+std::uint64_t parse_seed(const std::string& text, const char* option) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size()) {
+    throw_invalid(option, "an integer in [0, 2^64)", "'" + text + "'");
+  }
+  return v;
+}
+
+void set_range(const std::string& text, const char* option, Range& range) {
+  if (text.empty()) return;
+  range = parse_range(text, option);
+  range.validate(option, false);
+}
+
+void run_simulate(const SimulateArgs& a) {
+  if (a.threads < 0) throw_invalid("--threads", "an integer >= 0 (0 = all cores)", std::to_string(a.threads));
+  if (a.threads > 0) set_num_threads(a.threads);
+
+  if (a.out_opt->count() == 0) throw_invalid("--out", "the output data file (required)", "nothing");
+  if (a.samples_opt->count() == 0) throw_invalid("--samples", "the number of samples (required)", "nothing");
+  if (a.seed_opt->count() == 0) throw_invalid("--seed", "the seed of the states and the noise (required)", "nothing");
+  const bool from_file = a.robot_opt->count() > 0;
+  const bool from_seed = a.robot_seed_opt->count() > 0;
+  if (from_file && from_seed) {
+    throw_invalid("--robot", "either --robot or --robot-seed", "both ('" + a.robot + "' and seed " + a.robot_seed + ")");
+  }
+  if (!from_file && !from_seed) throw_invalid("--robot-seed", "--robot-seed R or --robot FILE", "neither");
+  const std::uint64_t seed = parse_seed(a.seed, "--seed");
+  const std::uint64_t robot_seed = from_seed ? parse_seed(a.robot_seed, "--robot-seed") : 0;
+  if (a.samples < 1) throw_invalid("--samples", "an integer >= 1", std::to_string(a.samples));
+  if (a.dof_opt->count() > 0 && a.dof < 1) throw_invalid("--dof", "an integer >= 1", std::to_string(a.dof));
+  if (from_seed && a.dof_opt->count() == 0) throw_invalid("--dof", "the number of joints (required with --robot-seed)", "nothing");
+  if (!std::isfinite(a.noise) || a.noise < 0.0) {
+    throw_invalid("--noise", "a finite standard deviation >= 0", format_value(a.noise));
+  }
+  std::vector<std::string> outputs = {a.out};
+  if (!a.clean_out.empty()) outputs.push_back(a.clean_out);
+  if (!a.robot_out.empty()) outputs.push_back(a.robot_out);
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    for (std::size_t j = i + 1; j < outputs.size(); ++j) {
+      std::error_code ec;
+      if (outputs[i] == outputs[j] || std::filesystem::equivalent(outputs[i], outputs[j], ec)) {
+        throw_invalid("output files", "distinct paths for --out, --clean-out and --robot-out", "'" + outputs[i] + "' twice");
+      }
+    }
+  }
+
+  StateSampling sampling;
+  set_range(a.q_range, "--q-range", sampling.q);
+  set_range(a.qd_range, "--qd-range", sampling.qd);
+  set_range(a.qdd_range, "--qdd-range", sampling.qdd);
+  for (const CLI::Option* o : {a.harmonics_opt, a.band_opt, a.rate_opt, a.count_opt}) {
+    if (o->count() > 0 && !a.trajectory) throw_invalid(o->get_name(), "--trajectory as well", "no --trajectory");
+  }
+  if (a.trajectory) {
+    sampling.mode = SamplingMode::Trajectory;
+    TrajectoryOptions& t = sampling.trajectory;
+    if (a.harmonics_opt->count() > 0) t.harmonics = a.harmonics;
+    if (!a.band.empty()) t.band = parse_range(a.band, "--trajectory-band");
+    if (a.rate_opt->count() > 0) t.rate = a.rate;
+    if (a.count_opt->count() > 0) t.count = a.count;
+  }
+
+  RobotModel robot;
+  if (from_file) {
+    robot = load_robot_json(a.robot);
+    if (a.dof_opt->count() > 0 && a.dof != robot.dof()) {
+      throw_invalid("--dof", std::to_string(robot.dof()) + " (the joints of '" + a.robot + "')", std::to_string(a.dof));
+    }
+  } else {
+    robot = random_robot(a.dof, robot_seed);
+  }
+
+  SimulationOptions options;
+  options.friction = a.friction;
+  options.normalize = a.normalize;
+  options.noise = a.noise;
+  SimulatedData sim = simulate(robot, static_cast<Index>(a.samples), seed, sampling, options);
+  if (a.normalize && !sim.scale_from_robot) robot.set_torque_scale(sim.torque_scale, a.friction);
+
+  // All files or none: remove what this run wrote if a later file fails.
+  std::vector<std::string> written;
+  try {
+    write_dataset_csv(a.out, sim.data);
+    written.push_back(a.out);
+    if (!a.clean_out.empty()) {
+      Dataset clean;
+      clean.dof = sim.data.dof;
+      clean.X = std::move(sim.data.X);
+      clean.tau = std::move(sim.clean_tau);
+      write_dataset_csv(a.clean_out, clean);
+      written.push_back(a.clean_out);
+    }
+    if (!a.robot_out.empty()) save_robot_json(a.robot_out, robot);
+  } catch (...) {
+    for (const std::string& p : written) {
+      std::error_code ec;
+      std::filesystem::remove(p, ec);
+    }
+    throw;
+  }
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Generate a data set of a random or given serial revolute robot: states, recursive Newton-Euler torques, "
+      "optional friction, normalisation and Gaussian noise (docs/robot.md).");
+  SimulateArgs& a = *args;
+  a.dof_opt = cmd->add_option("--dof", a.dof, "Number of joints N (required with --robot-seed; must match --robot)");
+  a.samples_opt = cmd->add_option("--samples", a.samples, "Number of samples n (required)");
+  a.seed_opt = cmd->add_option("--seed", a.seed, "Seed of the states and the noise, an integer in [0, 2^64) (required)");
+  a.robot_opt = cmd->add_option("--robot", a.robot, "Robot file (JSON) to simulate");
+  a.robot_seed_opt = cmd->add_option("--robot-seed", a.robot_seed, "Seed of a random robot, an integer in [0, 2^64) (with --dof)");
+  cmd->add_option("--robot-out", a.robot_out, "Write the robot (with its torque_scale under --normalize) to this JSON file");
+  cmd->add_flag("--friction", a.friction, "Add viscous*qd + coulomb*sign(qd) to the torques");
+  cmd->add_flag("--normalize", a.normalize,
+                "Divide each joint's torques by a scale: the robot file's torque_scale if it has one, otherwise "
+                "the largest |noise-free tau| of that joint over these samples");
+  cmd->add_option("--noise", a.noise, "Standard deviation of Gaussian noise added after normalising "
+                                      "(normalised units with --normalize, N*m otherwise; default 0)");
+  cmd->add_flag("--trajectory", a.trajectory, "Sample smooth trajectories (sums of sinusoids) instead of i.i.d. states");
+  a.harmonics_opt = cmd->add_option("--trajectory-harmonics", a.harmonics, "Sinusoids per joint (default 5)");
+  a.band_opt = cmd->add_option("--trajectory-band", a.band, "Frequency band fmin,fmax in Hz (default 0.1,1)");
+  a.rate_opt = cmd->add_option("--trajectory-rate", a.rate, "Samples per second of each trajectory (default 100)");
+  a.count_opt = cmd->add_option("--trajectory-count", a.count,
+                                "Independent trajectories, interleaved row by row (default 1)");
+  cmd->add_option("--q-range", a.q_range, "Joint positions lo,hi in rad (default -3.141592653589793,3.141592653589793)");
+  cmd->add_option("--qd-range", a.qd_range, "Joint velocities lo,hi in rad/s (default -2,2)");
+  cmd->add_option("--qdd-range", a.qdd_range, "Joint accelerations lo,hi in rad/s^2 (default -4,4)");
+  a.out_opt = cmd->add_option("--out", a.out, "Output data set CSV: q1..qN,qd1..qdN,qdd1..qddN,tau1..tauN (required)");
+  cmd->add_option("--clean-out", a.clean_out, "Also write the same states with the noise-free torques to this CSV");
+  cmd->add_option("--threads", a.threads, "Threads (default: all cores; results do not depend on it)");
+  cmd->footer(
+      "The states (and the noise) depend only on --seed, N, the ranges and the sampling mode; the robot only on "
+      "--robot-seed and N, or on the file. A train and a test set of one robot are two calls with the same robot "
+      "and different seeds. To normalise a test set like its training set, write the training robot with "
+      "--robot-out and generate the test set with --robot that file and --normalize: its stored torque_scale is "
+      "reused (and must have been computed with the same --friction setting).\n"
+      "Example: dynkern simulate --dof 3 --robot-seed 1 --seed 10 --samples 5000 --friction --normalize "
+      "--noise 0.05 --robot-out robot.json --out train.csv --clean-out train_clean.csv");
+  cmd->callback([args] { run_simulate(*args); });
+}
+
+}  // namespace dynkern::cli

@@ -1,0 +1,202 @@
+// `dynkern simulate` end to end: the files it writes, checked against the
+// library recomputing the torques, its seed rules, the train/test scale
+// rule, thread invariance, and one-line errors that leave no file behind.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "dynkern/io/csv.hpp"
+#include "dynkern/robot/rnea.hpp"
+#include "dynkern/robot/robot_json.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+class SimulateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const char* cli = std::getenv("DYNKERN_CLI");
+    if (cli == nullptr || *cli == '\0') GTEST_SKIP() << "DYNKERN_CLI not set";
+    cli_ = cli;
+    dir_ = fs::temp_directory_path() /
+           ("dynkern_cli_simulate_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!dir_.empty()) fs::remove_all(dir_);
+  }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // Runs `dynkern simulate <args>` in the test directory; returns the exit
+  // status and keeps stderr.
+  int run(const std::string& args) {
+    const std::string err = path("stderr.txt");
+    const std::string command = "cd '" + dir_.string() + "' && '" + cli_ + "' simulate " + args + " 2> '" + err + "'";
+    const int status = std::system(command.c_str());
+    std::ifstream in(err);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    stderr_ = ss.str();
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  std::string bytes(const std::string& name) const {
+    std::ifstream in(path(name), std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+  // Torques of every row recomputed from the robot file: RNEA (+ friction),
+  // divided by the file's scale when `normalised`.
+  static dynkern::Matrix recompute(const dynkern::RobotModel& robot, const dynkern::Dataset& d, bool friction,
+                                   bool normalised) {
+    const int n = robot.dof();
+    dynkern::RneaWorkspace ws(robot);
+    dynkern::Matrix tau(d.size(), n);
+    for (dynkern::Index s = 0; s < d.size(); ++s) {
+      const Eigen::VectorXd q = d.X.row(s).segment(0, n).transpose(), qd = d.X.row(s).segment(n, n).transpose(),
+                            qdd = d.X.row(s).segment(2 * n, n).transpose();
+      Eigen::VectorXd t(n);
+      dynkern::rnea(robot, ws, q, qd, qdd, t);
+      if (friction) dynkern::add_friction_torques(robot, qd, t);
+      if (normalised) {
+        for (int i = 0; i < n; ++i) t(i) /= robot.torque_scale()[static_cast<std::size_t>(i)];
+      }
+      tau.row(s) = t.transpose();
+    }
+    return tau;
+  }
+
+  std::string cli_;
+  fs::path dir_;
+  std::string stderr_;
+};
+
+TEST_F(SimulateCli, WritesRneaTorquesOfTheRobotItSaves) {
+  ASSERT_EQ(run("--dof 3 --robot-seed 4 --seed 10 --samples 300 --friction --normalize --noise 0.05 "
+                "--robot-out robot.json --out train.csv --clean-out clean.csv"),
+            0)
+      << stderr_;
+  EXPECT_EQ(stderr_, "");
+  const dynkern::RobotModel robot = dynkern::load_robot_json(path("robot.json"));
+  ASSERT_EQ(robot.dof(), 3);
+  ASSERT_TRUE(robot.has_torque_scale());
+  EXPECT_EQ(robot.torque_scale_friction(), std::optional<bool>(true));
+  const dynkern::Dataset noisy = dynkern::read_dataset_csv(path("train.csv"), dynkern::TauColumns::Required);
+  const dynkern::Dataset clean = dynkern::read_dataset_csv(path("clean.csv"), dynkern::TauColumns::Required);
+  ASSERT_EQ(noisy.size(), 300);
+  EXPECT_EQ(noisy.X, clean.X);
+  const dynkern::Matrix expected = recompute(robot, clean, true, true);
+  EXPECT_LE((clean.tau - expected).cwiseAbs().maxCoeff(), 1e-12);
+  // Normalised by the largest noise-free |τ| of each joint: peaks at exactly 1.
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(clean.tau.col(i).cwiseAbs().maxCoeff(), 1.0);
+  const double sd = std::sqrt((noisy.tau - clean.tau).array().square().mean());
+  EXPECT_GT(sd, 0.04);
+  EXPECT_LT(sd, 0.06);
+}
+
+TEST_F(SimulateCli, StatesDependOnlyOnSeedAndRobotOnlyOnRobotSeed) {
+  ASSERT_EQ(run("--dof 2 --robot-seed 1 --seed 5 --samples 50 --out a.csv --robot-out ra.json"), 0) << stderr_;
+  ASSERT_EQ(run("--dof 2 --robot-seed 2 --seed 5 --samples 50 --out b.csv --robot-out rb.json"), 0) << stderr_;
+  ASSERT_EQ(run("--dof 2 --robot-seed 1 --seed 6 --samples 50 --out c.csv --robot-out rc.json"), 0) << stderr_;
+  const auto a = dynkern::read_dataset_csv(path("a.csv")), b = dynkern::read_dataset_csv(path("b.csv")),
+             c = dynkern::read_dataset_csv(path("c.csv"));
+  EXPECT_EQ(a.X, b.X);   // same --seed, other robot: same states
+  EXPECT_NE(a.tau, b.tau);
+  EXPECT_NE(a.X, c.X);   // other --seed: other states
+  EXPECT_EQ(bytes("ra.json"), bytes("rc.json"));  // same robot
+  EXPECT_NE(bytes("ra.json"), bytes("rb.json"));
+  // Friction and noise change the torques, never the states.
+  ASSERT_EQ(run("--dof 2 --robot-seed 1 --seed 5 --samples 50 --friction --noise 0.3 --out d.csv"), 0) << stderr_;
+  EXPECT_EQ(dynkern::read_dataset_csv(path("d.csv")).X, a.X);
+}
+
+TEST_F(SimulateCli, TestSetOfASavedRobotReusesItsScale) {
+  ASSERT_EQ(run("--dof 3 --robot-seed 7 --seed 1 --samples 400 --normalize --robot-out r.json --out train.csv"), 0)
+      << stderr_;
+  const std::string saved = bytes("r.json");
+  ASSERT_EQ(run("--robot r.json --seed 2 --samples 400 --normalize --robot-out r2.json --out test.csv"), 0) << stderr_;
+  EXPECT_EQ(bytes("r2.json"), saved);  // scale kept, not recomputed
+  const dynkern::RobotModel robot = dynkern::load_robot_json(path("r.json"));
+  const dynkern::Dataset test = dynkern::read_dataset_csv(path("test.csv"), dynkern::TauColumns::Required);
+  EXPECT_LE((test.tau - recompute(robot, test, false, true)).cwiseAbs().maxCoeff(), 1e-12);
+  // The scale was computed without friction: a friction test set is refused.
+  EXPECT_EQ(run("--robot r.json --seed 2 --samples 10 --normalize --friction --out bad.csv"), 1);
+  EXPECT_EQ(stderr_.rfind("dynkern simulate: error: torque_scale: expected a scale computed with friction", 0), 0u)
+      << stderr_;
+  EXPECT_FALSE(fs::exists(path("bad.csv")));
+  // Without --normalize the file's scale is ignored: raw N·m.
+  ASSERT_EQ(run("--robot r.json --seed 2 --samples 400 --out raw.csv"), 0) << stderr_;
+  const dynkern::Dataset raw = dynkern::read_dataset_csv(path("raw.csv"), dynkern::TauColumns::Required);
+  EXPECT_LE((raw.tau - recompute(robot, raw, false, false)).cwiseAbs().maxCoeff(), 1e-12 * raw.tau.cwiseAbs().maxCoeff());
+}
+
+TEST_F(SimulateCli, SameBytesAtOneAndTwoThreads) {
+  for (const std::string mode : {"", "--trajectory --trajectory-count 3 "}) {
+    const std::string args = "--dof 7 --robot-seed 3 --seed 9 --samples 5001 --friction --normalize --noise 0.05 " + mode;
+    ASSERT_EQ(run(args + "--threads 1 --out one.csv --clean-out one_clean.csv --robot-out one.json"), 0) << stderr_;
+    ASSERT_EQ(run(args + "--threads 2 --out two.csv --clean-out two_clean.csv --robot-out two.json"), 0) << stderr_;
+    EXPECT_EQ(bytes("one.csv"), bytes("two.csv")) << mode;
+    EXPECT_EQ(bytes("one_clean.csv"), bytes("two_clean.csv")) << mode;
+    EXPECT_EQ(bytes("one.json"), bytes("two.json")) << mode;
+  }
+}
+
+TEST_F(SimulateCli, TrajectoryModeStaysInItsRanges) {
+  ASSERT_EQ(run("--dof 2 --robot-seed 1 --seed 3 --samples 2000 --trajectory --trajectory-harmonics 3 "
+                "--trajectory-band 0.2,0.5 --trajectory-rate 50 --q-range=-1,1 --qd-range=-0.5,0.5 "
+                "--qdd-range=-1,1 --out t.csv"),
+            0)
+      << stderr_;
+  const dynkern::Dataset t = dynkern::read_dataset_csv(path("t.csv"));
+  const double bound[3] = {1.0, 0.5, 1.0};
+  for (int c = 0; c < 6; ++c) EXPECT_LE(t.X.col(c).cwiseAbs().maxCoeff(), bound[c / 2] + 1e-12) << "column " << c;
+  // Consecutive rows are 20 ms apart on one smooth trajectory.
+  EXPECT_LT((t.X.col(0).tail(1999) - t.X.col(0).head(1999)).cwiseAbs().maxCoeff(), 0.5 * 0.02 + 1e-9);
+}
+
+TEST_F(SimulateCli, BadInputGivesOneLineErrorAndNoFile) {
+  const std::string ok = "--samples 10 --seed 1 ";
+  std::ofstream(path("bad.json")) << R"({"links": [{"a": 0.1, "alpha": 0, "d": 0, "mass": 1,
+      "com": [0, 0, 0], "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, 3]]}]})";
+  const std::pair<std::string, std::string> cases[] = {
+      {"--dof 0 --robot-seed 1 " + ok, "--dof: expected an integer >= 1, got 0"},
+      {"--dof 2 --robot-seed 1 --samples 0 --seed 1", "--samples: expected an integer >= 1, got 0"},
+      {"--dof 2 --robot-seed 1 " + ok + "--q-range 2,1", "--q-range: expected lo < hi, got 2,1"},
+      {"--dof 2 --robot-seed 1 " + ok + "--qd-range 1,1", "--qd-range: expected lo < hi, got 1,1"},
+      {"--dof 2 --robot-seed 1 " + ok + "--qdd-range abc", "--qdd-range: expected lo,hi"},
+      {"--dof 2 --robot-seed 1 " + ok + "--noise -0.1", "--noise: expected a finite standard deviation >= 0, got -0.1"},
+      {"--dof 2 --robot bad.json --robot-seed 1 " + ok, "--robot: expected either --robot or --robot-seed"},
+      {"--dof 2 " + ok, "--robot-seed: expected --robot-seed R or --robot FILE, got neither"},
+      {"--robot-seed 1 " + ok, "--dof: expected the number of joints"},
+      {"--robot missing.json " + ok, "cannot read 'missing.json'"},
+      {"--robot bad.json " + ok, "bad.json: link 1: inertia: expected principal moments satisfying the triangle inequality"},
+      {"--dof 2 --robot-seed 1 --samples 10 --seed x1", "--seed: expected an integer in [0, 2^64), got 'x1'"},
+      {"--dof 2 --robot-seed 1 " + ok + "--trajectory-rate 10", "--trajectory-rate: expected --trajectory as well"},
+      {"--dof 2 --robot-seed 1 " + ok + "--trajectory --trajectory-band 0,1", "trajectory-band: expected frequencies > 0"},
+      {"--dof 2 --robot-seed 1 " + ok + "--clean-out out.csv", "output files: expected distinct paths"},
+      {"--dof 2 --robot-seed 1 " + ok + "--robot-out no_dir/r.json", "cannot write"},
+  };
+  for (const auto& [args, message] : cases) {
+    const std::string full = args.find("--out") == std::string::npos ? args + " --out out.csv" : args;
+    EXPECT_EQ(run(full), 1) << full;
+    EXPECT_EQ(stderr_.rfind("dynkern simulate: error: " + message, 0), 0u) << full << "\n" << stderr_;
+    EXPECT_EQ(std::count(stderr_.begin(), stderr_.end(), '\n'), 1) << stderr_;
+    EXPECT_FALSE(fs::exists(path("out.csv"))) << full;
+  }
+  // Nothing but the inputs and the captured stderr is left in the directory.
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name == "bad.json" || name == "stderr.txt") << name;
+  }
+}
+
+}  // namespace
