@@ -8,4 +8,7 @@
 namespace dynkern::cli {
 
 
+void add_fit_command(CLI::App& app);
+void add_predict_command(CLI::App& app);
+
 }  // namespace dynkern::cli

@@ -10,6 +10,8 @@ int main(int argc, char** argv) {
   CLI::App app{"dynkern: learn robot inverse dynamics (q, qd, qdd -> tau) with kernel ridge regression"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("dynkern 0.1.0"));
+  dynkern::cli::add_fit_command(app);
+  dynkern::cli::add_predict_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,1 +1,1 @@
-target_sources(dynkern PRIVATE error.cpp threads.cpp)
+target_sources(dynkern PRIVATE error.cpp metrics.cpp threads.cpp)

@@ -62,7 +62,7 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-bool is_blank(std::string_view line) { return trim(line).empty(); }
+bool is_blank(std::string_view text) { return text.find_first_not_of(" \t\r\n") == std::string_view::npos; }
 
 enum class Kind { Q = 0, Qd = 1, Qdd = 2, Tau = 3 };
 
@@ -143,7 +143,8 @@ Dataset read_dataset_csv(const std::string& path, TauColumns tau_mode) {
   }
   auto line_at = [&](std::size_t i) {
     const std::size_t begin = starts[i];
-    const std::size_t end = i + 1 < starts.size() ? starts[i + 1] - 1 : text.size();
+    std::size_t end = i + 1 < starts.size() ? starts[i + 1] - 1 : text.size();
+    if (end > begin && text[end - 1] == '\n') --end;  // the last line's newline
     return text.substr(begin, end - begin);
   };
   std::size_t line_count = starts.size();

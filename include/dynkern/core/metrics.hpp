@@ -1,0 +1,25 @@
+#pragma once
+/// \file
+/// Prediction error measures (SPEC §5): RMS and peak error per joint and over
+/// all joints, and their dB forms.
+
+#include "dynkern/core/types.hpp"
+
+namespace dynkern {
+
+/// Errors of predictions against targets (both n × N).
+struct ErrorSummary {
+  Vector rms;            ///< per joint: sqrt(mean over samples of e²)
+  Vector peak;           ///< per joint: max over samples of |e|
+  Vector mse;            ///< per joint: mean of e²
+  double rms_all = 0.0;  ///< sqrt(mean over samples and joints of e²)
+  double peak_all = 0.0; ///< max over samples and joints of |e|
+};
+
+/// Throws `InvalidArgument` when the shapes differ or there are no rows.
+ErrorSummary prediction_errors(const MatrixCRef& predicted, const MatrixCRef& target);
+
+/// 20·log10(value) (−inf for 0).
+double to_db(double value);
+
+}  // namespace dynkern

@@ -1,0 +1,50 @@
+#pragma once
+/// \file
+/// A fitted inverse-dynamics model: everything prediction needs.
+
+#include <string>
+#include <vector>
+
+#include "dynkern/core/types.hpp"
+#include "dynkern/kernels/kernel.hpp"
+#include "dynkern/model/scaling.hpp"
+#include "dynkern/tiles/gram.hpp"
+
+namespace dynkern {
+
+/// One kernel expansion f(x) = Σ_j α_j·k(x, c_j) predicting a group of joints
+/// that share a kernel (exact KRR: the centres are the training inputs).
+struct ExpansionPart {
+  Kernel kernel;
+  std::vector<int> joints;     ///< 0-based output joints, ascending
+  std::vector<double> lambda;  ///< the ridge λ of each joint (a record)
+  Matrix centres;              ///< m × 3N, inputs after the model's input scaling
+  Matrix alpha;                ///< m × joints.size()
+  PointSet prepared;           ///< kernel.prepare(centres), rebuilt by `Model::finalize`
+};
+
+/// A model: input scaling, a set of parts covering each joint exactly once,
+/// and target scaling. Immutable after `finalize()`.
+class Model {
+ public:
+  int dof = 0;
+  std::string solver = "exact";  ///< how the model was fitted ("exact", ...)
+  InputScaling input;
+  TargetScaling target;
+  std::vector<ExpansionPart> parts;
+  /// Free-form record of how the model was chosen (e.g. cross-validation
+  /// results), JSON text; stored in the file, not used for prediction.
+  std::string info_json = "{}";
+
+  /// Validates the structure (sizes, joint coverage, finite values) and
+  /// prepares the centres; throws `InvalidArgument` naming the first problem.
+  void finalize();
+
+  /// Predicted torques (n × N) for the rows of X (n × 3N raw inputs).
+  Matrix predict(const MatrixCRef& X, const TileOptions& tiles = {}) const;
+
+  /// Number of stored expansion centres over all parts.
+  Index centre_count() const;
+};
+
+}  // namespace dynkern

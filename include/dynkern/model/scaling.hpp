@@ -1,0 +1,41 @@
+#pragma once
+/// \file
+/// Optional input scaling and target standardisation (SPEC §3), recorded in
+/// the model so prediction applies exactly what training did.
+
+#include "dynkern/core/types.hpp"
+#include "dynkern/kernels/kernel.hpp"
+
+namespace dynkern {
+
+/// x_scaled[c] = x[c] / divisor[c] over the 3N input columns. Empty = identity.
+struct InputScaling {
+  Vector divisor;
+
+  bool empty() const { return divisor.size() == 0; }
+  /// Applies the scaling to the rows of X (n × 3N); identity when empty.
+  Matrix apply(const MatrixCRef& X) const;
+
+  /// Training standard deviations of the q̇ and q̈ columns — and for rbf also
+  /// of the q columns (pol and rbfs need q in radians for their cos/sin
+  /// features). A constant column keeps divisor 1 (nothing to scale).
+  static InputScaling fit(const MatrixCRef& X, KernelType kernel);
+};
+
+/// τ = offset + scale·f(x) per joint: the kernel model f learns standardised
+/// targets (τ − offset)/scale. Empty = identity.
+struct TargetScaling {
+  Vector offset;
+  Vector scale;
+
+  bool empty() const { return offset.size() == 0; }
+  /// (τ − offset)/scale per column; identity when empty.
+  Matrix standardise(const MatrixCRef& tau) const;
+  /// offset + scale·f per column, in place; identity when empty.
+  void restore(MatrixRef f) const;
+
+  /// Per-joint training mean and standard deviation (1 for a constant joint).
+  static TargetScaling fit(const MatrixCRef& tau);
+};
+
+}  // namespace dynkern

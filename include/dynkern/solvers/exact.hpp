@@ -1,0 +1,45 @@
+#pragma once
+/// \file
+/// Exact kernel ridge regression (SPEC §3): α = (K + λI)⁻¹·y per output.
+
+#include <string>
+#include <vector>
+
+#include "dynkern/core/error.hpp"
+#include "dynkern/kernels/kernel.hpp"
+#include "dynkern/solvers/cholesky.hpp"
+#include "dynkern/tiles/gram.hpp"
+
+namespace dynkern {
+
+/// Options of the exact solver.
+struct ExactOptions {
+  TileOptions tiles;
+  CholeskyBackend backend = CholeskyBackend::Recursive;
+};
+
+/// Outcome of an exact fit.
+struct ExactFit {
+  Status status = Status::NotComputed;
+  /// When not successful: what happened and what to do ("increase lambda").
+  std::string message;
+  /// n × k coefficients, column j for output j (empty unless successful).
+  Matrix alpha;
+};
+
+/// Solves (K + λ_j·I)·α_j = y_j for every column y_j of `targets`, with
+/// K = K(train, train) of `kernel` and λ added to the diagonal as is (no
+/// scaling by n; scikit-learn's KernelRidge(alpha=λ) convention). The Gram
+/// matrix is computed once; columns that share a λ share one Cholesky
+/// factorization. `lambda` holds one value for all columns or one per column,
+/// each finite and ≥ 0. Memory: one n × n matrix. Time: O(n²·d) for the Gram
+/// plus O(n³/3) per distinct λ.
+/// Throws `InvalidArgument` on inconsistent sizes or an invalid λ; a
+/// factorization failure is reported in `ExactFit::status`.
+ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                   const std::vector<double>& lambda, const ExactOptions& options = {});
+
+/// Checks λ values (finite, ≥ 0; one or `outputs` of them) and returns one per output.
+std::vector<double> expand_lambda(const std::vector<double>& lambda, Index outputs);
+
+}  // namespace dynkern

@@ -1,0 +1,31 @@
+#include "dynkern/core/metrics.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "dynkern/core/error.hpp"
+
+namespace dynkern {
+
+ErrorSummary prediction_errors(const MatrixCRef& predicted, const MatrixCRef& target) {
+  if (predicted.rows() != target.rows() || predicted.cols() != target.cols()) {
+    throw_invalid("prediction shape", std::to_string(target.rows()) + " x " + std::to_string(target.cols()),
+                  std::to_string(predicted.rows()) + " x " + std::to_string(predicted.cols()));
+  }
+  if (target.rows() == 0) throw_invalid("prediction rows", ">= 1", "0");
+  const Matrix e = predicted - target;
+  ErrorSummary s;
+  s.mse = e.array().square().colwise().mean().transpose();
+  s.rms = s.mse.array().sqrt();
+  s.peak = e.array().abs().colwise().maxCoeff().transpose();
+  s.rms_all = std::sqrt(s.mse.mean());
+  s.peak_all = s.peak.maxCoeff();
+  return s;
+}
+
+double to_db(double value) {
+  return value > 0.0 ? 20.0 * std::log10(value) : -std::numeric_limits<double>::infinity();
+}
+
+}  // namespace dynkern

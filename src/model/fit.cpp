@@ -1,0 +1,80 @@
+#include "dynkern/model/fit.hpp"
+
+#include <string>
+
+namespace dynkern {
+
+namespace {
+bool same_kernel(const KernelParams& a, const KernelParams& b) {
+  return a.type == b.type && a.dof == b.dof && a.sigma == b.sigma && a.sigma_rbfs == b.sigma_rbfs &&
+         a.delta == b.delta && a.trace_scale == b.trace_scale && a.ignore_q == b.ignore_q;
+}
+}  // namespace
+
+FitResult fit_model(const Dataset& train, const FitOptions& options) {
+  const int N = train.dof;
+  if (N < 1 || train.X.cols() != 3 * N) {
+    throw_invalid("training inputs", "3N columns with N >= 1", std::to_string(train.X.cols()) + " columns");
+  }
+  if (!train.has_tau()) throw_invalid("training data", "torque columns tau1..tauN", "none");
+  if (train.size() < 1) throw_invalid("training data", ">= 1 sample", "0");
+  if (options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(N)) {
+    throw_invalid("joint specs", "1 or " + std::to_string(N), std::to_string(options.joints.size()));
+  }
+  std::vector<JointSpec> specs(static_cast<std::size_t>(N), options.joints.front());
+  if (options.joints.size() == static_cast<std::size_t>(N)) specs = options.joints;
+  for (JointSpec& s : specs) {
+    if (s.kernel.dof == 0) s.kernel.dof = N;
+    if (s.kernel.dof != N) throw_invalid("kernel dof", std::to_string(N) + " (from the data)", std::to_string(s.kernel.dof));
+    expand_lambda({s.lambda}, 1);
+  }
+
+  FitResult result;
+  Model& model = result.model;
+  model.dof = N;
+  model.solver = "exact";
+  if (options.scale_inputs) {
+    // One scaling per model: all joints' kernels see the same inputs, so the
+    // scaling follows the first joint's kernel type (rbf also scales q).
+    model.input = InputScaling::fit(train.X, specs.front().kernel.type);
+    for (const JointSpec& s : specs) {
+      if ((s.kernel.type == KernelType::Rbf) != (specs.front().kernel.type == KernelType::Rbf)) {
+        throw_invalid("scale_inputs with per-joint kernels", "all joints rbf or none", "a mix");
+      }
+    }
+  }
+  if (options.standardize_targets) model.target = TargetScaling::fit(train.tau);
+  const Matrix X = model.input.apply(train.X);
+  const Matrix Y = model.target.standardise(train.tau);
+
+  std::vector<bool> grouped(static_cast<std::size_t>(N), false);
+  for (int j = 0; j < N; ++j) {
+    if (grouped[static_cast<std::size_t>(j)]) continue;
+    ExpansionPart part{Kernel(specs[static_cast<std::size_t>(j)].kernel), {}, {}, X, {}, {}};
+    for (int c = j; c < N; ++c) {
+      if (!grouped[static_cast<std::size_t>(c)] &&
+          same_kernel(specs[static_cast<std::size_t>(c)].kernel, specs[static_cast<std::size_t>(j)].kernel)) {
+        part.joints.push_back(c);
+        part.lambda.push_back(specs[static_cast<std::size_t>(c)].lambda);
+        grouped[static_cast<std::size_t>(c)] = true;
+      }
+    }
+    const PointSet points = part.kernel.prepare(X);
+    part.kernel = part.kernel.fitted_to(points);
+    Matrix targets(X.rows(), static_cast<Index>(part.joints.size()));
+    for (std::size_t c = 0; c < part.joints.size(); ++c) targets.col(static_cast<Index>(c)) = Y.col(part.joints[c]);
+    ExactFit fit = fit_exact(part.kernel, points, targets, part.lambda, options.exact);
+    if (fit.status != Status::Successful) {
+      result.status = fit.status;
+      result.message = fit.message;
+      return result;
+    }
+    part.alpha = std::move(fit.alpha);
+    model.parts.push_back(std::move(part));
+  }
+  model.finalize();
+  result.status = Status::Successful;
+  return result;
+}
+
+}  // namespace dynkern

@@ -1,0 +1,78 @@
+#include "dynkern/model/model.hpp"
+
+#include <string>
+
+#include "dynkern/core/error.hpp"
+
+namespace dynkern {
+
+void Model::finalize() {
+  if (dof < 1) throw_invalid("model dof", ">= 1", std::to_string(dof));
+  if (!input.empty() && (input.divisor.size() != 3 * dof || !(input.divisor.array() > 0.0).all() ||
+                         !input.divisor.allFinite())) {
+    throw_invalid("model input scaling", std::to_string(3 * dof) + " finite divisors > 0",
+                  std::to_string(input.divisor.size()) + " values");
+  }
+  if (!target.empty() && (target.offset.size() != dof || target.scale.size() != dof ||
+                          !target.offset.allFinite() || !target.scale.allFinite() ||
+                          !(target.scale.array() > 0.0).all())) {
+    throw_invalid("model target scaling", std::to_string(dof) + " finite offsets and scales > 0",
+                  std::to_string(target.offset.size()) + " offsets, " + std::to_string(target.scale.size()) + " scales");
+  }
+  if (parts.empty()) throw_invalid("model parts", ">= 1", "0");
+  std::vector<int> covered(static_cast<std::size_t>(dof), 0);
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    ExpansionPart& part = parts[p];
+    const std::string where = "model part " + std::to_string(p + 1);
+    if (part.kernel.dof() != dof) throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.kernel.dof()));
+    if (part.joints.empty()) throw_invalid(where + " joints", ">= 1 joint", "none");
+    for (int j : part.joints) {
+      if (j < 0 || j >= dof) throw_invalid(where + " joint", "in [0, " + std::to_string(dof) + ")", std::to_string(j));
+      ++covered[static_cast<std::size_t>(j)];
+    }
+    if (part.lambda.size() != part.joints.size()) {
+      throw_invalid(where + " lambda count", std::to_string(part.joints.size()), std::to_string(part.lambda.size()));
+    }
+    if (part.centres.cols() != 3 * dof || part.centres.rows() < 1) {
+      throw_invalid(where + " centres", "m >= 1 rows of " + std::to_string(3 * dof) + " columns",
+                    std::to_string(part.centres.rows()) + " x " + std::to_string(part.centres.cols()));
+    }
+    if (part.alpha.rows() != part.centres.rows() || part.alpha.cols() != static_cast<Index>(part.joints.size())) {
+      throw_invalid(where + " coefficients",
+                    std::to_string(part.centres.rows()) + " x " + std::to_string(part.joints.size()),
+                    std::to_string(part.alpha.rows()) + " x " + std::to_string(part.alpha.cols()));
+    }
+    if (!part.centres.allFinite() || !part.alpha.allFinite()) throw_invalid(where + " values", "finite", "NaN or Inf");
+    part.prepared = part.kernel.prepare(part.centres);
+  }
+  for (int j = 0; j < dof; ++j) {
+    if (covered[static_cast<std::size_t>(j)] != 1) {
+      throw_invalid("model joint " + std::to_string(j + 1), "predicted by exactly one part",
+                    std::to_string(covered[static_cast<std::size_t>(j)]) + " parts");
+    }
+  }
+}
+
+Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
+  if (X.cols() != 3 * dof) {
+    throw_invalid("input columns", "3N = " + std::to_string(3 * dof) + " (the model's N = " + std::to_string(dof) + ")",
+                  std::to_string(X.cols()));
+  }
+  const Matrix scaled = input.apply(X);
+  Matrix out(X.rows(), dof);
+  for (const ExpansionPart& part : parts) {
+    const PointSet points = part.kernel.prepare(scaled);
+    const Matrix f = gram_times(part.kernel, points, part.prepared, part.alpha, tiles);
+    for (std::size_t c = 0; c < part.joints.size(); ++c) out.col(part.joints[c]) = f.col(static_cast<Index>(c));
+  }
+  target.restore(out);
+  return out;
+}
+
+Index Model::centre_count() const {
+  Index m = 0;
+  for (const ExpansionPart& part : parts) m += part.centres.rows();
+  return m;
+}
+
+}  // namespace dynkern

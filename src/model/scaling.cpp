@@ -1,0 +1,63 @@
+#include "dynkern/model/scaling.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "dynkern/core/error.hpp"
+
+namespace dynkern {
+
+namespace {
+// Population standard deviation of each column; 1 where it is 0 (or not finite).
+Vector column_std_or_one(const MatrixCRef& X) {
+  Vector s(X.cols());
+  for (Index c = 0; c < X.cols(); ++c) {
+    const double mean = X.col(c).mean();
+    const double var = (X.col(c).array() - mean).square().mean();
+    const double sd = std::sqrt(var);
+    s[c] = (sd > 0.0 && std::isfinite(sd)) ? sd : 1.0;
+  }
+  return s;
+}
+}  // namespace
+
+Matrix InputScaling::apply(const MatrixCRef& X) const {
+  if (empty()) return X;
+  if (X.cols() != divisor.size()) {
+    throw_invalid("input columns", std::to_string(divisor.size()), std::to_string(X.cols()));
+  }
+  return X.array().rowwise() / divisor.transpose().array();
+}
+
+InputScaling InputScaling::fit(const MatrixCRef& X, KernelType kernel) {
+  if (X.rows() < 1 || X.cols() % 3 != 0) {
+    throw_invalid("inputs", "n >= 1 rows of 3N columns", std::to_string(X.rows()) + " x " + std::to_string(X.cols()));
+  }
+  const Index N = X.cols() / 3;
+  InputScaling s;
+  s.divisor = column_std_or_one(X);
+  if (kernel != KernelType::Rbf) s.divisor.head(N).setOnes();  // q stays in radians
+  return s;
+}
+
+Matrix TargetScaling::standardise(const MatrixCRef& tau) const {
+  if (empty()) return tau;
+  if (tau.cols() != offset.size()) throw_invalid("target columns", std::to_string(offset.size()), std::to_string(tau.cols()));
+  return (tau.rowwise() - offset.transpose()).array().rowwise() / scale.transpose().array();
+}
+
+void TargetScaling::restore(MatrixRef f) const {
+  if (empty()) return;
+  if (f.cols() != offset.size()) throw_invalid("target columns", std::to_string(offset.size()), std::to_string(f.cols()));
+  f = (f.array().rowwise() * scale.transpose().array()).rowwise() + offset.transpose().array();
+}
+
+TargetScaling TargetScaling::fit(const MatrixCRef& tau) {
+  if (tau.rows() < 1) throw_invalid("targets", ">= 1 row", "0");
+  TargetScaling s;
+  s.offset = tau.colwise().mean().transpose();
+  s.scale = column_std_or_one(tau);
+  return s;
+}
+
+}  // namespace dynkern

@@ -1,0 +1,4 @@
+if(TARGET dynkern_cli)
+  dynkern_test(test_cli test_cli.cpp)
+  add_dependencies(test_cli dynkern_cli)
+endif()

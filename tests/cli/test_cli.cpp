@@ -1,0 +1,168 @@
+// The command-line tool end to end: fit -> predict, and every bad input of the core issue.
+#include <gtest/gtest.h>
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "dynkern/io/csv.hpp"
+#include "dynkern/model/model_io.hpp"
+#include "support/cli.hpp"
+
+namespace dynkern {
+namespace {
+
+using testing::CliResult;
+using testing::run_cli;
+using testing::TempDir;
+using testing::write_text;
+
+Dataset synthetic(Index n, int N, double phase) {
+  Dataset d;
+  d.dof = N;
+  d.X.resize(n, 3 * N);
+  for (Index i = 0; i < n; ++i) {
+    for (int c = 0; c < 3 * N; ++c) d.X(i, c) = 2.5 * std::sin(phase + 0.61 * static_cast<double>(i) * (c + 1) + c);
+  }
+  d.tau = (d.X.leftCols(N).array().cos() * d.X.rightCols(N).array()).matrix();
+  return d;
+}
+
+Matrix read_predictions(const std::string& path, int N) {
+  std::istringstream in(testing::read_text(path));
+  std::string line;
+  std::getline(in, line);
+  std::string expected;
+  for (int j = 1; j <= N; ++j) expected += (j > 1 ? "," : "") + std::string("tau") + std::to_string(j);
+  EXPECT_EQ(line, expected);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::size_t pos = 0;
+    while (pos <= line.size()) {
+      const std::size_t comma = std::min(line.find(',', pos), line.size());
+      double v = 0;
+      std::from_chars(line.data() + pos, line.data() + comma, v);
+      row.push_back(v);
+      pos = comma + 1;
+    }
+    rows.push_back(row);
+  }
+  Matrix m(static_cast<Index>(rows.size()), N);
+  for (Index i = 0; i < m.rows(); ++i) {
+    EXPECT_EQ(rows[static_cast<std::size_t>(i)].size(), static_cast<std::size_t>(N));
+    for (int j = 0; j < N; ++j) m(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+  }
+  return m;
+}
+
+TEST(Cli, FitPredictRoundTrip) {
+  TempDir dir;
+  write_dataset_csv(dir.file("train.csv"), synthetic(300, 2, 0.0));
+  const Dataset test = synthetic(40, 2, 1.0);
+  write_dataset_csv(dir.file("test.csv"), test);
+  for (const char* kernel : {"pol --sigma 0.5", "rbf --sigma 2", "rbfs --sigma 2", "mkl --sigma 0.5 --sigma-rbfs 2 --delta 0.3"}) {
+    const CliResult fit = run_cli(dir, std::string("fit --data train.csv --kernel ") + kernel + " --lambda 1e-4 --model m.dkm");
+    ASSERT_EQ(fit.code, 0) << fit.err;
+    const CliResult pred = run_cli(dir, "predict --model m.dkm --data test.csv --out pred.csv");
+    ASSERT_EQ(pred.code, 0) << pred.err;
+    EXPECT_NE(pred.out.find("tau2"), std::string::npos);
+    EXPECT_NE(pred.out.find("all"), std::string::npos);
+    // The file holds exactly the library's predictions (17 significant digits round-trip).
+    const Matrix expected = load_model(dir.file("m.dkm")).predict(test.X);
+    const Matrix got = read_predictions(dir.file("pred.csv"), 2);
+    ASSERT_EQ(got.rows(), 40);
+    EXPECT_TRUE((got.array() == expected.array()).all()) << kernel;
+  }
+  // Without tau columns: predictions, no error table.
+  Dataset inputs = test;
+  inputs.tau.resize(0, 0);
+  write_dataset_csv(dir.file("inputs.csv"), inputs);
+  const CliResult pred = run_cli(dir, "predict --model m.dkm --data inputs.csv --out p2.csv");
+  ASSERT_EQ(pred.code, 0) << pred.err;
+  EXPECT_EQ(pred.out.find("all"), std::string::npos);
+  EXPECT_EQ(read_predictions(dir.file("p2.csv"), 2).rows(), 40);
+}
+
+// Runs a command that must fail: non-zero exit, one line on stderr naming the problem, no output file.
+void expect_failure(TempDir& dir, const std::string& args, const std::string& output, const std::string& message) {
+  const CliResult r = run_cli(dir, args);
+  EXPECT_NE(r.code, 0) << args;
+  EXPECT_NE(r.err.find(message), std::string::npos) << args << "\nstderr: " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file(output))) << args;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << "left behind: " << entry.path();
+  }
+}
+
+TEST(Cli, BadDataFiles) {
+  TempDir dir;
+  const std::string head = "q1,q2,qd1,qd2,qdd1,qdd2,tau1,tau2\n";
+  const std::string row = "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8\n";
+  struct Case {
+    std::string text;
+    std::string message;
+  };
+  const Case cases[] = {
+      {"q1,q2,qd1,qd2,qdd1,tau1,tau2\n0,0,0,0,0,0,0\n", "missing column 'qdd2'"},
+      {"q1,q2,qd1,qd2,qdd1,qdd2,tau1,tau2,extra\n" + row, "unknown column 'extra'"},
+      {"q1,q2,qd1,qd2,qdd1,qdd2,tau1,torque2\n" + row, "unknown column 'torque2'"},
+      {head + row + "0.1,0.2,0.3\n", "train.csv:3: short row"},
+      {head + row + "0.1,0.2,0.3,zz,0.5,0.6,0.7,0.8\n", "train.csv:3: column 'qd2': not a number ('zz')"},
+      {head + "0.1,0.2,0.3,0.4,nan,0.6,0.7,0.8\n", "train.csv:2: column 'qdd1': NaN"},
+      {head + "0.1,0.2,0.3,0.4,0.5,0.6,0.7,-inf\n", "train.csv:2: column 'tau2': infinite"},
+      {"", "empty file"},
+      {head, "no data rows"},
+      {"q1,q2,qd1,qd2,qdd1,qdd2\n0.1,0.2,0.3,0.4,0.5,0.6\n", "no torque columns"},
+  };
+  for (const Case& c : cases) {
+    write_text(dir.file("train.csv"), c.text);
+    expect_failure(dir, "fit --data train.csv --kernel rbf --sigma 1 --lambda 1e-3 --model m.dkm", "m.dkm", c.message);
+  }
+  expect_failure(dir, "fit --data nosuch.csv --kernel rbf --lambda 1e-3 --model m.dkm", "m.dkm", "cannot read 'nosuch.csv'");
+}
+
+TEST(Cli, BadParameters) {
+  TempDir dir;
+  write_dataset_csv(dir.file("train.csv"), synthetic(30, 2, 0.0));
+  const std::string fit = "fit --data train.csv --model m.dkm ";
+  expect_failure(dir, fit + "--kernel rbf --sigma 0 --lambda 1e-3", "m.dkm", "--sigma: expected a finite value > 0, got 0");
+  expect_failure(dir, fit + "--kernel pol --sigma -2 --lambda 1e-3", "m.dkm", "--sigma: expected a finite value > 0, got -2");
+  expect_failure(dir, fit + "--kernel mkl --sigma-rbfs 0 --lambda 1e-3", "m.dkm", "--sigma-rbfs");
+  expect_failure(dir, fit + "--kernel rbf --lambda -1e-3", "m.dkm", "--lambda: expected a finite value >= 0, got -0.001");
+  expect_failure(dir, fit + "--kernel mkl --delta 1.5 --lambda 1e-3", "m.dkm", "--delta: expected a value in [0, 1], got 1.5");
+  expect_failure(dir, fit + "--kernel mkl --delta -0.1 --lambda 1e-3", "m.dkm", "--delta");
+  expect_failure(dir, fit + "--kernel gauss --lambda 1e-3", "m.dkm", "kernel: expected one of pol, rbf, rbfs, mkl, got 'gauss'");
+  expect_failure(dir, fit + "--kernel rbf --lambda 1e-3,1e-2,1e-1", "m.dkm", "--lambda: expected 1 value or N = 2 values");
+  expect_failure(dir, fit + "--kernel rbf --lambda abc", "m.dkm", "--lambda");
+  expect_failure(dir, fit + "--kernel rbf --lambda 1e-3 --ignore-q 3", "m.dkm", "ignore_q");
+  // Duplicate samples make K singular: λ = 0 is a clear numerical error, not a NaN model.
+  Dataset dup = synthetic(30, 2, 0.0);
+  dup.X.row(7) = dup.X.row(3);
+  dup.tau.row(7) = dup.tau.row(3);
+  write_dataset_csv(dir.file("dup.csv"), dup);
+  expect_failure(dir, "fit --data dup.csv --model m.dkm --kernel rbf --lambda 0", "m.dkm", "increase lambda");
+}
+
+TEST(Cli, BadModelFiles) {
+  TempDir dir;
+  write_dataset_csv(dir.file("train.csv"), synthetic(30, 2, 0.0));
+  write_dataset_csv(dir.file("test3.csv"), synthetic(10, 3, 0.0));
+  ASSERT_EQ(run_cli(dir, "fit --data train.csv --kernel rbfs --sigma 2 --lambda 1e-3 --model m.dkm").code, 0);
+  const std::string good = testing::read_text(dir.file("m.dkm"));
+  const std::string predict = "predict --data train.csv --out p.csv --model ";
+  write_text(dir.file("trunc.dkm"), good.substr(0, good.size() / 2));
+  expect_failure(dir, predict + "trunc.dkm", "p.csv", "truncated");
+  std::string bad = good;
+  bad[bad.size() - 5] ^= 1;
+  write_text(dir.file("corrupt.dkm"), bad);
+  expect_failure(dir, predict + "corrupt.dkm", "p.csv", "checksum");
+  expect_failure(dir, predict + "train.csv", "p.csv", "not a dynkern model file");
+  expect_failure(dir, predict + "none.dkm", "p.csv", "cannot read 'none.dkm'");
+  expect_failure(dir, "predict --data test3.csv --out p.csv --model m.dkm", "p.csv", "N = 3 joints, but the model m.dkm has N = 2");
+}
+
+}  // namespace
+}  // namespace dynkern

@@ -1,0 +1,1 @@
+dynkern_test(test_csv test_csv.cpp)

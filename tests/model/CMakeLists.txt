@@ -1,0 +1,1 @@
+dynkern_test(test_model test_fit.cpp test_model_io.cpp)
