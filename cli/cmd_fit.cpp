@@ -1,4 +1,6 @@
 // dynkern fit: kernel ridge regression on a data-set CSV, written to a model file.
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -9,6 +11,8 @@
 #include "dynkern/io/csv.hpp"
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
+#include "dynkern/selection/cv.hpp"
+#include "progress.hpp"
 
 namespace dynkern::cli {
 
@@ -28,7 +32,44 @@ struct FitArgs {
   int threads = 0;
   long tile_size = 128;
   std::string cholesky = "recursive";
+  // cross-validation
+  int cv = 0;
+  std::string sigma_grid, sigma_rbfs_grid, delta_grid, lambda_grid;
+  std::uint64_t seed = 0;
+  std::string lambda_path = "pcg";
+  // which of the single-value options were given explicitly
+  bool has_sigma = false, has_sigma_rbfs = false, has_delta = false;
 };
+
+// Under --cv a single-value option fixes that parameter (a one-value grid).
+std::vector<double> grid_from(const std::string& grid_option, const std::string& grid_text, bool has_single,
+                              const std::string& single_option, double single) {
+  if (!grid_text.empty() && has_single) {
+    throw InvalidArgument(single_option + " and " + grid_option + " both given: use one of them");
+  }
+  if (!grid_text.empty()) return parse_number_list(grid_option, grid_text);
+  if (has_single) return {single};
+  return {};
+}
+
+void print_cv_choice(const CvResult& r, const Dataset& train, KernelType type) {
+  std::printf("cross-validation: %zu candidates, %d folds; lambda path: %d factorizations, %d CG solves (%d iterations, %d fallbacks)\n",
+              r.candidates.size(), 1 + *std::max_element(r.folds.begin(), r.folds.end()), r.path.factorizations,
+              r.path.cg_solves, r.path.cg_iterations, r.path.cg_fallbacks);
+  const bool mkl = type == KernelType::Mkl;
+  std::printf("%-6s %12s %s %12s %16s\n", "joint", "sigma", mkl ? "  sigma_rbfs        delta" : "", "lambda",
+              "validation_mse");
+  for (int j = 0; j < train.dof; ++j) {
+    const CvCandidate& c = r.candidates[static_cast<std::size_t>(r.best[static_cast<std::size_t>(j)])];
+    if (mkl) {
+      std::printf("%-6s %12.5g %12.5g %12.5g %12.5g %16.6e\n", ("tau" + std::to_string(j + 1)).c_str(), c.kernel.sigma,
+                  c.kernel.sigma_rbfs, c.kernel.delta, c.lambda, c.mse[j]);
+    } else {
+      std::printf("%-6s %12.5g  %12.5g %16.6e\n", ("tau" + std::to_string(j + 1)).c_str(), c.kernel.sigma, c.lambda,
+                  c.mse[j]);
+    }
+  }
+}
 
 void run_fit(const FitArgs& a) {
   // Check every parameter before reading any data.
@@ -40,8 +81,14 @@ void run_fit(const FitArgs& a) {
   kp.sigma = a.sigma;
   kp.sigma_rbfs = a.sigma_rbfs;
   kp.delta = a.delta;
-  const std::vector<double> lambdas = parse_number_list("--lambda", a.lambda);
-  for (double l : lambdas) require_non_negative("--lambda", l);
+  if (a.cv < 0 || a.cv == 1) throw_invalid("--cv", "a number of folds >= 2 (0 = no cross-validation)", std::to_string(a.cv));
+  std::vector<double> lambdas;
+  if (!a.lambda.empty()) {
+    lambdas = parse_number_list("--lambda", a.lambda);
+    for (double l : lambdas) require_non_negative("--lambda", l);
+  } else if (a.cv == 0) {
+    throw InvalidArgument("--lambda is required (or cross-validate with --cv K)");
+  }
   if (!a.ignore_q.empty()) kp.ignore_q = parse_int_list("--ignore-q", a.ignore_q);
   if (a.tile_size < 1) throw_invalid("--tile-size", ">= 1", std::to_string(a.tile_size));
   FitOptions options;
@@ -49,28 +96,71 @@ void run_fit(const FitArgs& a) {
   options.exact.tiles.tile_size = a.tile_size;
   options.scale_inputs = a.scale_inputs;
   options.standardize_targets = a.standardize_targets;
+  CvOptions cv;
+  if (a.cv > 0) {
+    cv.kernel = kp.type;
+    cv.ignore_q = kp.ignore_q;
+    cv.folds = a.cv;
+    cv.seed = a.seed;
+    cv.tiles = options.exact.tiles;
+    cv.lambda_path.backend = options.exact.backend;
+    cv.lambda_path.method = parse_lambda_path_method(a.lambda_path.c_str());
+    cv.grid.sigma = grid_from("--sigma-grid", a.sigma_grid, a.has_sigma, "--sigma", a.sigma);
+    cv.grid.sigma_rbfs = grid_from("--sigma-rbfs-grid", a.sigma_rbfs_grid, a.has_sigma_rbfs, "--sigma-rbfs", a.sigma_rbfs);
+    cv.grid.delta = grid_from("--delta-grid", a.delta_grid, a.has_delta, "--delta", a.delta);
+    if (!a.lambda_grid.empty() && !lambdas.empty()) throw InvalidArgument("--lambda and --lambda-grid both given: use one of them");
+    cv.grid.lambda = a.lambda_grid.empty() ? lambdas : parse_number_list("--lambda-grid", a.lambda_grid);
+    // Validate the given grids now (the empty ones get data-dependent defaults later).
+    CvGrid check = cv.grid;
+    if (check.sigma.empty()) check.sigma = {1.0};
+    if (check.sigma_rbfs.empty()) check.sigma_rbfs = {1.0};
+    if (check.delta.empty()) check.delta = {0.5};
+    if (check.lambda.empty()) check.lambda = {1.0};
+    check.validate(kp.type);
+  } else if (!a.sigma_grid.empty() || !a.sigma_rbfs_grid.empty() || !a.delta_grid.empty() || !a.lambda_grid.empty()) {
+    throw InvalidArgument("the --*-grid options need --cv K");
+  }
   apply_threads(a.threads);
 
   Stopwatch total;
   const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
   const double read_seconds = total.seconds();
   kp.dof = train.dof;
-  if (lambdas.size() != 1 && lambdas.size() != static_cast<std::size_t>(train.dof)) {
-    throw_invalid("--lambda", "1 value or N = " + std::to_string(train.dof) + " values (one per joint)",
-                  std::to_string(lambdas.size()) + " values");
-  }
-  for (std::size_t j = 0; j < lambdas.size(); ++j) options.joints.push_back({kp, lambdas[j]});
   (void)Kernel(kp);  // validates the joint selection against N before the work starts
+  if (a.cv > 0 && train.size() < a.cv) {
+    throw_invalid("--cv", "at most n = " + std::to_string(train.size()) + " folds", std::to_string(a.cv));
+  }
 
   Stopwatch fit_clock;
-  FitResult result = fit_model(train, options);
+  FitResult result;
+  CvResult cv_result;
+  if (a.cv > 0) {
+    Progress progress("cv");
+    cv.progress = [&](int done, int all) { progress.update(done, all); };
+    result = fit_model_cv(train, cv, options, &cv_result);
+    progress.finish();
+  } else {
+    if (lambdas.size() != 1 && lambdas.size() != static_cast<std::size_t>(train.dof)) {
+      throw_invalid("--lambda", "1 value or N = " + std::to_string(train.dof) + " values (one per joint)",
+                    std::to_string(lambdas.size()) + " values");
+    }
+    for (double l : lambdas) options.joints.push_back({kp, l});
+    result = fit_model(train, options);
+  }
   if (result.status != Status::Successful) throw std::runtime_error(result.message);
   const double fit_seconds = fit_clock.seconds();
   save_model(a.model, result.model);
 
-  std::printf("fit: %ld samples, N = %d, kernel %s, exact KRR, lambda %s%s%s\n", static_cast<long>(train.size()),
-              train.dof, result.model.parts.front().kernel.describe().c_str(), a.lambda.c_str(),
-              a.scale_inputs ? ", inputs scaled" : "", a.standardize_targets ? ", targets standardised" : "");
+  if (a.cv > 0) {
+    print_cv_choice(cv_result, train, kp.type);
+    std::printf("fit: %ld samples, N = %d, kernel %s, exact KRR refit with the chosen parameters per joint%s%s\n",
+                static_cast<long>(train.size()), train.dof, to_string(kp.type), a.scale_inputs ? ", inputs scaled" : "",
+                a.standardize_targets ? ", targets standardised" : "");
+  } else {
+    std::printf("fit: %ld samples, N = %d, kernel %s, exact KRR, lambda %s%s%s\n", static_cast<long>(train.size()),
+                train.dof, result.model.parts.front().kernel.describe().c_str(), a.lambda.c_str(),
+                a.scale_inputs ? ", inputs scaled" : "", a.standardize_targets ? ", targets standardised" : "");
+  }
   std::printf("time: read %.3f s, fit %.3f s, total %.3f s\n", read_seconds, fit_seconds, total.seconds());
   std::printf("model written to %s\n", a.model.c_str());
 }
@@ -82,11 +172,11 @@ void add_fit_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("fit", "Fit kernel ridge regression models (one per joint) to a data-set CSV");
   cmd->add_option("--data", args->data, "training CSV: q1..qN, qd1..qdN, qdd1..qddN, tau1..tauN")->required();
   cmd->add_option("--kernel", args->kernel, "pol | rbf | rbfs | mkl")->required();
-  cmd->add_option("--sigma", args->sigma, "sigma of pol, rbf or rbfs; mkl's pol sigma")->capture_default_str();
-  cmd->add_option("--sigma-rbfs", args->sigma_rbfs, "mkl's rbfs sigma")->capture_default_str();
-  cmd->add_option("--delta", args->delta, "mkl's weight delta in [0, 1]")->capture_default_str();
-  cmd->add_option("--lambda", args->lambda, "ridge lambda added to the Gram diagonal; one value or one per joint (a,b,...)")
-      ->required();
+  auto* sigma = cmd->add_option("--sigma", args->sigma, "sigma of pol, rbf or rbfs; mkl's pol sigma")->capture_default_str();
+  auto* sigma_rbfs = cmd->add_option("--sigma-rbfs", args->sigma_rbfs, "mkl's rbfs sigma")->capture_default_str();
+  auto* delta = cmd->add_option("--delta", args->delta, "mkl's weight delta in [0, 1]")->capture_default_str();
+  cmd->add_option("--lambda", args->lambda,
+                  "ridge lambda added to the Gram diagonal; one value or one per joint (a,b,...); required without --cv");
   cmd->add_option("--model", args->model, "output model file (.dkm)")->required();
   cmd->add_option("--ignore-q", args->ignore_q, "joints whose angle the kernel ignores, 1-based (e.g. 1)");
   cmd->add_flag("--scale-inputs", args->scale_inputs,
@@ -95,7 +185,20 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--tile-size", args->tile_size, "kernel tile size")->capture_default_str();
   cmd->add_option("--cholesky", args->cholesky, "recursive | lapack | eigen")->capture_default_str();
-  cmd->callback([args] { run_fit(*args); });
+  cmd->add_option("--cv", args->cv, "cross-validate with K folds over the grids (0 = off)")->capture_default_str();
+  cmd->add_option("--sigma-grid", args->sigma_grid, "CV grid of --sigma (a,b,...); default: see docs/guide.md");
+  cmd->add_option("--sigma-rbfs-grid", args->sigma_rbfs_grid, "CV grid of mkl's --sigma-rbfs");
+  cmd->add_option("--delta-grid", args->delta_grid, "CV grid of mkl's --delta");
+  cmd->add_option("--lambda-grid", args->lambda_grid, "CV grid of --lambda");
+  cmd->add_option("--seed", args->seed, "seed of the CV fold partition")->capture_default_str();
+  cmd->add_option("--lambda-path", args->lambda_path, "CV lambda path: pcg (one factorization preconditions CG) | refactor")
+      ->capture_default_str();
+  cmd->callback([args, sigma, sigma_rbfs, delta] {
+    args->has_sigma = sigma->count() > 0;
+    args->has_sigma_rbfs = sigma_rbfs->count() > 0;
+    args->has_delta = delta->count() > 0;
+    run_fit(*args);
+  });
 }
 
 }  // namespace dynkern::cli

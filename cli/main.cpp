@@ -1,5 +1,8 @@
 // dynkern: learn robot inverse dynamics with structured-kernel ridge regression.
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 
@@ -7,6 +10,14 @@
 #include "dynkern/core/error.hpp"
 
 int main(int argc, char** argv) {
+  // OpenMP worker threads that spin-wait between parallel regions compete with
+  // OpenBLAS's own threads on a small machine (measured: 5x slower
+  // cross-validation on 2 cores). libgomp reads its wait policy when it is
+  // loaded, so the tool re-executes itself once with a passive policy unless
+  // the user chose one (docs/design.md, "Threads").
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr && ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1) == 0) {
+    ::execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
+  }
   CLI::App app{"dynkern: learn robot inverse dynamics (q, qd, qdd -> tau) with kernel ridge regression"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("dynkern 0.1.0"));

@@ -8,7 +8,8 @@ function(dynkern_test name)
                         dynkern_warnings dynkern_arch dynkern_sanitize)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120
-    PROPERTIES ENVIRONMENT "DYNKERN_CLI=$<$<TARGET_EXISTS:dynkern_cli>:$<TARGET_FILE:dynkern_cli>>")
+    PROPERTIES ENVIRONMENT "DYNKERN_CLI=$<$<TARGET_EXISTS:dynkern_cli>:$<TARGET_FILE:dynkern_cli>>"
+               ENVIRONMENT_MODIFICATION "OMP_WAIT_POLICY=set:PASSIVE")
 endfunction()
 
 # One directory per library area (tests/<area>/ mirrors src/<area>/).

@@ -1,1 +1,1 @@
-target_sources(dynkern PRIVATE cholesky.cpp exact.cpp)
+target_sources(dynkern PRIVATE cholesky.cpp exact.cpp lambda_path.cpp)

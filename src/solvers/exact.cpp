@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "solvers/pivot_check.hpp"
+
 namespace dynkern {
 
 std::vector<double> expand_lambda(const std::vector<double>& lambda, Index outputs) {
@@ -51,7 +53,11 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
     }
     lower_is_k = false;
     work.diagonal() = diag.array() + lam[j];
-    const CholeskyInfo info = cholesky_in_place(work, options.backend);
+    CholeskyInfo info = cholesky_in_place(work, options.backend);
+    if (info.status == Status::Successful) {
+      const Index p = detail::negligible_pivot(work, diag.array() + lam[j]);
+      if (p >= 0) info = {Status::NotPositiveDefinite, p};
+    }
     if (info.status != Status::Successful) {
       fit.status = info.status;
       fit.message = "K + lambda*I is not numerically positive definite (lambda = " + format_value(lam[j]) +

@@ -92,7 +92,7 @@ TEST(ExactKrr, RecoversAFunctionInTheKernelSpace) {
   const Matrix X = random_inputs(200, N, 8);
   const Matrix Xt = random_inputs(100, N, 9);
   const PolKernel kernel(N, sigma);
-  const ExactFit fit = fit_exact(kernel, kernel.prepare(X), f(X), {1e-12});
+  const ExactFit fit = fit_exact(kernel, kernel.prepare(X), f(X), {1e-10});
   ASSERT_EQ(fit.status, Status::Successful) << fit.message;
   const Vector pred = gram_cross(kernel, kernel.prepare(Xt), kernel.prepare(X)) * fit.alpha;
   const Vector truth = f(Xt);

@@ -1,0 +1,1 @@
+target_sources(dynkern PRIVATE cv.cpp folds.cpp)
