@@ -7,6 +7,8 @@
 
 namespace dynkern::cli {
 
-void add_simulate_command(CLI::App& app);  ///< `dynkern simulate` (cmd_simulate.cpp)
+void add_fit_command(CLI::App& app);
+void add_predict_command(CLI::App& app);
+void add_simulate_command(CLI::App& app);
 
 }  // namespace dynkern::cli

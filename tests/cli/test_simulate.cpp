@@ -3,15 +3,15 @@
 // rule, thread invariance, and one-line errors that leave no file behind.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "dynkern/io/csv.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/robot_json.hpp"
+#include "support/cli.hpp"
 
 namespace fs = std::filesystem;
 
@@ -19,40 +19,17 @@ namespace {
 
 class SimulateCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const char* cli = std::getenv("DYNKERN_CLI");
-    if (cli == nullptr || *cli == '\0') GTEST_SKIP() << "DYNKERN_CLI not set";
-    cli_ = cli;
-    dir_ = fs::temp_directory_path() /
-           ("dynkern_cli_simulate_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!dir_.empty()) fs::remove_all(dir_);
-  }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string path(const std::string& name) const { return dir_.file(name); }
 
   // Runs `dynkern simulate <args>` in the test directory; returns the exit
   // status and keeps stderr.
   int run(const std::string& args) {
-    const std::string err = path("stderr.txt");
-    const std::string command = "cd '" + dir_.string() + "' && '" + cli_ + "' simulate " + args + " 2> '" + err + "'";
-    const int status = std::system(command.c_str());
-    std::ifstream in(err);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    stderr_ = ss.str();
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const dynkern::testing::CliResult r = dynkern::testing::run_cli(dir_, "simulate " + args);
+    stderr_ = r.err;
+    return r.code;
   }
 
-  std::string bytes(const std::string& name) const {
-    std::ifstream in(path(name), std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  std::string bytes(const std::string& name) const { return dynkern::testing::read_text(path(name)); }
 
   // Torques of every row recomputed from the robot file: RNEA (+ friction),
   // divided by the file's scale when `normalised`.
@@ -75,8 +52,7 @@ class SimulateCli : public ::testing::Test {
     return tau;
   }
 
-  std::string cli_;
-  fs::path dir_;
+  dynkern::testing::TempDir dir_;
   std::string stderr_;
 };
 
@@ -165,8 +141,8 @@ TEST_F(SimulateCli, TrajectoryModeStaysInItsRanges) {
 
 TEST_F(SimulateCli, BadInputGivesOneLineErrorAndNoFile) {
   const std::string ok = "--samples 10 --seed 1 ";
-  std::ofstream(path("bad.json")) << R"({"links": [{"a": 0.1, "alpha": 0, "d": 0, "mass": 1,
-      "com": [0, 0, 0], "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, 3]]}]})";
+  dynkern::testing::write_text(path("bad.json"), R"({"links": [{"a": 0.1, "alpha": 0, "d": 0, "mass": 1,
+      "com": [0, 0, 0], "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, 3]]}]})");
   const std::pair<std::string, std::string> cases[] = {
       {"--dof 0 --robot-seed 1 " + ok, "--dof: expected an integer >= 1, got 0"},
       {"--dof 2 --robot-seed 1 --samples 0 --seed 1", "--samples: expected an integer >= 1, got 0"},
@@ -192,11 +168,8 @@ TEST_F(SimulateCli, BadInputGivesOneLineErrorAndNoFile) {
     EXPECT_EQ(std::count(stderr_.begin(), stderr_.end(), '\n'), 1) << stderr_;
     EXPECT_FALSE(fs::exists(path("out.csv"))) << full;
   }
-  // Nothing but the inputs and the captured stderr is left in the directory.
-  for (const auto& entry : fs::directory_iterator(dir_)) {
-    const std::string name = entry.path().filename().string();
-    EXPECT_TRUE(name == "bad.json" || name == "stderr.txt") << name;
-  }
+  // Nothing but the input file is left in the directory.
+  EXPECT_EQ(dir_.entries(), 1u);
 }
 
 }  // namespace
