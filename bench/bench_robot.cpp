@@ -2,9 +2,15 @@
 // ChainIdSolver_RNE in the same program, and data-set generation.
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include "dynkern/core/random.hpp"
+#include "dynkern/core/threads.hpp"
+#include "dynkern/io/csv.hpp"
+#include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "robot/reference_dynamics.hpp"
@@ -73,6 +79,82 @@ void BM_Robot_KdlRne(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Robot_KdlRne)->DenseRange(1, 7);
+
+constexpr dynkern::Index kDatasetSamples = 1000000;
+
+// The whole `dynkern simulate` pipeline in memory: 10^6 states of a 7-DOF
+// robot, RNEA + friction, normalisation, Gaussian noise (argument: threads).
+void BM_Robot_Dataset(benchmark::State& state) {
+  const dynkern::RobotModel robot = dynkern::random_robot(7, 1);
+  dynkern::SimulationOptions options;
+  options.friction = true;
+  options.normalize = true;
+  options.noise = 0.05;
+  dynkern::set_num_threads(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    dynkern::SimulatedData sim = dynkern::simulate(robot, kDatasetSamples, 2, {}, options);
+    benchmark::DoNotOptimize(sim.data.tau.data());
+  }
+  dynkern::set_num_threads(0);
+  state.SetItemsProcessed(state.iterations() * kDatasetSamples);
+}
+BENCHMARK(BM_Robot_Dataset)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Reference: the same states with KDL's RNE, one thread (no friction,
+// normalisation or noise — the torques alone).
+void BM_Robot_DatasetKdl(benchmark::State& state) {
+  const dynkern::RobotModel robot = dynkern::random_robot(7, 1);
+  const KDL::Chain chain = dynkern::test::kdl_chain(robot);
+  KDL::ChainIdSolver_RNE solver(chain, dynkern::test::kdl_gravity(robot));
+  const dynkern::StateSampler sampler(7, 2, {});
+  KDL::JntArray q(7), qd(7), qdd(7), tau(7);
+  const KDL::Wrenches f_ext(7, KDL::Wrench::Zero());
+  dynkern::Matrix out(kDatasetSamples, 7);
+  for (auto _ : state) {
+    for (dynkern::Index s = 0; s < kDatasetSamples; ++s) {
+      sampler.sample(s, q.data.data(), qd.data.data(), qdd.data.data());
+      solver.CartToJnt(q, qd, qdd, f_ext, tau);
+      for (int i = 0; i < 7; ++i) out(s, i) = tau(i);
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kDatasetSamples);
+}
+BENCHMARK(BM_Robot_DatasetKdl)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Writing the 10^6-sample, 28-column data set as CSV (17 significant digits,
+// atomic), measured apart from its generation (argument: threads).
+void BM_Robot_DatasetCsv(benchmark::State& state) {
+  const dynkern::RobotModel robot = dynkern::random_robot(7, 1);
+  const dynkern::SimulatedData sim = dynkern::simulate(robot, kDatasetSamples, 2, {}, {});
+  const std::string path = (std::filesystem::temp_directory_path() / "dynkern_bench_robot.csv").string();
+  dynkern::set_num_threads(static_cast<int>(state.range(0)));
+  for (auto _ : state) dynkern::write_dataset_csv(path, sim.data);
+  dynkern::set_num_threads(0);
+  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(std::filesystem::file_size(path)) * 1e-6,
+                                              benchmark::Counter::kIsIterationInvariantRate);
+  std::remove(path.c_str());
+  state.SetItemsProcessed(state.iterations() * kDatasetSamples);
+}
+BENCHMARK(BM_Robot_DatasetCsv)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Reference: a naive single-threaded std::ofstream << loop, 17 digits.
+void BM_Robot_DatasetCsvNaive(benchmark::State& state) {
+  const dynkern::RobotModel robot = dynkern::random_robot(7, 1);
+  const dynkern::SimulatedData sim = dynkern::simulate(robot, kDatasetSamples, 2, {}, {});
+  const std::string path = (std::filesystem::temp_directory_path() / "dynkern_bench_robot_naive.csv").string();
+  for (auto _ : state) {
+    std::ofstream out(path);
+    out.precision(17);
+    for (dynkern::Index r = 0; r < kDatasetSamples; ++r) {
+      for (int c = 0; c < 21; ++c) out << sim.data.X(r, c) << ',';
+      for (int c = 0; c < 7; ++c) out << sim.data.tau(r, c) << (c < 6 ? ',' : '\n');
+    }
+  }
+  std::remove(path.c_str());
+  state.SetItemsProcessed(state.iterations() * kDatasetSamples);
+}
+BENCHMARK(BM_Robot_DatasetCsvNaive)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -7,6 +7,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/random.hpp"
 #include "dynkern/robot/rnea.hpp"
+#include "core/memory.hpp"
 #include "robot/streams.hpp"
 
 namespace dynkern {
@@ -35,9 +36,17 @@ SimulatedData simulate(const RobotModel& robot, Index n, std::uint64_t seed, con
   out.data.dof = dof;
   out.data.X.resize(n, 3 * dof);
   out.clean_tau.resize(n, dof);
+  out.data.tau.resize(n, dof);
+  // Fresh outputs of up to hundreds of MB: fewer, larger page faults.
+  for (Matrix* m : {&out.data.X, &out.clean_tau, &out.data.tau}) {
+    detail::advise_huge_pages(m->data(), static_cast<std::size_t>(m->size()) * sizeof(double));
+  }
   const std::size_t nd = static_cast<std::size_t>(dof);
   std::vector<double> peak(nd, 0.0);
+  const double sd = options.noise;
 
+  // One pass does all per-sample work: state, torques, friction, and the
+  // noise draws (stored unscaled in data.tau until the scale is known).
 #pragma omp parallel
   {
     RneaWorkspace ws(robot);
@@ -62,6 +71,10 @@ SimulatedData simulate(const RobotModel& robot, Index n, std::uint64_t seed, con
         out.clean_tau(s, i) = t;
         local_peak[static_cast<std::size_t>(i)] = std::max(local_peak[static_cast<std::size_t>(i)], std::abs(t));
       }
+      if (sd > 0.0) {
+        Rng rng(seed, robot_streams::tag(robot_streams::kNoise, static_cast<std::uint64_t>(s)));
+        for (int i = 0; i < dof; ++i) out.data.tau(s, i) = rng.normal();
+      }
     }
     // A maximum is exact, so combining in any order gives the same scale.
 #pragma omp critical(dynkern_simulate_peak)
@@ -80,18 +93,16 @@ SimulatedData simulate(const RobotModel& robot, Index n, std::uint64_t seed, con
     }
   }
 
-  out.data.tau.resize(n, dof);
-  const double sd = options.noise;
+  // Normalise, then add the noise (SPEC §4: noise after normalising).
+  for (int i = 0; i < dof; ++i) {
+    const double scale = options.normalize ? out.torque_scale[static_cast<std::size_t>(i)] : 1.0;
+    double* clean = out.clean_tau.col(i).data();
+    double* noisy = out.data.tau.col(i).data();
 #pragma omp parallel for schedule(static)
-  for (Index s = 0; s < n; ++s) {
-    if (options.normalize) {
-      for (int i = 0; i < dof; ++i) out.clean_tau(s, i) /= out.torque_scale[static_cast<std::size_t>(i)];
-    }
-    if (sd > 0.0) {
-      Rng rng(seed, robot_streams::tag(robot_streams::kNoise, static_cast<std::uint64_t>(s)));
-      for (int i = 0; i < dof; ++i) out.data.tau(s, i) = out.clean_tau(s, i) + sd * rng.normal();
-    } else {
-      for (int i = 0; i < dof; ++i) out.data.tau(s, i) = out.clean_tau(s, i);
+    for (Index s = 0; s < n; ++s) {
+      const double c = options.normalize ? clean[s] / scale : clean[s];
+      clean[s] = c;
+      noisy[s] = sd > 0.0 ? c + sd * noisy[s] : c;
     }
   }
   return out;
