@@ -2,6 +2,7 @@
 // ChainIdSolver_RNE in the same program, and data-set generation.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "robot/reference_dynamics.hpp"
+#include "robot/trig.hpp"
 
 namespace {
 
@@ -79,6 +81,35 @@ void BM_Robot_KdlRne(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Robot_KdlRne)->DenseRange(1, 7);
+
+// The joint trigonometry of one 7/8-joint RNEA call: the simulator's own
+// vectorised sincos against the C library's sin and cos.
+void BM_Robot_JointTrig(benchmark::State& state) {
+  const bool own = state.range(0) == 1;
+  alignas(64) double x[8 * kPool];
+  dynkern::Rng rng(5);
+  for (double& v : x) v = rng.uniform(-4.0, 4.0);
+  alignas(64) double s[8], c[8];
+  int k = 0;
+  for (auto _ : state) {
+    const double* a = x + 8 * k;
+    if (own) {
+      dynkern::detail::sincos_array(a, 8, s, c);
+    } else {
+      for (int i = 0; i < 8; ++i) {
+        s[i] = std::sin(a[i]);
+        c[i] = std::cos(a[i]);
+      }
+    }
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(c);
+    benchmark::ClobberMemory();
+    k = (k + 1) % kPool;
+  }
+  state.SetLabel(own ? "dynkern sincos, 8 angles" : "libm sin+cos, 8 angles");
+  state.SetItemsProcessed(state.iterations() * 8);
+}
+BENCHMARK(BM_Robot_JointTrig)->Arg(1)->Arg(0);
 
 constexpr dynkern::Index kDatasetSamples = 1000000;
 

@@ -8,6 +8,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "robot/streams.hpp"
+#include "robot/trig.hpp"
 
 namespace dynkern {
 
@@ -45,7 +46,9 @@ RobotModel random_robot(int dof, std::uint64_t seed, const RandomRobotOptions& o
     link.mass = options.mass.draw(rng);
     // Origin i−1 seen from frame i is −p* = −(a, d sin α, d cos α); the link
     // lies in the box spanned by it and origin i (0), widened by the margin.
-    const double p[3] = {link.a, link.d * std::sin(link.alpha), link.d * std::cos(link.alpha)};
+    double sa = 0.0, ca = 0.0;
+    detail::sincos(link.alpha, sa, ca);
+    const double p[3] = {link.a, link.d * sa, link.d * ca};
     for (int k = 0; k < 3; ++k) {
       const Range box{std::min(-p[k], 0.0) - options.com_margin, std::max(-p[k], 0.0) + options.com_margin};
       link.com(k) = box.draw(rng);
@@ -63,10 +66,13 @@ RobotModel random_robot(int dof, std::uint64_t seed, const RandomRobotOptions& o
     const double two_pi = 2.0 * std::numbers::pi;
     const double r1 = std::sqrt(1.0 - u1);
     const double r2 = std::sqrt(u1);
-    const double qx = r1 * std::sin(two_pi * u2);
-    const double qy = r1 * std::cos(two_pi * u2);
-    const double qz = r2 * std::sin(two_pi * u3);
-    const double qw = r2 * std::cos(two_pi * u3);
+    double s2 = 0.0, c2 = 0.0, s3 = 0.0, c3 = 0.0;
+    detail::sincos(two_pi * u2, s2, c2);
+    detail::sincos(two_pi * u3, s3, c3);
+    const double qx = r1 * s2;
+    const double qy = r1 * c2;
+    const double qz = r2 * s3;
+    const double qw = r2 * c3;
     Eigen::Matrix3d rot;
     rot << 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw),  //
         2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw),     //

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "dynkern/core/error.hpp"
+#include "robot/trig.hpp"
 
 namespace dynkern {
 
@@ -25,9 +26,33 @@ inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
 inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 
-// Per-link scratch: cos θ, sin θ, link force F (3), link moment N about the
-// frame origin (3).
-constexpr int kStride = 8;
+// Workspace layout: per link the force F (3) and the moment N about the
+// frame origin (3); then θ, sin θ, cos θ for all joints, each padded to a
+// multiple of the trig block; then two N-vectors for `mass_matrix`.
+constexpr int kStride = 6;
+
+int padded(int dof) { return (dof + detail::kTrigBlock - 1) / detail::kTrigBlock * detail::kTrigBlock; }
+
+struct Layout {
+  double* links;
+  double* theta;
+  double* sin;
+  double* cos;
+  double* unit;
+  double* column;
+};
+
+Layout layout(double* buf, int dof) {
+  const int p = padded(dof);
+  Layout l{};
+  l.links = buf;
+  l.theta = buf + kStride * dof;
+  l.sin = l.theta + p;
+  l.cos = l.sin + p;
+  l.unit = l.cos + p;
+  l.column = l.unit + dof;
+  return l;
+}
 
 inline V3 load(const double* p) { return {p[0], p[1], p[2]}; }
 inline void store(double* p, V3 v) {
@@ -56,20 +81,18 @@ inline V3 inertia_times(const RneaLinkConstants& k, V3 v) {
           k.ixz * v.x + k.iyz * v.y + k.izz * v.z};
 }
 
-void joint_trig(const RobotModel& model, const double* q, double* buf) {
+// sin and cos of every joint angle q_i + θ_i at once (vectorised blocks).
+void joint_trig(const RobotModel& model, const double* q, const Layout& l) {
   const int n = model.dof();
-  for (int i = 0; i < n; ++i) {
-    const double theta = q[i] + model.constants(i).theta_offset;
-    buf[kStride * i] = std::cos(theta);
-    buf[kStride * i + 1] = std::sin(theta);
-  }
+  for (int i = 0; i < n; ++i) l.theta[i] = q[i] + model.constants(i).theta_offset;
+  detail::sincos_array(l.theta, padded(n), l.sin, l.cos);
 }
 
 // The recursion proper, with the joint trigonometry already in `buf`.
 // Velocity = false drops every ω term (q̇ = 0); Gravity = false starts from a
 // base at rest instead of one accelerating upwards by −g.
 template <bool Velocity, bool Gravity>
-void newton_euler(const RobotModel& model, double* buf, const double* qd, const double* qdd, double* tau) {
+void newton_euler(const RobotModel& model, const Layout& lay, const double* qd, const double* qdd, double* tau) {
   const int n = model.dof();
   V3 w{0.0, 0.0, 0.0};   // angular velocity of the previous link, its frame
   V3 wd{0.0, 0.0, 0.0};  // angular acceleration
@@ -80,9 +103,9 @@ void newton_euler(const RobotModel& model, double* buf, const double* qd, const 
   }
   for (int i = 0; i < n; ++i) {
     const RneaLinkConstants& k = model.constants(i);
-    double* b = buf + kStride * i;
-    const double c = b[0];
-    const double s = b[1];
+    double* b = lay.links + kStride * i;
+    const double c = lay.cos[i];
+    const double s = lay.sin[i];
     // Add joint i's rotation about z of frame i−1, then change to frame i.
     V3 w1 = w;
     V3 wd1{wd.x, wd.y, wd.z + qdd[i]};
@@ -108,8 +131,8 @@ void newton_euler(const RobotModel& model, double* buf, const double* qd, const 
       force = k.mass * vd + cross(wd, h);
       moment = inertia_times(k, wd) + cross(h, vd);
     }
-    store(b + 2, force);
-    store(b + 5, moment);
+    store(b, force);
+    store(b + 3, moment);
   }
   // Backward: f = force on link i from link i−1 (frame i), m = moment about
   // origin i−1 (on joint i's axis).
@@ -117,14 +140,15 @@ void newton_euler(const RobotModel& model, double* buf, const double* qd, const 
   V3 m{0.0, 0.0, 0.0};
   for (int i = n - 1; i >= 0; --i) {
     const RneaLinkConstants& k = model.constants(i);
-    const double* b = buf + kStride * i;
-    V3 fi = load(b + 2);
-    V3 ni = load(b + 5);
+    const double* b = lay.links + kStride * i;
+    V3 fi = load(b);
+    V3 ni = load(b + 3);
     if (i + 1 < n) {
       const RneaLinkConstants& kc = model.constants(i + 1);
-      const double* bc = buf + kStride * (i + 1);
-      fi = fi + rotate_out_of(bc[0], bc[1], kc.cos_alpha, kc.sin_alpha, f);
-      ni = ni + rotate_out_of(bc[0], bc[1], kc.cos_alpha, kc.sin_alpha, m);
+      const double cc = lay.cos[i + 1];
+      const double sc = lay.sin[i + 1];
+      fi = fi + rotate_out_of(cc, sc, kc.cos_alpha, kc.sin_alpha, f);
+      ni = ni + rotate_out_of(cc, sc, kc.cos_alpha, kc.sin_alpha, m);
     }
     f = fi;
     m = ni + cross(V3{k.px, k.py, k.pz}, fi);
@@ -147,17 +171,15 @@ void check_size(const char* name, Index size, int dof) {
 }  // namespace
 
 RneaWorkspace::RneaWorkspace(int dof) : dof_(dof < 0 ? 0 : dof) {
-  // Link scratch, then two N-vectors for `mass_matrix` (unit acceleration,
-  // torque column).
-  buffer_.assign(static_cast<std::size_t>(kStride * dof_ + 2 * dof_), 0.0);
+  buffer_.assign(static_cast<std::size_t>(kStride * dof_ + 3 * padded(dof_) + 2 * dof_), 0.0);
 }
 
 void rnea(const RobotModel& model, RneaWorkspace& ws, const double* q, const double* qd, const double* qdd,
           double* tau) {
   check_workspace(model, ws);
-  double* buf = ws.data();
-  joint_trig(model, q, buf);
-  newton_euler<true, true>(model, buf, qd, qdd, tau);
+  const Layout l = layout(ws.data(), model.dof());
+  joint_trig(model, q, l);
+  newton_euler<true, true>(model, l, qd, qdd, tau);
 }
 
 void rnea(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& q, const VectorCRef& qd,
@@ -175,11 +197,10 @@ void gravity_torques(const RobotModel& model, RneaWorkspace& ws, const VectorCRe
   check_size("q", q.size(), n);
   check_size("tau", tau.size(), n);
   check_workspace(model, ws);
-  double* buf = ws.data();
-  double* zero = buf + kStride * n;
-  for (int i = 0; i < n; ++i) zero[i] = 0.0;
-  joint_trig(model, q.data(), buf);
-  newton_euler<false, true>(model, buf, nullptr, zero, tau.data());
+  const Layout l = layout(ws.data(), n);
+  for (int i = 0; i < n; ++i) l.unit[i] = 0.0;
+  joint_trig(model, q.data(), l);
+  newton_euler<false, true>(model, l, nullptr, l.unit, tau.data());
 }
 
 void bias_torques(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& q, const VectorCRef& qd,
@@ -189,11 +210,10 @@ void bias_torques(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& 
   check_size("qd", qd.size(), n);
   check_size("tau", tau.size(), n);
   check_workspace(model, ws);
-  double* buf = ws.data();
-  double* zero = buf + kStride * n;
-  for (int i = 0; i < n; ++i) zero[i] = 0.0;
-  joint_trig(model, q.data(), buf);
-  newton_euler<true, false>(model, buf, qd.data(), zero, tau.data());
+  const Layout l = layout(ws.data(), n);
+  for (int i = 0; i < n; ++i) l.unit[i] = 0.0;
+  joint_trig(model, q.data(), l);
+  newton_euler<true, false>(model, l, qd.data(), l.unit, tau.data());
 }
 
 void mass_matrix(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& q, MatrixRef m) {
@@ -204,16 +224,14 @@ void mass_matrix(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& q
                   std::to_string(m.rows()) + " x " + std::to_string(m.cols()));
   }
   check_workspace(model, ws);
-  double* buf = ws.data();
-  double* unit = buf + kStride * n;
-  double* column = unit + n;
-  for (int i = 0; i < n; ++i) unit[i] = 0.0;
-  joint_trig(model, q.data(), buf);
+  const Layout l = layout(ws.data(), n);
+  for (int i = 0; i < n; ++i) l.unit[i] = 0.0;
+  joint_trig(model, q.data(), l);
   for (int j = 0; j < n; ++j) {
-    unit[j] = 1.0;
-    newton_euler<false, false>(model, buf, nullptr, unit, column);
-    unit[j] = 0.0;
-    for (int i = 0; i < n; ++i) m(i, j) = column[i];
+    l.unit[j] = 1.0;
+    newton_euler<false, false>(model, l, nullptr, l.unit, l.column);
+    l.unit[j] = 0.0;
+    for (int i = 0; i < n; ++i) m(i, j) = l.column[i];
   }
 }
 

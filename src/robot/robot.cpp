@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dynkern/core/error.hpp"
+#include "robot/trig.hpp"
 
 namespace dynkern {
 
@@ -30,8 +31,7 @@ std::string format_triple(double x, double y, double z) {
 
 RneaLinkConstants derive_constants(const LinkParameters& link) {
   RneaLinkConstants k{};
-  k.cos_alpha = std::cos(link.alpha);
-  k.sin_alpha = std::sin(link.alpha);
+  detail::sincos(link.alpha, k.sin_alpha, k.cos_alpha);
   k.px = link.a;
   k.py = link.d * k.sin_alpha;
   k.pz = link.d * k.cos_alpha;

@@ -7,6 +7,7 @@
 
 #include "dynkern/core/error.hpp"
 #include "robot/streams.hpp"
+#include "robot/trig.hpp"
 
 namespace dynkern {
 
@@ -97,8 +98,8 @@ void StateSampler::sample(Index s, double* q, double* qd, double* qdd) const {
     double p = centre_[joint], v = 0.0, a = 0.0;
     for (int h = 0; h < h_count; ++h) {
       const double arg = terms[h].omega * time + terms[h].phase;
-      const double sn = std::sin(arg);
-      const double cs = std::cos(arg);
+      double sn = 0.0, cs = 0.0;
+      detail::sincos(arg, sn, cs);
       const double aw = terms[h].amplitude * terms[h].omega;
       p += terms[h].amplitude * sn;
       v += aw * cs;

@@ -17,3 +17,7 @@ dynkern_test(test_robot_sampling test_sampling.cpp)
 dynkern_test(test_robot_dataset test_dataset.cpp)
 
 dynkern_test(test_robot_pol_end_to_end test_pol_end_to_end.cpp)
+
+# White-box test of the private trig kernels: compiled like src/robot/.
+dynkern_test(test_robot_trig test_trig.cpp)
+target_compile_options(test_robot_trig PRIVATE -ffp-contract=off)
