@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/rnea.hpp"
+#include "core/memory.hpp"
 #include "robot/reference_dynamics.hpp"
 #include "robot/trig.hpp"
 
@@ -112,6 +114,23 @@ void BM_Robot_JointTrig(benchmark::State& state) {
 BENCHMARK(BM_Robot_JointTrig)->Arg(1)->Arg(0);
 
 constexpr dynkern::Index kDatasetSamples = 1000000;
+
+// First touch of a fresh 280 MB block (the size of a 10^6-sample 7-DOF
+// data set with its clean torques), one byte per 4 KiB page, without (0) and
+// with (1) the huge-page hint `simulate` gives its outputs.
+void BM_Robot_FirstTouch(benchmark::State& state) {
+  const std::size_t bytes = static_cast<std::size_t>(kDatasetSamples) * 35 * sizeof(double);
+  for (auto _ : state) {
+    auto* p = static_cast<char*>(std::malloc(bytes));
+    if (state.range(0) == 1) dynkern::detail::advise_huge_pages(p, bytes);
+    for (std::size_t i = 0; i < bytes; i += 4096) p[i] = 1;
+    benchmark::DoNotOptimize(p);
+    std::free(p);
+  }
+  state.SetLabel(state.range(0) == 1 ? "MADV_HUGEPAGE" : "plain malloc");
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(bytes));
+}
+BENCHMARK(BM_Robot_FirstTouch)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // The whole `dynkern simulate` pipeline in memory: 10^6 states of a 7-DOF
 // robot, RNEA + friction, normalisation, Gaussian noise (argument: threads).
