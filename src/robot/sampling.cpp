@@ -43,39 +43,48 @@ StateSampler::StateSampler(int dof, std::uint64_t seed, const StateSampling& sam
   if (dof < 1) throw_invalid("dof", "an integer >= 1", std::to_string(dof));
   sampling_.validate();
   if (sampling_.mode != SamplingMode::Trajectory) return;
+  // Precompute the parameters of a moderate number of trajectories; beyond
+  // that (e.g. one trajectory per sample) each sample redraws its own from the
+  // same stream, so the states are the same either way.
+  const std::size_t per_trajectory = static_cast<std::size_t>(dof) * static_cast<std::size_t>(sampling_.trajectory.harmonics);
+  if (static_cast<std::size_t>(sampling_.trajectory.count) * per_trajectory > kPrecomputeLimit) return;
+  const std::size_t n = static_cast<std::size_t>(dof);
+  centre_.resize(static_cast<std::size_t>(sampling_.trajectory.count) * n);
+  terms_.resize(static_cast<std::size_t>(sampling_.trajectory.count) * per_trajectory);
+  for (int k = 0; k < sampling_.trajectory.count; ++k) {
+    draw_trajectory(k, terms_.data() + static_cast<std::size_t>(k) * per_trajectory, centre_.data() + static_cast<std::size_t>(k) * n);
+  }
+}
+
+void StateSampler::draw_trajectory(int k, Sinusoid* terms, double* centres) const {
   const TrajectoryOptions& t = sampling_.trajectory;
   const int h_count = t.harmonics;
   const double half_width = 0.5 * sampling_.q.width();
   const double qd_max = std::min(-sampling_.qd.lo, sampling_.qd.hi);
   const double qdd_max = std::min(-sampling_.qdd.lo, sampling_.qdd.hi);
   const double two_pi = 2.0 * std::numbers::pi;
-  centre_.resize(static_cast<std::size_t>(t.count) * static_cast<std::size_t>(dof));
-  terms_.resize(centre_.size() * static_cast<std::size_t>(h_count));
-  for (int k = 0; k < t.count; ++k) {
-    Rng rng(seed, robot_streams::tag(robot_streams::kTrajectory, static_cast<std::uint64_t>(k)));
-    for (int i = 0; i < dof; ++i) {
-      const std::size_t joint = static_cast<std::size_t>(k) * static_cast<std::size_t>(dof) + static_cast<std::size_t>(i);
-      Sinusoid* terms = terms_.data() + joint * static_cast<std::size_t>(h_count);
-      double sum_a = 0.0, sum_v = 0.0, sum_acc = 0.0;
-      for (int h = 0; h < h_count; ++h) {
-        const double f = t.band.draw(rng);
-        const double phase = Range{0.0, two_pi}.draw(rng);
-        const double raw = Range{0.5, 1.0}.draw(rng);
-        const double omega = two_pi * f;
-        terms[h] = {raw, omega, phase};
-        sum_a += raw;
-        sum_v += raw * omega;
-        sum_acc += raw * omega * omega;
-      }
-      const double scale = std::min({half_width / sum_a, qd_max / sum_v, qdd_max / sum_acc});
-      double reach = 0.0;
-      for (int h = 0; h < h_count; ++h) {
-        terms[h].amplitude *= scale;
-        reach += terms[h].amplitude;
-      }
-      reach = std::min(reach, half_width);
-      centre_[joint] = Range{sampling_.q.lo + reach, sampling_.q.hi - reach}.draw(rng);
+  Rng rng(seed_, robot_streams::tag(robot_streams::kTrajectory, static_cast<std::uint64_t>(k)));
+  for (int i = 0; i < dof_; ++i) {
+    Sinusoid* joint = terms + static_cast<std::size_t>(i) * static_cast<std::size_t>(h_count);
+    double sum_a = 0.0, sum_v = 0.0, sum_acc = 0.0;
+    for (int h = 0; h < h_count; ++h) {
+      const double f = t.band.draw(rng);
+      const double phase = Range{0.0, two_pi}.draw(rng);
+      const double raw = Range{0.5, 1.0}.draw(rng);
+      const double omega = two_pi * f;
+      joint[h] = {raw, omega, phase};
+      sum_a += raw;
+      sum_v += raw * omega;
+      sum_acc += raw * omega * omega;
     }
+    const double scale = std::min({half_width / sum_a, qd_max / sum_v, qdd_max / sum_acc});
+    double reach = 0.0;
+    for (int h = 0; h < h_count; ++h) {
+      joint[h].amplitude *= scale;
+      reach += joint[h].amplitude;
+    }
+    reach = std::min(reach, half_width);
+    centres[i] = Range{sampling_.q.lo + reach, sampling_.q.hi - reach}.draw(rng);
   }
 }
 
@@ -92,18 +101,32 @@ void StateSampler::sample(Index s, double* q, double* qd, double* qdd) const {
   const Index k = s % t.count;
   const double time = static_cast<double>(s / t.count) / t.rate;
   const int h_count = t.harmonics;
+  const std::size_t per_trajectory = static_cast<std::size_t>(n) * static_cast<std::size_t>(h_count);
+  const Sinusoid* terms = nullptr;
+  const double* centres = nullptr;
+  std::vector<Sinusoid> own_terms;
+  std::vector<double> own_centres;
+  if (!terms_.empty()) {
+    terms = terms_.data() + static_cast<std::size_t>(k) * per_trajectory;
+    centres = centre_.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(n);
+  } else {
+    own_terms.resize(per_trajectory);
+    own_centres.resize(static_cast<std::size_t>(n));
+    draw_trajectory(static_cast<int>(k), own_terms.data(), own_centres.data());
+    terms = own_terms.data();
+    centres = own_centres.data();
+  }
   for (int i = 0; i < n; ++i) {
-    const std::size_t joint = static_cast<std::size_t>(k) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i);
-    const Sinusoid* terms = terms_.data() + joint * static_cast<std::size_t>(h_count);
-    double p = centre_[joint], v = 0.0, a = 0.0;
+    const Sinusoid* joint = terms + static_cast<std::size_t>(i) * static_cast<std::size_t>(h_count);
+    double p = centres[i], v = 0.0, a = 0.0;
     for (int h = 0; h < h_count; ++h) {
-      const double arg = terms[h].omega * time + terms[h].phase;
+      const double arg = joint[h].omega * time + joint[h].phase;
       double sn = 0.0, cs = 0.0;
       detail::sincos(arg, sn, cs);
-      const double aw = terms[h].amplitude * terms[h].omega;
-      p += terms[h].amplitude * sn;
+      const double aw = joint[h].amplitude * joint[h].omega;
+      p += joint[h].amplitude * sn;
       v += aw * cs;
-      a -= aw * terms[h].omega * sn;
+      a -= aw * joint[h].omega * sn;
     }
     q[i] = p;
     qd[i] = v;

@@ -165,6 +165,25 @@ TEST(TrajectorySampling, InterleavesTrajectories) {
   EXPECT_GT(std::abs(x(1, 0) - x(0, 0)), 2e-3);
 }
 
+TEST(TrajectorySampling, ManyTrajectoriesAreDrawnPerSampleWithTheSameResult) {
+  // 7 joints × 5 harmonics × 8000 trajectories exceeds what the sampler
+  // keeps, so it redraws each trajectory's parameters per sample; trajectory
+  // k must be the same as when fewer trajectories are kept: with K = 8000
+  // sample s = k is trajectory k at t = 0 — compare with K = 8 for k < 8.
+  StateSampling many;
+  many.mode = SamplingMode::Trajectory;
+  many.trajectory.count = 8000;
+  StateSampling few = many;
+  few.trajectory.count = 8;
+  const Matrix a = dynkern::sample_states(7, 16000, 5, many);
+  const Matrix b = dynkern::sample_states(7, 8, 5, few);
+  EXPECT_EQ(Matrix(a.topRows(8)), b);
+  // And sample 8000 + k is trajectory k one step later.
+  const Matrix c = dynkern::sample_states(7, 16, 5, few);
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(a.row(8000 + k), c.row(8 + k));
+  expect_in_ranges(a, 7, many, 1e-12);
+}
+
 TEST(Sampling, RejectsInvalidOptions) {
   auto error = [](const StateSampling& s, int dof = 2, dynkern::Index n = 10) {
     try {

@@ -11,8 +11,8 @@ namespace dynkern {
 
 /// The interval [lo, hi] (units of the quantity it bounds).
 struct Range {
-  double lo = 0.0;
-  double hi = 0.0;
+  double lo = 0.0;  ///< lower bound
+  double hi = 0.0;  ///< upper bound
 
   /// Throws `InvalidArgument` naming `name` unless lo and hi are finite and
   /// lo ≤ hi (lo < hi when `allow_point` is false).
@@ -20,6 +20,7 @@ struct Range {
   /// A uniform draw in [lo, hi) (exactly `lo` when lo = hi); one call of
   /// `rng.uniform()` either way, so draw sequences do not depend on widths.
   double draw(Rng& rng) const;
+  /// hi − lo.
   double width() const { return hi - lo; }
 };
 

@@ -26,6 +26,7 @@ class RneaWorkspace {
   /// Workspace sized for `model`.
   explicit RneaWorkspace(const RobotModel& model) : RneaWorkspace(model.dof()) {}
 
+  /// The number of joints the workspace serves.
   int dof() const { return dof_; }
   /// Raw scratch storage (layout private to src/robot/rnea.cpp).
   double* data() { return buffer_.data(); }

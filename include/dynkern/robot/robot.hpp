@@ -74,6 +74,7 @@ class RobotModel {
 
   /// N, the number of joints.
   int dof() const { return static_cast<int>(links_.size()); }
+  /// The links, joint 1 first.
   const std::vector<LinkParameters>& links() const { return links_; }
   /// Link i, 0-based.
   const LinkParameters& link(int i) const { return links_[static_cast<std::size_t>(i)]; }

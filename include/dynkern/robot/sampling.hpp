@@ -4,6 +4,7 @@
 /// i.i.d. uniform draws, or smooth trajectories made of sums of sinusoids
 /// whose q̇ and q̈ are their exact derivatives.
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -41,7 +42,7 @@ struct TrajectoryOptions {
 
 /// The distribution of the states.
 struct StateSampling {
-  SamplingMode mode = SamplingMode::Uniform;
+  SamplingMode mode = SamplingMode::Uniform;       ///< uniform (default) or trajectories
   Range q{-3.141592653589793, 3.141592653589793};  ///< joint positions (rad), default [−π, π]
   Range qd{-2.0, 2.0};                              ///< joint velocities (rad/s), default ±2
   Range qdd{-4.0, 4.0};                             ///< joint accelerations (rad/s²), default ±4
@@ -59,13 +60,15 @@ struct StateSampling {
 /// set of m samples is the first m rows of any larger set of the same seed.
 /// Uniform mode: sample s draws q_1..q_N, q̇_1..q̇_N, q̈_1..q̈_N in that order
 /// from `Rng` stream s of the seed. Trajectory mode: trajectory k's
-/// parameters come from its own stream. Thread-safe (const).
+/// parameters come from its own stream (kept for up to 2^18 sinusoids in
+/// all, redrawn per sample beyond that). Thread-safe (const).
 class StateSampler {
  public:
   /// Validates `sampling` (see `StateSampling::validate`) and `dof` ≥ 1, and
   /// draws the trajectory parameters. O(N·H·K).
   StateSampler(int dof, std::uint64_t seed, const StateSampling& sampling);
 
+  /// N, the number of joints of each state.
   int dof() const { return dof_; }
   /// Writes sample s: N values each to q (rad), qd (rad/s), qdd (rad/s²).
   /// O(N) uniform, O(N·H) trajectory.
@@ -75,10 +78,15 @@ class StateSampler {
   struct Sinusoid {
     double amplitude, omega, phase;  // A, 2πf (rad/s), φ
   };
+  // Trajectories whose parameters are kept (count·N·H sinusoids at most).
+  static constexpr std::size_t kPrecomputeLimit = std::size_t{1} << 18;
+  // Trajectory k's N·H sinusoids and N centres, from its own stream.
+  void draw_trajectory(int k, Sinusoid* terms, double* centres) const;
+
   int dof_;
   std::uint64_t seed_;
   StateSampling sampling_;
-  std::vector<double> centre_;    // [k·N + i]
+  std::vector<double> centre_;    // [k·N + i], empty when drawn per sample
   std::vector<Sinusoid> terms_;   // [(k·N + i)·H + h]
 };
 
