@@ -23,7 +23,7 @@ std::string format_duration(double s) {
 
 Progress::Progress(std::string label) : label_(std::move(label)), tty_(::isatty(STDERR_FILENO) == 1) {}
 
-void Progress::update(long done, long total) {
+void Progress::update(long done, long total, const std::string& detail) {
   if (total <= 0) return;
   const double fraction = std::clamp(static_cast<double>(done) / static_cast<double>(total), 0.0, 1.0);
   const double elapsed = clock_.seconds();
@@ -35,15 +35,16 @@ void Progress::update(long done, long total) {
     const int filled = static_cast<int>(fraction * width);
     std::string bar(static_cast<std::size_t>(filled), '#');
     bar.resize(width, '.');
-    std::fprintf(stderr, "\r%s [%s] %3d%% %ld/%ld elapsed %s eta %s   ", label_.c_str(), bar.c_str(),
-                 static_cast<int>(fraction * 100), done, total, format_duration(elapsed).c_str(), eta.c_str());
+    std::fprintf(stderr, "\r%s [%s] %3d%% %ld/%ld elapsed %s eta %s %-30.30s", label_.c_str(), bar.c_str(),
+                 static_cast<int>(fraction * 100), done, total, format_duration(elapsed).c_str(), eta.c_str(),
+                 detail.c_str());
     drawn_ = true;
   } else {
     const int decile = static_cast<int>(fraction * 10);
     if (decile == last_decile_) return;
     last_decile_ = decile;
-    std::fprintf(stderr, "%s %3d%% %ld/%ld elapsed %s eta %s\n", label_.c_str(), decile * 10, done, total,
-                 format_duration(elapsed).c_str(), eta.c_str());
+    std::fprintf(stderr, "%s %3d%% %ld/%ld elapsed %s eta %s %s\n", label_.c_str(), decile * 10, done, total,
+                 format_duration(elapsed).c_str(), eta.c_str(), detail.c_str());
   }
   std::fflush(stderr);
 }

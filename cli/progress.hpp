@@ -12,7 +12,7 @@ class Progress {
  public:
   explicit Progress(std::string label);
   /// Reports `done` of `total` units.
-  void update(long done, long total);
+  void update(long done, long total, const std::string& detail = "");
   /// Ends the line (on a terminal).
   void finish();
 

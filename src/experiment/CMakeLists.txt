@@ -1,0 +1,1 @@
+target_sources(dynkern PRIVATE experiment.cpp)
