@@ -1,4 +1,6 @@
 if(TARGET dynkern_cli)
   dynkern_test(test_cli test_cli.cpp)
   add_dependencies(test_cli dynkern_cli)
+  dynkern_test(test_cli_simulate test_simulate.cpp)
+  add_dependencies(test_cli_simulate dynkern_cli)
 endif()

@@ -1,0 +1,161 @@
+// Robot simulator benchmarks: inverse dynamics per call against KDL's
+// ChainIdSolver_RNE in the same program, and data-set generation.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "dynkern/core/random.hpp"
+#include "dynkern/core/threads.hpp"
+#include "dynkern/io/csv.hpp"
+#include "dynkern/robot/dataset.hpp"
+#include "dynkern/robot/random_robot.hpp"
+#include "dynkern/robot/rnea.hpp"
+#include "robot/reference_dynamics.hpp"
+
+namespace {
+
+// A pool of random states, cycled through so that branch predictors and
+// caches see realistic inputs (not one repeated state).
+struct States {
+  int dof;
+  int count;
+  std::vector<double> q, qd, qdd;
+  States(int n, int m) : dof(n), count(m), q(n * m), qd(n * m), qdd(n * m) {
+    dynkern::Rng rng(12345);
+    for (int i = 0; i < n * m; ++i) {
+      q[i] = rng.uniform(-3.14159, 3.14159);
+      qd[i] = rng.uniform(-2.0, 2.0);
+      qdd[i] = rng.uniform(-4.0, 4.0);
+    }
+  }
+};
+
+constexpr int kPool = 256;
+
+void BM_Robot_Rnea(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const dynkern::RobotModel robot = dynkern::random_robot(n, 1);
+  dynkern::RneaWorkspace ws(robot);
+  const States s(n, kPool);
+  std::vector<double> tau(n);
+  int k = 0;
+  for (auto _ : state) {
+    const int o = n * k;
+    dynkern::rnea(robot, ws, s.q.data() + o, s.qd.data() + o, s.qdd.data() + o, tau.data());
+    benchmark::DoNotOptimize(tau.data());
+    benchmark::ClobberMemory();
+    k = (k + 1) % kPool;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Robot_Rnea)->DenseRange(1, 7);
+
+void BM_Robot_KdlRne(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const dynkern::RobotModel robot = dynkern::random_robot(n, 1);
+  const KDL::Chain chain = dynkern::test::kdl_chain(robot);
+  KDL::ChainIdSolver_RNE solver(chain, dynkern::test::kdl_gravity(robot));
+  const States s(n, kPool);
+  std::vector<KDL::JntArray> q(kPool, KDL::JntArray(n)), qd(kPool, KDL::JntArray(n)), qdd(kPool, KDL::JntArray(n));
+  for (int k = 0; k < kPool; ++k) {
+    for (int i = 0; i < n; ++i) {
+      q[k](i) = s.q[n * k + i];
+      qd[k](i) = s.qd[n * k + i];
+      qdd[k](i) = s.qdd[n * k + i];
+    }
+  }
+  KDL::JntArray tau(n);
+  const KDL::Wrenches f_ext(static_cast<std::size_t>(n), KDL::Wrench::Zero());
+  int k = 0;
+  for (auto _ : state) {
+    solver.CartToJnt(q[k], qd[k], qdd[k], f_ext, tau);
+    benchmark::DoNotOptimize(tau.data.data());
+    benchmark::ClobberMemory();
+    k = (k + 1) % kPool;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Robot_KdlRne)->DenseRange(1, 7);
+
+constexpr dynkern::Index kDatasetSamples = 1000000;
+
+// The whole `dynkern simulate` pipeline in memory: 10^6 states of a 7-DOF
+// robot, RNEA + friction, normalisation, Gaussian noise (argument: threads).
+void BM_Robot_Dataset(benchmark::State& state) {
+  const dynkern::RobotModel robot = dynkern::random_robot(7, 1);
+  dynkern::SimulationOptions options;
+  options.friction = true;
+  options.normalize = true;
+  options.noise = 0.05;
+  dynkern::set_num_threads(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    dynkern::SimulatedData sim = dynkern::simulate(robot, kDatasetSamples, 2, {}, options);
+    benchmark::DoNotOptimize(sim.data.tau.data());
+  }
+  dynkern::set_num_threads(0);
+  state.SetItemsProcessed(state.iterations() * kDatasetSamples);
+}
+BENCHMARK(BM_Robot_Dataset)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Reference: the same states with KDL's RNE, one thread (no friction,
+// normalisation or noise — the torques alone).
+void BM_Robot_DatasetKdl(benchmark::State& state) {
+  const dynkern::RobotModel robot = dynkern::random_robot(7, 1);
+  const KDL::Chain chain = dynkern::test::kdl_chain(robot);
+  KDL::ChainIdSolver_RNE solver(chain, dynkern::test::kdl_gravity(robot));
+  const dynkern::StateSampler sampler(7, 2, {});
+  KDL::JntArray q(7), qd(7), qdd(7), tau(7);
+  const KDL::Wrenches f_ext(7, KDL::Wrench::Zero());
+  dynkern::Matrix out(kDatasetSamples, 7);
+  for (auto _ : state) {
+    for (dynkern::Index s = 0; s < kDatasetSamples; ++s) {
+      sampler.sample(s, q.data.data(), qd.data.data(), qdd.data.data());
+      solver.CartToJnt(q, qd, qdd, f_ext, tau);
+      for (int i = 0; i < 7; ++i) out(s, i) = tau(i);
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kDatasetSamples);
+}
+BENCHMARK(BM_Robot_DatasetKdl)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Writing the 10^6-sample, 28-column data set as CSV (17 significant digits,
+// atomic), measured apart from its generation (argument: threads).
+void BM_Robot_DatasetCsv(benchmark::State& state) {
+  const dynkern::RobotModel robot = dynkern::random_robot(7, 1);
+  const dynkern::SimulatedData sim = dynkern::simulate(robot, kDatasetSamples, 2, {}, {});
+  const std::string path = (std::filesystem::temp_directory_path() / "dynkern_bench_robot.csv").string();
+  dynkern::set_num_threads(static_cast<int>(state.range(0)));
+  for (auto _ : state) dynkern::write_dataset_csv(path, sim.data);
+  dynkern::set_num_threads(0);
+  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(std::filesystem::file_size(path)) * 1e-6,
+                                              benchmark::Counter::kIsIterationInvariantRate);
+  std::remove(path.c_str());
+  state.SetItemsProcessed(state.iterations() * kDatasetSamples);
+}
+BENCHMARK(BM_Robot_DatasetCsv)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Reference: a naive single-threaded std::ofstream << loop, 17 digits.
+void BM_Robot_DatasetCsvNaive(benchmark::State& state) {
+  const dynkern::RobotModel robot = dynkern::random_robot(7, 1);
+  const dynkern::SimulatedData sim = dynkern::simulate(robot, kDatasetSamples, 2, {}, {});
+  const std::string path = (std::filesystem::temp_directory_path() / "dynkern_bench_robot_naive.csv").string();
+  for (auto _ : state) {
+    std::ofstream out(path);
+    out.precision(17);
+    for (dynkern::Index r = 0; r < kDatasetSamples; ++r) {
+      for (int c = 0; c < 21; ++c) out << sim.data.X(r, c) << ',';
+      for (int c = 0; c < 7; ++c) out << sim.data.tau(r, c) << (c < 6 ? ',' : '\n');
+    }
+  }
+  std::remove(path.c_str());
+  state.SetItemsProcessed(state.iterations() * kDatasetSamples);
+}
+BENCHMARK(BM_Robot_DatasetCsvNaive)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
