@@ -1,0 +1,135 @@
+// The experiment pipeline on a tiny configuration: files, columns, determinism and resuming.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "dynkern/experiment/experiment.hpp"
+#include "support/cli.hpp"
+#include "support/temp_dir.hpp"
+
+namespace dynkern {
+namespace {
+
+using testing::read_text;
+using testing::TempDir;
+
+ExperimentConfig tiny() {
+  ExperimentConfig c;
+  c.dofs = {1, 2};
+  c.robots = 1;
+  c.train = 90;
+  c.test = 40;
+  for (CvGrid& g : c.grids) {
+    g.sigma = {1.0, 8.0};
+    g.lambda = {1e-8, 1e-3};
+  }
+  c.grids[static_cast<int>(KernelType::Mkl)].sigma = {1.0};
+  c.grids[static_cast<int>(KernelType::Mkl)].sigma_rbfs = {8.0};
+  c.grids[static_cast<int>(KernelType::Mkl)].delta = {0.5};
+  return c;
+}
+
+std::string first_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+bool same_results(const ResultRow& a, const ResultRow& b) {
+  return a.condition == b.condition && a.dof == b.dof && a.robot == b.robot && a.kernel == b.kernel &&
+         a.variant == b.variant && a.rms == b.rms && a.pe == b.pe && a.rms_clean == b.rms_clean &&
+         a.pe_clean == b.pe_clean && a.sigma == b.sigma && a.lambda == b.lambda;
+}
+
+TEST(Experiment, WritesEveryFileWithTheRightColumns) {
+  TempDir dir;
+  const auto rows = run_experiment(tiny(), dir.path().string());
+  EXPECT_EQ(rows.size(), 2u * 2u * 4u);  // conditions × dofs × kernels
+  std::string header;
+  for (const auto& c : result_columns()) header += (header.empty() ? "" : ",") + c;
+  EXPECT_EQ(first_line(dir.file("results.csv")), header);
+  for (const char* col : {"condition", "dof", "robot", "kernel", "rms", "pe", "rms_clean", "pe_clean", "sigma",
+                          "lambda", "fit_seconds", "predict_us_per_sample", "variant"}) {
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  }
+  EXPECT_NE(first_line(dir.file("summary.csv")).find("rms_mean"), std::string::npos);
+  EXPECT_NE(read_text(dir.file("summary.md")).find("friction-noise: RMS"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir.file("config.json")));
+  // The rows read back as written; the ideal rows' clean and noisy errors coincide (no noise).
+  const auto back = read_results(dir.file("results.csv"));
+  ASSERT_EQ(back.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_TRUE(same_results(back[i], rows[i])) << i;
+    if (rows[i].condition == Condition::Ideal) EXPECT_EQ(rows[i].rms, rows[i].rms_clean);
+    EXPECT_EQ(rows[i].lambda.size(), static_cast<std::size_t>(rows[i].dof));
+    EXPECT_GT(rows[i].rms, 0.0);
+  }
+}
+
+TEST(Experiment, ResumingKeepsFinishedRowsAndRecomputesOnlyMissingOnes) {
+  TempDir dir;
+  const auto original = run_experiment(tiny(), dir.path().string());
+  // Mark a finished row (a resumed run must keep it as it is) and drop another (it must be recomputed).
+  std::ifstream in(dir.file("results.csv"));
+  std::string line;
+  std::getline(in, line);
+  std::string csv = line + "\n";
+  for (int row = 1; std::getline(in, line); ++row) {
+    if (row == 2) continue;  // dropped
+    if (row == 1) {
+      std::vector<std::string> f;
+      std::stringstream s(line);
+      for (std::string item; std::getline(s, item, ',');) f.push_back(item);
+      for (int c = 5; c <= 8; ++c) f[static_cast<std::size_t>(c)] = "123";  // rms, pe, rms_clean, pe_clean
+      line.clear();
+      for (std::size_t c = 0; c < f.size(); ++c) line += (c ? "," : "") + f[c];
+    }
+    csv += line + "\n";
+  }
+  testing::write_text(dir.file("results.csv"), csv);
+  const auto resumed = run_experiment(tiny(), dir.path().string());
+  ASSERT_EQ(resumed.size(), original.size());
+  int marked = 0;
+  for (std::size_t i = 0; i < resumed.size(); ++i) {
+    if (resumed[i].rms == 123.0) {
+      ++marked;
+      continue;
+    }
+    // Every other row, including the recomputed one, equals the original bit for bit.
+    EXPECT_TRUE(same_results(resumed[i], original[i])) << i;
+  }
+  EXPECT_EQ(marked, 1);
+}
+
+TEST(Experiment, RefusesADirectoryOfAnotherConfiguration) {
+  TempDir dir;
+  ExperimentConfig c = tiny();
+  c.dofs = {1};
+  c.kernels = {KernelType::Rbfs};
+  run_experiment(c, dir.path().string());
+  c.train = 91;
+  EXPECT_THROW(run_experiment(c, dir.path().string()), InvalidArgument);
+  // More DOFs or kernels with the same settings extend the run instead.
+  c.train = 90;
+  c.kernels = {KernelType::Rbfs, KernelType::Pol};
+  EXPECT_EQ(run_experiment(c, dir.path().string()).size(), 4u);
+}
+
+TEST(Experiment, CommandWritesTablesAndPlots) {
+  TempDir dir;
+  const auto r = testing::run_cli(dir, "experiment --dof 1 --robots 1 --train 60 --test 20 --kernels pol,rbfs --out run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"results.csv", "summary.csv", "summary.md", "fig1_ideal.png", "fig2_friction_noise.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.file(std::string("run/") + f))) << f;
+  }
+  EXPECT_NE(r.out.find("summary.md"), std::string::npos);
+  const auto bad = testing::run_cli(dir, "experiment --preset huge --out run2");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("preset: expected quick or paper, got 'huge'"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace dynkern
