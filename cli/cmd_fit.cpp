@@ -52,22 +52,30 @@ std::vector<double> grid_from(const std::string& grid_option, const std::string&
   return {};
 }
 
-void print_cv_choice(const CvResult& r, const Dataset& train, KernelType type) {
+std::string joint_list(const std::vector<int>& v) {
+  if (v.empty()) return "-";
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + std::to_string(v[i]);
+  return s;
+}
+
+void print_cv_choice(const CvResult& r, const Dataset& train, KernelType type, bool show_ignore) {
   std::printf("cross-validation: %zu candidates, %d folds; lambda path: %d factorizations, %d CG solves (%d iterations, %d fallbacks)\n",
               r.candidates.size(), 1 + *std::max_element(r.folds.begin(), r.folds.end()), r.path.factorizations,
               r.path.cg_solves, r.path.cg_iterations, r.path.cg_fallbacks);
   const bool mkl = type == KernelType::Mkl;
-  std::printf("%-6s %12s %s %12s %16s\n", "joint", "sigma", mkl ? "  sigma_rbfs        delta" : "", "lambda",
-              "validation_mse");
+  std::printf("%-6s %12s %s %12s %16s%s\n", "joint", "sigma", mkl ? "  sigma_rbfs        delta" : "", "lambda",
+              "validation_mse", show_ignore ? "  ignore_q" : "");
   for (int j = 0; j < train.dof; ++j) {
     const CvCandidate& c = r.candidates[static_cast<std::size_t>(r.best[static_cast<std::size_t>(j)])];
     if (mkl) {
-      std::printf("%-6s %12.5g %12.5g %12.5g %12.5g %16.6e\n", ("tau" + std::to_string(j + 1)).c_str(), c.kernel.sigma,
+      std::printf("%-6s %12.5g %12.5g %12.5g %12.5g %16.6e", ("tau" + std::to_string(j + 1)).c_str(), c.kernel.sigma,
                   c.kernel.sigma_rbfs, c.kernel.delta, c.lambda, c.mse[j]);
     } else {
-      std::printf("%-6s %12.5g  %12.5g %16.6e\n", ("tau" + std::to_string(j + 1)).c_str(), c.kernel.sigma, c.lambda,
+      std::printf("%-6s %12.5g  %12.5g %16.6e", ("tau" + std::to_string(j + 1)).c_str(), c.kernel.sigma, c.lambda,
                   c.mse[j]);
     }
+    std::printf("%s\n", show_ignore ? ("  " + joint_list(c.kernel.ignore_q)).c_str() : "");
   }
 }
 
@@ -89,7 +97,9 @@ void run_fit(const FitArgs& a) {
   } else if (a.cv == 0) {
     throw InvalidArgument("--lambda is required (or cross-validate with --cv K)");
   }
-  if (!a.ignore_q.empty()) kp.ignore_q = parse_int_list("--ignore-q", a.ignore_q);
+  const bool auto_ignore = a.ignore_q == "auto";
+  if (auto_ignore && a.cv == 0) throw InvalidArgument("--ignore-q auto needs --cv K (cross-validation decides it)");
+  if (!a.ignore_q.empty() && !auto_ignore) kp.ignore_q = parse_int_list("--ignore-q", a.ignore_q);
   if (a.tile_size < 1) throw_invalid("--tile-size", ">= 1", std::to_string(a.tile_size));
   FitOptions options;
   options.exact.backend = parse_cholesky_backend(a.cholesky.c_str());
@@ -99,7 +109,7 @@ void run_fit(const FitArgs& a) {
   CvOptions cv;
   if (a.cv > 0) {
     cv.kernel = kp.type;
-    cv.ignore_q = kp.ignore_q;
+    cv.ignore_q_options = auto_ignore ? std::vector<std::vector<int>>{{}, {1}} : std::vector<std::vector<int>>{kp.ignore_q};
     cv.folds = a.cv;
     cv.seed = a.seed;
     cv.tiles = options.exact.tiles;
@@ -152,7 +162,7 @@ void run_fit(const FitArgs& a) {
   save_model(a.model, result.model);
 
   if (a.cv > 0) {
-    print_cv_choice(cv_result, train, kp.type);
+    print_cv_choice(cv_result, train, kp.type, auto_ignore);
     std::printf("fit: %ld samples, N = %d, kernel %s, exact KRR refit with the chosen parameters per joint%s%s\n",
                 static_cast<long>(train.size()), train.dof, to_string(kp.type), a.scale_inputs ? ", inputs scaled" : "",
                 a.standardize_targets ? ", targets standardised" : "");
@@ -178,7 +188,7 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--lambda", args->lambda,
                   "ridge lambda added to the Gram diagonal; one value or one per joint (a,b,...); required without --cv");
   cmd->add_option("--model", args->model, "output model file (.dkm)")->required();
-  cmd->add_option("--ignore-q", args->ignore_q, "joints whose angle the kernel ignores, 1-based (e.g. 1)");
+  cmd->add_option("--ignore-q", args->ignore_q, "joints whose angle the kernel ignores, 1-based (e.g. 1); auto: CV tries with and without q1");
   cmd->add_flag("--scale-inputs", args->scale_inputs,
                 "divide qd, qdd (rbf: also q) columns by their training standard deviation");
   cmd->add_flag("--standardize-targets", args->standardize_targets, "learn (tau - mean) / std per joint");

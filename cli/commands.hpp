@@ -11,5 +11,6 @@ void add_fit_command(CLI::App& app);
 void add_predict_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);
+void add_check_invariance_command(CLI::App& app);
 
 }  // namespace dynkern::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   dynkern::cli::add_predict_command(app);
   dynkern::cli::add_simulate_command(app);
   dynkern::cli::add_experiment_command(app);
+  dynkern::cli::add_check_invariance_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -382,7 +382,7 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
           }
           CvOptions o;
           o.kernel = k;
-          if (v == KernelVariant::Invariant) o.ignore_q = {1};
+          if (v == KernelVariant::Invariant) o.ignore_q_options = {{1}};
           o.grid = config.grids[static_cast<std::size_t>(k)];
           o.folds = config.folds;
           o.seed = fold_seed;

@@ -1,1 +1,1 @@
-target_sources(dynkern PRIVATE cv.cpp folds.cpp)
+target_sources(dynkern PRIVATE cv.cpp folds.cpp invariance.cpp)

@@ -154,36 +154,42 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
   if (Y.rows() != n) throw_invalid("targets rows", std::to_string(n), std::to_string(Y.rows()));
   if (Y.cols() < 1) throw_invalid("targets", ">= 1 column", "0");
   if (!X.allFinite() || !Y.allFinite()) throw_invalid("training data", "finite values", "NaN or Inf");
-  const JointSelection joints(N, o.ignore_q);
+  if (o.ignore_q_options.empty()) throw_invalid("ignore_q options", "at least one joint selection", "none");
+  std::vector<JointSelection> selections;
+  for (const auto& ignored : o.ignore_q_options) selections.emplace_back(N, ignored);
   CvResult result;
-  result.grid = o.grid.with_defaults(o.kernel, X, joints);
+  // The grids come from the first selection (for rbf/rbfs the median
+  // heuristic of its features) and serve every selection.
+  result.grid = o.grid.with_defaults(o.kernel, X, selections.front());
   result.grid.validate(o.kernel);
   result.folds = kfold_assignment(n, o.folds, o.seed);
   const CvGrid& g = result.grid;
 
   // Kernel configurations (everything but λ), in a fixed order.
   std::vector<KernelParams> configs;
-  KernelParams base;
-  base.type = o.kernel;
-  base.dof = N;
-  base.ignore_q = joints.ignored();
-  if (o.kernel == KernelType::Mkl) {
-    for (double sp : g.sigma) {
-      for (double sr : g.sigma_rbfs) {
-        for (double d : g.delta) {
-          KernelParams p = base;
-          p.sigma = sp;
-          p.sigma_rbfs = sr;
-          p.delta = d;
-          configs.push_back(p);
+  for (const JointSelection& joints : selections) {
+    KernelParams base;
+    base.type = o.kernel;
+    base.dof = N;
+    base.ignore_q = joints.ignored();
+    if (o.kernel == KernelType::Mkl) {
+      for (double sp : g.sigma) {
+        for (double sr : g.sigma_rbfs) {
+          for (double d : g.delta) {
+            KernelParams p = base;
+            p.sigma = sp;
+            p.sigma_rbfs = sr;
+            p.delta = d;
+            configs.push_back(p);
+          }
         }
       }
-    }
-  } else {
-    for (double s : g.sigma) {
-      KernelParams p = base;
-      p.sigma = s;
-      configs.push_back(p);
+    } else {
+      for (double s : g.sigma) {
+        KernelParams p = base;
+        p.sigma = s;
+        configs.push_back(p);
+      }
     }
   }
   const std::size_t nl = g.lambda.size();
@@ -198,10 +204,6 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
   }
   const int total_units = static_cast<int>(configs.size()) * o.folds;
   int done_units = 0;
-
-  // Features do not depend on σ: prepare once (pol and rbfs share the layout).
-  const Kernel any(configs.front());
-  const PointSet points = any.prepare(X);
 
   Matrix krr;
   Matrix kfr;
@@ -250,21 +252,24 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
     }
   };
 
-  if (o.kernel == KernelType::Mkl) {
-    std::size_t config = 0;
-    for (double sp : g.sigma) {
-      const PolKernel pol(N, sp, joints);
-      const Matrix kp = gram_symmetric(pol, points, o.tiles);
-      const Vector dp = kp.diagonal();
-      for (double sr : g.sigma_rbfs) {
-        const Matrix kr = gram_symmetric(RbfsKernel(N, sr, joints), points, o.tiles);
-        for (double d : g.delta) evaluate(config++, kp, &dp, &kr, d);
+  std::size_t config = 0;
+  for (const JointSelection& joints : selections) {
+    // Features do not depend on σ: prepare once per selection (pol and rbfs share the layout).
+    const PointSet points = Kernel(configs[config]).prepare(X);
+    if (o.kernel == KernelType::Mkl) {
+      for (double sp : g.sigma) {
+        const Matrix kp = gram_symmetric(PolKernel(N, sp, joints), points, o.tiles);
+        const Vector dp = kp.diagonal();
+        for (double sr : g.sigma_rbfs) {
+          const Matrix kr = gram_symmetric(RbfsKernel(N, sr, joints), points, o.tiles);
+          for (double d : g.delta) evaluate(config++, kp, &dp, &kr, d);
+        }
       }
-    }
-  } else {
-    for (std::size_t c = 0; c < configs.size(); ++c) {
-      const Matrix kk = gram_symmetric(Kernel(configs[c]), points, o.tiles);
-      evaluate(c, kk, nullptr, nullptr, 0.0);
+    } else {
+      for (std::size_t c = 0; c < g.sigma.size(); ++c, ++config) {
+        const Matrix kk = gram_symmetric(Kernel(configs[config]), points, o.tiles);
+        evaluate(config, kk, nullptr, nullptr, 0.0);
+      }
     }
   }
 
@@ -308,7 +313,7 @@ FitResult fit_model_cv(const Dataset& train, const CvOptions& cv, const FitOptio
     for (int j = 0; j < train.dof; ++j) {
       const CvCandidate& c = r.candidates[static_cast<std::size_t>(r.best[static_cast<std::size_t>(j)])];
       nlohmann::json e = {{"joint", j + 1}, {"sigma", c.kernel.sigma}, {"lambda", c.lambda},
-                          {"validation_mse", c.mse[j]}};
+                          {"ignore_q", c.kernel.ignore_q}, {"validation_mse", c.mse[j]}};
       if (c.kernel.type == KernelType::Mkl) {
         e["sigma_rbfs"] = c.kernel.sigma_rbfs;
         e["delta"] = c.kernel.delta;

@@ -42,7 +42,10 @@ struct CvGrid {
 /// Options of `cross_validate`.
 struct CvOptions {
   KernelType kernel = KernelType::Rbfs;
-  std::vector<int> ignore_q;  ///< 1-based joints whose angle the kernel ignores
+  /// The joint selections tried, each a list of 1-based joints whose angle
+  /// the kernel ignores; every output picks the best over all of them.
+  /// Default: one selection, all angles used. `--ignore-q auto` is {{}, {1}}.
+  std::vector<std::vector<int>> ignore_q_options = {{}};
   CvGrid grid;
   int folds = 3;
   std::uint64_t seed = 0;     ///< fold partition seed
