@@ -99,7 +99,7 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_option("--test", args->test, "test samples per robot (overrides the preset)");
   cmd->add_option("--conditions", args->conditions, "ideal,friction-noise (default both)");
   cmd->add_option("--kernels", args->kernels, "pol,rbf,rbfs,mkl (default all)");
-  cmd->add_option("--variants", args->variants, "paper,invariant (invariant: the kernels ignoring q1)");
+  cmd->add_option("--variants", args->variants, "paper,invariant (default both; invariant: the kernels ignoring q1)");
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
   auto* seed = cmd->add_option("--seed", args->seed, "seed of robots, states, noise and folds (default 1)");
   cmd->add_option("--out", args->out, "output directory (resumed when it holds an interrupted run)")->required();

@@ -37,7 +37,7 @@ std::string join(const std::vector<double>& v) {
   std::string s;
   char buffer[32];
   for (std::size_t i = 0; i < v.size(); ++i) {
-    std::snprintf(buffer, sizeof buffer, "%.6g", v[i]);
+    std::snprintf(buffer, sizeof buffer, "%.17g", v[i]);  // exact: a resumed run inherits σ from these
     s += (i ? ";" : "") + std::string(buffer);
   }
   return s;
@@ -91,6 +91,34 @@ Stats stats_of(const std::vector<double>& v) {
   for (double x : v) s.sd += (x - s.mean) * (x - s.mean);
   s.sd = v.size() > 1 ? std::sqrt(s.sd / static_cast<double>(v.size() - 1)) : 0.0;
   return s;
+}
+
+// The most frequent value (ties: the first seen) of `values[first, last)`.
+double mode_of(const std::vector<double>& values, std::size_t first, std::size_t last) {
+  double best = values[first];
+  int best_count = 0;
+  for (std::size_t i = first; i < last; ++i) {
+    int count = 0;
+    for (std::size_t j = first; j < last; ++j) count += values[j] == values[i];
+    if (count > best_count) {
+      best_count = count;
+      best = values[i];
+    }
+  }
+  return best;
+}
+
+// The σ values an mkl search inherits from a pol or rbfs search: each
+// condition's most frequent choice over its joints.
+std::vector<double> inherited_sigmas(const std::vector<JointSpec>& chosen, int dof) {
+  std::vector<double> sig;
+  for (const JointSpec& s : chosen) sig.push_back(s.kernel.sigma);
+  std::vector<double> out;
+  for (std::size_t c0 = 0; c0 < sig.size(); c0 += static_cast<std::size_t>(dof)) {
+    const double m = mode_of(sig, c0, c0 + static_cast<std::size_t>(dof));
+    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+  }
+  return out;
 }
 
 }  // namespace
@@ -371,12 +399,28 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
       Matrix Y(X.rows(), N * static_cast<Index>(sets.size()));
       for (std::size_t c = 0; c < sets.size(); ++c) Y.middleCols(static_cast<Index>(c) * N, N) = sets[c].train.data.tau;
 
-      for (KernelType k : config.kernels) {
+      // pol and rbfs run before mkl: an mkl search without its own σ grids
+      // inherits their choices (docs/results.md, "Grids").
+      std::vector<KernelType> kernels = config.kernels;
+      std::sort(kernels.begin(), kernels.end());
+      std::map<std::pair<int, int>, std::vector<double>> inherited;  // (kernel, variant) → σ values
+      for (KernelType k : kernels) {
         for (KernelVariant v : config.variants) {
           ++units;
           const std::string what = "N=" + std::to_string(N) + " robot " + std::to_string(robot) + " " + to_string(k) +
                                    (config.variants.size() > 1 ? std::string(" ") + to_string(v) : "");
           if (unit_done(k, v)) {
+            // What an mkl search inherits from this finished unit, rebuilt from its rows.
+            std::vector<double> sig;
+            for (Condition c : config.conditions) {
+              for (const ResultRow& r : rows) {
+                if (key_of(r) == Key{static_cast<int>(c), N, robot, static_cast<int>(k), static_cast<int>(v)}) {
+                  const double m = mode_of(r.sigma, 0, r.sigma.size());
+                  if (std::find(sig.begin(), sig.end(), m) == sig.end()) sig.push_back(m);
+                }
+              }
+            }
+            inherited[{static_cast<int>(k), static_cast<int>(v)}] = sig;
             if (progress) progress(units, total, what + " (done before)");
             continue;
           }
@@ -384,12 +428,19 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
           o.kernel = k;
           if (v == KernelVariant::Invariant) o.ignore_q_options = {{1}};
           o.grid = config.grids[static_cast<std::size_t>(k)];
+          if (k == KernelType::Mkl) {
+            const auto pol = inherited.find({static_cast<int>(KernelType::Pol), static_cast<int>(v)});
+            const auto rbfs = inherited.find({static_cast<int>(KernelType::Rbfs), static_cast<int>(v)});
+            if (o.grid.sigma.empty() && pol != inherited.end()) o.grid.sigma = pol->second;
+            if (o.grid.sigma_rbfs.empty() && rbfs != inherited.end()) o.grid.sigma_rbfs = rbfs->second;
+          }
           o.folds = config.folds;
           o.seed = fold_seed;
           const auto t0 = Clock::now();
           const CvResult cv = cross_validate(X, Y, o);
           const double cv_seconds = since(t0);
           const std::vector<JointSpec> chosen = cv.chosen();
+          inherited[{static_cast<int>(k), static_cast<int>(v)}] = inherited_sigmas(chosen, N);
           for (std::size_t c = 0; c < sets.size(); ++c) {
             if (done.count({static_cast<int>(config.conditions[c]), N, robot, static_cast<int>(k), static_cast<int>(v)})) continue;
             FitOptions fo;

@@ -25,8 +25,8 @@ ExperimentConfig tiny() {
     g.sigma = {1.0, 8.0};
     g.lambda = {1e-8, 1e-3};
   }
-  c.grids[static_cast<int>(KernelType::Mkl)].sigma = {1.0};
-  c.grids[static_cast<int>(KernelType::Mkl)].sigma_rbfs = {8.0};
+  // mkl inherits its σ values from the pol and rbfs searches of the same unit.
+  c.grids[static_cast<int>(KernelType::Mkl)].sigma = {};
   c.grids[static_cast<int>(KernelType::Mkl)].delta = {0.5};
   return c;
 }
@@ -47,7 +47,7 @@ bool same_results(const ResultRow& a, const ResultRow& b) {
 TEST(Experiment, WritesEveryFileWithTheRightColumns) {
   TempDir dir;
   const auto rows = run_experiment(tiny(), dir.path().string());
-  EXPECT_EQ(rows.size(), 2u * 2u * 4u);  // conditions × dofs × kernels
+  EXPECT_EQ(rows.size(), 2u * 2u * 4u * 2u);  // conditions × dofs × kernels × variants
   std::string header;
   for (const auto& c : result_columns()) header += (header.empty() ? "" : ",") + c;
   EXPECT_EQ(first_line(dir.file("results.csv")), header);
@@ -78,7 +78,7 @@ TEST(Experiment, ResumingKeepsFinishedRowsAndRecomputesOnlyMissingOnes) {
   std::getline(in, line);
   std::string csv = line + "\n";
   for (int row = 1; std::getline(in, line); ++row) {
-    if (row == 2) continue;  // dropped
+    if (row == 7) continue;  // dropped: ideal, N = 1, mkl (paper), whose σ grid is inherited from finished rows
     if (row == 1) {
       std::vector<std::string> f;
       std::stringstream s(line);
@@ -115,7 +115,7 @@ TEST(Experiment, RefusesADirectoryOfAnotherConfiguration) {
   // More DOFs or kernels with the same settings extend the run instead.
   c.train = 90;
   c.kernels = {KernelType::Rbfs, KernelType::Pol};
-  EXPECT_EQ(run_experiment(c, dir.path().string()).size(), 4u);
+  EXPECT_EQ(run_experiment(c, dir.path().string()).size(), 8u);
 }
 
 TEST(Experiment, CommandWritesTablesAndPlots) {

@@ -41,7 +41,7 @@ struct ExperimentConfig {
   Index test = 2000;              ///< test samples per robot
   std::vector<Condition> conditions = {Condition::Ideal, Condition::FrictionNoise};
   std::vector<KernelType> kernels = {KernelType::Pol, KernelType::Rbf, KernelType::Rbfs, KernelType::Mkl};
-  std::vector<KernelVariant> variants = {KernelVariant::Paper};
+  std::vector<KernelVariant> variants = {KernelVariant::Paper, KernelVariant::Invariant};
   std::uint64_t seed = 1;         ///< everything (robots, states, noise, folds) derives from it
   int folds = 3;
   double noise = 0.05;            ///< noise sd on normalised torques (friction-noise condition)
