@@ -1,6 +1,7 @@
 #include "kernels/features.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace dynkern::detail {
 
@@ -10,6 +11,34 @@ void resize_features(PointSet& out, Index n, Index d) {
 }
 }  // namespace
 
+void check_inputs(const MatrixCRef& X, int dof, const char* who) {
+  if (X.cols() != 3 * dof) {
+    throw_invalid(std::string(who) + " input columns", "3N = " + std::to_string(3 * dof),
+                  std::to_string(X.cols()));
+  }
+  if (!X.allFinite()) {
+    for (Index c = 0; c < X.cols(); ++c) {
+      for (Index r = 0; r < X.rows(); ++r) {
+        if (!std::isfinite(X(r, c))) {
+          throw_invalid(std::string(who) + " input (row " + std::to_string(r) + ", column " + std::to_string(c) + ")",
+                        "a finite value", format_value(X(r, c)));
+        }
+      }
+    }
+  }
+}
+
+void check_sigma(double sigma, const char* name) {
+  if (!(sigma > 0.0) || !std::isfinite(sigma)) throw_invalid(name, "a finite value > 0", format_value(sigma));
+}
+
+void check_dof(int dof, const JointSelection& joints) {
+  if (dof < 1) throw_invalid("dof", ">= 1", std::to_string(dof));
+  if (joints.dof() != dof) {
+    throw_invalid("joint selection dof", std::to_string(dof), std::to_string(joints.dof()));
+  }
+}
+
 void trig_features(const MatrixCRef& X, const JointSelection& joints, PointSet& out) {
   const int N = joints.dof();
   const int na = joints.active_count();
@@ -17,9 +46,12 @@ void trig_features(const MatrixCRef& X, const JointSelection& joints, PointSet& 
   resize_features(out, n, 2 * na + 2 * N);
   for (int a = 0; a < na; ++a) {
     const Index q = joints.active()[static_cast<std::size_t>(a)];
+    double* c = out.features.col(a).data();
+    double* s = out.features.col(na + a).data();
+    const double* x = X.col(q).data();
     for (Index i = 0; i < n; ++i) {
-      out.features(i, a) = std::cos(X(i, q));
-      out.features(i, na + a) = std::sin(X(i, q));
+      c[i] = std::cos(x[i]);
+      s[i] = std::sin(x[i]);
     }
   }
   out.features.middleCols(2 * na, 2 * N) = X.rightCols(2 * N);
@@ -31,23 +63,6 @@ void raw_features(const MatrixCRef& X, const JointSelection& joints, PointSet& o
   resize_features(out, X.rows(), na + 2 * N);
   for (int a = 0; a < na; ++a) out.features.col(a) = X.col(joints.active()[static_cast<std::size_t>(a)]);
   out.features.middleCols(na, 2 * N) = X.rightCols(2 * N);
-}
-
-void exp_scaled(const double* d2, double scale, Index len, double* out) {
-  Eigen::Map<Eigen::ArrayXd>(out, len) = (Eigen::Map<const Eigen::ArrayXd>(d2, len) * (-scale)).exp();
-}
-
-void squared_distances(const PointSet& a, Index i0, Index len, const PointSet& b, Index j, Index f0, Index d,
-                       double* d2) {
-  for (Index i = 0; i < len; ++i) d2[i] = 0.0;
-  for (Index f = f0; f < f0 + d; ++f) {
-    const double* col = a.features.col(f).data() + i0;
-    const double bj = b.features(j, f);
-    for (Index i = 0; i < len; ++i) {
-      const double t = col[i] - bj;
-      d2[i] += t * t;
-    }
-  }
 }
 
 }  // namespace dynkern::detail

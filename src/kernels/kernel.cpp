@@ -101,6 +101,14 @@ double Kernel::diagonal(const PointSet& a, Index i) const {
   return visit([&](const auto& k) { return k.diagonal(a, i); });
 }
 
+Index Kernel::feature_count() const {
+  return visit([](const auto& k) { return k.feature_count(); });
+}
+
+double Kernel::flops_per_entry() const {
+  return visit([](const auto& k) { return k.flops_per_entry(); });
+}
+
 Kernel Kernel::fitted_to(const PointSet& train) const {
   if (const auto* mkl = std::get_if<MklKernel>(&kernel_)) return Kernel(mkl->with_trace_scale_of(train));
   return *this;

@@ -1,25 +1,113 @@
 #include "dynkern/kernels/mkl.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 #include "dynkern/core/error.hpp"
 #include "kernels/features.hpp"
+#include "kernels/gaussian.hpp"
+#include "kernels/simd.hpp"
 
 namespace dynkern {
 
 namespace {
+using detail::Vec;
+
+PolKernel make_pol(int dof, double sigma_pol, const JointSelection& joints) {
+  detail::check_sigma(sigma_pol, "sigma_pol");
+  return PolKernel(dof, sigma_pol, joints);
+}
 RbfsKernel make_rbfs(int dof, double sigma_rbfs, const JointSelection& joints) {
-  if (!(sigma_rbfs > 0.0) || !std::isfinite(sigma_rbfs)) {
-    throw_invalid("sigma_rbfs", "a finite value > 0", format_value(sigma_rbfs));
-  }
+  detail::check_sigma(sigma_rbfs, "sigma_rbfs");
   return RbfsKernel(dof, sigma_rbfs, joints);
 }
+
+// δ·s·k_pol + (1 − δ)·k_rbfs in one pass over the shared features
+// [cos q_a, sin q_a, q̇, q̈]: each feature vector is loaded once for both
+// parts. The pol part is PolBody's arithmetic, the rbfs distance is by
+// differences (see gaussian.hpp); both symmetric in x and y.
+template <bool kScaleEach>
+struct MklBody {
+  Index na;
+  Index dof;
+  double sigma;
+  double inv_1ps;
+  double inv_pow;
+  double constant;
+  double inv_n;
+  double neg_scale;  // −1/(2σ_rbfs)
+  double w_pol;      // δ·s
+  double w_rbfs;     // 1 − δ
+
+  template <int C>
+  void eval(const double* p, Index ps, const double* b, Index ldb, Vec* r) const {
+    Vec prod[C];
+    Vec vel[C];
+    Vec acc[C];
+    Vec d2[C];
+    for (int c = 0; c < C; ++c) {
+      prod[c] = Vec(1.0);
+      vel[c] = Vec(0.0);
+      acc[c] = Vec(0.0);
+      d2[c] = Vec(0.0);
+    }
+    const Vec s(sigma);
+    for (Index q = 0; q < na; ++q) {
+      const Vec ca = detail::load(p + q * ps);
+      const Vec sa = detail::load(p + (na + q) * ps);
+      const double* cb = b + q * ldb;
+      const double* sb = b + (na + q) * ldb;
+      for (int c = 0; c < C; ++c) {
+        const Vec cbv(cb[c]);
+        const Vec sbv(sb[c]);
+        const Vec g = xsimd::fma(ca, cbv, xsimd::fma(sa, sbv, s));
+        if constexpr (kScaleEach) {
+          prod[c] = prod[c] * (g * Vec(inv_1ps));
+        } else {
+          prod[c] = prod[c] * g;
+        }
+        const Vec tc = ca - cbv;
+        const Vec ts = sa - sbv;
+        d2[c] = xsimd::fma(tc, tc, d2[c]);
+        d2[c] = xsimd::fma(ts, ts, d2[c]);
+      }
+    }
+    for (Index k = 2 * na; k < 2 * na + dof; ++k) {
+      const Vec va = detail::load(p + k * ps);
+      const Vec wa = detail::load(p + (k + dof) * ps);
+      const double* vb = b + k * ldb;
+      const double* wb = b + (k + dof) * ldb;
+      for (int c = 0; c < C; ++c) {
+        const Vec vbv(vb[c]);
+        const Vec wbv(wb[c]);
+        vel[c] = xsimd::fma(va, vbv, vel[c]);
+        acc[c] = xsimd::fma(wa, wbv, acc[c]);
+        const Vec tv = va - vbv;
+        const Vec tw = wa - wbv;
+        d2[c] = xsimd::fma(tv, tv, d2[c]);
+        d2[c] = xsimd::fma(tw, tw, d2[c]);
+      }
+    }
+    for (int c = 0; c < C; ++c) {
+      const Vec ks1 = xsimd::fma(prod[c], Vec(inv_pow), Vec(-constant));
+      const Vec ks = ks1 + Vec(1.0);
+      const Vec v = vel[c] * Vec(inv_n);
+      const Vec w = xsimd::fma(acc[c], Vec(inv_n), v * v);
+      const Vec kpol = xsimd::fma(w, ks * ks, ks1);
+      const Vec krbfs = xsimd::exp(d2[c] * Vec(neg_scale));
+      r[c] = xsimd::fma(Vec(w_pol), kpol, Vec(w_rbfs) * krbfs);
+    }
+  }
+};
+
+constexpr double kMinInvPow = 1e-250;
 }  // namespace
 
 MklKernel::MklKernel(int dof, double sigma_pol, double sigma_rbfs, double delta, JointSelection joints,
                      double trace_scale)
-    : pol_(dof, sigma_pol, joints), rbfs_(make_rbfs(dof, sigma_rbfs, joints)), delta_(delta), trace_scale_(trace_scale) {
+    : pol_(make_pol(dof, sigma_pol, joints)),
+      rbfs_(make_rbfs(dof, sigma_rbfs, joints)),
+      delta_(delta),
+      trace_scale_(trace_scale) {
   if (!(delta >= 0.0 && delta <= 1.0)) throw_invalid("delta", "a value in [0, 1]", format_value(delta));
   if (!(trace_scale > 0.0) || !std::isfinite(trace_scale)) {
     throw_invalid("trace_scale", "a finite value > 0", format_value(trace_scale));
@@ -28,6 +116,10 @@ MklKernel::MklKernel(int dof, double sigma_pol, double sigma_rbfs, double delta,
 
 double MklKernel::trace_scale_of(const PointSet& train) const {
   if (train.size() == 0) throw_invalid("training set size", ">= 1 sample", "0");
+  if (train.features.cols() != feature_count()) {
+    throw_invalid("mkl training features", std::to_string(feature_count()) + " columns",
+                  std::to_string(train.features.cols()));
+  }
   double trace = 0.0;
   for (Index i = 0; i < train.size(); ++i) trace += pol_.diagonal(train, i);
   return static_cast<double>(train.size()) / trace;
@@ -41,18 +133,20 @@ MklKernel MklKernel::with_trace_scale_of(const PointSet& train) const {
 
 void MklKernel::tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
                      Index ld) const {
-  const double wp = delta_ * trace_scale_;
-  const double wr = 1.0 - delta_;
-  double r[detail::kKernelChunk];
-  for (Index j = j0; j < j1; ++j) {
-    double* col = out + (j - j0) * ld;
-    pol_.tile(a, i0, i1, b, j, j + 1, col, ld);
-    for (Index c0 = i0; c0 < i1; c0 += detail::kKernelChunk) {
-      const Index len = std::min(detail::kKernelChunk, i1 - c0);
-      rbfs_.tile(a, c0, c0 + len, b, j, j + 1, r, len);
-      double* o = col + (c0 - i0);
-      for (Index i = 0; i < len; ++i) o[i] = wp * o[i] + wr * r[i];
-    }
+  const int na = joints().active_count();
+  const double sigma = pol_.sigma();
+  const double inv_1ps = 1.0 / (1.0 + sigma);
+  const double inv_pow = std::pow(1.0 + sigma, -na);
+  const double constant = std::pow(sigma * inv_1ps, na);
+  const double neg_scale = -0.5 / rbfs_.sigma();
+  const double w_pol = delta_ * trace_scale_;
+  const double w_rbfs = 1.0 - delta_;
+  if (inv_pow >= kMinInvPow) {
+    const MklBody<false> body{na, dof(), sigma, inv_1ps, inv_pow, constant, 1.0 / dof(), neg_scale, w_pol, w_rbfs};
+    detail::run_tile(a, i0, i1, b, j0, j1, out, ld, body);
+  } else {
+    const MklBody<true> body{na, dof(), sigma, inv_1ps, 1.0, constant, 1.0 / dof(), neg_scale, w_pol, w_rbfs};
+    detail::run_tile(a, i0, i1, b, j0, j1, out, ld, body);
   }
 }
 
@@ -60,6 +154,9 @@ double MklKernel::diagonal(const PointSet& a, Index i) const {
   return delta_ * trace_scale_ * pol_.diagonal(a, i) + (1.0 - delta_);
 }
 
-double MklKernel::flops_per_entry() const { return pol_.flops_per_entry() + rbfs_.flops_per_entry() + 3.0; }
+// pol's flops, the rbfs distance (3 per feature), exp, and the combination (3).
+double MklKernel::flops_per_entry() const {
+  return pol_.flops_per_entry() + detail::gaussian_flops(feature_count()) + 3.0;
+}
 
 }  // namespace dynkern

@@ -1,24 +1,78 @@
 #include "dynkern/kernels/pol.hpp"
 
-#include <algorithm>
 #include <cmath>
-#include <string>
 
-#include "dynkern/core/error.hpp"
 #include "kernels/features.hpp"
+#include "kernels/simd.hpp"
 
 namespace dynkern {
 
 namespace {
-void check_sigma(double sigma, const char* name) {
-  if (!(sigma > 0.0) || !std::isfinite(sigma)) throw_invalid(name, "a finite value > 0", format_value(sigma));
-}
+using detail::Vec;
+
+// k_pol over one panel, feature layout [cos q_a, sin q_a, q̇, q̈].
+//
+// Per used joint the factor is g = cos q_x cos q_y + sin q_x sin q_y + σ
+// (= cos Δ + σ, by the angle-difference identity); the product of the N_a
+// factors is scaled by (1+σ)^{−N_a} once at the end. When (1+σ)^{N_a} would
+// overflow, each factor is scaled instead (kScaleEach). Every step is
+// symmetric in x and y (fma(a, b, c) = fma(b, a, c)), so k(x, y) and k(y, x)
+// have the same bits.
+template <bool kScaleEach>
+struct PolBody {
+  Index na;
+  Index dof;
+  double sigma;
+  double inv_1ps;    // 1/(1+σ)
+  double inv_pow;    // (1+σ)^{−N_a} (1 when kScaleEach)
+  double constant;   // (σ/(1+σ))^{N_a}
+  double inv_n;      // 1/N
+
+  template <int C>
+  void eval(const double* p, Index ps, const double* b, Index ldb, Vec* r) const {
+    Vec prod[C];
+    Vec vel[C];
+    Vec acc[C];
+    for (int c = 0; c < C; ++c) {
+      prod[c] = Vec(1.0);
+      vel[c] = Vec(0.0);
+      acc[c] = Vec(0.0);
+    }
+    const Vec s(sigma);
+    for (Index q = 0; q < na; ++q) {
+      const Vec ca = detail::load(p + q * ps);
+      const Vec sa = detail::load(p + (na + q) * ps);
+      const double* cb = b + q * ldb;
+      const double* sb = b + (na + q) * ldb;
+      for (int c = 0; c < C; ++c) {
+        const Vec g = xsimd::fma(ca, Vec(cb[c]), xsimd::fma(sa, Vec(sb[c]), s));
+        if constexpr (kScaleEach) {
+          prod[c] = prod[c] * (g * Vec(inv_1ps));
+        } else {
+          prod[c] = prod[c] * g;
+        }
+      }
+    }
+    detail::add_products<C>(p, ps, b, ldb, 2 * na, 2 * na + dof, vel);
+    detail::add_products<C>(p, ps, b, ldb, 2 * na + dof, 2 * na + 2 * dof, acc);
+    for (int c = 0; c < C; ++c) {
+      // k_σ − 1 = Π(...) − (σ/(1+σ))^{N_a}, formed directly (eq. 21): no +1 − 1 cancellation.
+      const Vec ks1 = xsimd::fma(prod[c], Vec(inv_pow), Vec(-constant));
+      const Vec ks = ks1 + Vec(1.0);
+      const Vec v = vel[c] * Vec(inv_n);
+      const Vec w = xsimd::fma(acc[c], Vec(inv_n), v * v);
+      r[c] = xsimd::fma(w, ks * ks, ks1);
+    }
+  }
+};
+
+// Below this, (1+σ)^{N_a} is far from overflow and the product is scaled once.
+constexpr double kMinInvPow = 1e-250;
 }  // namespace
 
 PolKernel::PolKernel(int dof, double sigma, JointSelection joints) : joints_(std::move(joints)), sigma_(sigma) {
-  if (dof < 1) throw_invalid("dof", ">= 1", std::to_string(dof));
-  if (joints_.dof() != dof) throw_invalid("joint selection dof", std::to_string(dof), std::to_string(joints_.dof()));
-  check_sigma(sigma, "sigma");
+  detail::check_dof(dof, joints_);
+  detail::check_sigma(sigma, "sigma");
 }
 
 PointSet PolKernel::prepare(const MatrixCRef& X) const {
@@ -34,56 +88,23 @@ void PolKernel::prepare_into(const MatrixCRef& X, PointSet& out) const {
 
 void PolKernel::tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
                      Index ld) const {
-  const int N = dof();
   const int na = joints_.active_count();
-  const double inv_n = 1.0 / N;
   const double inv_1ps = 1.0 / (1.0 + sigma_);
-  // (σ/(1+σ))^{N_a}: the all-σ term of the product, removed from k_σ − 1 (eq. 21).
+  const double inv_pow = std::pow(1.0 + sigma_, -na);
   const double constant = std::pow(sigma_ * inv_1ps, na);
-  const auto& A = a.features;
-  const auto& B = b.features;
-  double prod[detail::kKernelChunk];
-  double vel[detail::kKernelChunk];
-  double acc[detail::kKernelChunk];
-  for (Index j = j0; j < j1; ++j) {
-    double* col = out + (j - j0) * ld;
-    for (Index c0 = i0; c0 < i1; c0 += detail::kKernelChunk) {
-      const Index len = std::min(detail::kKernelChunk, i1 - c0);
-      for (Index i = 0; i < len; ++i) prod[i] = 1.0;
-      for (int q = 0; q < na; ++q) {
-        const double cj = B(j, q) * inv_1ps;
-        const double sj = B(j, na + q) * inv_1ps;
-        const double s = sigma_ * inv_1ps;
-        const double* ca = A.col(q).data() + c0;
-        const double* sa = A.col(na + q).data() + c0;
-        // (cos Δ + σ)/(1 + σ) with cos Δ = cos q_x cos q_y + sin q_x sin q_y.
-        for (Index i = 0; i < len; ++i) prod[i] *= cj * ca[i] + sj * sa[i] + s;
-      }
-      for (Index i = 0; i < len; ++i) vel[i] = acc[i] = 0.0;
-      for (int k = 0; k < N; ++k) {
-        const double vj = B(j, 2 * na + k);
-        const double wj = B(j, 2 * na + N + k);
-        const double* va = A.col(2 * na + k).data() + c0;
-        const double* wa = A.col(2 * na + N + k).data() + c0;
-        for (Index i = 0; i < len; ++i) {
-          vel[i] += vj * va[i];
-          acc[i] += wj * wa[i];
-        }
-      }
-      double* o = col + (c0 - i0);
-      for (Index i = 0; i < len; ++i) {
-        const double ks_minus_1 = prod[i] - constant;  // k_σ − 1, without cancellation through +1 − 1
-        const double ks = ks_minus_1 + 1.0;
-        const double v = vel[i] * inv_n;
-        o[i] = (acc[i] * inv_n + v * v) * ks * ks + ks_minus_1;
-      }
-    }
+  if (inv_pow >= kMinInvPow) {
+    const PolBody<false> body{na, dof(), sigma_, inv_1ps, inv_pow, constant, 1.0 / dof()};
+    detail::run_tile(a, i0, i1, b, j0, j1, out, ld, body);
+  } else {
+    const PolBody<true> body{na, dof(), sigma_, inv_1ps, 1.0, constant, 1.0 / dof()};
+    detail::run_tile(a, i0, i1, b, j0, j1, out, ld, body);
   }
 }
 
 double PolKernel::diagonal(const PointSet& a, Index i) const {
   const int N = dof();
   const int na = joints_.active_count();
+  // cos 0 = 1: every factor is (1 + σ)/(1 + σ) = 1, so k_σ(x, x) = 2 − (σ/(1+σ))^{N_a}.
   const double constant = std::pow(sigma_ / (1.0 + sigma_), na);
   double vel = 0.0;
   double acc = 0.0;
@@ -97,6 +118,10 @@ double PolKernel::diagonal(const PointSet& a, Index i) const {
   return (acc / N + v * v) * ks * ks + ks_minus_1;
 }
 
-double PolKernel::flops_per_entry() const { return 5.0 * joints_.active_count() + 4.0 * dof() + 8.0; }
+Index PolKernel::feature_count() const { return 2 * joints_.active_count() + 2 * dof(); }
+
+// Per entry: each used joint 2 FMA + 1 multiply (5 flops), each joint's q̇ and
+// q̈ products 2 FMA (4 flops), the final combination 10 flops (FMA = 2 flops).
+double PolKernel::flops_per_entry() const { return 5.0 * joints_.active_count() + 4.0 * dof() + 10.0; }
 
 }  // namespace dynkern

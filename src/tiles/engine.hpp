@@ -1,93 +1,188 @@
 #pragma once
 // The generic tile engine (private): templates over any type with the kernel
-// concept `tile(a, i0, i1, b, j0, j1, out, ld)`. Instantiated in gram.cpp
-// for the concrete kernels through `Kernel::visit`.
+// concept `tile(a, i0, i1, b, j0, j1, out, ld)`, instantiated in gram.cpp for
+// the concrete kernels through `Kernel::visit`, so the per-entry code is
+// inlined per kernel.
+//
+// Determinism: work is cut into tiles of a fixed size (TileOptions), each
+// tile is computed by one thread with code that does not depend on the
+// thread, and every sum across tiles runs in a fixed order. Results are
+// therefore bitwise identical at any thread count. A kernel entry's bits do
+// not even depend on the tile size (see src/kernels/simd.hpp); products
+// K·V do, through the grouping of their sums.
+
+#include <omp.h>
 
 #include <algorithm>
-#include <vector>
+#include <cmath>
 
 #include "dynkern/core/types.hpp"
 #include "dynkern/kernels/point_set.hpp"
 
 namespace dynkern::engine {
 
-inline Index blocks(Index n, Index t) { return (n + t - 1) / t; }
+/// Calls with fewer kernel entries than this run on the calling thread: waking
+/// an OpenMP team costs microseconds, more than such a call's whole work
+/// (bench/bench_kernels, BM_Kernels_GramSmall; docs/performance.md).
+inline constexpr double kParallelMinEntries = 32768.0;
 
-/// Copies the strict lower triangle onto the upper one, blockwise for cache.
-inline void mirror_lower(MatrixRef out, Index t) {
-  const Index n = out.rows();
-  const Index nb = blocks(n, t);
+inline Index blocks(Index n, Index t) { return n <= 0 ? 0 : (n + t - 1) / t; }
+
+inline bool worth_parallel(double entries, Index tasks) {
+  return tasks > 1 && entries >= kParallelMinEntries && omp_get_max_threads() > 1;
+}
+
+/// task(q) for q ∈ [0, count): on the calling thread, or dynamically
+/// scheduled over the OpenMP team (tasks are independent, so the schedule
+/// cannot change the result).
+template <class Task>
+void run_tasks(Index count, bool parallel, const Task& task) {
+  if (!parallel) {
+    for (Index q = 0; q < count; ++q) task(q);
+    return;
+  }
 #pragma omp parallel for schedule(dynamic, 1)
-  for (Index bj = 0; bj < nb; ++bj) {
-    const Index c0 = bj * t;
-    const Index c1 = std::min(n, c0 + t);
-    for (Index bi = 0; bi <= bj; ++bi) {
-      const Index r0 = bi * t;
-      const Index r1 = std::min(n, r0 + t);
-      for (Index c = c0; c < c1; ++c) {
-        for (Index r = r0; r < std::min(r1, c); ++r) out(r, c) = out(c, r);
-      }
+  for (Index q = 0; q < count; ++q) task(q);
+}
+
+/// Per-thread scratch memory, 64-byte aligned (Eigen allocation), kept between
+/// calls so that repeated small calls (one-sample prediction) do not allocate.
+inline double* scratch(Index size) {
+  thread_local Vector buffer;
+  if (buffer.size() < size) buffer.resize(size);
+  return buffer.data();
+}
+
+/// Lower tile number q (row by row: q = bi(bi+1)/2 + bj, bj ≤ bi) → (bi, bj).
+inline void lower_tile(Index q, Index& bi, Index& bj) {
+  Index i = static_cast<Index>((std::sqrt(8.0 * static_cast<double>(q) + 1.0) - 1.0) / 2.0);
+  while (i > 0 && i * (i + 1) / 2 > q) --i;
+  while ((i + 1) * (i + 2) / 2 <= q) ++i;
+  bi = i;
+  bj = q - i * (i + 1) / 2;
+}
+
+/// dst(c, r) = src(r, c) for r < rows, c < cols (both column-major). Rows are
+/// taken eight at a time so that each source cache line is read once.
+inline void transpose_into(const double* src, Index lds, Index rows, Index cols, double* dst, Index ldd) {
+  constexpr Index kStep = 8;
+  for (Index r0 = 0; r0 < rows; r0 += kStep) {
+    const Index r1 = std::min(rows, r0 + kStep);
+    for (Index c = 0; c < cols; ++c) {
+      const double* s = src + c * lds;
+      for (Index r = r0; r < r1; ++r) dst[c + r * ldd] = s[r];
     }
   }
 }
 
+/// K(X, X) into out (n × n, leading dimension ld): lower tiles only, each
+/// off-diagonal tile mirrored onto the upper triangle right after it is
+/// computed (while in cache). Diagonal tiles go through scratch memory so that
+/// exactly the lower triangle is written when `fill_upper` is false.
 template <class K>
-void gram_symmetric(const K& k, const PointSet& x, MatrixRef out, bool fill_upper, Index t) {
+void gram_symmetric(const K& k, const PointSet& x, double* out, Index ld, bool fill_upper, Index t) {
   const Index n = x.size();
   const Index nb = blocks(n, t);
-  const Index ld = out.outerStride();
   const Index tiles = nb * (nb + 1) / 2;
-#pragma omp parallel for schedule(dynamic, 1)
-  for (Index q = 0; q < tiles; ++q) {
-    // q enumerates (bi, bj), bj <= bi, row by row of tiles.
+  const double entries = 0.5 * static_cast<double>(n) * static_cast<double>(n + 1);
+  run_tasks(tiles, worth_parallel(entries, tiles), [&](Index q) {
     Index bi = 0;
-    while ((bi + 1) * (bi + 2) / 2 <= q) ++bi;
-    const Index bj = q - bi * (bi + 1) / 2;
+    Index bj = 0;
+    lower_tile(q, bi, bj);
     const Index r0 = bi * t;
+    const Index r1 = std::min(n, r0 + t);
     const Index c0 = bj * t;
-    k.tile(x, r0, std::min(n, r0 + t), x, c0, std::min(n, c0 + t), out.data() + r0 + c0 * ld, ld);
-  }
-  if (fill_upper) mirror_lower(out, t);
-}
-
-template <class K>
-void gram_cross(const K& k, const PointSet& x, const PointSet& y, MatrixRef out, Index t) {
-  const Index nx = x.size();
-  const Index ny = y.size();
-  const Index bx = blocks(nx, t);
-  const Index by = blocks(ny, t);
-  const Index ld = out.outerStride();
-#pragma omp parallel for schedule(dynamic, 1)
-  for (Index q = 0; q < bx * by; ++q) {
-    const Index r0 = (q % bx) * t;
-    const Index c0 = (q / bx) * t;
-    k.tile(x, r0, std::min(nx, r0 + t), y, c0, std::min(ny, c0 + t), out.data() + r0 + c0 * ld, ld);
-  }
-}
-
-template <class K>
-void gram_times(const K& k, const PointSet& x, const PointSet& y, const MatrixCRef& v, MatrixRef out, Index t) {
-  const Index nx = x.size();
-  const Index ny = y.size();
-  const Index bx = blocks(nx, t);
-  const Index by = blocks(ny, t);
-#pragma omp parallel
-  {
-    Matrix tile(t, t);
-#pragma omp for schedule(dynamic, 1)
-    for (Index bi = 0; bi < bx; ++bi) {
-      const Index r0 = bi * t;
-      const Index rows = std::min(nx, r0 + t) - r0;
-      auto acc = out.middleRows(r0, rows);
-      acc.setZero();
-      for (Index bj = 0; bj < by; ++bj) {
-        const Index c0 = bj * t;
-        const Index cols = std::min(ny, c0 + t) - c0;
-        k.tile(x, r0, r0 + rows, y, c0, c0 + cols, tile.data(), tile.rows());
-        acc.noalias() += tile.topLeftCorner(rows, cols) * v.middleRows(c0, cols);
+    const Index c1 = std::min(n, c0 + t);
+    double* lo = out + r0 + c0 * ld;
+    if (bi != bj) {
+      k.tile(x, r0, r1, x, c0, c1, lo, ld);
+      if (fill_upper) transpose_into(lo, ld, r1 - r0, c1 - c0, out + c0 + r0 * ld, ld);
+      return;
+    }
+    const Index m = r1 - r0;
+    double* s = scratch(m * m);
+    k.tile(x, r0, r1, x, r0, r1, s, m);
+    for (Index c = 0; c < m; ++c) {
+      for (Index r = c; r < m; ++r) lo[r + c * ld] = s[r + c * m];
+      if (fill_upper) {
+        for (Index r = 0; r < c; ++r) lo[r + c * ld] = s[c + r * m];  // mirror of the lower entry
       }
     }
+  });
+}
+
+/// K(X[xr0, xr1), Y) into out ((xr1 − xr0) × n_y, leading dimension ld).
+template <class K>
+void gram_cross(const K& k, const PointSet& x, Index xr0, Index xr1, const PointSet& y, double* out, Index ld,
+                Index t) {
+  const Index nx = xr1 - xr0;
+  const Index ny = y.size();
+  const Index bx = blocks(nx, t);
+  const Index by = blocks(ny, t);
+  const double entries = static_cast<double>(nx) * static_cast<double>(ny);
+  run_tasks(bx * by, worth_parallel(entries, bx * by), [&](Index q) {
+    const Index r0 = (q % bx) * t;
+    const Index c0 = (q / bx) * t;
+    k.tile(x, xr0 + r0, xr0 + std::min(nx, r0 + t), y, c0, std::min(ny, c0 + t), out + r0 + c0 * ld, ld);
+  });
+}
+
+/// out (n_x × c) = K(X, Y)·V without storing K. Definition (which fixes the
+/// bits): for each row block bi of t rows, out_bi = Σ_{bj = 0, 1, …} P_{bi,bj}
+/// summed in ascending bj from zero, where P_{bi,bj} = K_{bi,bj}·V_bj is one
+/// Eigen product of a t × t kernel tile. Parallel over row blocks; when there
+/// is only one row block (few rows, e.g. prediction of a few samples), the
+/// products P_{0,bj} are computed in parallel and then summed in the same
+/// order. Both ways give the same bits.
+template <class K>
+void gram_times(const K& k, const PointSet& x, const PointSet& y, const MatrixCRef& v, MatrixRef out, Index t) {
+  using MapM = Eigen::Map<Matrix, Eigen::Aligned64>;
+  const Index nx = x.size();
+  const Index ny = y.size();
+  const Index nc = v.cols();
+  const Index bx = blocks(nx, t);
+  const Index by = blocks(ny, t);
+  const double entries = static_cast<double>(nx) * static_cast<double>(ny);
+  out.setZero();
+  if (nx == 0 || ny == 0 || nc == 0) return;
+
+  // Scratch of one task: a tile (rows × ≤ t, padded to 64 bytes) and its product (rows × nc).
+  const Index max_cols = std::min(ny, t);
+  auto tile_capacity = [&](Index rows) { return (rows * max_cols + 7) / 8 * 8; };
+  // P_{bi,bj} for the row block starting at r0, into p (rows × nc).
+  auto tile_product = [&](Index r0, Index rows, Index bj, double* tile, double* p) {
+    const Index c0 = bj * t;
+    const Index cols = std::min(ny, c0 + t) - c0;
+    k.tile(x, r0, r0 + rows, y, c0, c0 + cols, tile, rows);
+    MapM(p, rows, nc).noalias() = MapM(tile, rows, cols) * v.middleRows(c0, cols);
+  };
+
+  if (bx >= 2 || !worth_parallel(entries, by)) {
+    run_tasks(bx, worth_parallel(entries, bx), [&](Index bi) {
+      const Index r0 = bi * t;
+      const Index rows = std::min(nx, r0 + t) - r0;
+      const Index cap = tile_capacity(rows);
+      double* tile = scratch(cap + rows * nc);
+      double* p = tile + cap;
+      auto acc = out.middleRows(r0, rows);
+      for (Index bj = 0; bj < by; ++bj) {
+        tile_product(r0, rows, bj, tile, p);
+        acc += MapM(p, rows, nc);
+      }
+    });
+    return;
   }
+
+  // One row block: the products in parallel, then the same ordered sum.
+  Matrix partial(nx, nc * by);
+  run_tasks(by, true, [&](Index bj) {
+    const Index cap = tile_capacity(nx);
+    double* tile = scratch(cap + nx * nc);
+    double* p = tile + cap;
+    tile_product(0, nx, bj, tile, p);
+    partial.middleCols(bj * nc, nc) = MapM(p, nx, nc);
+  });
+  for (Index bj = 0; bj < by; ++bj) out += partial.middleCols(bj * nc, nc);
 }
 
 }  // namespace dynkern::engine

@@ -8,16 +8,17 @@
 namespace dynkern {
 
 namespace {
+std::string shape(Index rows, Index cols) { return std::to_string(rows) + " x " + std::to_string(cols); }
+
 void check_shape(const char* what, Index rows, Index cols, Index want_rows, Index want_cols) {
-  if (rows != want_rows || cols != want_cols) {
-    throw_invalid(what, std::to_string(want_rows) + " x " + std::to_string(want_cols),
-                  std::to_string(rows) + " x " + std::to_string(cols));
-  }
+  if (rows != want_rows || cols != want_cols) throw_invalid(what, shape(want_rows, want_cols), shape(rows, cols));
 }
-void check_compatible(const PointSet& x, const PointSet& y) {
-  if (x.features.cols() != y.features.cols()) {
-    throw_invalid("point sets", "features of one kernel (equal widths)",
-                  std::to_string(x.features.cols()) + " vs " + std::to_string(y.features.cols()));
+
+void check_points(const Kernel& kernel, const PointSet& p, const char* what) {
+  if (p.features.cols() != kernel.feature_count()) {
+    throw_invalid(what, std::to_string(kernel.feature_count()) + " feature columns (prepared by " +
+                            kernel.describe() + ")",
+                  std::to_string(p.features.cols()));
   }
 }
 }  // namespace
@@ -29,8 +30,11 @@ void TileOptions::validate() const {
 void gram_symmetric_into(const Kernel& kernel, const PointSet& x, MatrixRef out, bool fill_upper,
                          const TileOptions& options) {
   options.validate();
+  check_points(kernel, x, "gram_symmetric points");
   check_shape("gram_symmetric output", out.rows(), out.cols(), x.size(), x.size());
-  kernel.visit([&](const auto& k) { engine::gram_symmetric(k, x, out, fill_upper, options.tile_size); });
+  kernel.visit([&](const auto& k) {
+    engine::gram_symmetric(k, x, out.data(), out.outerStride(), fill_upper, options.tile_size);
+  });
 }
 
 Matrix gram_symmetric(const Kernel& kernel, const PointSet& x, const TileOptions& options) {
@@ -42,9 +46,12 @@ Matrix gram_symmetric(const Kernel& kernel, const PointSet& x, const TileOptions
 void gram_cross_into(const Kernel& kernel, const PointSet& x, const PointSet& y, MatrixRef out,
                      const TileOptions& options) {
   options.validate();
-  check_compatible(x, y);
+  check_points(kernel, x, "gram_cross points x");
+  check_points(kernel, y, "gram_cross points y");
   check_shape("gram_cross output", out.rows(), out.cols(), x.size(), y.size());
-  kernel.visit([&](const auto& k) { engine::gram_cross(k, x, y, out, options.tile_size); });
+  kernel.visit([&](const auto& k) {
+    engine::gram_cross(k, x, 0, x.size(), y, out.data(), out.outerStride(), options.tile_size);
+  });
 }
 
 Matrix gram_cross(const Kernel& kernel, const PointSet& x, const PointSet& y, const TileOptions& options) {
@@ -53,30 +60,38 @@ Matrix gram_cross(const Kernel& kernel, const PointSet& x, const PointSet& y, co
   return out;
 }
 
+void gram_times_into(const Kernel& kernel, const PointSet& x, const PointSet& y, const MatrixCRef& v,
+                     MatrixRef out, const TileOptions& options) {
+  options.validate();
+  check_points(kernel, x, "gram_times points x");
+  check_points(kernel, y, "gram_times points y");
+  check_shape("gram_times V", v.rows(), v.cols(), y.size(), v.cols());
+  check_shape("gram_times output", out.rows(), out.cols(), x.size(), v.cols());
+  kernel.visit([&](const auto& k) { engine::gram_times(k, x, y, v, out, options.tile_size); });
+}
+
 Matrix gram_times(const Kernel& kernel, const PointSet& x, const PointSet& y, const MatrixCRef& v,
                   const TileOptions& options) {
-  options.validate();
-  check_compatible(x, y);
-  if (v.rows() != y.size()) throw_invalid("gram_times V rows", std::to_string(y.size()), std::to_string(v.rows()));
   Matrix out(x.size(), v.cols());
-  kernel.visit([&](const auto& k) { engine::gram_times(k, x, y, v, out, options.tile_size); });
+  gram_times_into(kernel, x, y, v, out, options);
   return out;
 }
 
 void for_each_row_block(const Kernel& kernel, const PointSet& x, const PointSet& y, Index block_rows,
                         const std::function<void(Index, const MatrixCRef&)>& consume, const TileOptions& options) {
   options.validate();
-  check_compatible(x, y);
+  check_points(kernel, x, "for_each_row_block points x");
+  check_points(kernel, y, "for_each_row_block points y");
   if (block_rows < 1) throw_invalid("block_rows", ">= 1", std::to_string(block_rows));
   const Index nx = x.size();
+  if (nx == 0) return;
   Matrix block(std::min(block_rows, nx), y.size());
-  PointSet rows;
   for (Index r0 = 0; r0 < nx; r0 += block_rows) {
     const Index r = std::min(block_rows, nx - r0);
-    rows.features = x.features.middleRows(r0, r);
-    auto view = block.topRows(r);
-    kernel.visit([&](const auto& k) { engine::gram_cross(k, rows, y, view, options.tile_size); });
-    consume(r0, view);
+    kernel.visit([&](const auto& k) {
+      engine::gram_cross(k, x, r0, r0 + r, y, block.data(), block.rows(), options.tile_size);
+    });
+    consume(r0, block.topRows(r));
   }
 }
 

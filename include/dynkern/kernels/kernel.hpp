@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 #include "dynkern/kernels/mkl.hpp"
 #include "dynkern/kernels/pol.hpp"
@@ -14,6 +15,7 @@
 
 namespace dynkern {
 
+/// The four kernels of SPEC §2, in the order of `Kernel::Variant`.
 enum class KernelType { Pol, Rbf, Rbfs, Mkl };
 
 /// "pol", "rbf", "rbfs" or "mkl".
@@ -32,34 +34,53 @@ struct KernelParams {
   std::vector<int> ignore_q; ///< 1-based joints whose angle is ignored
 };
 
+/// Any of the four kernels (a value type). Code that touches kernel matrices
+/// takes a `Kernel` and goes through the tile engine (dynkern/tiles/gram.hpp),
+/// which dispatches once per call to the concrete kernel's inlined tile code.
 class Kernel {
  public:
   using Variant = std::variant<PolKernel, RbfKernel, RbfsKernel, MklKernel>;
 
+  /// Implicit from any concrete kernel.
   Kernel(PolKernel k) : kernel_(std::move(k)) {}    // NOLINT(google-explicit-constructor)
   Kernel(RbfKernel k) : kernel_(std::move(k)) {}    // NOLINT(google-explicit-constructor)
   Kernel(RbfsKernel k) : kernel_(std::move(k)) {}   // NOLINT(google-explicit-constructor)
   Kernel(MklKernel k) : kernel_(std::move(k)) {}    // NOLINT(google-explicit-constructor)
-  /// Builds and validates the kernel described by `params`.
+  /// Builds and validates the kernel described by `params` (throws
+  /// `InvalidArgument` as the concrete constructors do).
   explicit Kernel(const KernelParams& params);
 
+  /// Which of the four kernels this is.
   KernelType type() const { return static_cast<KernelType>(kernel_.index()); }
+  /// The flat parameter record (round-trips through `Kernel(const KernelParams&)`).
   KernelParams params() const;
+  /// Robot degrees of freedom N.
   int dof() const;
+  /// The joints whose angles the kernel uses.
   const JointSelection& joints() const;
   /// A one-line description, e.g. "rbfs(sigma=2)".
   std::string describe() const;
 
+  /// The concrete kernel's `prepare`: per-sample features of the rows of X (n × 3N).
   PointSet prepare(const MatrixCRef& X) const;
+  /// The concrete kernel's `prepare_into` (no allocation when `out` fits).
   void prepare_into(const MatrixCRef& X, PointSet& out) const;
+  /// Columns of the features `prepare` produces.
+  Index feature_count() const;
+  /// The concrete kernel's `tile` (see `PolKernel::tile` for the contract).
   void tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
             Index ld) const;
+  /// k(a_i, a_i). O(N).
   double diagonal(const PointSet& a, Index i) const;
+  /// Floating-point operations per kernel entry (benchmark counters).
+  double flops_per_entry() const;
 
   /// For mkl: a copy with the trace scale of `train`; other kernels: a copy.
   Kernel fitted_to(const PointSet& train) const;
 
+  /// The concrete kernel.
   const Variant& variant() const { return kernel_; }
+  /// Calls `f` with the concrete kernel (one dispatch; `f` is instantiated per kernel).
   template <class F>
   decltype(auto) visit(F&& f) const {
     return std::visit(std::forward<F>(f), kernel_);

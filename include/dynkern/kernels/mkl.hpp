@@ -30,16 +30,25 @@ class MklKernel {
   const PolKernel& pol() const { return pol_; }
   const RbfsKernel& rbfs() const { return rbfs_; }
 
-  /// n / tr K_pol over the prepared training set `train` (O(n)).
+  /// n / tr K_pol = n / Σ_i k_pol(x_i, x_i) over the prepared training set
+  /// `train` (O(n·N)); throws `InvalidArgument` if it is empty.
   double trace_scale_of(const PointSet& train) const;
   /// A copy whose trace scale is `trace_scale_of(train)`.
   MklKernel with_trace_scale_of(const PointSet& train) const;
 
+  /// pol's features [cos q_a, sin q_a, q̇, q̈], shared by both parts.
   PointSet prepare(const MatrixCRef& X) const { return pol_.prepare(X); }
+  /// As `prepare`, reusing `out`'s storage when its size already fits.
   void prepare_into(const MatrixCRef& X, PointSet& out) const { pol_.prepare_into(X, out); }
+  /// Columns of the prepared features, 2N_a + 2N.
+  Index feature_count() const { return pol_.feature_count(); }
+  /// Column-major tile of k_mkl(a_i, b_j) (see `PolKernel::tile`), both parts
+  /// computed in one pass over the features. O(tile·N).
   void tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
             Index ld) const;
+  /// δ·s·k_pol(a_i, a_i) + (1 − δ). O(N).
   double diagonal(const PointSet& a, Index i) const;
+  /// Flops per entry (FMA = 2, exp counted as 25).
   double flops_per_entry() const;
 
  private:

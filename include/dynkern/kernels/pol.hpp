@@ -22,21 +22,32 @@ class PolKernel {
   double sigma() const { return sigma_; }
   const JointSelection& joints() const { return joints_; }
 
-  /// Features [cos q_a, sin q_a, q̇, q̈] (a = used joints) of the rows of X (n × 3N).
+  /// Features [cos q_a, sin q_a, q̇, q̈] (a = used joints, ascending) of the rows of
+  /// X (n × 3N, columns q, q̇, q̈): n × (2N_a + 2N). Throws `InvalidArgument` if X
+  /// does not have 3N columns or holds a non-finite value. O(n·N).
   PointSet prepare(const MatrixCRef& X) const;
   /// As `prepare`, reusing `out`'s storage when its size already fits (no
   /// allocation then: the real-time path).
   void prepare_into(const MatrixCRef& X, PointSet& out) const;
+  /// Columns of the prepared features, 2N_a + 2N.
+  Index feature_count() const;
 
   /// out[i − i0 + (j − j0)·ld] = k(a_i, b_j) for i ∈ [i0, i1), j ∈ [j0, j1):
-  /// one column-major tile. O((i1 − i0)(j1 − j0)·N).
+  /// one column-major tile, vectorised over i (over j when the tile has fewer
+  /// rows than SIMD lanes). Preconditions: a and b prepared by this kernel,
+  /// 0 ≤ i0 ≤ i1 ≤ a.size(), 0 ≤ j0 ≤ j1 ≤ b.size(), ld ≥ i1 − i0. Each entry's
+  /// bits depend only on a_i and b_j (not on the tile, its position or the
+  /// thread) and k(a_i, b_j) has the same bits as k(b_j, a_i).
+  /// O((i1 − i0)(j1 − j0)·N).
   void tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
             Index ld) const;
 
-  /// k(a_i, a_i) in closed form.
+  /// k(a_i, a_i) = (‖q̈‖²/N + (‖q̇‖²/N)²)(2 − c)² + 1 − c with c = (σ/(1+σ))^{N_a},
+  /// in closed form (cos 0 = 1); may differ from `tile`'s diagonal by rounding. O(N).
   double diagonal(const PointSet& a, Index i) const;
 
-  /// Floating-point operations per kernel entry (for benchmark counters).
+  /// Floating-point operations per kernel entry, an FMA counted as 2 (for
+  /// benchmark counters).
   double flops_per_entry() const;
 
  private:

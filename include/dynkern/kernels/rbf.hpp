@@ -18,13 +18,21 @@ class RbfKernel {
   double sigma() const { return sigma_; }
   const JointSelection& joints() const { return joints_; }
 
-  /// Features [q_a, q̇, q̈] of the rows of X (n × 3N).
+  /// Features [q_a, q̇, q̈] of the rows of X (n × 3N): n × (N_a + 2N). Throws
+  /// `InvalidArgument` if X does not have 3N columns or holds a non-finite value.
   PointSet prepare(const MatrixCRef& X) const;
+  /// As `prepare`, reusing `out`'s storage when its size already fits.
   void prepare_into(const MatrixCRef& X, PointSet& out) const;
-  /// Column-major tile of k(a_i, b_j), see `PolKernel::tile`. O(tile·d).
+  /// Columns of the prepared features, N_a + 2N.
+  Index feature_count() const;
+  /// Column-major tile of k(a_i, b_j), see `PolKernel::tile` (same preconditions
+  /// and bitwise guarantees). The squared distance is summed by differences, so
+  /// k(x, x) = 1 exactly. O(tile·d).
   void tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
             Index ld) const;
+  /// k(x, x) = 1.
   double diagonal(const PointSet&, Index) const { return 1.0; }
+  /// Flops per entry (FMA = 2, exp counted as 25).
   double flops_per_entry() const;
 
  private:
@@ -44,12 +52,19 @@ class RbfsKernel {
   double sigma() const { return sigma_; }
   const JointSelection& joints() const { return joints_; }
 
-  /// Features φ = [cos q_a, sin q_a, q̇, q̈] (the same layout as `PolKernel`'s).
+  /// Features φ = [cos q_a, sin q_a, q̇, q̈] (the same layout as `PolKernel`'s):
+  /// n × (2N_a + 2N). Throws as `RbfKernel::prepare`.
   PointSet prepare(const MatrixCRef& X) const;
+  /// As `prepare`, reusing `out`'s storage when its size already fits.
   void prepare_into(const MatrixCRef& X, PointSet& out) const;
+  /// Columns of the prepared features, 2N_a + 2N.
+  Index feature_count() const;
+  /// Column-major tile of k(a_i, b_j), see `RbfKernel::tile`.
   void tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
             Index ld) const;
+  /// k(x, x) = 1.
   double diagonal(const PointSet&, Index) const { return 1.0; }
+  /// Flops per entry (FMA = 2, exp counted as 25).
   double flops_per_entry() const;
 
  private:

@@ -1,0 +1,1 @@
+dynkern_test(test_kernels test_kernels.cpp)

@@ -1,0 +1,1 @@
+dynkern_test(test_gram test_gram.cpp)
