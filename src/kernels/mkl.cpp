@@ -38,63 +38,72 @@ struct MklBody {
   double w_pol;      // δ·s
   double w_rbfs;     // 1 − δ
 
-  template <int C>
+  template <int P, int C>
   void eval(const double* p, Index ps, const double* b, Index ldb, Vec* r) const {
-    Vec prod[C];
-    Vec vel[C];
-    Vec acc[C];
-    Vec d2[C];
-    for (int c = 0; c < C; ++c) {
-      prod[c] = Vec(1.0);
-      vel[c] = Vec(0.0);
-      acc[c] = Vec(0.0);
-      d2[c] = Vec(0.0);
+    constexpr int M = P * C;
+    Vec prod[M];
+    Vec vel[M];
+    Vec acc[M];
+    Vec d2[M];  // the angle part of the rbfs distance
+    Vec e2[M];  // its velocity and acceleration part (a second FMA chain)
+    for (int k = 0; k < M; ++k) {
+      prod[k] = Vec(1.0);
+      vel[k] = Vec(0.0);
+      acc[k] = Vec(0.0);
+      d2[k] = Vec(0.0);
+      e2[k] = Vec(0.0);
     }
     const Vec s(sigma);
     for (Index q = 0; q < na; ++q) {
-      const Vec ca = detail::load(p + q * ps);
-      const Vec sa = detail::load(p + (na + q) * ps);
       const double* cb = b + q * ldb;
       const double* sb = b + (na + q) * ldb;
-      for (int c = 0; c < C; ++c) {
-        const Vec cbv(cb[c]);
-        const Vec sbv(sb[c]);
-        const Vec g = xsimd::fma(ca, cbv, xsimd::fma(sa, sbv, s));
-        if constexpr (kScaleEach) {
-          prod[c] = prod[c] * (g * Vec(inv_1ps));
-        } else {
-          prod[c] = prod[c] * g;
+      for (int pp = 0; pp < P; ++pp) {
+        const Vec ca = detail::load(p + q * ps + pp * detail::kLanes);
+        const Vec sa = detail::load(p + (na + q) * ps + pp * detail::kLanes);
+        for (int c = 0; c < C; ++c) {
+          const int k = pp * C + c;
+          const Vec cbv(cb[c]);
+          const Vec sbv(sb[c]);
+          const Vec g = xsimd::fma(ca, cbv, xsimd::fma(sa, sbv, s));
+          if constexpr (kScaleEach) {
+            prod[k] = prod[k] * (g * Vec(inv_1ps));
+          } else {
+            prod[k] = prod[k] * g;
+          }
+          const Vec tc = ca - cbv;
+          const Vec ts = sa - sbv;
+          d2[k] = xsimd::fma(tc, tc, d2[k]);
+          d2[k] = xsimd::fma(ts, ts, d2[k]);
         }
-        const Vec tc = ca - cbv;
-        const Vec ts = sa - sbv;
-        d2[c] = xsimd::fma(tc, tc, d2[c]);
-        d2[c] = xsimd::fma(ts, ts, d2[c]);
       }
     }
-    for (Index k = 2 * na; k < 2 * na + dof; ++k) {
-      const Vec va = detail::load(p + k * ps);
-      const Vec wa = detail::load(p + (k + dof) * ps);
-      const double* vb = b + k * ldb;
-      const double* wb = b + (k + dof) * ldb;
-      for (int c = 0; c < C; ++c) {
-        const Vec vbv(vb[c]);
-        const Vec wbv(wb[c]);
-        vel[c] = xsimd::fma(va, vbv, vel[c]);
-        acc[c] = xsimd::fma(wa, wbv, acc[c]);
-        const Vec tv = va - vbv;
-        const Vec tw = wa - wbv;
-        d2[c] = xsimd::fma(tv, tv, d2[c]);
-        d2[c] = xsimd::fma(tw, tw, d2[c]);
+    for (Index f = 2 * na; f < 2 * na + dof; ++f) {
+      const double* vb = b + f * ldb;
+      const double* wb = b + (f + dof) * ldb;
+      for (int pp = 0; pp < P; ++pp) {
+        const Vec va = detail::load(p + f * ps + pp * detail::kLanes);
+        const Vec wa = detail::load(p + (f + dof) * ps + pp * detail::kLanes);
+        for (int c = 0; c < C; ++c) {
+          const int k = pp * C + c;
+          const Vec vbv(vb[c]);
+          const Vec wbv(wb[c]);
+          vel[k] = xsimd::fma(va, vbv, vel[k]);
+          acc[k] = xsimd::fma(wa, wbv, acc[k]);
+          const Vec tv = va - vbv;
+          const Vec tw = wa - wbv;
+          e2[k] = xsimd::fma(tv, tv, e2[k]);
+          e2[k] = xsimd::fma(tw, tw, e2[k]);
+        }
       }
     }
-    for (int c = 0; c < C; ++c) {
-      const Vec ks1 = xsimd::fma(prod[c], Vec(inv_pow), Vec(-constant));
+    for (int k = 0; k < M; ++k) {
+      const Vec ks1 = xsimd::fma(prod[k], Vec(inv_pow), Vec(-constant));
       const Vec ks = ks1 + Vec(1.0);
-      const Vec v = vel[c] * Vec(inv_n);
-      const Vec w = xsimd::fma(acc[c], Vec(inv_n), v * v);
+      const Vec v = vel[k] * Vec(inv_n);
+      const Vec w = xsimd::fma(acc[k], Vec(inv_n), v * v);
       const Vec kpol = xsimd::fma(w, ks * ks, ks1);
-      const Vec krbfs = xsimd::exp(d2[c] * Vec(neg_scale));
-      r[c] = xsimd::fma(Vec(w_pol), kpol, Vec(w_rbfs) * krbfs);
+      const Vec krbfs = xsimd::exp((d2[k] + e2[k]) * Vec(neg_scale));
+      r[k] = xsimd::fma(Vec(w_pol), kpol, Vec(w_rbfs) * krbfs);
     }
   }
 };
@@ -136,8 +145,8 @@ void MklKernel::tile(const PointSet& a, Index i0, Index i1, const PointSet& b, I
   const int na = joints().active_count();
   const double sigma = pol_.sigma();
   const double inv_1ps = 1.0 / (1.0 + sigma);
-  const double inv_pow = std::pow(1.0 + sigma, -na);
-  const double constant = std::pow(sigma * inv_1ps, na);
+  const double inv_pow = pol_.inv_pow_;
+  const double constant = pol_.constant_;
   const double neg_scale = -0.5 / rbfs_.sigma();
   const double w_pol = delta_ * trace_scale_;
   const double w_rbfs = 1.0 - delta_;

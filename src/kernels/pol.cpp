@@ -28,40 +28,44 @@ struct PolBody {
   double constant;   // (σ/(1+σ))^{N_a}
   double inv_n;      // 1/N
 
-  template <int C>
+  template <int P, int C>
   void eval(const double* p, Index ps, const double* b, Index ldb, Vec* r) const {
-    Vec prod[C];
-    Vec vel[C];
-    Vec acc[C];
-    for (int c = 0; c < C; ++c) {
-      prod[c] = Vec(1.0);
-      vel[c] = Vec(0.0);
-      acc[c] = Vec(0.0);
+    constexpr int M = P * C;
+    Vec prod[M];
+    Vec vel[M];
+    Vec acc[M];
+    for (int k = 0; k < M; ++k) {
+      prod[k] = Vec(1.0);
+      vel[k] = Vec(0.0);
+      acc[k] = Vec(0.0);
     }
     const Vec s(sigma);
     for (Index q = 0; q < na; ++q) {
-      const Vec ca = detail::load(p + q * ps);
-      const Vec sa = detail::load(p + (na + q) * ps);
       const double* cb = b + q * ldb;
       const double* sb = b + (na + q) * ldb;
-      for (int c = 0; c < C; ++c) {
-        const Vec g = xsimd::fma(ca, Vec(cb[c]), xsimd::fma(sa, Vec(sb[c]), s));
-        if constexpr (kScaleEach) {
-          prod[c] = prod[c] * (g * Vec(inv_1ps));
-        } else {
-          prod[c] = prod[c] * g;
+      for (int pp = 0; pp < P; ++pp) {
+        const Vec ca = detail::load(p + q * ps + pp * detail::kLanes);
+        const Vec sa = detail::load(p + (na + q) * ps + pp * detail::kLanes);
+        for (int c = 0; c < C; ++c) {
+          const Vec g = xsimd::fma(ca, Vec(cb[c]), xsimd::fma(sa, Vec(sb[c]), s));
+          Vec& pr = prod[pp * C + c];
+          if constexpr (kScaleEach) {
+            pr = pr * (g * Vec(inv_1ps));
+          } else {
+            pr = pr * g;
+          }
         }
       }
     }
-    detail::add_products<C>(p, ps, b, ldb, 2 * na, 2 * na + dof, vel);
-    detail::add_products<C>(p, ps, b, ldb, 2 * na + dof, 2 * na + 2 * dof, acc);
-    for (int c = 0; c < C; ++c) {
+    // q̇ and q̈ products in one loop: two independent FMA chains per entry.
+    detail::add_product_pairs<P, C>(p, ps, b, ldb, 2 * na, 2 * na + dof, dof, vel, acc);
+    for (int k = 0; k < M; ++k) {
       // k_σ − 1 = Π(...) − (σ/(1+σ))^{N_a}, formed directly (eq. 21): no +1 − 1 cancellation.
-      const Vec ks1 = xsimd::fma(prod[c], Vec(inv_pow), Vec(-constant));
+      const Vec ks1 = xsimd::fma(prod[k], Vec(inv_pow), Vec(-constant));
       const Vec ks = ks1 + Vec(1.0);
-      const Vec v = vel[c] * Vec(inv_n);
-      const Vec w = xsimd::fma(acc[c], Vec(inv_n), v * v);
-      r[c] = xsimd::fma(w, ks * ks, ks1);
+      const Vec v = vel[k] * Vec(inv_n);
+      const Vec w = xsimd::fma(acc[k], Vec(inv_n), v * v);
+      r[k] = xsimd::fma(w, ks * ks, ks1);
     }
   }
 };
@@ -73,6 +77,8 @@ constexpr double kMinInvPow = 1e-250;
 PolKernel::PolKernel(int dof, double sigma, JointSelection joints) : joints_(std::move(joints)), sigma_(sigma) {
   detail::check_dof(dof, joints_);
   detail::check_sigma(sigma, "sigma");
+  inv_pow_ = std::pow(1.0 + sigma_, -joints_.active_count());
+  constant_ = std::pow(sigma_ / (1.0 + sigma_), joints_.active_count());
 }
 
 PointSet PolKernel::prepare(const MatrixCRef& X) const {
@@ -90,8 +96,8 @@ void PolKernel::tile(const PointSet& a, Index i0, Index i1, const PointSet& b, I
                      Index ld) const {
   const int na = joints_.active_count();
   const double inv_1ps = 1.0 / (1.0 + sigma_);
-  const double inv_pow = std::pow(1.0 + sigma_, -na);
-  const double constant = std::pow(sigma_ * inv_1ps, na);
+  const double inv_pow = inv_pow_;
+  const double constant = constant_;
   if (inv_pow >= kMinInvPow) {
     const PolBody<false> body{na, dof(), sigma_, inv_1ps, inv_pow, constant, 1.0 / dof()};
     detail::run_tile(a, i0, i1, b, j0, j1, out, ld, body);
@@ -105,7 +111,7 @@ double PolKernel::diagonal(const PointSet& a, Index i) const {
   const int N = dof();
   const int na = joints_.active_count();
   // cos 0 = 1: every factor is (1 + σ)/(1 + σ) = 1, so k_σ(x, x) = 2 − (σ/(1+σ))^{N_a}.
-  const double constant = std::pow(sigma_ / (1.0 + sigma_), na);
+  const double constant = constant_;
   double vel = 0.0;
   double acc = 0.0;
   for (int k = 0; k < N; ++k) {

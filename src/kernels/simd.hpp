@@ -33,14 +33,32 @@ inline constexpr Index kTransposeChunk = 256;
 
 inline Vec load(const double* p) { return Vec::load_unaligned(p); }
 
+/// Full panels handled together when a column is computed alone (the single
+/// column of a one-sample evaluation): P independent accumulator chains hide
+/// the FMA latency.
+inline constexpr int kRowBlock = 4;
+
+/// Stores a result vector into the `pr` rows of column `oc`.
+inline void store_rows(const Vec& v, Index pr, double* oc) {
+  if (pr == kLanes) {
+    v.store_unaligned(oc);
+  } else {
+    alignas(64) double lane_buf[kLanes];
+    v.store_aligned(lane_buf);
+    std::copy(lane_buf, lane_buf + pr, oc);
+  }
+}
+
 /// Fills out[i − i0 + (j − j0)·ld] = body(a_i, b_j) for i ∈ [i0, i1), j ∈ [j0, j1).
 ///
-/// `Body` provides `template <int C> void eval(const double* panel, Index ps,
-/// const double* bcols, Index ldb, Vec* result) const`, where feature f of the
-/// panel's rows is the vector at panel + f·ps and feature f of column c is
-/// bcols[f·ldb + c]. The body must be symmetric in its two arguments entry by
-/// entry (the same bits for k(a, b) and k(b, a)): a tile with fewer rows than
-/// lanes is computed transposed, vectorised over its columns.
+/// `Body` provides `template <int P, int C> void eval(const double* panel,
+/// Index ps, const double* bcols, Index ldb, Vec* result) const`: P panels of
+/// kLanes rows, feature f of panel p at panel + f·ps + p·kLanes, against C
+/// columns, feature f of column c at bcols[f·ldb + c]; result[p·C + c]. Each
+/// entry must be computed by the same operations whatever P and C, and the
+/// body must be symmetric in its two arguments entry by entry (the same bits
+/// for k(a, b) and k(b, a)): a tile with fewer rows than lanes is computed
+/// transposed, vectorised over its columns.
 template <class Body>
 void run_tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out, Index ld,
               const Body& body) {
@@ -67,80 +85,104 @@ void run_tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0
   const Index d = A.cols();
   const Index lda = A.outerStride();
   const Index ldb = B.outerStride();
+  const Index jb_end = j0 + (cols / kColumnBlock) * kColumnBlock;  // end of the full column blocks
 
   alignas(64) double stack_pack[kMaxStackFeatures * kLanes];
   std::vector<double> heap_pack;
-  double* pack = stack_pack;
-  alignas(64) double lane_buf[kLanes];
+  Vec r[kRowBlock * kColumnBlock];
 
-  for (Index p0 = i0; p0 < i1; p0 += kLanes) {
-    const Index pr = std::min(kLanes, i1 - p0);
-    const double* panel = A.data() + p0;
-    Index ps = lda;
-    if (pr < kLanes) {
-      // Partial panel: copy its rows, padding with copies of its first row so
-      // that the unused lanes hold ordinary values.
-      if (d > kMaxStackFeatures && heap_pack.empty()) {
-        heap_pack.resize(static_cast<std::size_t>(d * kLanes));
-        pack = heap_pack.data();
-      }
-      for (Index f = 0; f < d; ++f) {
-        for (Index l = 0; l < kLanes; ++l) pack[f * kLanes + l] = A(p0 + (l < pr ? l : 0), f);
-      }
-      panel = pack;
-      ps = kLanes;
-    }
+  // One panel (full, straight from A, or partial, packed) against all columns.
+  auto one_panel = [&](Index p0, const double* panel, Index ps, Index pr) {
     double* o = out + (p0 - i0);
-    Vec r[kColumnBlock];
-    Index j = j0;
-    for (; j + kColumnBlock <= j1; j += kColumnBlock) {
-      body.template eval<kColumnBlock>(panel, ps, B.data() + j, ldb, r);
-      for (int c = 0; c < kColumnBlock; ++c) {
-        double* oc = o + (j - j0 + c) * ld;
-        if (pr == kLanes) {
-          r[c].store_unaligned(oc);
-        } else {
-          r[c].store_aligned(lane_buf);
-          std::copy(lane_buf, lane_buf + pr, oc);
-        }
+    for (Index j = j0; j < jb_end; j += kColumnBlock) {
+      body.template eval<1, kColumnBlock>(panel, ps, B.data() + j, ldb, r);
+      for (int c = 0; c < kColumnBlock; ++c) store_rows(r[c], pr, o + (j - j0 + c) * ld);
+    }
+    for (Index j = jb_end; j < j1; ++j) {
+      body.template eval<1, 1>(panel, ps, B.data() + j, ldb, r);
+      store_rows(r[0], pr, o + (j - j0) * ld);
+    }
+  };
+
+  Index p0 = i0;
+  // Groups of kRowBlock full panels: column blocks panel by panel, the
+  // remaining single columns for all panels of the group at once.
+  for (; p0 + kRowBlock * kLanes <= i1; p0 += kRowBlock * kLanes) {
+    double* o = out + (p0 - i0);
+    for (Index j = j0; j < jb_end; j += kColumnBlock) {
+      for (int p = 0; p < kRowBlock; ++p) {
+        body.template eval<1, kColumnBlock>(A.data() + p0 + p * kLanes, lda, B.data() + j, ldb, r);
+        for (int c = 0; c < kColumnBlock; ++c) r[c].store_unaligned(o + p * kLanes + (j - j0 + c) * ld);
       }
     }
-    for (; j < j1; ++j) {
-      body.template eval<1>(panel, ps, B.data() + j, ldb, r);
-      double* oc = o + (j - j0) * ld;
-      if (pr == kLanes) {
-        r[0].store_unaligned(oc);
-      } else {
-        r[0].store_aligned(lane_buf);
-        std::copy(lane_buf, lane_buf + pr, oc);
-      }
+    for (Index j = jb_end; j < j1; ++j) {
+      body.template eval<kRowBlock, 1>(A.data() + p0, lda, B.data() + j, ldb, r);
+      for (int p = 0; p < kRowBlock; ++p) r[p].store_unaligned(o + p * kLanes + (j - j0) * ld);
     }
+  }
+  for (; p0 + kLanes <= i1; p0 += kLanes) one_panel(p0, A.data() + p0, lda, kLanes);
+  if (p0 < i1) {
+    // Partial panel: copy its rows, padding with copies of its first row so
+    // that the unused lanes hold ordinary values.
+    const Index pr = i1 - p0;
+    double* pack = stack_pack;
+    if (d > kMaxStackFeatures) {
+      heap_pack.resize(static_cast<std::size_t>(d * kLanes));
+      pack = heap_pack.data();
+    }
+    for (Index f = 0; f < d; ++f) {
+      for (Index l = 0; l < kLanes; ++l) pack[f * kLanes + l] = A(p0 + (l < pr ? l : 0), f);
+    }
+    one_panel(p0, pack, kLanes, pr);
   }
 }
 
-/// Σ over features f ∈ [f0, f1) of (a_f − b_f)², added to `acc` (differences
-/// form: exact for coincident points, no cancellation).
-template <int C>
+/// Σ over features f ∈ [f0, f1) of (a_f − b_f)², added to acc[p·C + c]
+/// (differences form: exact for coincident points, no cancellation).
+template <int P, int C>
 inline void add_squared_differences(const double* panel, Index ps, const double* bcols, Index ldb, Index f0,
                                     Index f1, Vec* acc) {
   for (Index f = f0; f < f1; ++f) {
-    const Vec av = load(panel + f * ps);
     const double* bf = bcols + f * ldb;
-    for (int c = 0; c < C; ++c) {
-      const Vec t = av - Vec(bf[c]);
-      acc[c] = xsimd::fma(t, t, acc[c]);
+    for (int p = 0; p < P; ++p) {
+      const Vec av = load(panel + f * ps + p * kLanes);
+      for (int c = 0; c < C; ++c) {
+        const Vec t = av - Vec(bf[c]);
+        acc[p * C + c] = xsimd::fma(t, t, acc[p * C + c]);
+      }
     }
   }
 }
 
-/// Σ over features f ∈ [f0, f1) of a_f·b_f, added to `acc`.
-template <int C>
+/// Two sums of products at once, u over features [f0, f0 + n) into u_acc and
+/// w over [g0, g0 + n) into w_acc: two independent FMA chains per entry.
+template <int P, int C>
+inline void add_product_pairs(const double* panel, Index ps, const double* bcols, Index ldb, Index f0, Index g0,
+                              Index n, Vec* u_acc, Vec* w_acc) {
+  for (Index k = 0; k < n; ++k) {
+    const double* bu = bcols + (f0 + k) * ldb;
+    const double* bw = bcols + (g0 + k) * ldb;
+    for (int p = 0; p < P; ++p) {
+      const Vec au = load(panel + (f0 + k) * ps + p * kLanes);
+      const Vec aw = load(panel + (g0 + k) * ps + p * kLanes);
+      for (int c = 0; c < C; ++c) {
+        u_acc[p * C + c] = xsimd::fma(au, Vec(bu[c]), u_acc[p * C + c]);
+        w_acc[p * C + c] = xsimd::fma(aw, Vec(bw[c]), w_acc[p * C + c]);
+      }
+    }
+  }
+}
+
+/// Σ over features f ∈ [f0, f1) of a_f·b_f, added to acc[p·C + c].
+template <int P, int C>
 inline void add_products(const double* panel, Index ps, const double* bcols, Index ldb, Index f0, Index f1,
                          Vec* acc) {
   for (Index f = f0; f < f1; ++f) {
-    const Vec av = load(panel + f * ps);
     const double* bf = bcols + f * ldb;
-    for (int c = 0; c < C; ++c) acc[c] = xsimd::fma(av, Vec(bf[c]), acc[c]);
+    for (int p = 0; p < P; ++p) {
+      const Vec av = load(panel + f * ps + p * kLanes);
+      for (int c = 0; c < C; ++c) acc[p * C + c] = xsimd::fma(av, Vec(bf[c]), acc[p * C + c]);
+    }
   }
 }
 

@@ -127,13 +127,19 @@ void gram_cross(const K& k, const PointSet& x, Index xr0, Index xr1, const Point
   });
 }
 
+/// Width of the column tiles of `gram_times` for a row block of `rows` rows:
+/// t, widened to keep the tile area near t² when the block is short (one
+/// sample's prediction: one 1 × t² tile instead of many 1 × t ones, whose
+/// per-product overhead would dominate).
+inline Index times_columns(Index rows, Index t) { return t * std::max<Index>(1, t / std::max<Index>(1, rows)); }
+
 /// out (n_x × c) = K(X, Y)·V without storing K. Definition (which fixes the
 /// bits): for each row block bi of t rows, out_bi = Σ_{bj = 0, 1, …} P_{bi,bj}
 /// summed in ascending bj from zero, where P_{bi,bj} = K_{bi,bj}·V_bj is one
-/// Eigen product of a t × t kernel tile. Parallel over row blocks; when there
-/// is only one row block (few rows, e.g. prediction of a few samples), the
-/// products P_{0,bj} are computed in parallel and then summed in the same
-/// order. Both ways give the same bits.
+/// Eigen product of a rows × w kernel tile (w = times_columns(rows, t)).
+/// Parallel over row blocks; when there is only one row block (few rows, e.g.
+/// prediction of a few samples), the products P_{0,bj} are computed in
+/// parallel and then summed in the same order. Both ways give the same bits.
 template <class K>
 void gram_times(const K& k, const PointSet& x, const PointSet& y, const MatrixCRef& v, MatrixRef out, Index t) {
   using MapM = Eigen::Map<Matrix, Eigen::Aligned64>;
@@ -141,26 +147,27 @@ void gram_times(const K& k, const PointSet& x, const PointSet& y, const MatrixCR
   const Index ny = y.size();
   const Index nc = v.cols();
   const Index bx = blocks(nx, t);
-  const Index by = blocks(ny, t);
   const double entries = static_cast<double>(nx) * static_cast<double>(ny);
   out.setZero();
   if (nx == 0 || ny == 0 || nc == 0) return;
 
-  // Scratch of one task: a tile (rows × ≤ t, padded to 64 bytes) and its product (rows × nc).
-  const Index max_cols = std::min(ny, t);
-  auto tile_capacity = [&](Index rows) { return (rows * max_cols + 7) / 8 * 8; };
+  // Scratch of one task: a tile (rows × ≤ w, padded to 64 bytes) and its product (rows × nc).
+  auto tile_capacity = [&](Index rows) { return (rows * std::min(ny, times_columns(rows, t)) + 7) / 8 * 8; };
   // P_{bi,bj} for the row block starting at r0, into p (rows × nc).
   auto tile_product = [&](Index r0, Index rows, Index bj, double* tile, double* p) {
-    const Index c0 = bj * t;
-    const Index cols = std::min(ny, c0 + t) - c0;
+    const Index w = times_columns(rows, t);
+    const Index c0 = bj * w;
+    const Index cols = std::min(ny, c0 + w) - c0;
     k.tile(x, r0, r0 + rows, y, c0, c0 + cols, tile, rows);
     MapM(p, rows, nc).noalias() = MapM(tile, rows, cols) * v.middleRows(c0, cols);
   };
 
-  if (bx >= 2 || !worth_parallel(entries, by)) {
+  const Index by_single = blocks(ny, times_columns(nx, t));  // column tiles when bx == 1
+  if (bx >= 2 || !worth_parallel(entries, by_single)) {
     run_tasks(bx, worth_parallel(entries, bx), [&](Index bi) {
       const Index r0 = bi * t;
       const Index rows = std::min(nx, r0 + t) - r0;
+      const Index by = blocks(ny, times_columns(rows, t));
       const Index cap = tile_capacity(rows);
       double* tile = scratch(cap + rows * nc);
       double* p = tile + cap;
@@ -174,6 +181,7 @@ void gram_times(const K& k, const PointSet& x, const PointSet& y, const MatrixCR
   }
 
   // One row block: the products in parallel, then the same ordered sum.
+  const Index by = by_single;
   Matrix partial(nx, nc * by);
   run_tasks(by, true, [&](Index bj) {
     const Index cap = tile_capacity(nx);

@@ -51,8 +51,11 @@ class PolKernel {
   double flops_per_entry() const;
 
  private:
+  friend class MklKernel;  // shares the constants below
   JointSelection joints_;
   double sigma_;
+  double inv_pow_;   ///< (1+σ)^{−N_a}, computed once (not per tile)
+  double constant_;  ///< (σ/(1+σ))^{N_a}, the all-σ term removed in eq. (21)
 };
 
 }  // namespace dynkern
