@@ -6,7 +6,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "kernels/reference.hpp"
+#include "kernels/simd.hpp"
 
 namespace dynkern {
 namespace {
@@ -437,6 +440,43 @@ TEST(Kernels, WrongInputColumnsOrNonFiniteInputThrow) {
     EXPECT_EQ(k.prepare(Matrix(0, 3 * N)).size(), 0);  // no samples is fine
   }
 }
+
+}  // namespace
+}  // namespace dynkern
+
+// ---- the vectorised exp the Gaussian kernels use ------------------------------
+
+namespace dynkern {
+namespace {
+
+// GCC 12 warns (-Wuninitialized) inside its own AVX-512 rounding intrinsics
+// when xsimd's exp is inlined here; a known false positive.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+TEST(Kernels, VectorExpIsWithinTwoUlpOfStdExp) {
+  // The Gaussian arguments −d²/(2σ) ≤ 0; results below the normal range are
+  // compared absolutely.
+  test::TestRng rng(17);
+  double worst_ulp = 0.0;
+  for (int s = 0; s < 200000; ++s) {
+    alignas(64) double x[detail::kLanes];
+    alignas(64) double y[detail::kLanes];
+    for (Index l = 0; l < detail::kLanes; ++l) x[l] = s < 1000 ? -1e-3 * rng.uniform(0, 1) : rng.uniform(-745.0, 0.0);
+    xsimd::exp(detail::Vec::load_aligned(x)).store_aligned(y);
+    for (Index l = 0; l < detail::kLanes; ++l) {
+      const double ref = std::exp(x[l]);
+      if (ref < std::numeric_limits<double>::min()) {
+        EXPECT_LE(std::abs(y[l] - ref), std::numeric_limits<double>::min()) << x[l];
+        continue;
+      }
+      worst_ulp = std::max(worst_ulp, std::abs(y[l] - ref) / (std::nextafter(ref, 2 * ref) - ref));
+    }
+  }
+  EXPECT_LE(worst_ulp, 2.0);
+  RecordProperty("worst_ulp", std::to_string(worst_ulp));
+  std::printf("xsimd exp: worst %.2f ulp against std::exp on [-745, 0]\n", worst_ulp);
+}
+#pragma GCC diagnostic pop
 
 }  // namespace
 }  // namespace dynkern
