@@ -72,6 +72,7 @@ void gram_times_into(const Kernel& kernel, const PointSet& x, const PointSet& y,
 /// `consume(first_row, block)`, in ascending row order, on the calling
 /// thread. Memory O(block_rows·n_y): the whole n_x × n_y matrix never exists.
 /// The blocks hold the same bits as the rows of `gram_cross(kernel, x, y)`.
+/// `block` views an internal buffer: it is valid only during the call.
 void for_each_row_block(const Kernel& kernel, const PointSet& x, const PointSet& y, Index block_rows,
                         const std::function<void(Index first_row, const MatrixCRef& block)>& consume,
                         const TileOptions& options = {});
