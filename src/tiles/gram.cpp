@@ -1,6 +1,11 @@
 #include "dynkern/tiles/gram.hpp"
 
+#include <cstdint>
 #include <string>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "dynkern/core/error.hpp"
 #include "tiles/engine.hpp"
@@ -12,6 +17,24 @@ std::string shape(Index rows, Index cols) { return std::to_string(rows) + " x " 
 
 void check_shape(const char* what, Index rows, Index cols, Index want_rows, Index want_cols) {
   if (rows != want_rows || cols != want_cols) throw_invalid(what, shape(want_rows, want_cols), shape(rows, cols));
+}
+
+// A fresh n × n matrix for a kernel matrix. Its pages are not touched yet:
+// on Linux, ask for transparent huge pages first (THP "madvise" mode, the
+// Debian default), which turns the first-touch cost of a 200 MB Gram matrix
+// from ~50 000 page faults into ~100. A hint only: ignored where unsupported.
+Matrix untouched_matrix(Index rows, Index cols) {
+  Matrix m(rows, cols);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(m.data());
+  const std::uintptr_t end = begin + static_cast<std::uintptr_t>(m.size()) * sizeof(double);
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  if (end > first + kHuge) {
+    madvise(reinterpret_cast<void*>(first), (end - first) & ~(kHuge - 1), MADV_HUGEPAGE);
+  }
+#endif
+  return m;
 }
 
 void check_points(const Kernel& kernel, const PointSet& p, const char* what) {
@@ -38,7 +61,7 @@ void gram_symmetric_into(const Kernel& kernel, const PointSet& x, MatrixRef out,
 }
 
 Matrix gram_symmetric(const Kernel& kernel, const PointSet& x, const TileOptions& options) {
-  Matrix out(x.size(), x.size());
+  Matrix out = untouched_matrix(x.size(), x.size());
   gram_symmetric_into(kernel, x, out, true, options);
   return out;
 }
@@ -55,7 +78,7 @@ void gram_cross_into(const Kernel& kernel, const PointSet& x, const PointSet& y,
 }
 
 Matrix gram_cross(const Kernel& kernel, const PointSet& x, const PointSet& y, const TileOptions& options) {
-  Matrix out(x.size(), y.size());
+  Matrix out = untouched_matrix(x.size(), y.size());
   gram_cross_into(kernel, x, y, out, options);
   return out;
 }

@@ -66,6 +66,35 @@ TEST_F(Gram, SymmetricMatchesNaiveDoubleLoop) {
   }
 }
 
+TEST_F(Gram, LargeFreshMatrixMatchesIntoAndNaive) {
+  // n = 800: a 5 MB result, large enough for the huge-page hint of the
+  // allocating functions; same bits as the _into variants, right values.
+  const int N = 3;
+  const Matrix X = random_states(800, N, 31);
+  const Matrix Y = random_states(700, N, 32);
+  for (const KernelParams& p : test::all_kernel_params(N)) {
+    const Kernel k(p);
+    const PointSet x = k.prepare(X);
+    const PointSet y = k.prepare(Y);
+    const Matrix K = gram_symmetric(k, x);
+    Matrix into(800, 800);
+    gram_symmetric_into(k, x, into);
+    EXPECT_TRUE(bitwise_equal(K, into));
+    const Matrix C = gram_cross(k, x, y);
+    Matrix cinto(800, 700);
+    gram_cross_into(k, x, y, cinto);
+    EXPECT_TRUE(bitwise_equal(C, cinto));
+    for (Index i : {0, 1, 399, 799}) {
+      for (Index j : {0, 2, 555, 699}) {
+        const double ref = test::naive_kernel(p, X.row(i).transpose(), X.row(j).transpose());
+        EXPECT_NEAR(K(i, j), ref, 1e-12 * (1.0 + std::abs(ref)));
+        const double cref = test::naive_kernel(p, X.row(i).transpose(), Y.row(j).transpose());
+        EXPECT_NEAR(C(i, j), cref, 1e-12 * (1.0 + std::abs(cref)));
+      }
+    }
+  }
+}
+
 TEST_F(Gram, SymmetricLowerOnlyLeavesUpperUntouched) {
   const int N = 3;
   const Matrix X = random_states(37, N, 3);
