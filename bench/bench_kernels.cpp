@@ -153,7 +153,8 @@ BENCHMARK(BM_Kernels_TileSize)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
-// Small Gram matrices: where the OpenMP team stops paying for itself.
+// Small Gram matrices: where the OpenMP team stops paying for itself
+// (n ≤ 512 runs serially at any thread count, n ≥ 724 in parallel).
 void BM_Kernels_GramSmall(benchmark::State& state) {
   const Index n = state.range(0);
   dynkern::set_num_threads(static_cast<int>(state.range(1)));
@@ -174,7 +175,7 @@ void BM_Kernels_GramSmall(benchmark::State& state) {
 }
 BENCHMARK(BM_Kernels_GramSmall)
     ->ArgNames({"n", "threads"})
-    ->ArgsProduct({{64, 128, 256, 362, 512}, {1, 2}})
+    ->ArgsProduct({{64, 128, 256, 512, 724, 1024}, {1, 2}})
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 

@@ -18,13 +18,10 @@
 
 #include "dynkern/core/types.hpp"
 #include "dynkern/kernels/point_set.hpp"
+#include "tiles/threshold.hpp"
 
 namespace dynkern::engine {
 
-/// Calls with fewer kernel entries than this run on the calling thread: waking
-/// an OpenMP team costs microseconds, more than such a call's whole work
-/// (bench/bench_kernels, BM_Kernels_GramSmall; docs/performance.md).
-inline constexpr double kParallelMinEntries = 32768.0;
 
 inline Index blocks(Index n, Index t) { return n <= 0 ? 0 : (n + t - 1) / t; }
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <utility>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "dynkern/core/threads.hpp"
 #include "dynkern/tiles/gram.hpp"
 #include "kernels/reference.hpp"
+#include "tiles/threshold.hpp"
 
 namespace dynkern {
 namespace {
@@ -142,13 +144,20 @@ TEST_F(Gram, CrossMatchesNaiveAndTransposedCross) {
 
 TEST_F(Gram, BitwiseIdenticalAtOneAndTwoThreads) {
   const int N = 7;
-  // Large enough to run in parallel (> 32768 entries), not a tile multiple.
-  const Matrix X = random_states(413, N, 1234);
-  const Matrix Y = random_states(301, N, 4321);
-  const Matrix V = random_states(301, 3, 55);  // 301 × 9
-  const Matrix Xs = random_states(100, N, 99);  // one row block: products over column tiles in parallel
-  const Matrix Vb = random_states(1000, 3, 56);
-  const Matrix Yb = random_states(1000, N, 57);
+  // Large enough to run in parallel (above the engine's serial threshold), not a tile multiple.
+  const double min_entries = engine::kParallelMinEntries;
+  const Index n = static_cast<Index>(std::sqrt(2.5 * min_entries)) + 13;  // n(n+1)/2 > threshold
+  const Index m = static_cast<Index>(1.3 * min_entries / static_cast<double>(n)) + 5;
+  ASSERT_GT(0.5 * n * (n + 1), min_entries);
+  ASSERT_GT(static_cast<double>(n) * m, min_entries);
+  const Matrix X = random_states(n, N, 1234);
+  const Matrix Y = random_states(m, N, 4321);
+  const Matrix V = random_states(m, 3, 55);  // m × 9
+  // One row block: the products over column tiles run in parallel.
+  const Index ms = static_cast<Index>(1.5 * min_entries / 100.0) + 3;
+  const Matrix Xs = random_states(100, N, 99);
+  const Matrix Vb = random_states(ms, 3, 56);
+  const Matrix Yb = random_states(ms, N, 57);
   for (const KernelParams& p : test::all_kernel_params(N)) {
     const Kernel k(p);
     const PointSet x = k.prepare(X);
@@ -166,7 +175,7 @@ TEST_F(Gram, BitwiseIdenticalAtOneAndTwoThreads) {
       r.push_back(gram_times(k, xs, yb, Vb, tiles(128)));
       Matrix streamed(X.rows(), Y.rows());
       for_each_row_block(
-          k, x, y, 100, [&](Index r0, const MatrixCRef& b) { streamed.middleRows(r0, b.rows()) = b; }, tiles(64));
+          k, x, y, n / 2 + 1, [&](Index r0, const MatrixCRef& b) { streamed.middleRows(r0, b.rows()) = b; }, tiles(64));
       r.push_back(streamed);
     }
     for (std::size_t i = 0; i < results[0].size(); ++i) {

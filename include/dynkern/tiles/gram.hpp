@@ -5,8 +5,8 @@
 /// own vectorised `tile` routine from per-sample features prepared once, so the
 /// result does not depend on the number of threads (bit for bit); a kernel
 /// entry does not even depend on the tile size (products K·V do, through the
-/// grouping of their sums). Calls with fewer than 32768 entries run on the
-/// calling thread (an OpenMP team costs more than their work). See
+/// grouping of their sums). Calls with fewer than 262144 entries run on the
+/// calling thread (an OpenMP fork-join can cost more than their work). See
 /// docs/kernels.md.
 ///
 /// All functions throw `InvalidArgument` if a point set does not have the
