@@ -42,13 +42,32 @@ void run_tasks(Index count, bool parallel, const Task& task) {
   for (Index q = 0; q < count; ++q) task(q);
 }
 
-/// Per-thread scratch memory, 64-byte aligned (Eigen allocation), kept between
-/// calls so that repeated small calls (one-sample prediction) do not allocate.
-inline double* scratch(Index size) {
-  thread_local Vector buffer;
-  if (buffer.size() < size) buffer.resize(size);
-  return buffer.data();
-}
+/// Scratch memory of one task, 64-byte aligned (Eigen allocation). Up to
+/// kKeepDoubles it is a per-thread buffer kept between calls, so that repeated
+/// small calls (one-sample prediction) do not allocate; larger requests (huge
+/// tile sizes) get their own allocation, freed with the task.
+class Scratch {
+ public:
+  static constexpr Index kKeepDoubles = Index{1} << 18;  // 2 MB
+  explicit Scratch(Index size) {
+    if (size <= kKeepDoubles) {
+      thread_local Vector keep;
+      if (keep.size() < size) keep.resize(size);
+      data_ = keep.data();
+    } else {
+      own_.resize(size);
+      data_ = own_.data();
+    }
+  }
+  double* data() const { return data_; }
+
+ private:
+  Vector own_;
+  double* data_ = nullptr;
+};
+
+/// Width of the column strips a diagonal tile is computed in.
+inline constexpr Index kDiagonalStrip = 64;
 
 /// Lower tile number q (row by row: q = bi(bi+1)/2 + bj, bj ≤ bi) → (bi, bj).
 inline void lower_tile(Index q, Index& bi, Index& bj) {
@@ -74,8 +93,11 @@ inline void transpose_into(const double* src, Index lds, Index rows, Index cols,
 
 /// K(X, X) into out (n × n, leading dimension ld): lower tiles only, each
 /// off-diagonal tile mirrored onto the upper triangle right after it is
-/// computed (while in cache). Diagonal tiles go through scratch memory so that
-/// exactly the lower triangle is written when `fill_upper` is false.
+/// computed (while in cache). A diagonal tile is computed in column strips of
+/// kDiagonalStrip: the part of a strip below its diagonal block straight into
+/// `out`, the small diagonal block through scratch memory, so that exactly the
+/// lower triangle is written when `fill_upper` is false and no more than
+/// about half the tile is computed.
 template <class K>
 void gram_symmetric(const K& k, const PointSet& x, double* out, Index ld, bool fill_upper, Index t) {
   const Index n = x.size();
@@ -90,19 +112,29 @@ void gram_symmetric(const K& k, const PointSet& x, double* out, Index ld, bool f
     const Index r1 = std::min(n, r0 + t);
     const Index c0 = bj * t;
     const Index c1 = std::min(n, c0 + t);
-    double* lo = out + r0 + c0 * ld;
     if (bi != bj) {
+      double* lo = out + r0 + c0 * ld;
       k.tile(x, r0, r1, x, c0, c1, lo, ld);
       if (fill_upper) transpose_into(lo, ld, r1 - r0, c1 - c0, out + c0 + r0 * ld, ld);
       return;
     }
-    const Index m = r1 - r0;
-    double* s = scratch(m * m);
-    k.tile(x, r0, r1, x, r0, r1, s, m);
-    for (Index c = 0; c < m; ++c) {
-      for (Index r = c; r < m; ++r) lo[r + c * ld] = s[r + c * m];
-      if (fill_upper) {
-        for (Index r = 0; r < c; ++r) lo[r + c * ld] = s[c + r * m];  // mirror of the lower entry
+    const Scratch scratch(kDiagonalStrip * kDiagonalStrip);
+    double* s = scratch.data();
+    for (Index c = r0; c < r1; c += kDiagonalStrip) {
+      const Index ce = std::min(r1, c + kDiagonalStrip);
+      const Index m = ce - c;
+      k.tile(x, c, ce, x, c, ce, s, m);
+      double* d = out + c + c * ld;
+      for (Index j = 0; j < m; ++j) {
+        for (Index i = j; i < m; ++i) d[i + j * ld] = s[i + j * m];
+        if (fill_upper) {
+          for (Index i = 0; i < j; ++i) d[i + j * ld] = s[j + i * m];  // mirror of the lower entry
+        }
+      }
+      if (ce < r1) {
+        double* below = out + ce + c * ld;
+        k.tile(x, ce, r1, x, c, ce, below, ld);
+        if (fill_upper) transpose_into(below, ld, r1 - ce, m, out + c + ce * ld, ld);
       }
     }
   });
@@ -166,7 +198,8 @@ void gram_times(const K& k, const PointSet& x, const PointSet& y, const MatrixCR
       const Index rows = std::min(nx, r0 + t) - r0;
       const Index by = blocks(ny, times_columns(rows, t));
       const Index cap = tile_capacity(rows);
-      double* tile = scratch(cap + rows * nc);
+      const Scratch scratch(cap + rows * nc);
+      double* tile = scratch.data();
       double* p = tile + cap;
       auto acc = out.middleRows(r0, rows);
       for (Index bj = 0; bj < by; ++bj) {
@@ -182,7 +215,8 @@ void gram_times(const K& k, const PointSet& x, const PointSet& y, const MatrixCR
   Matrix partial(nx, nc * by);
   run_tasks(by, true, [&](Index bj) {
     const Index cap = tile_capacity(nx);
-    double* tile = scratch(cap + nx * nc);
+    const Scratch scratch(cap + nx * nc);
+    double* tile = scratch.data();
     double* p = tile + cap;
     tile_product(0, nx, bj, tile, p);
     partial.middleCols(bj * nc, nc) = MapM(p, nx, nc);

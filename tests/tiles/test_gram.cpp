@@ -99,21 +99,24 @@ TEST_F(Gram, LargeFreshMatrixMatchesIntoAndNaive) {
 
 TEST_F(Gram, SymmetricLowerOnlyLeavesUpperUntouched) {
   const int N = 3;
-  const Matrix X = random_states(37, N, 3);
+  const Matrix X = random_states(137, N, 3);
   for (const KernelParams& p : test::all_kernel_params(N)) {
     const Kernel k(p);
     const PointSet x = k.prepare(X);
     const Matrix full = gram_symmetric(k, x, tiles(7));
-    // A block of a bigger matrix: the leading dimension differs from n.
-    Matrix big = Matrix::Constant(50, 40, -5.0);
-    gram_symmetric_into(k, x, big.block(4, 2, 37, 37), false, tiles(7));
-    for (Index c = 0; c < 40; ++c) {
-      for (Index r = 0; r < 50; ++r) {
-        const bool inside = r >= 4 && r < 41 && c >= 2 && c < 39;
-        if (inside && r - 4 >= c - 2) {
-          EXPECT_EQ(big(r, c), full(r - 4, c - 2));
-        } else {
-          EXPECT_EQ(big(r, c), -5.0) << r << ", " << c;
+    // t = 200: one diagonal tile, computed in several column strips.
+    for (Index t : {7, 200}) {
+      // A block of a bigger matrix: the leading dimension differs from n.
+      Matrix big = Matrix::Constant(150, 140, -5.0);
+      gram_symmetric_into(k, x, big.block(4, 2, 137, 137), false, tiles(t));
+      for (Index c = 0; c < 140; ++c) {
+        for (Index r = 0; r < 150; ++r) {
+          const bool inside = r >= 4 && r < 141 && c >= 2 && c < 139;
+          if (inside && r - 4 >= c - 2) {
+            EXPECT_EQ(big(r, c), full(r - 4, c - 2));
+          } else {
+            EXPECT_EQ(big(r, c), -5.0) << r << ", " << c << " t=" << t;
+          }
         }
       }
     }
