@@ -223,7 +223,7 @@ TEST(Kernels, PolEqualsInnerProductOfExplicitFeatureMap) {
     int N;
     std::vector<int> ignored;
   };
-  const std::vector<Case> cases = {{1, {}}, {2, {}}, {3, {}}, {2, {1}}, {3, {1}}, {3, {2}}};
+  const std::vector<Case> cases = {{1, {}}, {2, {}}, {3, {}}, {2, {1}}, {3, {1}}, {3, {2}}, {1, {1}}, {2, {1, 2}}};
   for (const Case& c : cases) {
     for (double sigma : {0.1, 1.0, 4.0}) {
       const PolKernel k(c.N, sigma, JointSelection(c.N, c.ignored));
