@@ -25,8 +25,8 @@ KernelType parse_kernel_type(std::string_view name);
 
 /// Kernel parameters in one flat record (the CLI's and the model file's view).
 struct KernelParams {
-  KernelType type = KernelType::Rbfs;
-  int dof = 0;
+  KernelType type = KernelType::Rbfs;  ///< which kernel
+  int dof = 0;                         ///< robot degrees of freedom N
   double sigma = 1.0;        ///< pol's, rbf's or rbfs's σ; mkl's pol σ
   double sigma_rbfs = 1.0;   ///< mkl's rbfs σ
   double delta = 0.5;        ///< mkl's δ
@@ -43,8 +43,11 @@ class Kernel {
 
   /// Implicit from any concrete kernel.
   Kernel(PolKernel k) : kernel_(std::move(k)) {}    // NOLINT(google-explicit-constructor)
+  /// Implicit from any concrete kernel.
   Kernel(RbfKernel k) : kernel_(std::move(k)) {}    // NOLINT(google-explicit-constructor)
+  /// Implicit from any concrete kernel.
   Kernel(RbfsKernel k) : kernel_(std::move(k)) {}   // NOLINT(google-explicit-constructor)
+  /// Implicit from any concrete kernel.
   Kernel(MklKernel k) : kernel_(std::move(k)) {}    // NOLINT(google-explicit-constructor)
   /// Builds and validates the kernel described by `params` (throws
   /// `InvalidArgument` as the concrete constructors do).

@@ -21,13 +21,21 @@ class MklKernel {
   MklKernel(int dof, double sigma_pol, double sigma_rbfs, double delta)
       : MklKernel(dof, sigma_pol, sigma_rbfs, delta, JointSelection(dof)) {}
 
+  /// Robot degrees of freedom N.
   int dof() const { return pol_.dof(); }
+  /// σ of the pol part.
   double sigma_pol() const { return pol_.sigma(); }
+  /// σ of the rbfs part.
   double sigma_rbfs() const { return rbfs_.sigma(); }
+  /// The weight δ ∈ [0, 1] of the pol part.
   double delta() const { return delta_; }
+  /// s = n / tr K_pol of the training set (1 until fitted).
   double trace_scale() const { return trace_scale_; }
+  /// The joints whose angles both parts use.
   const JointSelection& joints() const { return pol_.joints(); }
+  /// The pol part (unscaled).
   const PolKernel& pol() const { return pol_; }
+  /// The rbfs part.
   const RbfsKernel& rbfs() const { return rbfs_; }
 
   /// n / tr K_pol = n / Σ_i k_pol(x_i, x_i) over the prepared training set

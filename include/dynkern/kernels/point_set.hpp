@@ -14,7 +14,8 @@ namespace dynkern {
 /// kernel entry. Stored n × d column-major so that one feature of a block of
 /// samples is contiguous: kernel tiles vectorise over samples.
 struct PointSet {
-  Matrix features;  ///< n × d; the layout is the preparing kernel's own
+  Matrix features;  ///< n × d; the layout is the preparing kernel's own (docs/kernels.md)
+  /// Number of samples n.
   Index size() const { return features.rows(); }
 };
 
@@ -30,13 +31,16 @@ class JointSelection {
   /// throws `InvalidArgument` otherwise.
   JointSelection(int dof, std::vector<int> ignored);
 
+  /// Robot degrees of freedom N.
   int dof() const { return dof_; }
   /// 1-based ignored joint indices, ascending.
   const std::vector<int>& ignored() const { return ignored_; }
   /// 0-based indices of the joints whose angle is used, ascending.
   const std::vector<int>& active() const { return active_; }
+  /// N_a, the number of joints whose angle is used.
   int active_count() const { return static_cast<int>(active_.size()); }
 
+  /// Same dof and same ignored joints.
   bool operator==(const JointSelection& other) const = default;
 
  private:

@@ -18,8 +18,11 @@ class PolKernel {
   PolKernel(int dof, double sigma, JointSelection joints);
   PolKernel(int dof, double sigma) : PolKernel(dof, sigma, JointSelection(dof)) {}
 
+  /// Robot degrees of freedom N.
   int dof() const { return joints_.dof(); }
+  /// The kernel parameter σ (> 0).
   double sigma() const { return sigma_; }
+  /// The joints whose angles are used.
   const JointSelection& joints() const { return joints_; }
 
   /// Features [cos q_a, sin q_a, q̇, q̈] (a = used joints, ascending) of the rows of

@@ -14,8 +14,11 @@ class RbfKernel {
   RbfKernel(int dof, double sigma, JointSelection joints);
   RbfKernel(int dof, double sigma) : RbfKernel(dof, sigma, JointSelection(dof)) {}
 
+  /// Robot degrees of freedom N.
   int dof() const { return joints_.dof(); }
+  /// The kernel parameter σ (> 0).
   double sigma() const { return sigma_; }
+  /// The joints whose angles are used.
   const JointSelection& joints() const { return joints_; }
 
   /// Features [q_a, q̇, q̈] of the rows of X (n × 3N): n × (N_a + 2N). Throws
@@ -48,8 +51,11 @@ class RbfsKernel {
   RbfsKernel(int dof, double sigma, JointSelection joints);
   RbfsKernel(int dof, double sigma) : RbfsKernel(dof, sigma, JointSelection(dof)) {}
 
+  /// Robot degrees of freedom N.
   int dof() const { return joints_.dof(); }
+  /// The kernel parameter σ (> 0).
   double sigma() const { return sigma_; }
+  /// The joints whose angles are used.
   const JointSelection& joints() const { return joints_; }
 
   /// Features φ = [cos q_a, sin q_a, q̇, q̈] (the same layout as `PolKernel`'s):
