@@ -63,7 +63,9 @@ TEST(Experiment, WritesEveryFileWithTheRightColumns) {
   ASSERT_EQ(back.size(), rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     EXPECT_TRUE(same_results(back[i], rows[i])) << i;
-    if (rows[i].condition == Condition::Ideal) EXPECT_EQ(rows[i].rms, rows[i].rms_clean);
+    if (rows[i].condition == Condition::Ideal) {
+      EXPECT_EQ(rows[i].rms, rows[i].rms_clean);
+    }
     EXPECT_EQ(rows[i].lambda.size(), static_cast<std::size_t>(rows[i].dof));
     EXPECT_GT(rows[i].rms, 0.0);
   }
