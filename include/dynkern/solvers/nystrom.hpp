@@ -1,0 +1,118 @@
+#pragma once
+/// \file
+/// Nyström kernel ridge regression (SPEC §6): the kernel matrix is replaced
+/// by K̃ = K_nm·K_mm⁻¹·K_mn over m centres chosen among the training points,
+/// and f(x) = Σ_j α_j·k(x, c_j) with α = (K_mn·K_nm + λ·K_mm)⁻¹·K_mn·y.
+///
+/// Numerics (docs/solvers.md): K_mm + εI = L·Lᵀ with the smallest jitter ε
+/// that works (reported); the whitened features B = K_nm·L⁻ᵀ are streamed
+/// block by block (the n × m block is never stored); G = BᵀB (dsyrk) and BᵀY
+/// are accumulated; (G + λI)·β = BᵀY is solved by Cholesky and α = L⁻ᵀ·β.
+/// G + λI has eigenvalues ≥ λ whatever the conditioning of K_mm, unlike the
+/// squared normal equations K_mn·K_nm + λ·K_mm. With jitter the fit is the
+/// Nyström fit of K_mm + εI (a ridge of λε on α). Memory O(m² + block·m).
+///
+/// Everything is bitwise reproducible at every thread count (the tile
+/// engine, dsyrk/dgemm and dynkern's own triangular solves and Cholesky).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dynkern/core/error.hpp"
+#include "dynkern/kernels/kernel.hpp"
+#include "dynkern/solvers/centres.hpp"
+#include "dynkern/tiles/gram.hpp"
+
+namespace dynkern {
+
+/// Options of the Nyström solver.
+struct NystromOptions {
+  /// Number of centres m (≥ 1; at most n). Pivoted selection may return fewer
+  /// when the kernel matrix has a lower numerical rank.
+  Index rank = 1000;
+  /// Centre selection (method, seed, and its own parameters).
+  CentreOptions centres;
+  /// Training rows per streamed block (0: about 32 MiB of B per block).
+  /// Results do not depend on it beyond the summation grouping of BᵀB.
+  Index block_rows = 0;
+  TileOptions tiles;
+
+  /// True when usable; otherwise false with the reason in `why`.
+  bool is_valid(std::string* why) const;
+  /// Throws `InvalidArgument` naming the first invalid option.
+  void validate() const;
+};
+
+/// Outcome of a Nyström fit.
+struct NystromFit {
+  Status status = Status::NotComputed;
+  std::string message;          ///< what went wrong and what to do, when not successful
+  std::vector<Index> centres;   ///< indices of the centres among the training points
+  Matrix alpha;                 ///< m × k expansion coefficients (empty unless successful)
+  double jitter = 0.0;          ///< ε added to K_mm's diagonal (0 when none was needed)
+  Index rank() const { return static_cast<Index>(centres.size()); }
+};
+
+/// Selects centres with `options` and fits every column of `targets`
+/// (n × k) with its own λ (`lambda`: one value or one per column, each finite
+/// and ≥ 0). The prediction of output j is Σ_c alpha(c, j)·k(x, train_c).
+/// Time O(n·m·d) kernel entries + O(n·m²) flops (the triangular solves and
+/// dsyrk, at the dgemm rate) + O(m³) per distinct λ; memory O(m² + block·m).
+/// Throws `InvalidArgument` on invalid sizes or options; numerical failure
+/// (λ = 0 with a singular G) is a status.
+NystromFit fit_nystrom(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                       const std::vector<double>& lambda, const NystromOptions& options = {});
+
+/// As `fit_nystrom` with given centres (indices into `train`, distinct or
+/// not; `options.rank` and `options.centres` are ignored).
+NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                                    const std::vector<double>& lambda, const std::vector<Index>& centres,
+                                    const NystromOptions& options = {});
+
+/// Cross-validation errors of Nyström KRR from one pass over the data.
+struct NystromCvErrors {
+  Status status = Status::NotComputed;
+  std::string message;
+  std::vector<Index> centres;  ///< shared by all folds (chosen on the whole set, inputs only)
+  double jitter = 0.0;
+  /// mse[f](l, j): mean squared validation error on fold f of output j for
+  /// lambdas[l], fitted on all the other folds. +inf where that system was
+  /// not positive definite (λ = 0 only).
+  std::vector<Matrix> mse;
+  /// Mean over folds, weighted by fold size: lambdas × outputs.
+  Matrix mean_mse;
+  /// Number of (fold, λ) systems that failed.
+  int failures = 0;
+};
+
+/// k-fold cross-validation of Nyström KRR for every λ of `lambdas` and every
+/// column of `targets` at once. `folds[i]` ∈ [0, F) is sample i's fold
+/// (F ≥ 2, no fold empty). The per-fold parts G_f = B_fᵀB_f, B_fᵀY_f, Y_fᵀY_f
+/// are accumulated in one pass; fold f's training system is the sum of the
+/// other folds' parts (= total − fold f), and its validation error is
+/// ‖Y_f − B_f β‖² = Y_fᵀY_f − 2βᵀB_fᵀY_f + βᵀG_fβ. Equal to refitting each
+/// fold with `fit_nystrom_with_centres` on the same centres (up to rounding;
+/// the error formula loses accuracy below about 1e-13·mean(y²)).
+/// Centres are chosen once on all of `train` (they see the validation
+/// inputs, never their targets). Time: one fit + O(F·m³) per λ; memory
+/// O(F·m² + block·m).
+NystromCvErrors nystrom_cv_errors(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                                  const std::vector<int>& folds, const std::vector<double>& lambdas,
+                                  const NystromOptions& options = {});
+
+/// As `nystrom_cv_errors` with given centres.
+NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                                               const std::vector<int>& folds, const std::vector<double>& lambdas,
+                                               const std::vector<Index>& centres,
+                                               const NystromOptions& options = {});
+
+/// Relative Frobenius error ‖K − K̃‖_F / ‖K‖_F of the Nyström approximation
+/// K̃ = K_sm (K_mm + εI)⁻¹ K_ms over the sample points `sample` (indices into
+/// `points`), with the centres `centres` and the jitter `factor_with_jitter`
+/// picks (the same approximation the fit uses); NaN when K_mm cannot be
+/// factorized. O(s²·d + s·m² + m³).
+double nystrom_kernel_error(const Kernel& kernel, const PointSet& points, const std::vector<Index>& centres,
+                            const std::vector<Index>& sample, const TileOptions& tiles = {});
+
+}  // namespace dynkern

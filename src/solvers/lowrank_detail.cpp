@@ -1,0 +1,316 @@
+#include "solvers/lowrank_detail.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "dynkern/solvers/cholesky.hpp"
+#include "solvers/blas.hpp"
+
+namespace dynkern::detail {
+
+namespace {
+
+using Block = Eigen::Map<Matrix, 0, Eigen::OuterStride<>>;
+using ConstBlock = Eigen::Map<const Matrix, 0, Eigen::OuterStride<>>;
+
+// Rows per task of the triangular solve and of the row-partitioned products:
+// a fixed partition, so every row is computed by the same single-threaded
+// Eigen code whatever the thread count. (OpenBLAS dgemm with a thin output,
+// and dtrsm, are not bitwise reproducible across thread counts here.)
+constexpr Index kRowChunk = 512;
+// Output rows per task of the transposed product ZᵀY.
+constexpr Index kColChunk = 64;
+
+}  // namespace
+
+void solve_right_lower_transposed(const MatrixCRef& l, MatrixRef b) {
+  if (l.rows() != l.cols() || b.cols() != l.rows()) {
+    throw_invalid("triangular solve sizes", "L m x m and B r x m",
+                  "L " + std::to_string(l.rows()) + " x " + std::to_string(l.cols()) + ", B " +
+                      std::to_string(b.rows()) + " x " + std::to_string(b.cols()));
+  }
+  const Index r = b.rows();
+  if (r == 0 || b.cols() == 0) return;
+  const Index tasks = (r + kRowChunk - 1) / kRowChunk;
+#pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
+  for (Index t = 0; t < tasks; ++t) {
+    const Index r0 = t * kRowChunk;
+    auto rows = b.middleRows(r0, std::min(kRowChunk, r - r0));
+    l.triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(rows);
+  }
+}
+
+void add_product_nt(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha) {
+  const Index r = c.rows();
+  const Index tasks = (r + kRowChunk - 1) / kRowChunk;
+#pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
+  for (Index t = 0; t < tasks; ++t) {
+    const Index r0 = t * kRowChunk;
+    const Index rr = std::min(kRowChunk, r - r0);
+    c.middleRows(r0, rr).noalias() += alpha * (a.middleRows(r0, rr) * b.transpose());
+  }
+}
+
+void add_product_tn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b) {
+  const Index d = c.rows();
+  const Index tasks = (d + kColChunk - 1) / kColChunk;
+#pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
+  for (Index t = 0; t < tasks; ++t) {
+    const Index c0 = t * kColChunk;
+    const Index w = std::min(kColChunk, d - c0);
+    c.middleRows(c0, w).noalias() += a.middleCols(c0, w).transpose() * b;
+  }
+}
+
+JitteredCholesky factor_with_jitter(const MatrixCRef& k) {
+  JitteredCholesky out;
+  const Index m = k.rows();
+  if (m != k.cols() || m < 1) throw_invalid("K_mm", "a square matrix with m >= 1", std::to_string(m));
+  const Vector diag = k.diagonal();
+  if (!diag.allFinite() || !(diag.array() > 0.0).all()) {
+    out.status = Status::NumericalIssue;
+    out.message = "the kernel matrix of the centres has non-positive or non-finite diagonal entries";
+    return out;
+  }
+  const double max_diag = diag.maxCoeff();
+  const double mean_diag = diag.mean();
+  const double tau = static_cast<double>(m) * std::numeric_limits<double>::epsilon() * max_diag;
+  const double limit = 1e-2 * mean_diag;
+  out.l.resize(m, m);
+  for (double eps = 0.0;; eps = (eps == 0.0 ? tau : 10.0 * eps)) {
+    if (eps > limit) break;
+    out.l.triangularView<Eigen::Lower>() = k.triangularView<Eigen::Lower>();
+    out.l.diagonal().array() += eps;
+    const CholeskyInfo info = cholesky_in_place(out.l, CholeskyBackend::Recursive);
+    if (info.status != Status::Successful) continue;
+    if ((out.l.diagonal().array().square() >= tau).all()) {
+      out.status = Status::Successful;
+      out.jitter = eps;
+      return out;
+    }
+  }
+  out.status = Status::NotPositiveDefinite;
+  out.message = "the kernel matrix of the centres is not positive definite even with a jitter of 1e-2 times its "
+                "mean diagonal (check the inputs and kernel parameters)";
+  out.l.resize(0, 0);
+  return out;
+}
+
+Index default_block_rows(Index m) {
+  const Index target = Index{1} << 22;  // doubles per block: 32 MiB
+  return std::clamp<Index>(target / std::max<Index>(m, 1), 256, 16384);
+}
+
+void for_each_whitened_block(const Kernel& kernel, const PointSet& x, const PointSet& centres,
+                             const MatrixCRef& l, Index block_rows,
+                             const std::function<void(Index, MatrixRef)>& consume, const TileOptions& tiles) {
+  Matrix work;
+  for_each_row_block(
+      kernel, x, centres, block_rows,
+      [&](Index first, const MatrixCRef& block) {
+        work = block;
+        solve_right_lower_transposed(l, work);
+        consume(first, work);
+      },
+      tiles);
+}
+
+PointSet select_rows(const PointSet& points, const std::vector<Index>& rows) {
+  PointSet out;
+  out.features.resize(static_cast<Index>(rows.size()), points.features.cols());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Index r = rows[i];
+    if (r < 0 || r >= points.size()) {
+      throw_invalid("point index", "in [0, " + std::to_string(points.size()) + ")", std::to_string(r));
+    }
+    out.features.row(static_cast<Index>(i)) = points.features.row(r);
+  }
+  return out;
+}
+
+// ---- feature-space ridge ----
+
+FeatureRidge::FeatureRidge(Index dim, Index outputs, int folds) : dim_(dim), outputs_(outputs), folds_(folds) {
+  if (dim < 1) throw_invalid("feature dimension", ">= 1", std::to_string(dim));
+  if (outputs < 1) throw_invalid("outputs", ">= 1", std::to_string(outputs));
+  if (folds < 0) throw_invalid("folds", ">= 0", std::to_string(folds));
+  const std::size_t parts = folds == 0 ? 1 : static_cast<std::size_t>(folds);
+  g_.assign(parts, Matrix::Zero(dim, dim));
+  c_.assign(parts, Matrix::Zero(dim, outputs));
+  yy_.assign(parts, Vector::Zero(outputs));
+  count_.assign(parts, 0);
+}
+
+void FeatureRidge::accumulate(int f, const double* z, Index ldz, Index rows, const double* y, Index ldy) {
+  if (rows == 0) return;
+  const auto p = static_cast<std::size_t>(f);
+  blas::syrk('L', 'T', dim_, rows, 1.0, z, ldz, 1.0, g_[p].data(), dim_);
+  const ConstBlock Z(z, rows, dim_, Eigen::OuterStride<>(ldz));
+  const ConstBlock Y(y, rows, outputs_, Eigen::OuterStride<>(ldy));
+  add_product_tn(c_[p], Z, Y);
+  yy_[p] += Y.colwise().squaredNorm().transpose();
+  count_[p] += rows;
+}
+
+void FeatureRidge::add(const MatrixCRef& z, const MatrixCRef& y) {
+  if (folds_ != 0) throw_invalid("FeatureRidge::add", "fold ids (the accumulator has folds)", "none");
+  if (z.cols() != dim_ || y.cols() != outputs_ || y.rows() != z.rows()) {
+    throw_invalid("ridge block", std::to_string(dim_) + " feature and " + std::to_string(outputs_) + " target columns",
+                  std::to_string(z.cols()) + " and " + std::to_string(y.cols()));
+  }
+  accumulate(0, z.data(), z.outerStride(), z.rows(), y.data(), y.outerStride());
+}
+
+void FeatureRidge::add(const MatrixCRef& z, const MatrixCRef& y, const int* fold) {
+  if (folds_ == 0) {
+    add(z, y);
+    return;
+  }
+  if (z.cols() != dim_ || y.cols() != outputs_ || y.rows() != z.rows()) {
+    throw_invalid("ridge block", std::to_string(dim_) + " feature and " + std::to_string(outputs_) + " target columns",
+                  std::to_string(z.cols()) + " and " + std::to_string(y.cols()));
+  }
+  const Index r = z.rows();
+  std::vector<Index> members;
+  for (int f = 0; f < folds_; ++f) {
+    members.clear();
+    for (Index i = 0; i < r; ++i) {
+      if (fold[i] == f) members.push_back(i);
+    }
+    if (members.empty()) continue;
+    const auto rows = static_cast<Index>(members.size());
+    if (rows == r) {  // the whole block is one fold: no copy
+      accumulate(f, z.data(), z.outerStride(), r, y.data(), y.outerStride());
+      continue;
+    }
+    gather_z_.resize(rows, dim_);
+    gather_y_.resize(rows, outputs_);
+    for (Index k = 0; k < rows; ++k) {
+      gather_y_.row(k) = y.row(members[static_cast<std::size_t>(k)]);
+    }
+    for (Index c = 0; c < dim_; ++c) {
+      const double* src = z.data() + c * z.outerStride();
+      double* dst = gather_z_.data() + c * rows;
+      for (Index k = 0; k < rows; ++k) dst[k] = src[members[static_cast<std::size_t>(k)]];
+    }
+    accumulate(f, gather_z_.data(), rows, rows, gather_y_.data(), rows);
+  }
+}
+
+FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::vector<double>& lambda) {
+  FeatureRidge::Solution sol;
+  const Index d = g.rows();
+  sol.w.resize(d, c.cols());
+  std::vector<bool> done(lambda.size(), false);
+  Matrix a(d, d);
+  for (std::size_t j = 0; j < lambda.size(); ++j) {
+    if (done[j]) continue;
+    std::vector<Index> cols;
+    for (std::size_t k = j; k < lambda.size(); ++k) {
+      if (!done[k] && lambda[k] == lambda[j]) cols.push_back(static_cast<Index>(k));
+    }
+    a.triangularView<Eigen::Lower>() = g.triangularView<Eigen::Lower>();
+    a.diagonal().array() += lambda[j];
+    const CholeskyInfo info = cholesky_in_place(a, CholeskyBackend::Recursive);
+    if (info.status != Status::Successful) {
+      sol.status = info.status;
+      sol.message = "the regularised feature-space system is not positive definite (lambda = " +
+                    format_value(lambda[j]) + "): increase lambda";
+      sol.w.resize(0, 0);
+      return sol;
+    }
+    Matrix rhs(d, static_cast<Index>(cols.size()));
+    for (std::size_t k = 0; k < cols.size(); ++k) rhs.col(static_cast<Index>(k)) = c.col(cols[k]);
+    cholesky_solve_in_place(a, rhs);
+    if (!rhs.allFinite()) {
+      sol.status = Status::NumericalIssue;
+      sol.message = "non-finite coefficients (lambda = " + format_value(lambda[j]) + "): increase lambda";
+      sol.w.resize(0, 0);
+      return sol;
+    }
+    for (std::size_t k = 0; k < cols.size(); ++k) {
+      sol.w.col(cols[k]) = rhs.col(static_cast<Index>(k));
+      done[static_cast<std::size_t>(cols[k])] = true;
+    }
+  }
+  sol.status = Status::Successful;
+  return sol;
+}
+
+FeatureRidge::Solution FeatureRidge::solve(const std::vector<double>& lambda) const {
+  if (static_cast<Index>(lambda.size()) != outputs_) {
+    throw_invalid("lambda", std::to_string(outputs_) + " values (one per output)", std::to_string(lambda.size()));
+  }
+  if (g_.size() == 1) return solve_ridge(g_[0], c_[0], lambda);
+  Matrix g = g_[0];
+  Matrix c = c_[0];
+  for (std::size_t f = 1; f < g_.size(); ++f) {
+    g.triangularView<Eigen::Lower>() += g_[f];
+    c += c_[f];
+  }
+  return solve_ridge(g, c, lambda);
+}
+
+std::vector<Matrix> FeatureRidge::cv_errors(const std::vector<double>& lambdas, int* failures) const {
+  if (folds_ < 2) throw_invalid("cross-validation folds", ">= 2", std::to_string(folds_));
+  int failed = 0;
+  std::vector<Matrix> mse(static_cast<std::size_t>(folds_),
+                          Matrix::Constant(static_cast<Index>(lambdas.size()), outputs_, 0.0));
+  Matrix g(dim_, dim_);
+  Matrix c(dim_, outputs_);
+  for (int f = 0; f < folds_; ++f) {
+    const auto pf = static_cast<std::size_t>(f);
+    // The training system of fold f: the sum of the other folds' parts
+    // (the same as "total − fold f", without the cancellation).
+    g.setZero();
+    c.setZero();
+    for (int h = 0; h < folds_; ++h) {
+      if (h == f) continue;
+      g.triangularView<Eigen::Lower>() += g_[static_cast<std::size_t>(h)];
+      c += c_[static_cast<std::size_t>(h)];
+    }
+    const double nf = static_cast<double>(count_[pf]);
+    for (std::size_t l = 0; l < lambdas.size(); ++l) {
+      const std::vector<double> lam(static_cast<std::size_t>(outputs_), lambdas[l]);
+      const Solution s = solve_ridge(g, c, lam);
+      if (s.status != Status::Successful) {
+        ++failed;
+        mse[pf].row(static_cast<Index>(l)).setConstant(std::numeric_limits<double>::infinity());
+        continue;
+      }
+      // Σ_{i∈f} (y_i − z_iᵀw)² = yᵀy − 2wᵀZᵀy + wᵀZᵀZw over fold f.
+      const Matrix gw = g_[pf].selfadjointView<Eigen::Lower>() * s.w;
+      for (Index j = 0; j < outputs_; ++j) {
+        const double sse = yy_[pf][j] - 2.0 * s.w.col(j).dot(c_[pf].col(j)) + s.w.col(j).dot(gw.col(j));
+        mse[pf](static_cast<Index>(l), j) = std::max(sse, 0.0) / nf;
+      }
+    }
+  }
+  if (failures != nullptr) *failures = failed;
+  return mse;
+}
+
+int check_folds(const std::vector<int>& folds, Index n) {
+  if (static_cast<Index>(folds.size()) != n) {
+    throw_invalid("folds", std::to_string(n) + " fold ids (one per sample)", std::to_string(folds.size()));
+  }
+  int count = 0;
+  for (int f : folds) {
+    if (f < 0) throw_invalid("fold id", ">= 0", std::to_string(f));
+    count = std::max(count, f + 1);
+  }
+  if (count < 2) throw_invalid("folds", ">= 2 distinct fold ids", std::to_string(count));
+  std::vector<Index> sizes(static_cast<std::size_t>(count), 0);
+  for (int f : folds) ++sizes[static_cast<std::size_t>(f)];
+  for (int f = 0; f < count; ++f) {
+    if (sizes[static_cast<std::size_t>(f)] == 0) {
+      throw_invalid("folds", "ids 0 .. F-1 each used at least once", "fold " + std::to_string(f) + " empty");
+    }
+  }
+  return count;
+}
+
+}  // namespace dynkern::detail

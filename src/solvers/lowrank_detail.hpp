@@ -1,0 +1,116 @@
+#pragma once
+// Private building blocks of the low-rank solvers (Nyström, random features,
+// centre selection): a deterministic right triangular solve, the jittered
+// Cholesky factorization of K_mm, the streamed whitened blocks B = K_nm·L^{-T},
+// and the feature-space ridge accumulator shared by Nyström and random
+// features (ZᵀZ, ZᵀY, per-fold parts). docs/solvers.md explains the numerics.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dynkern/core/error.hpp"
+#include "dynkern/kernels/kernel.hpp"
+#include "dynkern/tiles/gram.hpp"
+
+namespace dynkern::detail {
+
+/// B ← B·L^{-T}, i.e. solves X·Lᵀ = B for X, with L the lower triangle of the
+/// m × m matrix `l` and B r × m. The rows are independent: fixed chunks of
+/// 512 rows are solved in parallel, each by Eigen's blocked (single-threaded)
+/// triangular solve. Bitwise identical at every thread count. O(r·m²) flops.
+void solve_right_lower_transposed(const MatrixCRef& l, MatrixRef b);
+
+/// C += α·A·Bᵀ (C r × k, A r × p, B k × p), parallel over fixed chunks of
+/// rows with single-threaded Eigen products: bitwise identical at every
+/// thread count (OpenBLAS dgemm is not, for some shapes).
+void add_product_nt(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha);
+
+/// C += Aᵀ·B (C p × k, A r × p, B r × k), parallel over fixed chunks of C's
+/// rows; bitwise identical at every thread count.
+void add_product_tn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b);
+
+/// Cholesky factor of K + εI with the smallest jitter ε of the ladder
+/// 0, τ, 10τ, 100τ, … (τ = m·2⁻⁵²·max diag K) for which the factorization
+/// succeeds and every pivot L_jj² is at least τ (smaller pivots are rounding
+/// noise and would amplify it through L^{-1}).
+struct JitteredCholesky {
+  Status status = Status::NotComputed;
+  std::string message;
+  Matrix l;             ///< m × m; lower triangle holds L (upper part unspecified)
+  double jitter = 0.0;  ///< ε added to the diagonal
+};
+
+/// Factorizes `k` (m × m symmetric, lower triangle read) with the jitter
+/// ladder above, at most up to ε = 1e-2·mean diag. O(m³/3) per attempt.
+JitteredCholesky factor_with_jitter(const MatrixCRef& k);
+
+/// Row-block size for streaming r × m blocks of about 32 MiB (fixed for a
+/// given m, so results do not depend on the machine or the thread count).
+Index default_block_rows(Index m);
+
+/// Streams B = K(x, c)·L^{-T} by blocks of `block_rows` rows of x:
+/// consume(first_row, B_block). K blocks come from the tile engine
+/// (`for_each_row_block`). Memory O(block_rows·m).
+void for_each_whitened_block(const Kernel& kernel, const PointSet& x, const PointSet& centres,
+                             const MatrixCRef& l, Index block_rows,
+                             const std::function<void(Index first_row, MatrixRef block)>& consume,
+                             const TileOptions& tiles);
+
+/// Rows `rows` of a point set (a copy).
+PointSet select_rows(const PointSet& points, const std::vector<Index>& rows);
+
+/// Ridge regression in a feature space of dimension D, accumulated from
+/// streamed blocks of features Z (rows = samples): G = ZᵀZ (lower triangle,
+/// dsyrk), C = ZᵀY, and yᵀy per output. With `folds` > 0 every quantity is
+/// kept per fold, so that the system of "all folds but f" is the sum of the
+/// other folds' parts: all folds and all λ from one pass over the data.
+class FeatureRidge {
+ public:
+  /// `folds` = 0: one accumulator; otherwise one per fold id in [0, folds).
+  FeatureRidge(Index dim, Index outputs, int folds = 0);
+
+  /// Adds the rows of Z (r × D) with targets Y (r × outputs). Without folds.
+  void add(const MatrixCRef& z, const MatrixCRef& y);
+  /// Adds rows with their fold ids (`fold[i]` for row i, each in [0, folds)).
+  void add(const MatrixCRef& z, const MatrixCRef& y, const int* fold);
+
+  /// Solution of (G + λ_j I) w_j = C_j for every output j (G, C over all rows).
+  struct Solution {
+    Status status = Status::NotComputed;
+    std::string message;
+    Matrix w;  ///< D × outputs
+  };
+  Solution solve(const std::vector<double>& lambda) const;
+
+  /// Validation mean squared error of fold f for every λ and output, from the
+  /// model fitted on the other folds: mse[f](l, j). A λ whose system is not
+  /// positive definite gets +inf. `failures` counts those.
+  std::vector<Matrix> cv_errors(const std::vector<double>& lambdas, int* failures) const;
+
+  Index dim() const { return dim_; }
+  Index outputs() const { return outputs_; }
+  /// Samples added to fold f (or in total without folds).
+  Index count(int f = 0) const { return count_[static_cast<std::size_t>(f)]; }
+
+ private:
+  void accumulate(int f, const double* z, Index ldz, Index rows, const double* y, Index ldy);
+  Index dim_;
+  Index outputs_;
+  int folds_;
+  std::vector<Matrix> g_;   // per fold (or one): D × D, lower triangle
+  std::vector<Matrix> c_;   // D × outputs
+  std::vector<Vector> yy_;  // outputs
+  std::vector<Index> count_;
+  Matrix gather_z_, gather_y_;
+};
+
+/// Solves (G + λI)·W = C for the lower-triangle matrix G with one λ per
+/// column of C; columns sharing a λ share a factorization. Status on failure.
+FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::vector<double>& lambda);
+
+/// Checks a fold assignment: `folds.size() == n`, ids in [0, F), every fold
+/// non-empty and F ≥ 2; returns F. Throws `InvalidArgument` otherwise.
+int check_folds(const std::vector<int>& folds, Index n);
+
+}  // namespace dynkern::detail

@@ -1,0 +1,198 @@
+#include "dynkern/solvers/nystrom.hpp"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "dynkern/solvers/exact.hpp"
+#include "solvers/lowrank_detail.hpp"
+
+namespace dynkern {
+
+namespace {
+
+// The factorized centres: their features and L with K_mm + εI = L·Lᵀ.
+struct Factored {
+  PointSet centres;
+  detail::JitteredCholesky chol;
+};
+
+Factored factor_centres(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
+                        const TileOptions& tiles) {
+  if (centres.empty()) throw_invalid("centres", ">= 1", "0");
+  Factored f;
+  f.centres = detail::select_rows(train, centres);
+  const auto m = static_cast<Index>(centres.size());
+  Matrix kmm(m, m);
+  gram_symmetric_into(kernel, f.centres, kmm, false, tiles);
+  f.chol = detail::factor_with_jitter(kmm);
+  return f;
+}
+
+void check_data(const PointSet& train, const MatrixCRef& targets) {
+  const Index n = train.size();
+  if (n < 1) throw_invalid("training set", ">= 1 sample", "0");
+  if (targets.rows() != n) throw_invalid("targets rows", std::to_string(n), std::to_string(targets.rows()));
+  if (targets.cols() < 1) throw_invalid("targets columns", ">= 1", "0");
+  if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
+}
+
+Index block_rows_for(const NystromOptions& options, Index m) {
+  return options.block_rows > 0 ? options.block_rows : detail::default_block_rows(m);
+}
+
+std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, const std::vector<double>& lambda,
+                                  const NystromOptions& options) {
+  const Index n = train.size();
+  if (options.rank > n) {
+    throw_invalid("rank", "<= n = " + std::to_string(n) + " (the number of training samples)",
+                  std::to_string(options.rank));
+  }
+  CentreOptions c = options.centres;
+  c.tiles = options.tiles;
+  if (c.method == CentreSelection::Leverage && c.leverage_lambda == 0.0) {
+    const double smallest = *std::min_element(lambda.begin(), lambda.end());
+    double mean_diag = 0.0;
+    for (Index i = 0; i < n; ++i) mean_diag += kernel.diagonal(train, i);
+    mean_diag /= static_cast<double>(n);
+    c.leverage_lambda = smallest > 0.0 ? smallest : 1e-6 * mean_diag;
+  }
+  return select_centres(kernel, train, options.rank, c);
+}
+
+}  // namespace
+
+bool NystromOptions::is_valid(std::string* why) const {
+  if (rank < 1) {
+    if (why != nullptr) *why = "rank: expected >= 1, got " + std::to_string(rank);
+    return false;
+  }
+  if (block_rows < 0) {
+    if (why != nullptr) *why = "block_rows: expected >= 0 (0 = automatic), got " + std::to_string(block_rows);
+    return false;
+  }
+  if (tiles.tile_size < 1) {
+    if (why != nullptr) *why = "tile_size: expected >= 1, got " + std::to_string(tiles.tile_size);
+    return false;
+  }
+  return centres.is_valid(why);
+}
+
+void NystromOptions::validate() const {
+  std::string why;
+  if (!is_valid(&why)) throw InvalidArgument(why);
+}
+
+NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                                    const std::vector<double>& lambda, const std::vector<Index>& centres,
+                                    const NystromOptions& options) {
+  if (options.block_rows < 0) throw_invalid("block_rows", ">= 0", std::to_string(options.block_rows));
+  options.tiles.validate();
+  check_data(train, targets);
+  const std::vector<double> lam = expand_lambda(lambda, targets.cols());
+  NystromFit fit;
+  fit.centres = centres;
+  const Factored f = factor_centres(kernel, train, centres, options.tiles);
+  if (f.chol.status != Status::Successful) {
+    fit.status = f.chol.status;
+    fit.message = f.chol.message;
+    return fit;
+  }
+  fit.jitter = f.chol.jitter;
+  const auto m = static_cast<Index>(centres.size());
+  detail::FeatureRidge ridge(m, targets.cols());
+  detail::for_each_whitened_block(
+      kernel, train, f.centres, f.chol.l, block_rows_for(options, m),
+      [&](Index first, MatrixRef b) { ridge.add(b, targets.middleRows(first, b.rows())); }, options.tiles);
+  detail::FeatureRidge::Solution sol = ridge.solve(lam);
+  if (sol.status != Status::Successful) {
+    fit.status = sol.status;
+    fit.message = sol.message;
+    return fit;
+  }
+  // α = L⁻ᵀ·β (Eigen's triangular solve: single-threaded, deterministic).
+  f.chol.l.triangularView<Eigen::Lower>().transpose().solveInPlace(sol.w);
+  if (!sol.w.allFinite()) {
+    fit.status = Status::NumericalIssue;
+    fit.message = "non-finite Nystrom coefficients: increase lambda or use fewer centres";
+    return fit;
+  }
+  fit.alpha = std::move(sol.w);
+  fit.status = Status::Successful;
+  return fit;
+}
+
+NystromFit fit_nystrom(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                       const std::vector<double>& lambda, const NystromOptions& options) {
+  options.validate();
+  check_data(train, targets);
+  const std::vector<double> lam = expand_lambda(lambda, targets.cols());
+  return fit_nystrom_with_centres(kernel, train, targets, lam, choose_centres(kernel, train, lam, options), options);
+}
+
+NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                                               const std::vector<int>& folds, const std::vector<double>& lambdas,
+                                               const std::vector<Index>& centres, const NystromOptions& options) {
+  if (options.block_rows < 0) throw_invalid("block_rows", ">= 0", std::to_string(options.block_rows));
+  options.tiles.validate();
+  check_data(train, targets);
+  if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
+  expand_lambda(lambdas, static_cast<Index>(lambdas.size()));  // each finite and >= 0
+  const int F = detail::check_folds(folds, train.size());
+  NystromCvErrors out;
+  out.centres = centres;
+  const Factored f = factor_centres(kernel, train, centres, options.tiles);
+  if (f.chol.status != Status::Successful) {
+    out.status = f.chol.status;
+    out.message = f.chol.message;
+    return out;
+  }
+  out.jitter = f.chol.jitter;
+  const auto m = static_cast<Index>(centres.size());
+  detail::FeatureRidge ridge(m, targets.cols(), F);
+  detail::for_each_whitened_block(
+      kernel, train, f.centres, f.chol.l, block_rows_for(options, m),
+      [&](Index first, MatrixRef b) {
+        ridge.add(b, targets.middleRows(first, b.rows()), folds.data() + first);
+      },
+      options.tiles);
+  out.mse = ridge.cv_errors(lambdas, &out.failures);
+  out.mean_mse = Matrix::Zero(static_cast<Index>(lambdas.size()), targets.cols());
+  for (int h = 0; h < F; ++h) {
+    out.mean_mse += static_cast<double>(ridge.count(h)) * out.mse[static_cast<std::size_t>(h)];
+  }
+  out.mean_mse /= static_cast<double>(train.size());
+  out.status = Status::Successful;
+  if (out.failures > 0) {
+    out.message = std::to_string(out.failures) + " (fold, lambda) systems were not positive definite (lambda = 0?)";
+  }
+  return out;
+}
+
+NystromCvErrors nystrom_cv_errors(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                                  const std::vector<int>& folds, const std::vector<double>& lambdas,
+                                  const NystromOptions& options) {
+  options.validate();
+  check_data(train, targets);
+  if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
+  expand_lambda(lambdas, static_cast<Index>(lambdas.size()));
+  detail::check_folds(folds, train.size());
+  return nystrom_cv_errors_with_centres(kernel, train, targets, folds, lambdas,
+                                        choose_centres(kernel, train, lambdas, options), options);
+}
+
+double nystrom_kernel_error(const Kernel& kernel, const PointSet& points, const std::vector<Index>& centres,
+                            const std::vector<Index>& sample, const TileOptions& tiles) {
+  if (sample.empty()) throw_invalid("sample", ">= 1 point", "0");
+  const PointSet s = detail::select_rows(points, sample);
+  const Matrix kss = gram_symmetric(kernel, s, tiles);
+  const Factored f = factor_centres(kernel, points, centres, tiles);
+  if (f.chol.status != Status::Successful) return std::nan("");
+  Matrix b = gram_cross(kernel, s, f.centres, tiles);
+  detail::solve_right_lower_transposed(f.chol.l, b);
+  const Matrix approx = b * b.transpose();
+  return (kss - approx).norm() / kss.norm();
+}
+
+}  // namespace dynkern
