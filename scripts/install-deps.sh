@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev
   liborocos-kdl-dev libnanoflann-dev
+  libxsimd-dev
   clang libclang-rt-14-dev
   python3 python3-numpy python3-scipy python3-sklearn python3-matplotlib
 )
