@@ -28,6 +28,12 @@ struct FitArgs {
   int threads = 0;
   long tile_size = 128;
   std::string cholesky = "recursive";
+  std::string solver = "exact";
+  long rank = 1000;
+  std::string centres = "uniform";
+  unsigned long long seed = 0;
+  long pivot_pool = 20000;
+  std::string pol_features = "auto";
 };
 
 void run_fit(const FitArgs& a) {
@@ -49,6 +55,22 @@ void run_fit(const FitArgs& a) {
   options.exact.tiles.tile_size = a.tile_size;
   options.scale_inputs = a.scale_inputs;
   options.standardize_targets = a.standardize_targets;
+  options.solver = parse_solver_kind(a.solver);
+  if (a.rank < 1) throw_invalid("--rank", ">= 1", std::to_string(a.rank));
+  options.nystrom.rank = a.rank;
+  options.nystrom.centres.method = parse_centre_selection(a.centres);
+  options.nystrom.centres.seed = a.seed;
+  if (a.pivot_pool < 0) throw_invalid("--pivot-pool", ">= 0 (0 = all samples)", std::to_string(a.pivot_pool));
+  options.nystrom.centres.pivot_pool = a.pivot_pool;
+  options.nystrom.tiles.tile_size = a.tile_size;
+  options.features.features = a.rank;
+  options.features.seed = a.seed;
+  options.features.pol = parse_pol_features(a.pol_features);
+  if (options.solver == SolverKind::Nystrom) options.nystrom.validate();
+  if (options.solver == SolverKind::RandomFeatures) {
+    std::string why;
+    if (!options.features.is_valid(&why)) throw_invalid("--rank", "an even feature count >= 2 for --solver rff", std::to_string(a.rank));
+  }
   apply_threads(a.threads);
 
   Stopwatch total;
@@ -68,9 +90,18 @@ void run_fit(const FitArgs& a) {
   const double fit_seconds = fit_clock.seconds();
   save_model(a.model, result.model);
 
-  std::printf("fit: %ld samples, N = %d, kernel %s, exact KRR, lambda %s%s%s\n", static_cast<long>(train.size()),
-              train.dof, result.model.parts.front().kernel.describe().c_str(), a.lambda.c_str(),
-              a.scale_inputs ? ", inputs scaled" : "", a.standardize_targets ? ", targets standardised" : "");
+  std::string solver = "exact KRR";
+  if (options.solver == SolverKind::Nystrom) {
+    solver = "Nystrom KRR, " + std::to_string(result.rank) + " " + a.centres + " centres (seed " + std::to_string(a.seed) +
+             "), jitter " + short_number(result.jitter);
+  } else if (options.solver == SolverKind::RandomFeatures) {
+    solver = "random features, D = " + std::to_string(result.rank) + " (seed " + std::to_string(a.seed) + ")";
+  }
+  const std::string kernel = result.model.parts.empty() ? Kernel(result.model.feature_parts.front().map.kernel).describe()
+                                                        : result.model.parts.front().kernel.describe();
+  std::printf("fit: %ld samples, N = %d, kernel %s, %s, lambda %s%s%s\n", static_cast<long>(train.size()), train.dof,
+              kernel.c_str(), solver.c_str(), a.lambda.c_str(), a.scale_inputs ? ", inputs scaled" : "",
+              a.standardize_targets ? ", targets standardised" : "");
   std::printf("time: read %.3f s, fit %.3f s, total %.3f s\n", read_seconds, fit_seconds, total.seconds());
   std::printf("model written to %s\n", a.model.c_str());
 }
@@ -95,6 +126,15 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--tile-size", args->tile_size, "kernel tile size")->capture_default_str();
   cmd->add_option("--cholesky", args->cholesky, "recursive | lapack | eigen")->capture_default_str();
+  cmd->add_option("--solver", args->solver, "exact | nystrom | rff (random features)")->capture_default_str();
+  cmd->add_option("--rank", args->rank, "nystrom: number of centres m; rff: feature count D (even)")->capture_default_str();
+  cmd->add_option("--centres", args->centres, "nystrom centre selection: uniform | leverage | pivoted")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "seed of the centre selection or the random features")->capture_default_str();
+  cmd->add_option("--pivot-pool", args->pivot_pool, "pivoted centres: candidate pool size (0 = all samples)")
+      ->capture_default_str();
+  cmd->add_option("--pol-features", args->pol_features, "rff with pol/mkl: auto | exact | random feature map")
+      ->capture_default_str();
   cmd->callback([args] { run_fit(*args); });
 }
 

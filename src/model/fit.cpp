@@ -1,5 +1,6 @@
 #include "dynkern/model/fit.hpp"
 
+#include <algorithm>
 #include <string>
 
 namespace dynkern {
@@ -10,6 +11,22 @@ bool same_kernel(const KernelParams& a, const KernelParams& b) {
          a.delta == b.delta && a.trace_scale == b.trace_scale && a.ignore_q == b.ignore_q;
 }
 }  // namespace
+
+const char* to_string(SolverKind solver) {
+  switch (solver) {
+    case SolverKind::Exact: return "exact";
+    case SolverKind::Nystrom: return "nystrom";
+    case SolverKind::RandomFeatures: return "rff";
+  }
+  return "unknown";
+}
+
+SolverKind parse_solver_kind(std::string_view name) {
+  for (auto k : {SolverKind::Exact, SolverKind::Nystrom, SolverKind::RandomFeatures}) {
+    if (name == to_string(k)) return k;
+  }
+  throw_invalid("solver", "one of exact, nystrom, rff", "'" + std::string(name) + "'");
+}
 
 FitResult fit_model(const Dataset& train, const FitOptions& options) {
   const int N = train.dof;
@@ -32,7 +49,9 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
   FitResult result;
   Model& model = result.model;
   model.dof = N;
-  model.solver = "exact";
+  model.solver = to_string(options.solver);
+  if (options.solver == SolverKind::Nystrom) options.nystrom.validate();
+  if (options.solver == SolverKind::RandomFeatures) options.features.validate();
   if (options.scale_inputs) {
     // One scaling per model: all joints' kernels see the same inputs, so the
     // scaling follows the first joint's kernel type (rbf also scales q).
@@ -50,7 +69,7 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
   std::vector<bool> grouped(static_cast<std::size_t>(N), false);
   for (int j = 0; j < N; ++j) {
     if (grouped[static_cast<std::size_t>(j)]) continue;
-    ExpansionPart part{Kernel(specs[static_cast<std::size_t>(j)].kernel), {}, {}, X, {}, {}};
+    ExpansionPart part{Kernel(specs[static_cast<std::size_t>(j)].kernel), {}, {}, {}, {}, {}};
     for (int c = j; c < N; ++c) {
       if (!grouped[static_cast<std::size_t>(c)] &&
           same_kernel(specs[static_cast<std::size_t>(c)].kernel, specs[static_cast<std::size_t>(j)].kernel)) {
@@ -63,13 +82,37 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
     part.kernel = part.kernel.fitted_to(points);
     Matrix targets(X.rows(), static_cast<Index>(part.joints.size()));
     for (std::size_t c = 0; c < part.joints.size(); ++c) targets.col(static_cast<Index>(c)) = Y.col(part.joints[c]);
-    ExactFit fit = fit_exact(part.kernel, points, targets, part.lambda, options.exact);
-    if (fit.status != Status::Successful) {
-      result.status = fit.status;
-      result.message = fit.message;
-      return result;
+    if (options.solver == SolverKind::Exact) {
+      ExactFit fit = fit_exact(part.kernel, points, targets, part.lambda, options.exact);
+      if (fit.status != Status::Successful) {
+        result.status = fit.status;
+        result.message = fit.message;
+        return result;
+      }
+      part.centres = X;
+      part.alpha = std::move(fit.alpha);
+    } else if (options.solver == SolverKind::Nystrom) {
+      NystromFit fit = fit_nystrom(part.kernel, points, targets, part.lambda, options.nystrom);
+      if (fit.status != Status::Successful) {
+        result.status = fit.status;
+        result.message = fit.message;
+        return result;
+      }
+      part.centres = X(fit.centres, Eigen::all);
+      part.alpha = std::move(fit.alpha);
+      result.jitter = std::max(result.jitter, fit.jitter);
+      if (model.parts.empty()) result.rank = fit.rank();
+    } else {
+      RandomFeatureFit fit = fit_random_features(part.kernel, X, targets, part.lambda, options.features);
+      if (fit.status != Status::Successful) {
+        result.status = fit.status;
+        result.message = fit.message;
+        return result;
+      }
+      if (model.feature_parts.empty()) result.rank = fit.map.dimension();
+      model.feature_parts.push_back({std::move(fit.map), part.joints, part.lambda, std::move(fit.weights)});
+      continue;
     }
-    part.alpha = std::move(fit.alpha);
     model.parts.push_back(std::move(part));
   }
   model.finalize();

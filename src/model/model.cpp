@@ -1,5 +1,6 @@
 #include "dynkern/model/model.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include "dynkern/core/error.hpp"
@@ -19,7 +20,7 @@ void Model::finalize() {
     throw_invalid("model target scaling", std::to_string(dof) + " finite offsets and scales > 0",
                   std::to_string(target.offset.size()) + " offsets, " + std::to_string(target.scale.size()) + " scales");
   }
-  if (parts.empty()) throw_invalid("model parts", ">= 1", "0");
+  if (parts.empty() && feature_parts.empty()) throw_invalid("model parts", ">= 1", "0");
   std::vector<int> covered(static_cast<std::size_t>(dof), 0);
   for (std::size_t p = 0; p < parts.size(); ++p) {
     ExpansionPart& part = parts[p];
@@ -45,6 +46,27 @@ void Model::finalize() {
     if (!part.centres.allFinite() || !part.alpha.allFinite()) throw_invalid(where + " values", "finite", "NaN or Inf");
     part.prepared = part.kernel.prepare(part.centres);
   }
+  for (std::size_t p = 0; p < feature_parts.size(); ++p) {
+    FeaturePart& part = feature_parts[p];
+    const std::string where = "model feature part " + std::to_string(p + 1);
+    if (part.map.kernel.dof != dof) {
+      throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.map.kernel.dof));
+    }
+    part.map.validate();
+    if (part.joints.empty()) throw_invalid(where + " joints", ">= 1 joint", "none");
+    for (int j : part.joints) {
+      if (j < 0 || j >= dof) throw_invalid(where + " joint", "in [0, " + std::to_string(dof) + ")", std::to_string(j));
+      ++covered[static_cast<std::size_t>(j)];
+    }
+    if (part.lambda.size() != part.joints.size()) {
+      throw_invalid(where + " lambda count", std::to_string(part.joints.size()), std::to_string(part.lambda.size()));
+    }
+    if (part.weights.rows() != part.map.dimension() || part.weights.cols() != static_cast<Index>(part.joints.size())) {
+      throw_invalid(where + " weights", std::to_string(part.map.dimension()) + " x " + std::to_string(part.joints.size()),
+                    std::to_string(part.weights.rows()) + " x " + std::to_string(part.weights.cols()));
+    }
+    if (!part.weights.allFinite()) throw_invalid(where + " weights", "finite", "NaN or Inf");
+  }
   for (int j = 0; j < dof; ++j) {
     if (covered[static_cast<std::size_t>(j)] != 1) {
       throw_invalid("model joint " + std::to_string(j + 1), "predicted by exactly one part",
@@ -65,8 +87,28 @@ Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
     const Matrix f = gram_times(part.kernel, points, part.prepared, part.alpha, tiles);
     for (std::size_t c = 0; c < part.joints.size(); ++c) out.col(part.joints[c]) = f.col(static_cast<Index>(c));
   }
+  for (const FeaturePart& part : feature_parts) {
+    // Streamed by blocks of rows so that Z (n × D) is never held whole.
+    const Index block = 4096;
+    Matrix z;
+    for (Index r0 = 0; r0 < scaled.rows(); r0 += block) {
+      const Index r = std::min(block, scaled.rows() - r0);
+      z.resize(r, part.map.dimension());
+      evaluate_features(part.map, scaled.middleRows(r0, r), z);
+      const Matrix f = z * part.weights;
+      for (std::size_t c = 0; c < part.joints.size(); ++c) {
+        out.col(part.joints[c]).segment(r0, r) = f.col(static_cast<Index>(c));
+      }
+    }
+  }
   target.restore(out);
   return out;
+}
+
+Index Model::feature_count() const {
+  Index d = 0;
+  for (const FeaturePart& part : feature_parts) d += part.map.dimension();
+  return d;
 }
 
 Index Model::centre_count() const {

@@ -127,6 +127,26 @@ Model model_from_payload_v1(const char* payload, std::size_t size) {
                        {}};
     model.parts.push_back(std::move(part));
   }
+  if (doc.contains("feature_parts")) {
+    for (const json& p : doc.at("feature_parts")) {
+      FeaturePart part;
+      part.map.kernel = kernel_from_json(p.at("kernel"), model.dof);
+      const json& m = p.at("map");
+      part.map.gaussian_frequencies = read_array(table, m.at("gaussian_frequencies"), arrays, arrays_size);
+      part.map.gaussian_scale = m.at("gaussian_scale").get<double>();
+      part.map.pol_exact = m.at("pol_exact").get<bool>();
+      part.map.pol_exact_scale = m.at("pol_exact_scale").get<double>();
+      part.map.pol_product_frequencies = read_array(table, m.at("pol_product_frequencies"), arrays, arrays_size);
+      part.map.pol_product_signs = read_array(table, m.at("pol_product_signs"), arrays, arrays_size);
+      part.map.pol_product_scale = m.at("pol_product_scale").get<double>();
+      part.map.pol_angle_frequencies = read_array(table, m.at("pol_angle_frequencies"), arrays, arrays_size);
+      part.map.pol_angle_scale = m.at("pol_angle_scale").get<double>();
+      part.joints = p.at("joints").get<std::vector<int>>();
+      part.lambda = p.at("lambda").get<std::vector<double>>();
+      part.weights = read_array(table, p.at("weights"), arrays, arrays_size);
+      model.feature_parts.push_back(std::move(part));
+    }
+  }
   model.info_json = doc.value("info", json::object()).dump();
   model.finalize();
   return model;
@@ -153,6 +173,28 @@ void save_model(const std::string& path, const Model& model) {
                      {"alpha", arrays.add(part.alpha)}});
   }
   doc["parts"] = parts;
+  // Random-feature parts (format 1, optional key: absent in exact/Nyström models).
+  if (!model.feature_parts.empty()) {
+    json fparts = json::array();
+    for (const FeaturePart& part : model.feature_parts) {
+      const FeatureMap& m = part.map;
+      fparts.push_back({{"kernel", kernel_to_json(m.kernel)},
+                        {"joints", part.joints},
+                        {"lambda", part.lambda},
+                        {"map",
+                         {{"gaussian_frequencies", arrays.add(m.gaussian_frequencies)},
+                          {"gaussian_scale", m.gaussian_scale},
+                          {"pol_exact", m.pol_exact},
+                          {"pol_exact_scale", m.pol_exact_scale},
+                          {"pol_product_frequencies", arrays.add(m.pol_product_frequencies)},
+                          {"pol_product_signs", arrays.add(m.pol_product_signs)},
+                          {"pol_product_scale", m.pol_product_scale},
+                          {"pol_angle_frequencies", arrays.add(m.pol_angle_frequencies)},
+                          {"pol_angle_scale", m.pol_angle_scale}}},
+                        {"weights", arrays.add(part.weights)}});
+    }
+    doc["feature_parts"] = fparts;
+  }
   doc["arrays"] = arrays.table;
   doc["info"] = json::parse(model.info_json.empty() ? "{}" : model.info_json);
   const std::string text = doc.dump();

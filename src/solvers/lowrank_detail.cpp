@@ -100,7 +100,9 @@ JitteredCholesky factor_with_jitter(const MatrixCRef& k) {
 }
 
 Index default_block_rows(Index m) {
-  const Index target = Index{1} << 22;  // doubles per block: 32 MiB
+  // 16 MiB of doubles per block: below glibc's largest mmap threshold (32 MiB),
+  // so the blocks' scratch memory is reused rather than mapped afresh.
+  const Index target = Index{1} << 21;
   return std::clamp<Index>(target / std::max<Index>(m, 1), 256, 16384);
 }
 

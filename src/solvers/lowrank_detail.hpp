@@ -45,7 +45,7 @@ struct JitteredCholesky {
 /// ladder above, at most up to ε = 1e-2·mean diag. O(m³/3) per attempt.
 JitteredCholesky factor_with_jitter(const MatrixCRef& k);
 
-/// Row-block size for streaming r × m blocks of about 32 MiB (fixed for a
+/// Row-block size for streaming r × m blocks of about 16 MiB (fixed for a
 /// given m, so results do not depend on the machine or the thread count).
 Index default_block_rows(Index m);
 

@@ -8,6 +8,7 @@
 #include "dynkern/core/types.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/model/scaling.hpp"
+#include "dynkern/solvers/random_features.hpp"
 #include "dynkern/tiles/gram.hpp"
 
 namespace dynkern {
@@ -23,6 +24,15 @@ struct ExpansionPart {
   PointSet prepared;           ///< kernel.prepare(centres), rebuilt by `Model::finalize`
 };
 
+/// A feature-space part f(x) = z(x)ᵀ·W predicting a group of joints that
+/// share a kernel (random features, or pol's explicit map).
+struct FeaturePart {
+  FeatureMap map;              ///< z, with the approximated kernel
+  std::vector<int> joints;     ///< 0-based output joints, ascending
+  std::vector<double> lambda;  ///< the ridge λ of each joint (a record)
+  Matrix weights;              ///< D × joints.size()
+};
+
 /// A model: input scaling, a set of parts covering each joint exactly once,
 /// and target scaling. Immutable after `finalize()`.
 class Model {
@@ -32,6 +42,9 @@ class Model {
   InputScaling input;
   TargetScaling target;
   std::vector<ExpansionPart> parts;
+  /// Feature-space parts (random features); together with `parts` they
+  /// cover every joint exactly once.
+  std::vector<FeaturePart> feature_parts;
   /// Free-form record of how the model was chosen (e.g. cross-validation
   /// results), JSON text; stored in the file, not used for prediction.
   std::string info_json = "{}";
@@ -45,6 +58,8 @@ class Model {
 
   /// Number of stored expansion centres over all parts.
   Index centre_count() const;
+  /// Number of features over all feature parts.
+  Index feature_count() const;
 };
 
 }  // namespace dynkern

@@ -33,7 +33,7 @@ struct NystromOptions {
   Index rank = 1000;
   /// Centre selection (method, seed, and its own parameters).
   CentreOptions centres;
-  /// Training rows per streamed block (0: about 32 MiB of B per block).
+  /// Training rows per streamed block (0: about 16 MiB of B per block).
   /// Results do not depend on it beyond the summation grouping of BᵀB.
   Index block_rows = 0;
   TileOptions tiles;

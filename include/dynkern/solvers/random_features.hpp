@@ -74,7 +74,7 @@ struct RandomFeatureOptions {
   /// Seed of the random frequencies and signs.
   std::uint64_t seed = 0;
   PolFeatures pol = PolFeatures::Auto;
-  /// Rows per streamed block (0: about 32 MiB of Z per block).
+  /// Rows per streamed block (0: about 16 MiB of Z per block).
   Index block_rows = 0;
 
   /// True when usable; otherwise false with the reason in `why`.
