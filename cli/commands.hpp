@@ -10,5 +10,6 @@ namespace dynkern::cli {
 
 void add_fit_command(CLI::App& app);
 void add_predict_command(CLI::App& app);
+void add_rank_study_command(CLI::App& app);
 
 }  // namespace dynkern::cli

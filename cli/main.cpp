@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("dynkern 0.1.0"));
   dynkern::cli::add_fit_command(app);
   dynkern::cli::add_predict_command(app);
+  dynkern::cli::add_rank_study_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

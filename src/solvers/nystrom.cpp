@@ -182,17 +182,26 @@ NystromCvErrors nystrom_cv_errors(const Kernel& kernel, const PointSet& train, c
                                         choose_centres(kernel, train, lambdas, options), options);
 }
 
+double nystrom_kernel_error(const Kernel& kernel, const PointSet& centres, const PointSet& sample,
+                            const TileOptions& tiles) {
+  if (sample.size() < 1) throw_invalid("sample", ">= 1 point", "0");
+  if (centres.size() < 1) throw_invalid("centres", ">= 1 point", "0");
+  const Matrix kss = gram_symmetric(kernel, sample, tiles);
+  Matrix kmm(centres.size(), centres.size());
+  gram_symmetric_into(kernel, centres, kmm, false, tiles);
+  const detail::JitteredCholesky chol = detail::factor_with_jitter(kmm);
+  if (chol.status != Status::Successful) return std::nan("");
+  Matrix b = gram_cross(kernel, sample, centres, tiles);
+  detail::solve_right_lower_transposed(chol.l, b);
+  const Matrix approx = b * b.transpose();
+  return (kss - approx).norm() / kss.norm();
+}
+
 double nystrom_kernel_error(const Kernel& kernel, const PointSet& points, const std::vector<Index>& centres,
                             const std::vector<Index>& sample, const TileOptions& tiles) {
   if (sample.empty()) throw_invalid("sample", ">= 1 point", "0");
-  const PointSet s = detail::select_rows(points, sample);
-  const Matrix kss = gram_symmetric(kernel, s, tiles);
-  const Factored f = factor_centres(kernel, points, centres, tiles);
-  if (f.chol.status != Status::Successful) return std::nan("");
-  Matrix b = gram_cross(kernel, s, f.centres, tiles);
-  detail::solve_right_lower_transposed(f.chol.l, b);
-  const Matrix approx = b * b.transpose();
-  return (kss - approx).norm() / kss.norm();
+  if (centres.empty()) throw_invalid("centres", ">= 1", "0");
+  return nystrom_kernel_error(kernel, detail::select_rows(points, centres), detail::select_rows(points, sample), tiles);
 }
 
 }  // namespace dynkern

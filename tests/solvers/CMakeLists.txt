@@ -1,1 +1,3 @@
 dynkern_test(test_lowrank test_centres.cpp test_nystrom.cpp test_random_features.cpp)
+# Forks a child per test to measure its peak memory.
+dynkern_test(test_lowrank_memory test_lowrank_memory.cpp)

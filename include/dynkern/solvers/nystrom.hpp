@@ -115,4 +115,9 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const Point
 double nystrom_kernel_error(const Kernel& kernel, const PointSet& points, const std::vector<Index>& centres,
                             const std::vector<Index>& sample, const TileOptions& tiles = {});
 
+/// As above with the centres and the sample given as prepared point sets
+/// (e.g. a fitted model's centres).
+double nystrom_kernel_error(const Kernel& kernel, const PointSet& centres, const PointSet& sample,
+                            const TileOptions& tiles = {});
+
 }  // namespace dynkern
