@@ -1,4 +1,4 @@
-target_sources(dynkern PRIVATE cholesky.cpp exact.cpp)
+target_sources(dynkern PRIVATE cholesky.cpp exact.cpp lambda_path.cpp)
 # Low-rank solvers (Nyström, random features, centre selection).
 target_sources(dynkern PRIVATE lowrank_detail.cpp centres.cpp nystrom.cpp)
 target_sources(dynkern PRIVATE random_features.cpp)

@@ -1,0 +1,23 @@
+# KDL (Debian's liborocos-kdl-dev) is a reference for the tests only, never
+# linked into the library.
+find_package(orocos_kdl REQUIRED)
+
+dynkern_test(test_robot_rnea test_rnea.cpp)
+target_compile_definitions(test_robot_rnea PRIVATE DYNKERN_TEST_WITH_KDL)
+target_include_directories(test_robot_rnea SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(test_robot_rnea PRIVATE ${orocos_kdl_LIBRARIES})
+
+dynkern_test(test_robot_random_robot test_random_robot.cpp)
+
+dynkern_test(test_robot_json test_robot_json.cpp)
+target_link_libraries(test_robot_json PRIVATE nlohmann_json::nlohmann_json)
+
+dynkern_test(test_robot_sampling test_sampling.cpp)
+
+dynkern_test(test_robot_dataset test_dataset.cpp)
+
+dynkern_test(test_robot_pol_end_to_end test_pol_end_to_end.cpp)
+
+# White-box test of the private trig kernels: compiled like src/robot/.
+dynkern_test(test_robot_trig test_trig.cpp)
+target_compile_options(test_robot_trig PRIVATE -ffp-contract=off)
