@@ -37,6 +37,7 @@ struct FitArgs {
   std::string centres = "uniform";
   long pivot_pool = 20000;
   std::string pol_features = "auto";
+  std::string formulation = "whitened";
   // cross-validation
   int cv = 0;
   std::string sigma_grid, sigma_rbfs_grid, delta_grid, lambda_grid;
@@ -109,6 +110,10 @@ void run_fit(const FitArgs& a) {
   if (a.pivot_pool < 0) throw_invalid("--pivot-pool", ">= 0 (0 = all samples)", std::to_string(a.pivot_pool));
   options.nystrom.centres.pivot_pool = a.pivot_pool;
   options.nystrom.tiles.tile_size = a.tile_size;
+  if (a.formulation != "whitened" && a.formulation != "normal") {
+    throw_invalid("--nystrom-formulation", "whitened or normal", "'" + a.formulation + "'");
+  }
+  options.nystrom.whiten_blocks = a.formulation == "whitened";
   options.features.features = a.rank;
   options.features.seed = a.seed;
   options.features.pol = parse_pol_features(a.pol_features);
@@ -223,6 +228,9 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--centres", args->centres, "nystrom centre selection: uniform | leverage | pivoted")
       ->capture_default_str();
   cmd->add_option("--pivot-pool", args->pivot_pool, "pivoted centres: candidate pool size (0 = all samples)")
+      ->capture_default_str();
+  cmd->add_option("--nystrom-formulation", args->formulation,
+                  "whitened (stable: B = K_nm L^-T per block) | normal (K_nm^T K_nm, half the flops, see docs/solvers.md)")
       ->capture_default_str();
   cmd->add_option("--pol-features", args->pol_features, "rff with pol/mkl: auto | exact | random feature map")
       ->capture_default_str();

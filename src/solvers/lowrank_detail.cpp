@@ -202,6 +202,16 @@ void FeatureRidge::add(const MatrixCRef& z, const MatrixCRef& y, const int* fold
   }
 }
 
+void FeatureRidge::whiten(const MatrixCRef& l) {
+  for (std::size_t f = 0; f < g_.size(); ++f) {
+    Matrix full = g_[f].selfadjointView<Eigen::Lower>();
+    solve_right_lower_transposed(l, full);                   // G·L⁻ᵀ
+    l.triangularView<Eigen::Lower>().solveInPlace(full);     // L⁻¹·G·L⁻ᵀ
+    g_[f] = full;
+    l.triangularView<Eigen::Lower>().solveInPlace(c_[f]);
+  }
+}
+
 FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::vector<double>& lambda) {
   FeatureRidge::Solution sol;
   const Index d = g.rows();

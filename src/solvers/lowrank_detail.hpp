@@ -88,6 +88,11 @@ class FeatureRidge {
   /// positive definite gets +inf. `failures` counts those.
   std::vector<Matrix> cv_errors(const std::vector<double>& lambdas, int* failures) const;
 
+  /// Replaces every accumulated G by L⁻¹·G·L⁻ᵀ and C by L⁻¹·C (L lower
+  /// triangular D × D): turns the accumulation of K_nmᵀK_nm, K_nmᵀY into that
+  /// of BᵀB, BᵀY with B = K_nm·L⁻ᵀ. O(D³) per part.
+  void whiten(const MatrixCRef& l);
+
   Index dim() const { return dim_; }
   Index outputs() const { return outputs_; }
   /// Samples added to fold f (or in total without folds).

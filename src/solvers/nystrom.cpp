@@ -102,9 +102,16 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
   fit.jitter = f.chol.jitter;
   const auto m = static_cast<Index>(centres.size());
   detail::FeatureRidge ridge(m, targets.cols());
-  detail::for_each_whitened_block(
-      kernel, train, f.centres, f.chol.l, block_rows_for(options, m),
-      [&](Index first, MatrixRef b) { ridge.add(b, targets.middleRows(first, b.rows())); }, options.tiles);
+  if (options.whiten_blocks) {
+    detail::for_each_whitened_block(
+        kernel, train, f.centres, f.chol.l, block_rows_for(options, m),
+        [&](Index first, MatrixRef b) { ridge.add(b, targets.middleRows(first, b.rows())); }, options.tiles);
+  } else {
+    for_each_row_block(
+        kernel, train, f.centres, block_rows_for(options, m),
+        [&](Index first, const MatrixCRef& k) { ridge.add(k, targets.middleRows(first, k.rows())); }, options.tiles);
+    ridge.whiten(f.chol.l);
+  }
   detail::FeatureRidge::Solution sol = ridge.solve(lam);
   if (sol.status != Status::Successful) {
     fit.status = sol.status;
@@ -151,12 +158,22 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const Point
   out.jitter = f.chol.jitter;
   const auto m = static_cast<Index>(centres.size());
   detail::FeatureRidge ridge(m, targets.cols(), F);
-  detail::for_each_whitened_block(
-      kernel, train, f.centres, f.chol.l, block_rows_for(options, m),
-      [&](Index first, MatrixRef b) {
-        ridge.add(b, targets.middleRows(first, b.rows()), folds.data() + first);
-      },
-      options.tiles);
+  if (options.whiten_blocks) {
+    detail::for_each_whitened_block(
+        kernel, train, f.centres, f.chol.l, block_rows_for(options, m),
+        [&](Index first, MatrixRef b) {
+          ridge.add(b, targets.middleRows(first, b.rows()), folds.data() + first);
+        },
+        options.tiles);
+  } else {
+    for_each_row_block(
+        kernel, train, f.centres, block_rows_for(options, m),
+        [&](Index first, const MatrixCRef& k) {
+          ridge.add(k, targets.middleRows(first, k.rows()), folds.data() + first);
+        },
+        options.tiles);
+    ridge.whiten(f.chol.l);
+  }
   out.mse = ridge.cv_errors(lambdas, &out.failures);
   out.mean_mse = Matrix::Zero(static_cast<Index>(lambdas.size()), targets.cols());
   for (int h = 0; h < F; ++h) {

@@ -98,9 +98,10 @@ TEST(Nystrom, StreamedEqualsDenseFormulaAtAnyBlockSize) {
   for (std::size_t c = 0; c < centres.size(); ++c) C.row(static_cast<Index>(c)) = X.row(centres[c]);
   const Matrix Knm = naive_gram(X, C, k);
   const Matrix Kmm = naive_gram(C, C, k);
-  for (Index block : {Index{1}, Index{37}, Index{0}, Index{100000}}) {
+  for (Index block : {Index{1}, Index{37}, Index{0}, Index{100000}, Index{-1}}) {
     NystromOptions opt;
-    opt.block_rows = block;
+    opt.block_rows = std::max<Index>(block, 0);
+    opt.whiten_blocks = block >= 0;  // -1: the squared accumulation, whitened afterwards
     const NystromFit fit = fit_nystrom_with_centres(kernel, train, Y, lambda, centres, opt);
     ASSERT_EQ(fit.status, Status::Successful) << fit.message;
     EXPECT_EQ(fit.jitter, 0.0);

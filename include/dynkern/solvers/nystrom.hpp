@@ -33,6 +33,13 @@ struct NystromOptions {
   Index rank = 1000;
   /// Centre selection (method, seed, and its own parameters).
   CentreOptions centres;
+  /// true (default): stream the whitened blocks B = K_nm·L⁻ᵀ (a triangular
+  /// solve per block) and accumulate BᵀB — accurate whatever the conditioning
+  /// of K_mm. false: accumulate K_nmᵀK_nm, K_nmᵀY directly and whiten the m × m
+  /// results afterwards (L⁻¹·K_mnK_nm·L⁻ᵀ): half the n·m² flops, but rounding
+  /// errors of size u·‖K_nm‖² are amplified by 1/λ_min(K_mm + εI) — use only
+  /// with a well-conditioned K_mm or a large λ (docs/solvers.md compares them).
+  bool whiten_blocks = true;
   /// Training rows per streamed block (0: about 16 MiB of B per block).
   /// Results do not depend on it beyond the summation grouping of BᵀB.
   Index block_rows = 0;
