@@ -46,17 +46,15 @@ void sincos_scaled(const double* arg, Index len, double scale, double* c, double
   }
 }
 
-// out(:, k) = Σ_f A(:, f)·W(f, k), accumulated in ascending f (fixed order).
-void project(const MatrixCRef& a, const MatrixCRef& w, Matrix& out) {
-  out.resize(a.rows(), w.cols());
-  for (Index k = 0; k < w.cols(); ++k) {
-    auto col = out.col(k);
-    col.setZero();
-    for (Index f = 0; f < a.cols(); ++f) {
-      const double wf = w(f, k);
-      if (wf != 0.0) col += wf * a.col(f);
-    }
-  }
+// out = A·W (Eigen's single-threaded product: the same operations whatever
+// the thread count).
+void project(const MatrixCRef& a, const MatrixCRef& w, Matrix& out) { out.noalias() = a * w; }
+
+// cos and sin of every entry of arg (scaled) into c and s (same shape).
+void sincos_matrix(const Matrix& arg, double scale, Matrix& c, Matrix& s) {
+  c.resize(arg.rows(), arg.cols());
+  s.resize(arg.rows(), arg.cols());
+  sincos_scaled(arg.data(), arg.size(), scale, c.data(), s.data());
 }
 
 Index pairs_of(Index features) { return features / 2; }
@@ -393,17 +391,14 @@ void evaluate_features(const FeatureMap& map, const MatrixCRef& X, MatrixRef Z) 
     const Index r = std::min(kChunk, n - r0);
     const auto x = X.middleRows(r0, r);
     auto z = Z.middleRows(r0, r);
-    Matrix arg, proj;
-    Vector cbuf(r), sbuf(r);
+    Matrix arg, proj, cm, sm;
     Index col = 0;
     if (rg > 0) {
       const PointSet phi = gk.prepare(x);
       project(phi.features, map.gaussian_frequencies, arg);
-      for (Index k = 0; k < rg; ++k) {
-        sincos_scaled(arg.col(k).data(), r, map.gaussian_scale, cbuf.data(), sbuf.data());
-        z.col(col + k) = cbuf;
-        z.col(col + rg + k) = sbuf;
-      }
+      sincos_matrix(arg, map.gaussian_scale, cm, sm);
+      z.middleCols(col, rg) = cm;
+      z.middleCols(col + rg, rg) = sm;
       col += 2 * rg;
     }
     if (dexact > 0) {
@@ -416,21 +411,16 @@ void evaluate_features(const FeatureMap& map, const MatrixCRef& X, MatrixRef Z) 
       if (r1 > 0) {
         project(q, map.pol_product_frequencies, arg);
         project(av_features(x, p.dof), map.pol_product_signs, proj);
-        for (Index k = 0; k < r1; ++k) {
-          sincos_scaled(arg.col(k).data(), r, map.pol_product_scale, cbuf.data(), sbuf.data());
-          z.col(col + k) = cbuf.cwiseProduct(proj.col(k));
-          z.col(col + r1 + k) = sbuf.cwiseProduct(proj.col(k));
-        }
+        sincos_matrix(arg, map.pol_product_scale, cm, sm);
+        z.middleCols(col, r1) = cm.cwiseProduct(proj);
+        z.middleCols(col + r1, r1) = sm.cwiseProduct(proj);
         col += 2 * r1;
       }
       if (r2 > 0) {
         project(q, map.pol_angle_frequencies, arg);
-        for (Index k = 0; k < r2; ++k) {
-          sincos_scaled(arg.col(k).data(), r, map.pol_angle_scale, cbuf.data(), sbuf.data());
-          z.col(col + k) = cbuf;
-          z.col(col + r2 + k) = sbuf;
-        }
-        col += 2 * r2;
+        sincos_matrix(arg, map.pol_angle_scale, cm, sm);
+        z.middleCols(col, r2) = cm;
+        z.middleCols(col + r2, r2) = sm;
       }
     }
   }

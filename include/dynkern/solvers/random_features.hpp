@@ -117,7 +117,7 @@ struct FeatureMap {
 FeatureMap make_feature_map(const Kernel& kernel, const MatrixCRef& train, const RandomFeatureOptions& options);
 
 /// z(x) for the rows of X (n × 3N raw inputs) into Z (n × D), in parallel over
-/// fixed chunks of rows; each row's features depend only on that row.
+/// fixed chunks of 256 rows (bitwise the same at every thread count).
 /// O(n·D·d).
 void evaluate_features(const FeatureMap& map, const MatrixCRef& X, MatrixRef Z);
 /// As above, returning Z.
