@@ -54,7 +54,7 @@ struct ArrayWriter {
   std::string blob;
   int add(const Matrix& m) {
     const std::size_t offset = blob.size();
-    blob.append(reinterpret_cast<const char*>(m.data()), static_cast<std::size_t>(m.size()) * sizeof(double));
+    if (m.size() > 0) blob.append(reinterpret_cast<const char*>(m.data()), static_cast<std::size_t>(m.size()) * sizeof(double));
     table.push_back({{"rows", m.rows()}, {"cols", m.cols()}, {"offset", offset}});
     return static_cast<int>(table.size()) - 1;
   }
@@ -92,7 +92,7 @@ Matrix read_array(const json& table, const json& ref, const char* data, std::siz
   const std::uint64_t bytes = static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) * 8;
   if (offset > size || bytes > size - offset) throw DataError("array outside the payload");
   Matrix m(rows, cols);
-  std::memcpy(m.data(), data + offset, bytes);
+  if (bytes > 0) std::memcpy(m.data(), data + offset, bytes);  // empty arrays have no storage
   return m;
 }
 
