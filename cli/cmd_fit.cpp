@@ -32,6 +32,12 @@ struct FitArgs {
   int threads = 0;
   long tile_size = 128;
   std::string cholesky = "recursive";
+  std::string solver = "exact";
+  long rank = 1000;
+  std::string centres = "uniform";
+  long pivot_pool = 20000;
+  std::string pol_features = "auto";
+  std::string formulation = "whitened";
   // cross-validation
   int cv = 0;
   std::string sigma_grid, sigma_rbfs_grid, delta_grid, lambda_grid;
@@ -106,6 +112,29 @@ void run_fit(const FitArgs& a) {
   options.exact.tiles.tile_size = a.tile_size;
   options.scale_inputs = a.scale_inputs;
   options.standardize_targets = a.standardize_targets;
+  options.solver = parse_solver_kind(a.solver);
+  if (a.rank < 1) throw_invalid("--rank", ">= 1", std::to_string(a.rank));
+  options.nystrom.rank = a.rank;
+  options.nystrom.centres.method = parse_centre_selection(a.centres);
+  options.nystrom.centres.seed = a.seed;
+  if (a.pivot_pool < 0) throw_invalid("--pivot-pool", ">= 0 (0 = all samples)", std::to_string(a.pivot_pool));
+  options.nystrom.centres.pivot_pool = a.pivot_pool;
+  options.nystrom.tiles.tile_size = a.tile_size;
+  if (a.formulation != "whitened" && a.formulation != "normal") {
+    throw_invalid("--nystrom-formulation", "whitened or normal", "'" + a.formulation + "'");
+  }
+  options.nystrom.whiten_blocks = a.formulation == "whitened";
+  options.features.features = a.rank;
+  options.features.seed = a.seed;
+  options.features.pol = parse_pol_features(a.pol_features);
+  if (options.solver == SolverKind::Nystrom) options.nystrom.validate();
+  if (options.solver == SolverKind::RandomFeatures) {
+    std::string why;
+    if (!options.features.is_valid(&why)) throw_invalid("--rank", "an even feature count >= 2 for --solver rff", std::to_string(a.rank));
+  }
+  if (a.cv > 0 && options.solver != SolverKind::Exact) {
+    throw InvalidArgument("--cv works with --solver exact only (the low-rank solvers' CV is the library's nystrom_cv_errors / random_feature_cv_errors)");
+  }
   CvOptions cv;
   if (a.cv > 0) {
     cv.kernel = kp.type;
@@ -167,9 +196,18 @@ void run_fit(const FitArgs& a) {
                 static_cast<long>(train.size()), train.dof, to_string(kp.type), a.scale_inputs ? ", inputs scaled" : "",
                 a.standardize_targets ? ", targets standardised" : "");
   } else {
-    std::printf("fit: %ld samples, N = %d, kernel %s, exact KRR, lambda %s%s%s\n", static_cast<long>(train.size()),
-                train.dof, result.model.parts.front().kernel.describe().c_str(), a.lambda.c_str(),
-                a.scale_inputs ? ", inputs scaled" : "", a.standardize_targets ? ", targets standardised" : "");
+    std::string solver = "exact KRR";
+    if (options.solver == SolverKind::Nystrom) {
+      solver = "Nystrom KRR, " + std::to_string(result.rank) + " " + a.centres + " centres (seed " + std::to_string(a.seed) +
+               "), jitter " + short_number(result.jitter);
+    } else if (options.solver == SolverKind::RandomFeatures) {
+      solver = "random features, D = " + std::to_string(result.rank) + " (seed " + std::to_string(a.seed) + ")";
+    }
+    const std::string kernel = result.model.parts.empty() ? Kernel(result.model.feature_parts.front().map.kernel).describe()
+                                                          : result.model.parts.front().kernel.describe();
+    std::printf("fit: %ld samples, N = %d, kernel %s, %s, lambda %s%s%s\n", static_cast<long>(train.size()), train.dof,
+                kernel.c_str(), solver.c_str(), a.lambda.c_str(), a.scale_inputs ? ", inputs scaled" : "",
+                a.standardize_targets ? ", targets standardised" : "");
   }
   std::printf("time: read %.3f s, fit %.3f s, total %.3f s\n", read_seconds, fit_seconds, total.seconds());
   std::printf("model written to %s\n", a.model.c_str());
@@ -195,12 +233,23 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--tile-size", args->tile_size, "kernel tile size")->capture_default_str();
   cmd->add_option("--cholesky", args->cholesky, "recursive | lapack | eigen")->capture_default_str();
+  cmd->add_option("--solver", args->solver, "exact | nystrom | rff (random features)")->capture_default_str();
+  cmd->add_option("--rank", args->rank, "nystrom: number of centres m; rff: feature count D (even)")->capture_default_str();
+  cmd->add_option("--centres", args->centres, "nystrom centre selection: uniform | leverage | pivoted")
+      ->capture_default_str();
+  cmd->add_option("--pivot-pool", args->pivot_pool, "pivoted centres: candidate pool size (0 = all samples)")
+      ->capture_default_str();
+  cmd->add_option("--nystrom-formulation", args->formulation,
+                  "whitened (stable: B = K_nm L^-T per block) | normal (K_nm^T K_nm, half the flops, see docs/solvers.md)")
+      ->capture_default_str();
+  cmd->add_option("--pol-features", args->pol_features, "rff with pol/mkl: auto | exact | random feature map")
+      ->capture_default_str();
   cmd->add_option("--cv", args->cv, "cross-validate with K folds over the grids (0 = off)")->capture_default_str();
   cmd->add_option("--sigma-grid", args->sigma_grid, "CV grid of --sigma (a,b,...); default: see docs/guide.md");
   cmd->add_option("--sigma-rbfs-grid", args->sigma_rbfs_grid, "CV grid of mkl's --sigma-rbfs");
   cmd->add_option("--delta-grid", args->delta_grid, "CV grid of mkl's --delta");
   cmd->add_option("--lambda-grid", args->lambda_grid, "CV grid of --lambda");
-  cmd->add_option("--seed", args->seed, "seed of the CV fold partition")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "seed of the CV fold partition, the Nystrom centres or the random features")->capture_default_str();
   cmd->add_option("--lambda-path", args->lambda_path, "CV lambda path: pcg (one factorization preconditions CG) | refactor")
       ->capture_default_str();
   cmd->callback([args, sigma, sigma_rbfs, delta] {
