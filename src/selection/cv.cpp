@@ -11,7 +11,7 @@
 #include "dynkern/core/random.hpp"
 #include "dynkern/selection/folds.hpp"
 #include "dynkern/tiles/gram.hpp"
-#include "solvers/blas.hpp"
+#include "solvers/products.hpp"
 
 namespace dynkern {
 
@@ -242,8 +242,7 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
           continue;
         }
         Matrix pred = yf;  // pred = yf − (Kfr·α + offset): the residual
-        blas::gemm('N', 'N', kfr.rows(), k, kfr.cols(), -1.0, kfr.data(), kfr.rows(), sols[l].x.data(),
-                   sols[l].x.rows(), 1.0, pred.data(), pred.rows());
+        detail::add_product_nn(pred, kfr, sols[l].x, -1.0);
         pred.rowwise() -= offset.transpose();
         s += pred.array().square().colwise().sum().matrix().transpose();
       }

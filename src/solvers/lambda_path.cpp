@@ -6,7 +6,7 @@
 #include <numeric>
 #include <string>
 
-#include "solvers/blas.hpp"
+#include "solvers/products.hpp"
 #include "solvers/pivot_check.hpp"
 
 namespace dynkern {
@@ -25,9 +25,8 @@ void load_shifted(const MatrixCRef& k, double lambda, Matrix& l) {
 
 // Q ← (K + λI)·P.
 void apply_shifted(const MatrixCRef& k, double lambda, const Matrix& p, Matrix& q) {
-  const Index n = k.rows();
-  q = p;
-  blas::gemm('N', 'N', n, p.cols(), n, 1.0, k.data(), k.outerStride(), p.data(), n, lambda, q.data(), n);
+  q = lambda * p;
+  detail::add_product_nn(q, k, p, 1.0);
 }
 
 // Preconditioned CG on all columns at once (each column its own scalars).

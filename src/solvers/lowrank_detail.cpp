@@ -21,8 +21,6 @@ using ConstBlock = Eigen::Map<const Matrix, 0, Eigen::OuterStride<>>;
 // Eigen code whatever the thread count. (OpenBLAS dgemm with a thin output,
 // and dtrsm, are not bitwise reproducible across thread counts here.)
 constexpr Index kRowChunk = 512;
-// Output rows per task of the transposed product ZᵀY.
-constexpr Index kColChunk = 64;
 
 }  // namespace
 
@@ -40,28 +38,6 @@ void solve_right_lower_transposed(const MatrixCRef& l, MatrixRef b) {
     const Index r0 = t * kRowChunk;
     auto rows = b.middleRows(r0, std::min(kRowChunk, r - r0));
     l.triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(rows);
-  }
-}
-
-void add_product_nt(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha) {
-  const Index r = c.rows();
-  const Index tasks = (r + kRowChunk - 1) / kRowChunk;
-#pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
-  for (Index t = 0; t < tasks; ++t) {
-    const Index r0 = t * kRowChunk;
-    const Index rr = std::min(kRowChunk, r - r0);
-    c.middleRows(r0, rr).noalias() += alpha * (a.middleRows(r0, rr) * b.transpose());
-  }
-}
-
-void add_product_tn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b) {
-  const Index d = c.rows();
-  const Index tasks = (d + kColChunk - 1) / kColChunk;
-#pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
-  for (Index t = 0; t < tasks; ++t) {
-    const Index c0 = t * kColChunk;
-    const Index w = std::min(kColChunk, d - c0);
-    c.middleRows(c0, w).noalias() += a.middleCols(c0, w).transpose() * b;
   }
 }
 

@@ -12,6 +12,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/tiles/gram.hpp"
+#include "solvers/products.hpp"
 
 namespace dynkern::detail {
 
@@ -20,15 +21,6 @@ namespace dynkern::detail {
 /// 512 rows are solved in parallel, each by Eigen's blocked (single-threaded)
 /// triangular solve. Bitwise identical at every thread count. O(r·m²) flops.
 void solve_right_lower_transposed(const MatrixCRef& l, MatrixRef b);
-
-/// C += α·A·Bᵀ (C r × k, A r × p, B k × p), parallel over fixed chunks of
-/// rows with single-threaded Eigen products: bitwise identical at every
-/// thread count (OpenBLAS dgemm is not, for some shapes).
-void add_product_nt(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha);
-
-/// C += Aᵀ·B (C p × k, A r × p, B r × k), parallel over fixed chunks of C's
-/// rows; bitwise identical at every thread count.
-void add_product_tn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b);
 
 /// Cholesky factor of K + εI with the smallest jitter ε of the ladder
 /// 0, τ, 10τ, 100τ, … (τ = m·2⁻⁵²·max diag K) for which the factorization

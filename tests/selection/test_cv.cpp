@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dynkern/core/random.hpp"
+#include "dynkern/core/threads.hpp"
 #include "dynkern/selection/cv.hpp"
 #include "dynkern/selection/folds.hpp"
 #include "dynkern/solvers/exact.hpp"
@@ -174,6 +175,26 @@ TEST(CrossValidation, FitModelCvRefitsTheChoiceAndRecordsIt) {
   ASSERT_EQ(info.at("cv").at("chosen").size(), 2u);
   EXPECT_EQ(info["cv"]["chosen"][1]["sigma"].get<double>(), manual.joints[1].kernel.sigma);
   EXPECT_EQ(info["cv"]["chosen"][1]["lambda"].get<double>(), manual.joints[1].lambda);
+}
+
+TEST(CrossValidation, SameErrorsAtOneAndTwoThreads) {
+  const Matrix X = uniform_inputs(1500, 3, 31);
+  const Matrix Y = X.leftCols(3).array().sin() * X.rightCols(3).array();
+  CvOptions o;
+  o.kernel = KernelType::Mkl;
+  o.grid.sigma = {1.0};
+  o.grid.sigma_rbfs = {10.0};
+  o.grid.delta = {0.5};
+  o.grid.lambda = {1e-6, 1e-3, 1e-1};
+  set_num_threads(1);
+  const CvResult one = cross_validate(X, Y, o);
+  set_num_threads(2);
+  const CvResult two = cross_validate(X, Y, o);
+  set_num_threads(0);
+  ASSERT_EQ(one.candidates.size(), two.candidates.size());
+  for (std::size_t c = 0; c < one.candidates.size(); ++c) {
+    EXPECT_TRUE((one.candidates[c].mse.array() == two.candidates[c].mse.array()).all()) << c;
+  }
 }
 
 TEST(CrossValidation, AllCandidatesFailingIsAnError) {

@@ -80,8 +80,9 @@ TEST(LambdaPath, SingularSystemsAreReportedNotSolved) {
 }
 
 TEST(LambdaPath, SameResultsAtOneAndTwoThreads) {
-  const Matrix k = gram(700, 3.0, 4);
-  const Matrix b = Matrix::NullaryExpr(700, 7, [](Index i, Index j) { return std::cos(0.05 * static_cast<double>(i + 3 * j)); });
+  // Large enough that OpenBLAS would split a thin product over threads.
+  const Matrix k = gram(2000, 3.0, 4);
+  const Matrix b = Matrix::NullaryExpr(2000, 7, [](Index i, Index j) { return std::cos(0.05 * static_cast<double>(i + 3 * j)); });
   set_num_threads(1);
   const auto one = solve_lambda_path(k, b, {1e-1, 1e-3, 1e-5});
   set_num_threads(2);

@@ -1,0 +1,48 @@
+#include "solvers/products.hpp"
+
+#include <algorithm>
+
+namespace dynkern::detail {
+
+namespace {
+// Rows per task: a fixed partition, so every row is computed by the same
+// single-threaded Eigen code whatever the thread count.
+constexpr Index kRowChunk = 512;
+// Output rows per task of the transposed product AᵀB.
+constexpr Index kColChunk = 64;
+}  // namespace
+
+void add_product_nn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha) {
+  const Index r = c.rows();
+  const Index tasks = (r + kRowChunk - 1) / kRowChunk;
+#pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
+  for (Index t = 0; t < tasks; ++t) {
+    const Index r0 = t * kRowChunk;
+    const Index rr = std::min(kRowChunk, r - r0);
+    c.middleRows(r0, rr).noalias() += alpha * (a.middleRows(r0, rr) * b);
+  }
+}
+
+void add_product_nt(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha) {
+  const Index r = c.rows();
+  const Index tasks = (r + kRowChunk - 1) / kRowChunk;
+#pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
+  for (Index t = 0; t < tasks; ++t) {
+    const Index r0 = t * kRowChunk;
+    const Index rr = std::min(kRowChunk, r - r0);
+    c.middleRows(r0, rr).noalias() += alpha * (a.middleRows(r0, rr) * b.transpose());
+  }
+}
+
+void add_product_tn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b) {
+  const Index d = c.rows();
+  const Index tasks = (d + kColChunk - 1) / kColChunk;
+#pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
+  for (Index t = 0; t < tasks; ++t) {
+    const Index c0 = t * kColChunk;
+    const Index w = std::min(kColChunk, d - c0);
+    c.middleRows(c0, w).noalias() += a.middleCols(c0, w).transpose() * b;
+  }
+}
+
+}  // namespace dynkern::detail

@@ -1,0 +1,20 @@
+#pragma once
+// Matrix products that are bitwise identical at every thread count: the rows
+// of the result are split into fixed chunks, each computed by single-threaded
+// Eigen code. (OpenBLAS dgemm with a thin output, m x 7 say, is not bitwise
+// reproducible across thread counts on this machine; dsyrk is.)
+
+#include "dynkern/core/types.hpp"
+
+namespace dynkern::detail {
+
+/// C += α·A·B (C r × k, A r × p, B p × k), parallel over fixed chunks of rows.
+void add_product_nn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha);
+
+/// C += α·A·Bᵀ (C r × k, A r × p, B k × p), parallel over fixed chunks of rows.
+void add_product_nt(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha);
+
+/// C += Aᵀ·B (C p × k, A r × p, B r × k), parallel over fixed chunks of C's rows.
+void add_product_tn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b);
+
+}  // namespace dynkern::detail
