@@ -65,10 +65,16 @@ std::string joint_list(const std::vector<int>& v) {
   return s;
 }
 
-void print_cv_choice(const CvResult& r, const Dataset& train, KernelType type, bool show_ignore) {
-  std::printf("cross-validation: %zu candidates, %d folds; lambda path: %d factorizations, %d CG solves (%d iterations, %d fallbacks)\n",
-              r.candidates.size(), 1 + *std::max_element(r.folds.begin(), r.folds.end()), r.path.factorizations,
-              r.path.cg_solves, r.path.cg_iterations, r.path.cg_fallbacks);
+void print_cv_choice(const CvResult& r, const Dataset& train, KernelType type, bool show_ignore, SolverKind solver) {
+  const int folds = 1 + *std::max_element(r.folds.begin(), r.folds.end());
+  if (solver == SolverKind::Exact) {
+    std::printf("cross-validation: %zu candidates, %d folds; lambda path: %d factorizations, %d CG solves (%d iterations, %d fallbacks)\n",
+                r.candidates.size(), folds, r.path.factorizations, r.path.cg_solves, r.path.cg_iterations,
+                r.path.cg_fallbacks);
+  } else {
+    std::printf("cross-validation: %zu candidates, %d folds, %s solver (all folds and lambdas from one pass per candidate)\n",
+                r.candidates.size(), folds, to_string(solver));
+  }
   const bool mkl = type == KernelType::Mkl;
   std::printf("%-6s %12s %s %12s %16s%s\n", "joint", "sigma", mkl ? "  sigma_rbfs        delta" : "", "lambda",
               "validation_mse", show_ignore ? "  ignore_q" : "");
@@ -132,9 +138,6 @@ void run_fit(const FitArgs& a) {
     std::string why;
     if (!options.features.is_valid(&why)) throw_invalid("--rank", "an even feature count >= 2 for --solver rff", std::to_string(a.rank));
   }
-  if (a.cv > 0 && options.solver != SolverKind::Exact) {
-    throw InvalidArgument("--cv works with --solver exact only (the low-rank solvers' CV is the library's nystrom_cv_errors / random_feature_cv_errors)");
-  }
   CvOptions cv;
   if (a.cv > 0) {
     cv.kernel = kp.type;
@@ -191,9 +194,10 @@ void run_fit(const FitArgs& a) {
   save_model(a.model, result.model);
 
   if (a.cv > 0) {
-    print_cv_choice(cv_result, train, kp.type, auto_ignore);
-    std::printf("fit: %ld samples, N = %d, kernel %s, exact KRR refit with the chosen parameters per joint%s%s\n",
-                static_cast<long>(train.size()), train.dof, to_string(kp.type), a.scale_inputs ? ", inputs scaled" : "",
+    print_cv_choice(cv_result, train, kp.type, auto_ignore, options.solver);
+    std::printf("fit: %ld samples, N = %d, kernel %s, %s solver refit with the chosen parameters per joint%s%s\n",
+                static_cast<long>(train.size()), train.dof, to_string(kp.type), to_string(options.solver),
+                a.scale_inputs ? ", inputs scaled" : "",
                 a.standardize_targets ? ", targets standardised" : "");
   } else {
     std::string solver = "exact KRR";

@@ -251,10 +251,49 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
     }
   };
 
+  // Low-rank solvers: one pass over the data per configuration gives every fold and λ.
+  auto evaluate_lowrank = [&](std::size_t config, const PointSet& points) {
+    const Kernel kern = Kernel(configs[config]).fitted_to(points);
+    Matrix targets = Y;
+    if (o.center_targets) targets.rowwise() -= Y.colwise().mean();
+    Matrix mean_mse;
+    Status status;
+    std::string message;
+    if (o.solver == SolverKind::Nystrom) {
+      const NystromCvErrors e = nystrom_cv_errors(kern, points, targets, result.folds, g.lambda, o.nystrom);
+      mean_mse = e.mean_mse;
+      status = e.status;
+      message = e.message;
+    } else {
+      const RandomFeatureCvErrors e = random_feature_cv_errors(kern, X, targets, result.folds, g.lambda, o.features);
+      mean_mse = e.mean_mse;
+      status = e.status;
+      message = e.message;
+    }
+    for (std::size_t l = 0; l < nl; ++l) {
+      Vector& s = sse[config * nl + l];
+      if (status != Status::Successful || mean_mse.rows() != static_cast<Index>(nl)) {
+        s.setConstant(kInf);
+      } else {
+        s = mean_mse.row(static_cast<Index>(l)).transpose();  // already a mean (see below)
+        for (Index j = 0; j < k; ++j) {
+          if (!std::isfinite(s[j])) s[j] = kInf;
+        }
+      }
+    }
+    done_units += o.folds;
+    if (o.progress) o.progress(done_units, total_units);
+  };
+
   std::size_t config = 0;
   for (const JointSelection& joints : selections) {
     // Features do not depend on σ: prepare once per selection (pol and rbfs share the layout).
     const PointSet points = Kernel(configs[config]).prepare(X);
+    if (o.solver != SolverKind::Exact) {
+      const std::size_t per_selection = configs.size() / selections.size();
+      for (std::size_t c = 0; c < per_selection; ++c, ++config) evaluate_lowrank(config, points);
+      continue;
+    }
     if (o.kernel == KernelType::Mkl) {
       for (double sp : g.sigma) {
         const Matrix kp = gram_symmetric(PolKernel(N, sp, joints), points, o.tiles);
@@ -274,7 +313,9 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
 
   for (std::size_t c = 0; c < configs.size(); ++c) {
     for (std::size_t l = 0; l < nl; ++l) {
-      CvCandidate cand{configs[c], g.lambda[l], sse[c * nl + l] / static_cast<double>(n)};
+      // The exact path accumulates squared errors; the low-rank paths return means.
+      const Vector& e = sse[c * nl + l];
+      CvCandidate cand{configs[c], g.lambda[l], o.solver == SolverKind::Exact ? Vector(e / static_cast<double>(n)) : e};
       result.candidates.push_back(std::move(cand));
     }
   }
@@ -302,6 +343,9 @@ FitResult fit_model_cv(const Dataset& train, const CvOptions& cv, const FitOptio
   const Matrix X = fit.scale_inputs ? InputScaling::fit(train.X, cv.kernel).apply(train.X) : train.X;
   CvOptions o = cv;
   o.center_targets = fit.standardize_targets;
+  o.solver = fit.solver;
+  o.nystrom = fit.nystrom;
+  o.features = fit.features;
   CvResult r = cross_validate(X, train.tau, o);
   FitOptions f = fit;
   f.joints = r.chosen();
@@ -320,6 +364,7 @@ FitResult fit_model_cv(const Dataset& train, const CvOptions& cv, const FitOptio
       chosen.push_back(e);
     }
     info["cv"] = {{"folds", o.folds},
+                  {"solver", to_string(o.solver)},
                   {"seed", o.seed},
                   {"kernel", to_string(o.kernel)},
                   {"grid", {{"sigma", r.grid.sigma}, {"sigma_rbfs", r.grid.sigma_rbfs}, {"delta", r.grid.delta}, {"lambda", r.grid.lambda}}},

@@ -197,6 +197,45 @@ TEST(CrossValidation, SameErrorsAtOneAndTwoThreads) {
   }
 }
 
+TEST(CrossValidation, LowRankSolversUseTheirOnePassErrors) {
+  const Matrix X = uniform_inputs(400, 2, 41);
+  const Matrix Y = X.leftCols(2).array().cos() * 2.0;
+  CvOptions o;
+  o.kernel = KernelType::Rbfs;
+  o.grid.sigma = {2.0, 20.0};
+  o.grid.lambda = {1e-6, 1e-2};
+  o.seed = 3;
+  o.solver = SolverKind::Nystrom;
+  o.nystrom.rank = 60;
+  o.features.features = 200;
+  for (SolverKind solver : {SolverKind::Nystrom, SolverKind::RandomFeatures}) {
+    o.solver = solver;
+    const CvResult r = cross_validate(X, Y, o);
+    ASSERT_EQ(r.candidates.size(), 4u);
+    for (std::size_t c = 0; c < r.candidates.size(); c += 2) {
+      const Kernel k = Kernel(r.candidates[c].kernel);
+      const PointSet p = k.prepare(X);
+      const Matrix ref = solver == SolverKind::Nystrom
+                             ? nystrom_cv_errors(k.fitted_to(p), p, Y, r.folds, o.grid.lambda, o.nystrom).mean_mse
+                             : random_feature_cv_errors(k.fitted_to(p), X, Y, r.folds, o.grid.lambda, o.features).mean_mse;
+      for (int l = 0; l < 2; ++l) {
+        EXPECT_TRUE((r.candidates[c + static_cast<std::size_t>(l)].mse.transpose().array() == ref.row(l).array()).all());
+      }
+    }
+  }
+  // fit_model_cv refits the choice with the low-rank solver.
+  Dataset d;
+  d.dof = 2;
+  d.X = X;
+  d.tau = Y;
+  FitOptions f;
+  f.solver = SolverKind::Nystrom;
+  f.nystrom.rank = 60;
+  const FitResult fr = fit_model_cv(d, o, f);
+  ASSERT_EQ(fr.status, Status::Successful);
+  EXPECT_EQ(fr.model.parts.front().centres.rows(), 60);
+}
+
 TEST(CrossValidation, AllCandidatesFailingIsAnError) {
   Matrix X = uniform_inputs(30, 1, 4);
   X.row(3) = X.row(4);  // duplicates: K singular, λ = 0 fails in every fold containing both

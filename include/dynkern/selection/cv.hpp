@@ -55,6 +55,14 @@ struct CvOptions {
   bool center_targets = false;
   LambdaPathOptions lambda_path;
   TileOptions tiles;
+  /// The solver whose validation error decides. Exact: the λ path above.
+  /// Nystrom / RandomFeatures: `nystrom_cv_errors` / `random_feature_cv_errors`
+  /// (all folds and λ from one pass over the data; centres or features drawn
+  /// once on the whole training set; with `center_targets` the targets are
+  /// centred by their overall mean).
+  SolverKind solver = SolverKind::Exact;
+  NystromOptions nystrom;
+  RandomFeatureOptions features;
   /// Called after each (parameters, fold) unit with (units done, units in all).
   std::function<void(int done, int total)> progress;
 };
