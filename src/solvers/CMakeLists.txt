@@ -1,1 +1,1 @@
-target_sources(dynkern PRIVATE cholesky.cpp)
+target_sources(dynkern PRIVATE cholesky.cpp cholesky_tiled.cpp)

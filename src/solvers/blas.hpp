@@ -11,6 +11,8 @@ void dgemm_(const char* transa, const char* transb, const int* m, const int* n, 
 void dsyrk_(const char* uplo, const char* trans, const int* n, const int* k, const double* alpha, const double* a,
             const int* lda, const double* beta, double* c, const int* ldc, std::size_t, std::size_t);
 void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info, std::size_t);
+void dpotrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda, double* b,
+             const int* ldb, int* info, std::size_t);
 }
 
 namespace dynkern::blas {
@@ -38,6 +40,17 @@ inline int potrf_lower(long n, double* a, long lda) {
   const int in = to_int(n), ilda = to_int(lda);
   int info = 0;
   dpotrf_(&uplo, &in, a, &ilda, &info, 1);
+  return info;
+}
+
+/// LAPACK dpotrs: solves L·Lᵀ·X = B in place with L from `potrf_lower`;
+/// returns LAPACK's info. Used as a reference by the benchmarks only (its
+/// dtrsm is not bitwise reproducible across thread counts).
+inline int potrs_lower(long n, long nrhs, const double* a, long lda, double* b, long ldb) {
+  const char uplo = 'L';
+  const int in = to_int(n), inrhs = to_int(nrhs), ilda = to_int(lda), ildb = to_int(ldb);
+  int info = 0;
+  dpotrs_(&uplo, &in, &inrhs, a, &ilda, b, &ildb, &info, 1);
   return info;
 }
 

@@ -1,86 +1,36 @@
 #include "dynkern/solvers/cholesky.hpp"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
 
 #include "solvers/blas.hpp"
+#include "solvers/cholesky_tiled.hpp"
 
 namespace dynkern {
 
 namespace {
 
-using Block = Eigen::Map<Matrix, 0, Eigen::OuterStride<>>;
+std::string size_text(const MatrixCRef& m) { return std::to_string(m.rows()) + " x " + std::to_string(m.cols()); }
 
-// Below this size the factorization and the triangular solves run as plain
-// single-threaded Eigen code (deterministic); above it they recurse and all
-// work goes to dgemm/dsyrk, which OpenBLAS partitions over the output only,
-// so results are identical at any thread count.
-constexpr Index kBase = 128;
-// Rows of a right-hand side solved by one task in the base triangular solve.
-constexpr Index kSolveRows = 256;
-
-// X·Lᵀ = B for X (m × k), L lower (k × k); B ← X.
-void trsm_right_lower_trans(const double* l, Index ldl, Index k, double* b, Index ldb, Index m) {
-  if (k <= kBase) {
-    const Eigen::Map<const Matrix, 0, Eigen::OuterStride<>> L(l, k, k, Eigen::OuterStride<>(ldl));
-    const Index tasks = (m + kSolveRows - 1) / kSolveRows;
-#pragma omp parallel for schedule(static)
-    for (Index t = 0; t < tasks; ++t) {
-      const Index r0 = t * kSolveRows;
-      const Index r = std::min(kSolveRows, m - r0);
-      Block B(b + r0, r, k, Eigen::OuterStride<>(ldb));
-      L.triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(B);
-    }
-    return;
+void check_square(const char* parameter, Index rows, Index cols) {
+  if (rows != cols) {
+    throw_invalid(parameter, "a square matrix", std::to_string(rows) + " x " + std::to_string(cols));
   }
-  const Index k1 = (k / 2 + 63) / 64 * 64;
-  const Index k2 = k - k1;
-  trsm_right_lower_trans(l, ldl, k1, b, ldb, m);
-  // B2 ← B2 − X1·L21ᵀ
-  blas::gemm('N', 'T', m, k2, k1, -1.0, b, ldb, l + k1, ldl, 1.0, b + k1 * ldb, ldb);
-  trsm_right_lower_trans(l + k1 + k1 * ldl, ldl, k2, b + k1 * ldb, ldb, m);
 }
 
-// Returns the first failing column or −1.
-Index cholesky_recursive(double* a, Index n, Index lda) {
-  if (n <= kBase) {
-    Block A(a, n, n, Eigen::OuterStride<>(lda));
-    Eigen::LLT<Eigen::Ref<Matrix, 0, Eigen::OuterStride<>>, Eigen::Lower> llt(A);
-    if (llt.info() == Eigen::Success) return -1;
-    // Locate the failing pivot for the report (rare path).
-    for (Index j = 0; j < n; ++j) {
-      if (!(A(j, j) > 0.0) || !std::isfinite(A(j, j))) return j;
-    }
-    return 0;
+void check_solve_sizes(const MatrixCRef& l, const MatrixRef& b) {
+  if (l.rows() != l.cols() || b.rows() != l.rows()) {
+    throw_invalid("cholesky_solve sizes", "L n x n and B n x k", "L " + size_text(l) + ", B " + size_text(b));
   }
-  const Index n1 = (n / 2 + 63) / 64 * 64;
-  const Index n2 = n - n1;
-  if (const Index f = cholesky_recursive(a, n1, lda); f >= 0) return f;
-  double* a21 = a + n1;
-  double* a22 = a + n1 + n1 * lda;
-  trsm_right_lower_trans(a, lda, n1, a21, lda, n2);
-  blas::syrk('L', 'N', n2, n1, -1.0, a21, lda, 1.0, a22, lda);
-  if (const Index f = cholesky_recursive(a22, n2, lda); f >= 0) return n1 + f;
-  return -1;
-}
-
-bool finite_lower(const MatrixRef& a) {
-  for (Index j = 0; j < a.cols(); ++j) {
-    for (Index i = j; i < a.rows(); ++i) {
-      if (!std::isfinite(a(i, j))) return false;
-    }
-  }
-  return true;
 }
 
 }  // namespace
 
 const char* to_string(CholeskyBackend backend) {
   switch (backend) {
-    case CholeskyBackend::Recursive: return "recursive";
+    case CholeskyBackend::Tiled: return "tiled";
     case CholeskyBackend::Lapack: return "lapack";
     case CholeskyBackend::Eigen: return "eigen";
   }
@@ -88,39 +38,50 @@ const char* to_string(CholeskyBackend backend) {
 }
 
 CholeskyBackend parse_cholesky_backend(const char* name) {
-  for (auto b : {CholeskyBackend::Recursive, CholeskyBackend::Lapack, CholeskyBackend::Eigen}) {
+  for (auto b : {CholeskyBackend::Tiled, CholeskyBackend::Lapack, CholeskyBackend::Eigen}) {
     if (std::strcmp(name, to_string(b)) == 0) return b;
   }
-  throw_invalid("cholesky backend", "one of recursive, lapack, eigen", std::string("'") + name + "'");
+  if (std::strcmp(name, "recursive") == 0) return CholeskyBackend::Tiled;
+  throw_invalid("cholesky backend", "one of tiled, lapack, eigen", std::string("'") + name + "'");
+}
+
+std::string CholeskyInfo::message() const {
+  const std::string where = "the pivot of column " + std::to_string(failed_column) + " is " + format_value(pivot);
+  switch (status) {
+    case Status::Successful: return "the matrix was factorized";
+    case Status::NotComputed: return "the matrix has not been factorized";
+    case Status::NotPositiveDefinite:
+      return "the matrix is not positive definite: " + where +
+             " (it must be > 0); increase the regularisation lambda (the diagonal shift) relative to the "
+             "largest diagonal entry";
+    case Status::NumericalIssue:
+      return "the matrix holds NaN or Inf values: " + where +
+             "; check the input data and the kernel parameters for non-finite or overflowing values";
+    default: return std::string("the factorization failed: ") + to_string(status) + ", " + where;
+  }
 }
 
 CholeskyInfo cholesky_in_place(MatrixRef a, CholeskyBackend backend) {
-  if (a.rows() != a.cols()) {
-    throw_invalid("cholesky matrix", "a square matrix",
-                  std::to_string(a.rows()) + " x " + std::to_string(a.cols()));
-  }
+  check_square("cholesky matrix", a.rows(), a.cols());
   CholeskyInfo info;
   const Index n = a.rows();
-  if (n == 0) {
-    info.status = Status::Successful;
-    return info;
-  }
+  const Index lda = a.outerStride();
+  // The input diagonal, to report the failed pivot (n doubles: negligible).
+  const Vector diagonal = a.diagonal();
   Index failed = -1;
   switch (backend) {
-    case CholeskyBackend::Recursive:
-      failed = cholesky_recursive(a.data(), n, a.outerStride());
+    case CholeskyBackend::Tiled:
+      failed = cholesky_detail::factor_tiled(a.data(), n, lda, cholesky_detail::default_factor_tile(n));
       break;
+    case CholeskyBackend::Eigen: failed = cholesky_detail::factor_eigen(a.data(), n, lda); break;
     case CholeskyBackend::Lapack: {
-      const int r = blas::potrf_lower(n, a.data(), a.outerStride());
-      failed = r > 0 ? r - 1 : -1;
-      break;
-    }
-    case CholeskyBackend::Eigen: {
-      Eigen::LLT<Eigen::Ref<Matrix>, Eigen::Lower> llt(a);
-      if (llt.info() != Eigen::Success) {
-        failed = 0;
-        for (Index j = 0; j < n; ++j) {
-          if (!(a(j, j) > 0.0)) {
+      if (n > 0) {
+        // dpotrf stops at a pivot <= 0 but carries a NaN pivot on.
+        const int r = blas::potrf_lower(n, a.data(), lda);
+        const Index stop = r > 0 ? r - 1 : n;
+        failed = r > 0 ? r - 1 : -1;
+        for (Index j = 0; j < stop; ++j) {
+          if (!std::isfinite(a(j, j))) {
             failed = j;
             break;
           }
@@ -129,25 +90,69 @@ CholeskyInfo cholesky_in_place(MatrixRef a, CholeskyBackend backend) {
       break;
     }
   }
-  if (failed >= 0) {
-    info.status = Status::NotPositiveDefinite;
-    info.failed_column = failed;
-  } else if (!finite_lower(a)) {
-    info.status = Status::NumericalIssue;
-  } else {
+  if (failed < 0) {
     info.status = Status::Successful;
+    return info;
   }
+  // Row `failed` of L left of the diagonal is final in every backend when it
+  // stops (each computes a column's pivot after the entries it depends on).
+  const Index j = failed;
+  info.failed_column = j;
+  info.pivot = diagonal(j) - a.row(j).head(j).squaredNorm();
+  // A NaN or Inf anywhere in row j of the lower triangle reaches pivot j; a
+  // pivot recomputed finite from a NaN-free row is still an overflow.
+  const bool finite = std::isfinite(info.pivot) && std::isfinite(diagonal(j));
+  info.status = finite ? Status::NotPositiveDefinite : Status::NumericalIssue;
   return info;
 }
 
+void solve_lower_in_place(const MatrixCRef& l, MatrixRef b) {
+  check_solve_sizes(l, b);
+  cholesky_detail::solve_lower(l.data(), l.rows(), l.outerStride(), b.data(), b.cols(), b.outerStride(),
+                               cholesky_detail::default_solve_blocking(l.rows(), b.cols()));
+}
+
+void solve_lower_transpose_in_place(const MatrixCRef& l, MatrixRef b) {
+  check_solve_sizes(l, b);
+  cholesky_detail::solve_lower_transpose(l.data(), l.rows(), l.outerStride(), b.data(), b.cols(), b.outerStride(),
+                                         cholesky_detail::default_solve_blocking(l.rows(), b.cols()));
+}
+
 void cholesky_solve_in_place(const MatrixCRef& l, MatrixRef b) {
-  if (l.rows() != l.cols() || b.rows() != l.rows()) {
-    throw_invalid("cholesky_solve sizes", "L n x n and B n x k",
-                  "L " + std::to_string(l.rows()) + " x " + std::to_string(l.cols()) + ", B " +
-                      std::to_string(b.rows()) + " x " + std::to_string(b.cols()));
+  check_solve_sizes(l, b);
+  const auto blocking = cholesky_detail::default_solve_blocking(l.rows(), b.cols());
+  cholesky_detail::solve_lower(l.data(), l.rows(), l.outerStride(), b.data(), b.cols(), b.outerStride(), blocking);
+  cholesky_detail::solve_lower_transpose(l.data(), l.rows(), l.outerStride(), b.data(), b.cols(), b.outerStride(),
+                                         blocking);
+}
+
+void restore_lower_from_upper(MatrixRef a, const VectorCRef& diagonal, double shift) {
+  check_square("restore_lower_from_upper matrix", a.rows(), a.cols());
+  const Index n = a.rows();
+  if (diagonal.size() != n) {
+    throw_invalid("restore_lower_from_upper diagonal", std::to_string(n) + " entries",
+                  std::to_string(diagonal.size()));
   }
-  l.triangularView<Eigen::Lower>().solveInPlace(b);
-  l.triangularView<Eigen::Lower>().transpose().solveInPlace(b);
+  if (!std::isfinite(shift)) throw_invalid("restore_lower_from_upper shift", "a finite value", format_value(shift));
+  constexpr Index kTile = 64;
+  const Index t = (n + kTile - 1) / kTile;
+  double* p = a.data();
+  const Index lda = a.outerStride();
+  // One task per tile column of the lower triangle; each tile (I, J), I ≥ J,
+  // is read from the upper tile (J, I) while both sit in L1/L2.
+#pragma omp parallel for schedule(dynamic, 1) if (n >= 512)
+  for (Index tj = 0; tj < t; ++tj) {
+    const Index j0 = tj * kTile;
+    const Index j1 = std::min(n, j0 + kTile);
+    for (Index ti = tj; ti < t; ++ti) {
+      const Index i0 = ti * kTile;
+      const Index i1 = std::min(n, i0 + kTile);
+      for (Index j = j0; j < j1; ++j) {
+        for (Index i = std::max(i0, j + 1); i < i1; ++i) p[i + j * lda] = p[j + i * lda];
+      }
+    }
+    for (Index j = j0; j < j1; ++j) p[j + j * lda] = diagonal(j) + shift;
+  }
 }
 
 }  // namespace dynkern

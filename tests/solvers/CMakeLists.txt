@@ -1,0 +1,1 @@
+dynkern_test(test_solvers_cholesky test_cholesky.cpp)
