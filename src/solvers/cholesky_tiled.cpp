@@ -2,9 +2,11 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <utility>
 
 namespace dynkern::cholesky_detail {
 
@@ -136,34 +138,153 @@ SolveBlocking default_solve_blocking(Index /*n*/, Index /*k*/) { return SolveBlo
 
 namespace {
 
-// Shared driver of the two substitutions. Step s handles the diagonal row
-// block `diag(s)`: its column chunks are solved in parallel, then every
-// (row block, column chunk) that it feeds is updated in parallel. A block is
-// always updated by one thread, and its updates come in step order.
+// ---- products with few right-hand sides (k ≤ kSmallK) --------------------
+// Eigen's general product packs its left operand, a whole pass over the L
+// block in memory, which costs more than the product when B has a handful of
+// columns. These kernels stream the L block once and keep the k columns in
+// registers. Plain loops with fixed trip counts (the compiler vectorizes the
+// `omp simd` lane loops); their summation order is fixed by the code.
+
+constexpr Index kSmallK = 8;
+#if defined(__AVX512F__)
+constexpr int kLanes = 8;
+constexpr int kRegisters = 32;
+#elif defined(__AVX__)
+constexpr int kLanes = 4;
+constexpr int kRegisters = 16;
+#else
+constexpr int kLanes = 2;
+constexpr int kRegisters = 16;
+#endif
+
+// y (m × K) −= a (m × p) · x (p × K), all column-major.
+template <int K>
+void small_product(Index m, Index p, const double* a, Index lda, const double* x, Index ldx, double* y, Index ldy) {
+  // Rows per register block: K·(R/W) accumulators plus the loads.
+  constexpr int kVectors = std::max(1, std::min(8, (kRegisters - 4) / K));
+  constexpr int R = kVectors * kLanes;
+  Index i0 = 0;
+  for (; i0 + R <= m; i0 += R) {
+    double acc[K][R] = {};
+    for (Index j = 0; j < p; ++j) {
+      const double* col = a + i0 + j * lda;
+      for (int c = 0; c < K; ++c) {
+        const double xc = x[j + c * ldx];
+#pragma omp simd
+        for (int r = 0; r < R; ++r) acc[c][r] += col[r] * xc;
+      }
+    }
+    for (int c = 0; c < K; ++c) {
+#pragma omp simd
+      for (int r = 0; r < R; ++r) y[i0 + r + c * ldy] -= acc[c][r];
+    }
+  }
+  for (; i0 < m; ++i0) {
+    double acc[K] = {};
+    for (Index j = 0; j < p; ++j) {
+      for (int c = 0; c < K; ++c) acc[c] += a[i0 + j * lda] * x[j + c * ldx];
+    }
+    for (int c = 0; c < K; ++c) y[i0 + c * ldy] -= acc[c];
+  }
+}
+
+// y (m × K) −= aᵀ · x with a p × m: dot products of the columns of a (contiguous)
+// with the columns of x, C columns of a at a time, one vector accumulator each.
+template <int K>
+void small_product_transposed(Index m, Index p, const double* a, Index lda, const double* x, Index ldx, double* y,
+                              Index ldy) {
+  constexpr int C = std::max(1, std::min(4, (kRegisters - 2 - K) / (K + 1)));
+  constexpr int W = kLanes;
+  Index i0 = 0;
+  for (; i0 + C <= m; i0 += C) {
+    double acc[C][K][W] = {};
+    Index j = 0;
+    for (; j + W <= p; j += W) {
+      for (int ii = 0; ii < C; ++ii) {
+        const double* col = a + j + (i0 + ii) * lda;
+        for (int c = 0; c < K; ++c) {
+          const double* xc = x + j + c * ldx;
+#pragma omp simd
+          for (int v = 0; v < W; ++v) acc[ii][c][v] += col[v] * xc[v];
+        }
+      }
+    }
+    for (int ii = 0; ii < C; ++ii) {
+      for (int c = 0; c < K; ++c) {
+        double s = 0.0;
+        for (int v = 0; v < W; ++v) s += acc[ii][c][v];
+        for (Index jj = j; jj < p; ++jj) s += a[jj + (i0 + ii) * lda] * x[jj + c * ldx];
+        y[i0 + ii + c * ldy] -= s;
+      }
+    }
+  }
+  for (; i0 < m; ++i0) {
+    for (int c = 0; c < K; ++c) {
+      double s = 0.0;
+      for (Index jj = 0; jj < p; ++jj) s += a[jj + i0 * lda] * x[jj + c * ldx];
+      y[i0 + c * ldy] -= s;
+    }
+  }
+}
+
+using SmallKernel = void (*)(Index, Index, const double*, Index, const double*, Index, double*, Index);
+
+template <bool Transposed, int... Ks>
+constexpr std::array<SmallKernel, sizeof...(Ks)> small_kernels(std::integer_sequence<int, Ks...>) {
+  if constexpr (Transposed) {
+    return {&small_product_transposed<Ks + 1>...};
+  } else {
+    return {&small_product<Ks + 1>...};
+  }
+}
+
+// The kernel for k columns (1 ≤ k ≤ kSmallK).
+SmallKernel small_kernel(Index k, bool transposed) {
+  static constexpr auto plain = small_kernels<false>(std::make_integer_sequence<int, kSmallK>{});
+  static constexpr auto trans = small_kernels<true>(std::make_integer_sequence<int, kSmallK>{});
+  return (transposed ? trans : plain)[static_cast<std::size_t>(k - 1)];
+}
+
+
+// Shared driver of the two substitutions, on (row block, column chunk)
+// blocks of B. Step s solves the diagonal row block j = step(s), then updates
+// every block that j feeds (below it going forward, above it going back).
+// Each solve and update is an OpenMP task; its dependencies on the blocks of
+// B it reads and writes order the updates of every block as they are
+// created, so the result does not depend on the schedule. (Tasks rather than
+// loops with barriers: on an oversubscribed machine a descheduled thread then
+// delays only the tasks that wait for its block.)
 template <class Diag, class Update>
-void substitute(Index n, Index k, SolveBlocking blocking, bool forward, Diag&& solve_diag, Update&& update) {
+void substitute(Index n, Index k, double* b, Index ldb, SolveBlocking blocking, bool forward, Diag&& solve_diag,
+                Update&& update) {
   const Index rb = std::max<Index>(1, blocking.rows);
   const Index cb = std::max<Index>(1, blocking.cols);
   const Index t = (n + rb - 1) / rb;
   const Index chunks = (k + cb - 1) / cb;
   const auto rows = [&](Index i) { return std::pair<Index, Index>(i * rb, std::min(rb, n - i * rb)); };
   const auto cols = [&](Index q) { return std::pair<Index, Index>(q * cb, std::min(cb, k - q * cb)); };
+  const auto at = [&](Index i, Index q) { return b + i * rb + q * cb * ldb; };
   ErrorTrap trap;
   // A parallel region costs a few microseconds; below ~10⁵ flops run alone.
   const bool parallel = t > 1 && static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(k) > 2.0e5;
 #pragma omp parallel if (parallel)
+#pragma omp single
   for (Index s = 0; s < t; ++s) {
     const Index j = forward ? s : t - 1 - s;
-#pragma omp for schedule(dynamic, 1)
     for (Index q = 0; q < chunks; ++q) {
+      double* bjq = at(j, q);
+#pragma omp task default(shared) firstprivate(j, q, bjq) depend(inout : bjq[0])
       trap.run([&] { solve_diag(rows(j), cols(q)); });
     }
-    // The blocks fed by block j: those below it (forward) or above it (back).
     const Index first = forward ? j + 1 : 0;
-    const Index count = forward ? t - j - 1 : j;
-#pragma omp for schedule(dynamic, 1)
-    for (Index u = 0; u < count * chunks; ++u) {
-      trap.run([&] { update(rows(first + u / chunks), rows(j), cols(u % chunks)); });
+    const Index last = forward ? t : j;
+    for (Index i = first; i < last; ++i) {
+      for (Index q = 0; q < chunks; ++q) {
+        double* bjq = at(j, q);
+        double* biq = at(i, q);
+#pragma omp task default(shared) firstprivate(i, j, q, bjq, biq) depend(in : bjq[0]) depend(inout : biq[0])
+        trap.run([&] { update(rows(i), rows(j), cols(q)); });
+      }
     }
   }
   trap.rethrow();
@@ -175,7 +296,7 @@ void solve_lower(const double* l, Index n, Index ldl, double* b, Index k, Index 
   if (n <= 0 || k <= 0) return;
   using Range = std::pair<Index, Index>;
   substitute(
-      n, k, blocking, true,
+      n, k, b, ldb, blocking, true,
       [&](Range r, Range c) {
         const ConstBlock ljj(l + r.first + r.first * ldl, r.second, r.second, Eigen::OuterStride<>(ldl));
         Block bj(b + r.first + c.first * ldb, r.second, c.second, Eigen::OuterStride<>(ldb));
@@ -184,6 +305,11 @@ void solve_lower(const double* l, Index n, Index ldl, double* b, Index k, Index 
       [&](Range ri, Range rj, Range c) {
         const ConstBlock lij(l + ri.first + rj.first * ldl, ri.second, rj.second, Eigen::OuterStride<>(ldl));
         const ConstBlock bj(b + rj.first + c.first * ldb, rj.second, c.second, Eigen::OuterStride<>(ldb));
+        if (c.second <= kSmallK) {
+          small_kernel(c.second, false)(ri.second, rj.second, lij.data(), ldl, bj.data(), ldb,
+                                        b + ri.first + c.first * ldb, ldb);
+          return;
+        }
         Block bi(b + ri.first + c.first * ldb, ri.second, c.second, Eigen::OuterStride<>(ldb));
         bi.noalias() -= lij * bj;
       });
@@ -194,7 +320,7 @@ void solve_lower_transpose(const double* l, Index n, Index ldl, double* b, Index
   if (n <= 0 || k <= 0) return;
   using Range = std::pair<Index, Index>;
   substitute(
-      n, k, blocking, false,
+      n, k, b, ldb, blocking, false,
       [&](Range r, Range c) {
         const ConstBlock ljj(l + r.first + r.first * ldl, r.second, r.second, Eigen::OuterStride<>(ldl));
         Block bj(b + r.first + c.first * ldb, r.second, c.second, Eigen::OuterStride<>(ldb));
@@ -204,6 +330,11 @@ void solve_lower_transpose(const double* l, Index n, Index ldl, double* b, Index
         // (Lᵀ)_ij = (L_ji)ᵀ: row block j, column block i of L.
         const ConstBlock lji(l + rj.first + ri.first * ldl, rj.second, ri.second, Eigen::OuterStride<>(ldl));
         const ConstBlock bj(b + rj.first + c.first * ldb, rj.second, c.second, Eigen::OuterStride<>(ldb));
+        if (c.second <= kSmallK) {
+          small_kernel(c.second, true)(ri.second, rj.second, lji.data(), ldl, bj.data(), ldb,
+                                       b + ri.first + c.first * ldb, ldb);
+          return;
+        }
         Block bi(b + ri.first + c.first * ldb, ri.second, c.second, Eigen::OuterStride<>(ldb));
         bi.noalias() -= lji.transpose() * bj;
       });

@@ -360,8 +360,10 @@ TEST(CholeskySolve, SmallBlocksAndChunks) {
   ASSERT_TRUE(cholesky_in_place(l).ok());
   const Matrix lower = lower_of(l);
   TestRng rng(98);
-  for (cholesky_detail::SolveBlocking blocking : {cholesky_detail::SolveBlocking{1, 1}, {7, 3}, {16, 2}, {100, 4},
-                                                  {101, 5}, {500, 500}}) {
+  // Chunks of 1…8 columns use the few-column kernels, wider ones Eigen's.
+  for (cholesky_detail::SolveBlocking blocking :
+       {cholesky_detail::SolveBlocking{1, 1}, {7, 3}, {16, 2}, {100, 4}, {101, 5}, {33, 6}, {40, 7}, {64, 8},
+        {9, 9}, {500, 500}}) {
     SCOPED_TRACE("rows " + std::to_string(blocking.rows) + ", cols " + std::to_string(blocking.cols));
     const Matrix b = rng.matrix(n, 11);
     Matrix y = b;
