@@ -264,7 +264,7 @@ BENCHMARK(BM_Solvers_Dgemm)
     ->UseRealTime()
     ->MinWarmUpTime(kWarmUp)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Solvers_EigenGemm)->ArgsProduct({kSizes})->ArgNames({"n"})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Solvers_EigenGemm)->ArgsProduct({{1000, 2000, 3333}})->ArgNames({"n"})->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Solvers_CopyMatrix)->ArgsProduct({kSizes})->ArgNames({"n"})->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Solvers_CholeskyTile)
     ->ArgsProduct({{1000, 2000, 5000}, {128, 192, 256, 320, 384, 512}, {2}})
@@ -292,8 +292,8 @@ BENCHMARK_CAPTURE(BM_Solvers_CholeskySolve, lapack, SolveImpl::Lapack)
     ->MinWarmUpTime(kWarmUp)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Solvers_CholeskySolveBlocks)
-    ->ArgsProduct({{5000}, {1, 7}, {128, 256, 512}, {128}, {2}})
-    ->ArgsProduct({{5000}, {1667}, {256, 512}, {64, 128, 256}, {2}})
+    ->ArgsProduct({{5000}, {1, 7}, {128, 256, 512}, {8}, {2}})
+    ->ArgsProduct({{5000}, {64, 1667}, {256, 512}, {64, 128, 256}, {2}})
     ->ArgNames({"n", "k", "rows", "cols", "threads"})
     ->UseManualTime()
     ->MinWarmUpTime(kWarmUp)

@@ -60,7 +60,14 @@ Index factor_diagonal_block(double* a, Index n, Index lda) {
 
 }  // namespace
 
-Index default_factor_tile(Index n) { return n <= 1500 ? 256 : 384; }
+// Measured (bench_solvers BM_Solvers_CholeskyTile, docs/performance.md):
+// larger tiles run Eigen's kernel closer to its peak, smaller ones keep both
+// threads busy near the end of the factorization.
+Index default_factor_tile(Index n) {
+  if (n < 768) return 128;
+  if (n <= 1500) return 256;
+  return 384;
+}
 
 Index factor_eigen(double* a, Index n, Index lda) {
   if (n <= 0) return -1;
@@ -134,7 +141,13 @@ Index factor_tiled(double* a, Index n, Index lda, Index tile) {
   return failed.load();
 }
 
-SolveBlocking default_solve_blocking(Index /*n*/, Index /*k*/) { return SolveBlocking{256, 128}; }
+// Measured (BM_Solvers_CholeskySolveBlocks, docs/performance.md): with a
+// handful of columns the solve streams L and only the row blocks matter;
+// with hundreds, wider chunks and taller blocks run Eigen's kernel faster.
+SolveBlocking default_solve_blocking(Index /*n*/, Index k) {
+  if (k <= 8) return SolveBlocking{256, 8};
+  return SolveBlocking{512, 256};
+}
 
 namespace {
 

@@ -38,9 +38,9 @@ Index factor_eigen(double* a, Index n, Index lda);
 /// Block sizes of the triangular solves.
 struct SolveBlocking {
   /// Rows of L in one row block.
-  Index rows = 256;
+  Index rows = 512;
   /// Right-hand-side columns in one column chunk.
-  Index cols = 128;
+  Index cols = 256;
 };
 
 /// Blocking used by `cholesky_solve_in_place` for n × n L and k right-hand

@@ -17,8 +17,8 @@ namespace dynkern {
 
 /// Implementation of `cholesky_in_place`.
 enum class CholeskyBackend {
-  /// dynkern's tiled factorization (the default): square tiles (256 or 384
-  /// rows), right-looking, each tile operation a single-threaded Eigen kernel
+  /// dynkern's tiled factorization (the default): square tiles (128 to 384
+  /// rows, by n), right-looking, each tile operation a single-threaded Eigen kernel
   /// run as an OpenMP task; the task dependencies fix the order of every
   /// tile's updates, so L is bitwise identical at every thread count. The
   /// fastest backend measured at n = 1000…5000 on 1 and 2 threads.
@@ -70,9 +70,11 @@ struct CholeskyInfo {
 CholeskyInfo cholesky_in_place(MatrixRef a, CholeskyBackend backend = CholeskyBackend::Tiled);
 
 /// Solves L·Lᵀ·X = B in place (B ← X), L the lower triangle of `l` (n × n),
-/// B n × k: a forward then a back substitution by blocks of 256 rows, every
-/// block update an Eigen kernel run in parallel over row blocks and 128-column
-/// chunks of B. 2·n²·k flops; reads L twice (memory-bound for small k).
+/// B n × k: a forward then a back substitution by row blocks of L (256 rows
+/// for k ≤ 8, else 512) and column chunks of B (256 columns), every block
+/// solve and update a single-threaded kernel run as an OpenMP task (a kernel
+/// streaming L once for k ≤ 8, Eigen's product otherwise). 2·n²·k flops;
+/// reads L twice, so memory-bound for small k.
 /// Bitwise identical at every thread count. Reads only the lower triangle of
 /// `l`. Throws `InvalidArgument` on mismatched sizes.
 void cholesky_solve_in_place(const MatrixCRef& l, MatrixRef b);
