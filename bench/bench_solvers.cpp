@@ -9,6 +9,12 @@
 // with a steady clock and reports it through SetIterationTime (UseManualTime),
 // which is PauseTiming/ResumeTiming without their overhead. What the copy
 // costs is measured on its own by BM_Solvers_CopyMatrix.
+//
+// First touch: on the development machine the first write to freshly
+// allocated memory costs about 1.15 s per 200 MB (page faults; measured with
+// a 200 MB malloc + one write per cache line). Every output buffer is
+// therefore written once before its timed loop, and the work buffers' first
+// touch falls in the untimed copy.
 
 #include <benchmark/benchmark.h>
 
@@ -130,7 +136,7 @@ void BM_Solvers_Dgemm(benchmark::State& state) {
   dynkern::set_num_threads(static_cast<int>(state.range(1)));
   const Matrix a = random_matrix(n, n, 1);
   const Matrix b = random_matrix(n, n, 2);
-  Matrix c(n, n);
+  Matrix c = Matrix::Zero(n, n);  // first touch outside the timing (see the top)
   for (auto _ : state) {
     dynkern::blas::gemm('N', 'T', n, n, n, 1.0, a.data(), n, b.data(), n, 0.0, c.data(), n);
     benchmark::DoNotOptimize(c.data());
@@ -145,7 +151,7 @@ void BM_Solvers_EigenGemm(benchmark::State& state) {
   const Index n = state.range(0);
   const Matrix a = random_matrix(n, n, 1);
   const Matrix b = random_matrix(n, n, 2);
-  Matrix c(n, n);
+  Matrix c = Matrix::Zero(n, n);
   for (auto _ : state) {
     c.noalias() = a * b.transpose();
     benchmark::DoNotOptimize(c.data());
@@ -154,11 +160,12 @@ void BM_Solvers_EigenGemm(benchmark::State& state) {
   state.counters["GFLOP/s"] = gflops(2.0 * cube(n));
 }
 
-// What the untimed copy of each factorization iteration costs. Arg: n.
+// What the untimed copy of each factorization iteration costs (into a buffer
+// already touched). Arg: n.
 void BM_Solvers_CopyMatrix(benchmark::State& state) {
   const Index n = state.range(0);
   const Matrix& a = spd_matrix(n);
-  Matrix work(n, n);
+  Matrix work = Matrix::Zero(n, n);
   for (auto _ : state) {
     work = a;
     benchmark::DoNotOptimize(work.data());

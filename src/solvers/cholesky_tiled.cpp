@@ -76,6 +76,7 @@ Index factor_eigen(double* a, Index n, Index lda) {
 
 Index factor_tiled(double* a, Index n, Index lda, Index tile) {
   if (n <= 0) return -1;
+  tile = std::max<Index>(1, tile);
   if (tile >= n) return factor_diagonal_block(a, n, lda);
   const Index t = (n + tile - 1) / tile;
   const auto size = [&](Index i) { return std::min(tile, n - i * tile); };
@@ -278,8 +279,13 @@ void substitute(Index n, Index k, double* b, Index ldb, SolveBlocking blocking, 
   const auto cols = [&](Index q) { return std::pair<Index, Index>(q * cb, std::min(cb, k - q * cb)); };
   const auto at = [&](Index i, Index q) { return b + i * rb + q * cb * ldb; };
   ErrorTrap trap;
-  // A parallel region costs a few microseconds; below ~10⁵ flops run alone.
-  const bool parallel = t > 1 && static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(k) > 2.0e5;
+  // With k ≤ kSmallK the solve is bound by the memory traffic of reading L;
+  // measured at n = 5000 on the shared 2-core machine (docs/performance.md),
+  // one thread took 9.8 ms (k = 1) where two took 29 ms (median), the second
+  // thread adding synchronisation and little bandwidth: run alone. Below
+  // ~10⁵ flops a parallel region is not worth its few microseconds either.
+  const bool parallel = t > 1 && k > kSmallK &&
+                        static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(k) > 2.0e5;
 #pragma omp parallel if (parallel)
 #pragma omp single
   for (Index s = 0; s < t; ++s) {

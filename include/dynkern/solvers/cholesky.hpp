@@ -71,10 +71,10 @@ CholeskyInfo cholesky_in_place(MatrixRef a, CholeskyBackend backend = CholeskyBa
 
 /// Solves L·Lᵀ·X = B in place (B ← X), L the lower triangle of `l` (n × n),
 /// B n × k: a forward then a back substitution by row blocks of L (256 rows
-/// for k ≤ 8, else 512) and column chunks of B (256 columns), every block
-/// solve and update a single-threaded kernel run as an OpenMP task (a kernel
-/// streaming L once for k ≤ 8, Eigen's product otherwise). 2·n²·k flops;
-/// reads L twice, so memory-bound for small k.
+/// for k ≤ 8, else 512) and column chunks of B (256 columns). For k ≤ 8 one
+/// thread runs it with a kernel that streams L once (memory-bound: about
+/// 8 ms for n = 5000, k = 1); for larger k every block solve and update is an
+/// Eigen kernel run as an OpenMP task. 2·n²·k flops; reads L twice.
 /// Bitwise identical at every thread count. Reads only the lower triangle of
 /// `l`. Throws `InvalidArgument` on mismatched sizes.
 void cholesky_solve_in_place(const MatrixCRef& l, MatrixRef b);
