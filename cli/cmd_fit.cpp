@@ -31,7 +31,7 @@ struct FitArgs {
   bool standardize_targets = false;
   int threads = 0;
   long tile_size = 128;
-  std::string cholesky = "recursive";
+  std::string cholesky = "tiled";
   std::string solver = "exact";
   long rank = 1000;
   std::string centres = "uniform";
@@ -236,7 +236,7 @@ void add_fit_command(CLI::App& app) {
   cmd->add_flag("--standardize-targets", args->standardize_targets, "learn (tau - mean) / std per joint");
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--tile-size", args->tile_size, "kernel tile size")->capture_default_str();
-  cmd->add_option("--cholesky", args->cholesky, "recursive | lapack | eigen")->capture_default_str();
+  cmd->add_option("--cholesky", args->cholesky, "tiled | lapack | eigen")->capture_default_str();
   cmd->add_option("--solver", args->solver, "exact | nystrom | rff (random features)")->capture_default_str();
   cmd->add_option("--rank", args->rank, "nystrom: number of centres m; rff: feature count D (even)")->capture_default_str();
   cmd->add_option("--centres", args->centres, "nystrom centre selection: uniform | leverage | pivoted")

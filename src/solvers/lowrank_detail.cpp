@@ -60,7 +60,7 @@ JitteredCholesky factor_with_jitter(const MatrixCRef& k) {
     if (eps > limit) break;
     out.l.triangularView<Eigen::Lower>() = k.triangularView<Eigen::Lower>();
     out.l.diagonal().array() += eps;
-    const CholeskyInfo info = cholesky_in_place(out.l, CholeskyBackend::Recursive);
+    const CholeskyInfo info = cholesky_in_place(out.l, CholeskyBackend::Tiled);
     if (info.status != Status::Successful) continue;
     if ((out.l.diagonal().array().square() >= tau).all()) {
       out.status = Status::Successful;
@@ -202,7 +202,7 @@ FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::
     }
     a.triangularView<Eigen::Lower>() = g.triangularView<Eigen::Lower>();
     a.diagonal().array() += lambda[j];
-    const CholeskyInfo info = cholesky_in_place(a, CholeskyBackend::Recursive);
+    const CholeskyInfo info = cholesky_in_place(a, CholeskyBackend::Tiled);
     if (info.status != Status::Successful) {
       sol.status = info.status;
       sol.message = "the regularised feature-space system is not positive definite (lambda = " +

@@ -15,7 +15,7 @@ namespace dynkern {
 /// Options of the exact solver.
 struct ExactOptions {
   TileOptions tiles;
-  CholeskyBackend backend = CholeskyBackend::Recursive;
+  CholeskyBackend backend = CholeskyBackend::Tiled;
 };
 
 /// Outcome of an exact fit.

@@ -31,7 +31,7 @@ LambdaPathMethod parse_lambda_path_method(const char* name);
 
 struct LambdaPathOptions {
   LambdaPathMethod method = LambdaPathMethod::Pcg;
-  CholeskyBackend backend = CholeskyBackend::Recursive;
+  CholeskyBackend backend = CholeskyBackend::Tiled;
   /// Convergence: every column's residual ‖B_j − (K + λI)X_j‖ ≤ tolerance·‖B_j‖.
   double tolerance = 1e-11;
   /// CG iterations allowed per λ, as a multiple of the cost of one
