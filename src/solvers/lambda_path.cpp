@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -41,13 +42,17 @@ bool pcg(const MatrixCRef& k, double lambda, const MatrixCRef& b, const Matrix& 
   apply_shifted(k, lambda, x, q);
   r = b - q;
   const Vector bnorm = b.colwise().norm();
-  auto converged = [&] {
+  // Largest relative residual over the columns.
+  auto worst = [&] {
+    double w = 0.0;
     for (Index j = 0; j < c; ++j) {
-      if (!(r.col(j).norm() <= o.tolerance * bnorm[j])) return false;
+      const double rel = bnorm[j] > 0.0 ? r.col(j).norm() / bnorm[j] : 0.0;
+      w = std::isfinite(rel) ? std::max(w, rel) : std::numeric_limits<double>::infinity();
     }
-    return true;
+    return w;
   };
-  if (converged()) return true;
+  const double initial = worst();
+  if (initial <= o.tolerance) return true;
   z = r;
   cholesky_solve_in_place(l, z);
   p = z;
@@ -63,7 +68,17 @@ bool pcg(const MatrixCRef& k, double lambda, const MatrixCRef& b, const Matrix& 
       x.col(j) += a * p.col(j);
       r.col(j) -= a * q.col(j);
     }
-    if (converged()) return x.allFinite();
+    const double now = worst();
+    if (now <= o.tolerance) return x.allFinite();
+    // Give up as soon as the observed rate says the budget will not do:
+    // a factorization is then cheaper (the decision uses computed residuals
+    // only, so it is the same at every thread count).
+    if (it >= 2) {
+      const double rate = std::pow(now / initial, 1.0 / it);
+      if (!(rate < 1.0)) return false;
+      const double remaining = std::log(o.tolerance / now) / std::log(rate);
+      if (static_cast<double>(it) + remaining > static_cast<double>(budget)) return false;
+    }
     z = r;
     cholesky_solve_in_place(l, z);
     for (Index j = 0; j < c; ++j) {

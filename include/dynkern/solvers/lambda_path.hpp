@@ -38,8 +38,9 @@ struct LambdaPathOptions {
   /// factorization (n³/3 flops) over the cost of one iteration (≈ 3·n²·k
   /// flops, memory-bound): budget = ceil(iteration_budget_factor · n / k),
   /// at least 2. Depends only on n and k, so the path — and the results —
-  /// are the same at every thread count. Calibrated in docs/performance.md.
-  double iteration_budget_factor = 0.02;
+  /// are the same at every thread count. CG also stops early when its observed
+  /// convergence rate projects past the budget. Calibrated in docs/performance.md.
+  double iteration_budget_factor = 0.01;
   /// Throws `InvalidArgument` for non-positive tolerance or budget factor.
   void validate() const;
 };
