@@ -89,25 +89,25 @@ Matrix gather_rows(const MatrixCRef& m, const std::vector<Index>& rows) {
 
 CvGrid CvGrid::defaults(KernelType type, const MatrixCRef& X, const JointSelection& joints) {
   CvGrid g;
-  g.lambda = {1e-10, 1e-8, 1e-6, 1e-4, 1e-2, 1.0};
+  g.lambda = {1e-10, 1e-7, 1e-5, 1e-3, 1e-1, 10.0};
   const std::vector<double> pol_sigma = {0.25, 1.0, 4.0, 16.0};
   switch (type) {
     case KernelType::Pol: g.sigma = pol_sigma; break;
     case KernelType::Rbf: {
       const RbfKernel k(joints.dof(), 1.0, joints);
-      g.sigma = scaled({0.25, 1.0, 4.0, 16.0}, median_half_sq_distance(k.prepare(X)));
+      g.sigma = scaled({0.5, 2.0, 8.0, 32.0}, median_half_sq_distance(k.prepare(X)));
       break;
     }
     case KernelType::Rbfs: {
       const RbfsKernel k(joints.dof(), 1.0, joints);
-      g.sigma = scaled({0.25, 1.0, 4.0, 16.0}, median_half_sq_distance(k.prepare(X)));
+      g.sigma = scaled({0.5, 2.0, 8.0, 32.0}, median_half_sq_distance(k.prepare(X)));
       break;
     }
     case KernelType::Mkl: {
       const RbfsKernel k(joints.dof(), 1.0, joints);
       g.sigma = {1.0, 4.0};
-      g.sigma_rbfs = scaled({1.0, 4.0}, median_half_sq_distance(k.prepare(X)));
-      g.delta = {0.2, 0.5, 0.8};
+      g.sigma_rbfs = scaled({2.0, 8.0}, median_half_sq_distance(k.prepare(X)));
+      g.delta = {0.1, 0.5, 0.9};
       break;
     }
   }
