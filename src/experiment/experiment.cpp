@@ -108,15 +108,14 @@ double mode_of(const std::vector<double>& values, std::size_t first, std::size_t
   return best;
 }
 
-// The σ values an mkl search inherits from a pol or rbfs search: each
-// condition's most frequent choice over its joints.
+// The σ an mkl search inherits from a pol or rbfs search, per condition (in
+// the order of the conditions): that condition's most frequent choice.
 std::vector<double> inherited_sigmas(const std::vector<JointSpec>& chosen, int dof) {
   std::vector<double> sig;
   for (const JointSpec& s : chosen) sig.push_back(s.kernel.sigma);
   std::vector<double> out;
   for (std::size_t c0 = 0; c0 < sig.size(); c0 += static_cast<std::size_t>(dof)) {
-    const double m = mode_of(sig, c0, c0 + static_cast<std::size_t>(dof));
-    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+    out.push_back(mode_of(sig, c0, c0 + static_cast<std::size_t>(dof)));
   }
   return out;
 }
@@ -415,8 +414,7 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
             for (Condition c : config.conditions) {
               for (const ResultRow& r : rows) {
                 if (key_of(r) == Key{static_cast<int>(c), N, robot, static_cast<int>(k), static_cast<int>(v)}) {
-                  const double m = mode_of(r.sigma, 0, r.sigma.size());
-                  if (std::find(sig.begin(), sig.end(), m) == sig.end()) sig.push_back(m);
+                  sig.push_back(mode_of(r.sigma, 0, r.sigma.size()));
                 }
               }
             }
@@ -428,11 +426,21 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
           o.kernel = k;
           if (v == KernelVariant::Invariant) o.ignore_q_options = {{1}};
           o.grid = config.grids[static_cast<std::size_t>(k)];
-          if (k == KernelType::Mkl) {
+          if (k == KernelType::Mkl && o.grid.sigma.empty() && o.grid.sigma_rbfs.empty()) {
+            // Each condition's (pol σ, rbfs σ) pair: the two kernels' most frequent choices.
             const auto pol = inherited.find({static_cast<int>(KernelType::Pol), static_cast<int>(v)});
             const auto rbfs = inherited.find({static_cast<int>(KernelType::Rbfs), static_cast<int>(v)});
-            if (o.grid.sigma.empty() && pol != inherited.end()) o.grid.sigma = pol->second;
-            if (o.grid.sigma_rbfs.empty() && rbfs != inherited.end()) o.grid.sigma_rbfs = rbfs->second;
+            if (pol != inherited.end() && rbfs != inherited.end() && pol->second.size() == rbfs->second.size()) {
+              for (std::size_t c = 0; c < pol->second.size(); ++c) {
+                const std::pair<double, double> pair{pol->second[c], rbfs->second[c]};
+                if (std::find(o.grid.sigma_pairs.begin(), o.grid.sigma_pairs.end(), pair) == o.grid.sigma_pairs.end()) {
+                  o.grid.sigma_pairs.push_back(pair);
+                }
+              }
+              // Placeholders for validation; the pairs decide.
+              o.grid.sigma = {o.grid.sigma_pairs.front().first};
+              o.grid.sigma_rbfs = {o.grid.sigma_pairs.front().second};
+            }
           }
           o.folds = config.folds;
           o.seed = fold_seed;

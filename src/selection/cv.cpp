@@ -135,7 +135,22 @@ void CvGrid::validate(KernelType type) const {
   if (type == KernelType::Mkl) {
     check_grid(sigma_rbfs, "sigma_rbfs grid", 0.0, true, kInf);
     check_grid(delta, "delta grid", 0.0, false, 1.0);
+    for (const auto& [sp, sr] : sigma_pairs) {
+      check_grid({sp}, "sigma pair (pol)", 0.0, true, kInf);
+      check_grid({sr}, "sigma pair (rbfs)", 0.0, true, kInf);
+    }
   }
+}
+
+std::vector<std::pair<double, double>> CvGrid::mkl_pairs() const {
+  std::vector<std::pair<double, double>> pairs = sigma_pairs;
+  if (pairs.empty()) {
+    for (double sp : sigma) {
+      for (double sr : sigma_rbfs) pairs.emplace_back(sp, sr);
+    }
+  }
+  std::stable_sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  return pairs;
 }
 
 std::vector<JointSpec> CvResult::chosen() const {
@@ -173,15 +188,13 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
     base.dof = N;
     base.ignore_q = joints.ignored();
     if (o.kernel == KernelType::Mkl) {
-      for (double sp : g.sigma) {
-        for (double sr : g.sigma_rbfs) {
-          for (double d : g.delta) {
-            KernelParams p = base;
-            p.sigma = sp;
-            p.sigma_rbfs = sr;
-            p.delta = d;
-            configs.push_back(p);
-          }
+      for (const auto& [sp, sr] : g.mkl_pairs()) {
+        for (double d : g.delta) {
+          KernelParams p = base;
+          p.sigma = sp;
+          p.sigma_rbfs = sr;
+          p.delta = d;
+          configs.push_back(p);
         }
       }
     } else {
@@ -295,13 +308,17 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
       continue;
     }
     if (o.kernel == KernelType::Mkl) {
-      for (double sp : g.sigma) {
-        const Matrix kp = gram_symmetric(PolKernel(N, sp, joints), points, o.tiles);
-        const Vector dp = kp.diagonal();
-        for (double sr : g.sigma_rbfs) {
-          const Matrix kr = gram_symmetric(RbfsKernel(N, sr, joints), points, o.tiles);
-          for (double d : g.delta) evaluate(config++, kp, &dp, &kr, d);
+      Matrix kp;
+      Vector dp;
+      double kp_sigma = 0.0;  // σ of the pol Gram in `kp` (0: none yet)
+      for (const auto& [sp, sr] : g.mkl_pairs()) {
+        if (kp_sigma != sp) {
+          kp = gram_symmetric(PolKernel(N, sp, joints), points, o.tiles);
+          dp = kp.diagonal();
+          kp_sigma = sp;
         }
+        const Matrix kr = gram_symmetric(RbfsKernel(N, sr, joints), points, o.tiles);
+        for (double d : g.delta) evaluate(config++, kp, &dp, &kr, d);
       }
     } else {
       for (std::size_t c = 0; c < g.sigma.size(); ++c, ++config) {
@@ -367,7 +384,8 @@ FitResult fit_model_cv(const Dataset& train, const CvOptions& cv, const FitOptio
                   {"solver", to_string(o.solver)},
                   {"seed", o.seed},
                   {"kernel", to_string(o.kernel)},
-                  {"grid", {{"sigma", r.grid.sigma}, {"sigma_rbfs", r.grid.sigma_rbfs}, {"delta", r.grid.delta}, {"lambda", r.grid.lambda}}},
+                  {"grid", {{"sigma", r.grid.sigma}, {"sigma_rbfs", r.grid.sigma_rbfs}, {"sigma_pairs", r.grid.sigma_pairs},
+                            {"delta", r.grid.delta}, {"lambda", r.grid.lambda}}},
                   {"chosen", chosen},
                   {"lambda_path", {{"factorizations", r.path.factorizations}, {"cg_solves", r.path.cg_solves},
                                    {"cg_iterations", r.path.cg_iterations}, {"cg_fallbacks", r.path.cg_fallbacks}}}};

@@ -236,6 +236,31 @@ TEST(CrossValidation, LowRankSolversUseTheirOnePassErrors) {
   EXPECT_EQ(fr.model.parts.front().centres.rows(), 60);
 }
 
+TEST(CrossValidation, MklSigmaPairsReplaceTheProduct) {
+  const Matrix X = uniform_inputs(120, 2, 51);
+  const Matrix Y = X.leftCols(2).array().sin();
+  CvOptions o;
+  o.kernel = KernelType::Mkl;
+  o.grid.sigma = {1.0, 2.0};
+  o.grid.sigma_rbfs = {5.0, 9.0};
+  o.grid.delta = {0.5};
+  o.grid.lambda = {1e-3};
+  EXPECT_EQ(cross_validate(X, Y, o).candidates.size(), 4u);  // the product
+  o.grid.sigma_pairs = {{2.0, 9.0}, {1.0, 5.0}};
+  const CvResult r = cross_validate(X, Y, o);
+  ASSERT_EQ(r.candidates.size(), 2u);
+  EXPECT_EQ(r.candidates[0].kernel.sigma, 1.0);  // ordered by the pol σ
+  EXPECT_EQ(r.candidates[0].kernel.sigma_rbfs, 5.0);
+  EXPECT_EQ(r.candidates[1].kernel.sigma, 2.0);
+  EXPECT_EQ(r.candidates[1].kernel.sigma_rbfs, 9.0);
+  // The pair's errors equal those of the same pair in the product search.
+  CvOptions single = o;
+  single.grid.sigma_pairs.clear();
+  single.grid.sigma = {2.0};
+  single.grid.sigma_rbfs = {9.0};
+  EXPECT_TRUE((cross_validate(X, Y, single).candidates[0].mse.array() == r.candidates[1].mse.array()).all());
+}
+
 TEST(CrossValidation, AllCandidatesFailingIsAnError) {
   Matrix X = uniform_inputs(30, 1, 4);
   X.row(3) = X.row(4);  // duplicates: K singular, λ = 0 fails in every fold containing both

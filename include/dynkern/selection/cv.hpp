@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dynkern/io/csv.hpp"
@@ -27,6 +28,14 @@ struct CvGrid {
   std::vector<double> sigma_rbfs;  ///< mkl's rbfs σ
   std::vector<double> delta;       ///< mkl's δ
   std::vector<double> lambda;      ///< ridge λ
+  /// mkl only: explicit (σ_pol, σ_rbfs) pairs, searched instead of the
+  /// product of `sigma` and `sigma_rbfs` when not empty.
+  std::vector<std::pair<double, double>> sigma_pairs;
+
+  /// mkl's (σ_pol, σ_rbfs) combinations: `sigma_pairs`, or the product of
+  /// `sigma` and `sigma_rbfs`, ordered by σ_pol (so a pol Gram serves
+  /// consecutive pairs).
+  std::vector<std::pair<double, double>> mkl_pairs() const;
 
   /// The default grids for `type` on the (prepared, scaled) training inputs
   /// X: see docs/guide.md "Cross-validation". The rbf/rbfs σ grid is a set
