@@ -9,6 +9,7 @@
 #include "dynkern/io/csv.hpp"
 #include "dynkern/model/model_io.hpp"
 #include "support/cli.hpp"
+#include "support/random_data.hpp"
 
 namespace dynkern {
 namespace {
@@ -16,18 +17,8 @@ namespace {
 using testing::CliResult;
 using testing::run_cli;
 using testing::TempDir;
+using testing::wave_dataset;
 using testing::write_text;
-
-Dataset synthetic(Index n, int N, double phase) {
-  Dataset d;
-  d.dof = N;
-  d.X.resize(n, 3 * N);
-  for (Index i = 0; i < n; ++i) {
-    for (int c = 0; c < 3 * N; ++c) d.X(i, c) = 2.5 * std::sin(phase + 0.61 * static_cast<double>(i) * (c + 1) + c);
-  }
-  d.tau = (d.X.leftCols(N).array().cos() * d.X.rightCols(N).array()).matrix();
-  return d;
-}
 
 Matrix read_predictions(const std::string& path, int N) {
   std::istringstream in(testing::read_text(path));
@@ -59,8 +50,8 @@ Matrix read_predictions(const std::string& path, int N) {
 
 TEST(Cli, FitPredictRoundTrip) {
   TempDir dir;
-  write_dataset_csv(dir.file("train.csv"), synthetic(300, 2, 0.0));
-  const Dataset test = synthetic(40, 2, 1.0);
+  write_dataset_csv(dir.file("train.csv"), wave_dataset(300, 2, 0.0));
+  const Dataset test = wave_dataset(40, 2, 1.0);
   write_dataset_csv(dir.file("test.csv"), test);
   for (const char* kernel : {"pol --sigma 0.5", "rbf --sigma 2", "rbfs --sigma 2", "mkl --sigma 0.5 --sigma-rbfs 2 --delta 0.3"}) {
     const CliResult fit = run_cli(dir, std::string("fit --data train.csv --kernel ") + kernel + " --lambda 1e-4 --model m.dkm");
@@ -126,7 +117,7 @@ TEST(Cli, BadDataFiles) {
 
 TEST(Cli, BadParameters) {
   TempDir dir;
-  write_dataset_csv(dir.file("train.csv"), synthetic(30, 2, 0.0));
+  write_dataset_csv(dir.file("train.csv"), wave_dataset(30, 2, 0.0));
   const std::string fit = "fit --data train.csv --model m.dkm ";
   expect_failure(dir, fit + "--kernel rbf --sigma 0 --lambda 1e-3", "m.dkm", "--sigma: expected a finite value > 0, got 0");
   expect_failure(dir, fit + "--kernel pol --sigma -2 --lambda 1e-3", "m.dkm", "--sigma: expected a finite value > 0, got -2");
@@ -139,7 +130,7 @@ TEST(Cli, BadParameters) {
   expect_failure(dir, fit + "--kernel rbf --lambda abc", "m.dkm", "--lambda");
   expect_failure(dir, fit + "--kernel rbf --lambda 1e-3 --ignore-q 3", "m.dkm", "ignore_q");
   // Duplicate samples make K singular: λ = 0 is a clear numerical error, not a NaN model.
-  Dataset dup = synthetic(30, 2, 0.0);
+  Dataset dup = wave_dataset(30, 2, 0.0);
   dup.X.row(7) = dup.X.row(3);
   dup.tau.row(7) = dup.tau.row(3);
   write_dataset_csv(dir.file("dup.csv"), dup);
@@ -148,8 +139,8 @@ TEST(Cli, BadParameters) {
 
 TEST(Cli, BadModelFiles) {
   TempDir dir;
-  write_dataset_csv(dir.file("train.csv"), synthetic(30, 2, 0.0));
-  write_dataset_csv(dir.file("test3.csv"), synthetic(10, 3, 0.0));
+  write_dataset_csv(dir.file("train.csv"), wave_dataset(30, 2, 0.0));
+  write_dataset_csv(dir.file("test3.csv"), wave_dataset(10, 3, 0.0));
   ASSERT_EQ(run_cli(dir, "fit --data train.csv --kernel rbfs --sigma 2 --lambda 1e-3 --model m.dkm").code, 0);
   const std::string good = testing::read_text(dir.file("m.dkm"));
   const std::string predict = "predict --data train.csv --out p.csv --model ";

@@ -9,6 +9,7 @@
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
 #include "support/cli.hpp"
+#include "support/random_data.hpp"
 
 namespace dynkern {
 namespace {
@@ -16,23 +17,13 @@ namespace {
 using testing::CliResult;
 using testing::run_cli;
 using testing::TempDir;
-
-Dataset data(Index n, int N, double phase) {
-  Dataset d;
-  d.dof = N;
-  d.X.resize(n, 3 * N);
-  for (Index i = 0; i < n; ++i) {
-    for (int c = 0; c < 3 * N; ++c) d.X(i, c) = 2.5 * std::sin(phase + 0.61 * static_cast<double>(i) * (c + 1) + c);
-  }
-  d.tau = (d.X.leftCols(N).array().cos() * d.X.rightCols(N).array()).matrix();
-  return d;
-}
+using testing::wave_dataset;
 
 TEST(LowrankCli, FitWritesTheLibrarysModel) {
   TempDir dir;
-  const Dataset train = data(400, 2, 0.0);
+  const Dataset train = wave_dataset(400, 2, 0.0);
   write_dataset_csv(dir.file("train.csv"), train);
-  const Dataset test = data(30, 2, 1.0);
+  const Dataset test = wave_dataset(30, 2, 1.0);
   struct Case {
     std::string args;
     SolverKind solver;
@@ -65,7 +56,7 @@ TEST(LowrankCli, FitWritesTheLibrarysModel) {
 
 TEST(LowrankCli, BadSolverOptions) {
   TempDir dir;
-  write_dataset_csv(dir.file("train.csv"), data(50, 1, 0.0));
+  write_dataset_csv(dir.file("train.csv"), wave_dataset(50, 1, 0.0));
   const std::string base = "fit --data train.csv --kernel rbf --lambda 1e-3 --model m.dkm ";
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"--solver svd", "solver"},
@@ -83,8 +74,8 @@ TEST(LowrankCli, BadSolverOptions) {
 
 TEST(LowrankCli, RankStudyWritesOneRowPerConfiguration) {
   TempDir dir;
-  write_dataset_csv(dir.file("train.csv"), data(600, 2, 0.0));
-  write_dataset_csv(dir.file("test.csv"), data(100, 2, 1.0));
+  write_dataset_csv(dir.file("train.csv"), wave_dataset(600, 2, 0.0));
+  write_dataset_csv(dir.file("test.csv"), wave_dataset(100, 2, 1.0));
   const CliResult r = run_cli(dir,
                               "rank-study --data train.csv --test test.csv --kernel rbfs --sigma 2 --lambda 1e-3 "
                               "--ranks 10,40,160 --solvers nystrom,rff --centres uniform,pivoted --repeats 2 --out study");

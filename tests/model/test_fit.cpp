@@ -7,55 +7,15 @@
 #include "dynkern/core/threads.hpp"
 #include "dynkern/model/fit.hpp"
 #include "dynkern/solvers/exact.hpp"
+#include "support/random_data.hpp"
 
 namespace dynkern {
 namespace {
 
-// Reproducible pseudo-random inputs without any library RNG: a fixed LCG.
-struct Lcg {
-  unsigned long long s;
-  double uniform(double lo, double hi) {
-    s = s * 6364136223846793005ull + 1442695040888963407ull;
-    return lo + (hi - lo) * static_cast<double>(s >> 11) * 0x1.0p-53;
-  }
-};
-
-Matrix random_inputs(Index n, int dof, unsigned long long seed) {
-  Lcg g{seed};
-  Matrix X(n, 3 * dof);
-  for (Index i = 0; i < n; ++i) {
-    for (int j = 0; j < dof; ++j) {
-      X(i, j) = g.uniform(-M_PI, M_PI);
-      X(i, dof + j) = g.uniform(-2, 2);
-      X(i, 2 * dof + j) = g.uniform(-4, 4);
-    }
-  }
-  return X;
-}
-
-// rbf straight from eq. (25).
-double naive_rbf(const Eigen::VectorXd& x, const Eigen::VectorXd& y, double sigma) {
-  return std::exp(-(x - y).squaredNorm() / (2 * sigma));
-}
-
-// pol straight from SPEC §2.
-double naive_pol(const Eigen::VectorXd& x, const Eigen::VectorXd& y, int N, double sigma) {
-  double prod = 1;
-  for (int i = 0; i < N; ++i) prod *= (std::cos(x[i] - y[i]) + sigma) / (1 + sigma);
-  const double ks = prod - std::pow(sigma / (1 + sigma), N) + 1;
-  const double qd = x.segment(N, N).dot(y.segment(N, N)) / N;
-  const double qdd = x.segment(2 * N, N).dot(y.segment(2 * N, N)) / N;
-  return (qdd + qd * qd) * ks * ks + ks - 1;
-}
-
-template <class F>
-Matrix naive_gram(const Matrix& A, const Matrix& B, F k) {
-  Matrix K(A.rows(), B.rows());
-  for (Index i = 0; i < A.rows(); ++i) {
-    for (Index j = 0; j < B.rows(); ++j) K(i, j) = k(A.row(i).transpose(), B.row(j).transpose());
-  }
-  return K;
-}
+using testing::naive_gram;
+using testing::naive_pol;
+using testing::naive_rbf;
+using testing::random_inputs;
 
 TEST(ExactKrr, MatchesDenseSolvePerLambda) {
   const int N = 2;

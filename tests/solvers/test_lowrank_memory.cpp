@@ -11,7 +11,7 @@
 
 #include "dynkern/solvers/nystrom.hpp"
 #include "dynkern/solvers/random_features.hpp"
-#include "solvers/lowrank_support.hpp"
+#include "support/random_data.hpp"
 
 namespace dynkern {
 namespace {

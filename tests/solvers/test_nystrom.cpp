@@ -11,7 +11,7 @@
 #include "dynkern/core/threads.hpp"
 #include "dynkern/solvers/exact.hpp"
 #include "dynkern/solvers/nystrom.hpp"
-#include "solvers/lowrank_support.hpp"
+#include "support/random_data.hpp"
 
 namespace dynkern {
 namespace {

@@ -9,7 +9,7 @@
 #include "dynkern/core/threads.hpp"
 #include "dynkern/solvers/random_features.hpp"
 #include "dynkern/tiles/gram.hpp"
-#include "solvers/lowrank_support.hpp"
+#include "support/random_data.hpp"
 
 namespace dynkern {
 namespace {

@@ -1,10 +1,12 @@
 #pragma once
-// Shared helpers of the low-rank solver tests: reproducible inputs without any
-// library RNG (a fixed LCG) and the kernels straight from SPEC §2.
+// Shared test data: reproducible inputs without any library RNG (a fixed LCG),
+// smooth torque-like targets, a deterministic CSV-sized data set, and the
+// kernels straight from SPEC §2 with a naive Gram builder.
 #include <Eigen/Dense>
 #include <cmath>
 
 #include "dynkern/core/types.hpp"
+#include "dynkern/io/csv.hpp"
 
 namespace dynkern::testing {
 
@@ -39,6 +41,19 @@ inline Matrix smooth_targets(const Matrix& X, int dof) {
     }
   }
   return Y;
+}
+
+/// A deterministic, smooth n-sample data set of an N-joint robot (no RNG):
+/// inputs are phase-shifted sines, tau_j = cos(q_j) * qdd_j.
+inline Dataset wave_dataset(Index n, int N, double phase) {
+  Dataset d;
+  d.dof = N;
+  d.X.resize(n, 3 * N);
+  for (Index i = 0; i < n; ++i) {
+    for (int c = 0; c < 3 * N; ++c) d.X(i, c) = 2.5 * std::sin(phase + 0.61 * static_cast<double>(i) * (c + 1) + c);
+  }
+  d.tau = (d.X.leftCols(N).array().cos() * d.X.rightCols(N).array()).matrix();
+  return d;
 }
 
 inline double naive_rbf(const Vector& x, const Vector& y, double sigma) {
