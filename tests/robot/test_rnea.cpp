@@ -199,6 +199,34 @@ TEST_P(RneaRandomRobot, MatchesKdlChainIdSolverRne) {
   }
 }
 
+// The base-joint symmetry (issue "beyond the paper"): with gravity along joint
+// 1's axis (z0, the default), rotating the whole arm about that axis changes no
+// torque, so tau does not depend on q1 - to rounding error, on many states. With
+// tilted gravity it must (the same check would otherwise pass vacuously).
+TEST_P(RneaRandomRobot, TorquesDoNotDependOnQ1WhenGravityIsAlongItsAxis) {
+  const int n = GetParam();
+  for (bool tilted : {false, true}) {
+    dynkern::RandomRobotOptions options;
+    if (tilted) options.gravity = Eigen::Vector3d(2.0, -3.0, -8.9);
+    const RobotModel robot = dynkern::random_robot(n, 300 + static_cast<unsigned>(n), options);
+    dynkern::Rng rng(11, static_cast<std::uint64_t>(n));
+    double largest_change = 0.0;
+    for (int t = 0; t < 200; ++t) {
+      const VectorXd q = random_vector(rng, n, M_PI), qd = random_vector(rng, n, 2), qdd = random_vector(rng, n, 4);
+      VectorXd q_rotated = q;
+      q_rotated(0) = random_vector(rng, 1, M_PI)(0);
+      const VectorXd tau = tau_of(robot, q, qd, qdd);
+      const double change = (tau_of(robot, q_rotated, qd, qdd) - tau).lpNorm<Eigen::Infinity>();
+      largest_change = std::max(largest_change, change / (1.0 + tau.lpNorm<Eigen::Infinity>()));
+    }
+    if (tilted) {
+      EXPECT_GT(largest_change, 1e-3) << "dof " << n << ": tilted gravity should make tau depend on q1";
+    } else {
+      EXPECT_LT(largest_change, 1e-13) << "dof " << n;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Dof, RneaRandomRobot, ::testing::Range(1, 8));
 
 TEST(Rnea, WorkspaceIsReusableAcrossCallsAndFunctions) {
