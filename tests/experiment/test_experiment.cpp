@@ -1,6 +1,9 @@
 // The experiment pipeline on a tiny configuration: files, columns, determinism and resuming.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,6 +17,7 @@ namespace {
 
 using testing::read_text;
 using testing::TempDir;
+using testing::write_text;
 
 ExperimentConfig tiny() {
   ExperimentConfig c;
@@ -128,6 +132,43 @@ TEST(Experiment, CommandWritesTablesAndPlots) {
     EXPECT_TRUE(std::filesystem::exists(dir.file(std::string("run/") + f))) << f;
   }
   EXPECT_NE(r.out.find("summary.md"), std::string::npos);
+
+  // docs/results.md's generator fills its named block from this directory: the
+  // table cell for pol at N = 1 is summary.csv's rms_mean, the text around the
+  // markers survives, and the figures are copied under the block's name.
+  std::ifstream summary(dir.file("run/summary.csv"));
+  std::string line, header;
+  std::getline(summary, header);
+  std::vector<std::string> cols;
+  for (std::stringstream hs(header); std::getline(hs, line, ',');) cols.push_back(line);
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), name) - cols.begin());
+  };
+  double pol_rms = -1;
+  while (std::getline(summary, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream ls(line); std::getline(ls, header, ',');) f.push_back(header);
+    if (f[col("condition")] == "ideal" && f[col("variant")] == "paper" && f[col("kernel")] == "pol") {
+      pol_rms = std::stod(f[col("rms_mean")]);
+    }
+  }
+  ASSERT_GE(pol_rms, 0.0);
+  std::filesystem::create_directory(dir.file("docs"));
+  write_text(dir.file("docs/results.md"), "before\n<!-- BEGIN GENERATED run -->\nold\n<!-- END GENERATED run -->\nafter\n");
+  const std::string report = std::string("/usr/bin/python3 ") + DYNKERN_SOURCE_DIR + "/scripts/results_report.py " +
+                             dir.file("run") + " " + dir.file("docs/results.md") + " 2>&1";
+  ASSERT_EQ(std::system(report.c_str()), 0) << report;
+  const std::string md = read_text(dir.file("docs/results.md"));
+  EXPECT_EQ(md.rfind("before\n<!-- BEGIN GENERATED run -->\n", 0), 0u) << md;
+  EXPECT_NE(md.find("<!-- END GENERATED run -->\nafter\n"), std::string::npos);
+  EXPECT_EQ(md.find("\nold\n"), std::string::npos);
+  char cell[64];  // the table's N = 1 row starts with pol's cell (bold when it is the best)
+  std::snprintf(cell, sizeof cell, "%.3g (", pol_rms);
+  const std::string row = md.substr(md.find("| 1 | "), 40);
+  EXPECT_TRUE(row.rfind(std::string("| 1 | ") + cell, 0) == 0 || row.rfind(std::string("| 1 | **") + cell, 0) == 0)
+      << cell << "\n" << row;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("docs/img/run_fig1_ideal.png")));
+
   const auto bad = testing::run_cli(dir, "experiment --preset huge --out run2");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find("preset: expected quick or paper, got 'huge'"), std::string::npos) << bad.err;
