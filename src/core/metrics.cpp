@@ -19,6 +19,14 @@ ErrorSummary prediction_errors(const MatrixCRef& predicted, const MatrixCRef& ta
   s.mse = e.array().square().colwise().mean().transpose();
   s.rms = s.mse.array().sqrt();
   s.peak = e.array().abs().colwise().maxCoeff().transpose();
+  s.nmse.resize(s.mse.size());
+  for (Index j = 0; j < target.cols(); ++j) {
+    const double mean = target.col(j).mean();
+    const double var = (target.col(j).array() - mean).square().mean();
+    const double m = s.mse[j];
+    s.nmse[j] = var > 0.0 ? m / var : (m > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+  }
+  s.nmse_mean = s.nmse.mean();
   s.rms_all = std::sqrt(s.mse.mean());
   s.peak_all = s.peak.maxCoeff();
   return s;

@@ -1,1 +1,2 @@
 dynkern_test(test_core_random test_random.cpp)
+dynkern_test(test_core_metrics test_metrics.cpp)

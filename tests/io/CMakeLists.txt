@@ -1,1 +1,2 @@
 dynkern_test(test_csv test_csv.cpp)
+dynkern_test(test_duplicates test_duplicates.cpp)

@@ -1,0 +1,187 @@
+#!/usr/bin/python3
+"""Tables of docs/real-data.md from the results of scripts/real_data_study.sh.
+
+    real_data_report.py OUT_DIR [--docs docs/real-data.md]
+
+Reads OUT_DIR/<data set>/<kernel>-<solver>.{metrics.csv,fit.log,predict.log}, prints the
+tables as Markdown and, with --docs, replaces the part of that file between the lines
+<!-- BEGIN GENERATED TABLES --> and <!-- END GENERATED TABLES --> with them.
+Only the standard library is used.
+"""
+import csv
+import os
+import re
+import sys
+
+KERNELS = ["pol", "rbf", "rbfs", "mkl"]
+BEGIN = "<!-- BEGIN GENERATED TABLES -->"
+END = "<!-- END GENERATED TABLES -->"
+TITLES = {
+    "sarcos-ias-real": "SARCOS arm, IAS real set (13,922 train / 5,569 test)",
+    "barrett-wam-ias-real": "Barrett WAM, IAS real set (12,000 train / 3,000 test)",
+    "sarcos-ias-sl-simulated": "SARCOS, IAS SL-simulated set (14,904 train / 5,520 test) — simulated",
+    "barrett-wam-ias-sl-simulated": "Barrett WAM, IAS SL-simulated set (12,000 train / 3,000 test) — simulated",
+}
+
+
+def solver_key(spec):
+    """exact first, then Nyström by rank, then random features by D."""
+    if spec == "exact":
+        return (0, 0)
+    kind, _, m = spec.partition("-")
+    return (1 if kind == "nystrom" else 2, int(m))
+
+
+def solver_label(spec):
+    if spec == "exact":
+        return "exact"
+    kind, _, m = spec.partition("-")
+    return f"Nyström m={m}" if kind == "nystrom" else f"RFF D={m}"
+
+
+def read_run(folder, name):
+    metrics = {}
+    with open(os.path.join(folder, name + ".metrics.csv"), newline="") as f:
+        for row in csv.DictReader(f):
+            metrics.setdefault(row["subset"], {})[row["joint"]] = row
+    run = {"metrics": metrics, "fit_s": None, "predict_us": None, "chosen": []}
+    fit_log = os.path.join(folder, name + ".fit.log")
+    if os.path.exists(fit_log):
+        text = open(fit_log).read()
+        m = re.search(r"^time: read ([0-9.]+) s, fit ([0-9.]+) s", text, re.M)
+        if m:
+            run["fit_s"] = float(m.group(2))
+        run["chosen"] = [line.split() for line in text.splitlines() if re.match(r"^tau\d+ ", line)]
+    pred_log = os.path.join(folder, name + ".predict.log")
+    if os.path.exists(pred_log):
+        m = re.search(r"\(([0-9.]+) us per sample\)", open(pred_log).read())
+        if m:
+            run["predict_us"] = float(m.group(1))
+    return run
+
+
+def fmt(x, digits=3):
+    if x is None:
+        return "—"
+    if x == 0 or (1e-3 <= abs(x) < 1e4):
+        return f"{x:.{digits}g}"
+    return f"{x:.{digits - 1}e}"
+
+
+def pct(x):
+    return "—" if x is None else f"{100 * x:.2f}"
+
+
+def dataset_tables(folder, ds):
+    names = [f[: -len(".metrics.csv")] for f in os.listdir(folder) if f.endswith(".metrics.csv")]
+    runs = {}
+    for n in names:
+        kernel, _, spec = n.partition("-")
+        runs[(kernel, spec)] = read_run(folder, n)
+    if not runs:
+        return []
+    specs = sorted({s for _, s in runs}, key=solver_key)
+    has_unique = any("not-in-reference" in r["metrics"] for r in runs.values())
+    order = [(k, s) for s in specs for k in KERNELS if (k, s) in runs]
+    dof = len([j for j in next(iter(runs.values()))["metrics"]["all"] if j != "mean"])
+    out = [f"### {TITLES.get(ds, ds)}", ""]
+    any_run = next(iter(runs.values()))
+    n_all = int(any_run["metrics"]["all"]["mean"]["n"])
+    line = f"nMSE in % (MSE / variance of the test targets, per joint, then averaged over the {dof} joints) on all {n_all} test rows"
+    if has_unique:
+        n_u = int(any_run["metrics"]["not-in-reference"]["mean"]["n"])
+        line += f"; *unique* = on the {n_u} test rows that are not exact copies of a training row (normalised by their own variance)"
+    out += [line + ". Fit = cross-validation + refit, wall-clock seconds; predict = µs per test sample (batch).", ""]
+    head = "| kernel | solver | " + " | ".join(f"J{j}" for j in range(1, dof + 1)) + " | mean |"
+    if has_unique:
+        head += " mean, unique |"
+    head += " fit s | predict µs |"
+    out += [head, "|" + "---|" * (head.count("|") - 1)]
+    for k, s in order:
+        r = runs[(k, s)]
+        a = r["metrics"]["all"]
+        cells = [k, solver_label(s)] + [pct(float(a[str(j)]["nmse"])) for j in range(1, dof + 1)]
+        cells.append("**" + pct(float(a["mean"]["nmse"])) + "**")
+        if has_unique:
+            u = r["metrics"].get("not-in-reference")
+            cells.append(pct(float(u["mean"]["nmse"])) if u else "—")
+        cells += [fmt(r["fit_s"]), fmt(r["predict_us"])]
+        out.append("| " + " | ".join(cells) + " |")
+    out.append("")
+    if has_unique:
+        out += ["Per joint on the unique test rows (nMSE in %):", ""]
+        head = "| kernel | solver | " + " | ".join(f"J{j}" for j in range(1, dof + 1)) + " | mean |"
+        out += [head, "|" + "---|" * (head.count("|") - 1)]
+        for k, s in order:
+            u = runs[(k, s)]["metrics"].get("not-in-reference")
+            if not u:
+                continue
+            cells = [k, solver_label(s)] + [pct(float(u[str(j)]["nmse"])) for j in range(1, dof + 1)]
+            cells.append(pct(float(u["mean"]["nmse"])))
+            out.append("| " + " | ".join(cells) + " |")
+        out.append("")
+    # Raw-unit MSE of the best run (for the literature that quotes MSE, not nMSE).
+    best = min(order, key=lambda ks: float(runs[ks]["metrics"]["all"]["mean"]["nmse"]))
+    a = runs[best]["metrics"]["all"]
+    out += [f"Raw test MSE per joint (torque units²) of the run with the lowest mean nMSE ({best[0]}, {solver_label(best[1])}): "
+            + ", ".join(fmt(float(a[str(j)]["mse"])) for j in range(1, dof + 1))
+            + f"; mean over the joints {fmt(float(a['mean']['mse']))}.", ""]
+    # Chosen hyper-parameters of the exact runs.
+    exact = [(k, s) for k, s in order if s == "exact" and runs[(k, s)]["chosen"]]
+    if exact:
+        out += ["Hyper-parameters chosen by cross-validation (exact runs; per joint J1…J7):", ""]
+        out += ["| kernel | σ | σ_rbfs | δ | λ |", "|---|---|---|---|---|"]
+        for k, s in exact:
+            rows = runs[(k, s)]["chosen"]
+            if k == "mkl":
+                sig = ", ".join(fmt(float(r[1])) for r in rows)
+                sr = ", ".join(fmt(float(r[2])) for r in rows)
+                de = ", ".join(fmt(float(r[3])) for r in rows)
+                la = ", ".join(fmt(float(r[4])) for r in rows)
+            else:
+                sig = ", ".join(fmt(float(r[1])) for r in rows)
+                sr = de = ""
+                la = ", ".join(fmt(float(r[2])) for r in rows)
+            out.append(f"| {k} | {sig} | {sr} | {de} | {la} |")
+        out.append("")
+    return out
+
+
+def main(argv):
+    if len(argv) < 2 or argv[1].startswith("-"):
+        sys.stderr.write(__doc__)
+        return 2
+    root = argv[1]
+    docs = None
+    if len(argv) == 4 and argv[2] == "--docs":
+        docs = argv[3]
+    elif len(argv) != 2:
+        sys.stderr.write(__doc__)
+        return 2
+    order = list(TITLES) + sorted(d for d in os.listdir(root) if d not in TITLES)
+    lines = []
+    for ds in order:
+        folder = os.path.join(root, ds)
+        if os.path.isdir(folder):
+            lines += dataset_tables(folder, ds)
+    log = os.path.join(root, "study.log")
+    if os.path.exists(log):
+        lines += ["Study log (`study.log`: start, options, machine load):", "", "```"]
+        lines += open(log).read().rstrip("\n").splitlines() + ["```", ""]
+    text = "\n".join(lines)
+    print(text)
+    if docs:
+        doc = open(docs).read()
+        if BEGIN not in doc or END not in doc:
+            sys.stderr.write(f"{docs}: markers {BEGIN} / {END} not found\n")
+            return 1
+        head, rest = doc.split(BEGIN, 1)
+        _, tail = rest.split(END, 1)
+        with open(docs + ".tmp", "w") as f:
+            f.write(head + BEGIN + "\n" + text + "\n" + END + tail)
+        os.replace(docs + ".tmp", docs)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -1,0 +1,141 @@
+#!/usr/bin/env bash
+# The real-robot-data study of docs/real-data.md: per data set of ../shared/data, every
+# kernel (pol, rbf, rbfs, mkl) with exact KRR and Nyström KRR at a few ranks (and random
+# features at one feature count), each cross-validated on the training rows only, refit on
+# all of them and evaluated on the test rows (normalised MSE per joint; on the SARCOS sets
+# also on the test rows that are not duplicates of training rows). Then
+# scripts/real_data_report.py rewrites the tables of docs/real-data.md from the results.
+#
+#   scripts/real_data_study.sh [options]
+#     --data-dir DIR      the shared data folder (default: ../shared/data beside the repository,
+#                         else /work/shared/data)
+#     --out DIR           results (default: out/real-data); one sub-folder per data set
+#     --datasets a,b,...  folders of DIR (default: sarcos-ias-real,barrett-wam-ias-real,
+#                         sarcos-ias-sl-simulated,barrett-wam-ias-sl-simulated)
+#     --kernels a,b,...   default pol,rbf,rbfs,mkl (mkl must come after pol and rbfs)
+#     --solvers a,b,...   exact, nystrom-M (M centres), rff-D (D features);
+#                         default exact,nystrom-500,nystrom-1000,nystrom-2000,rff-2000
+#     --folds K           cross-validation folds (default 2: see docs/real-data.md for the cost)
+#     --lambda-grid L     default 1e-8,1e-6,1e-4,1e-2,1 ("" = the CLI default grid)
+#     --threads T         default 0 (all cores)
+#     --report-only       only regenerate the tables from the results in --out
+#     --no-docs           do not rewrite docs/real-data.md (the report goes to --out/report.md)
+#
+# Every run writes <kernel>-<solver>.{fit.log,predict.log,metrics.csv} and is skipped when its
+# metrics.csv exists, so an interrupted study started again with the same command only
+# computes what is missing. Runs go one after another under `nice`. DYNKERN names the tool
+# (default build/cli/dynkern).
+set -euo pipefail
+
+repo=$(cd "$(dirname "$0")/.." && pwd)
+D=$(realpath "${DYNKERN:-$repo/build/cli/dynkern}")
+data_dir=""
+out="out/real-data"
+datasets="sarcos-ias-real,barrett-wam-ias-real,sarcos-ias-sl-simulated,barrett-wam-ias-sl-simulated"
+kernels="pol,rbf,rbfs,mkl"
+solvers="exact,nystrom-500,nystrom-1000,nystrom-2000,rff-2000"
+folds=2
+lambda_grid="1e-8,1e-6,1e-4,1e-2,1"
+threads=0
+report_only=0
+docs=1
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --data-dir) data_dir=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    --datasets) datasets=$2; shift 2 ;;
+    --kernels) kernels=$2; shift 2 ;;
+    --solvers) solvers=$2; shift 2 ;;
+    --folds) folds=$2; shift 2 ;;
+    --lambda-grid) lambda_grid=$2; shift 2 ;;
+    --threads) threads=$2; shift 2 ;;
+    --report-only) report_only=1; shift ;;
+    --no-docs) docs=0; shift ;;
+    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
+    *) echo "real_data_study.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+if [[ -z "$data_dir" ]]; then
+  for c in "$repo/../shared/data" /work/shared/data; do
+    if [[ -d "$c" ]]; then data_dir=$c; break; fi
+  done
+fi
+[[ -d "$data_dir" ]] || { echo "real_data_study.sh: data folder not found; pass --data-dir" >&2; exit 2; }
+data_dir=$(realpath "$data_dir")
+mkdir -p "$out"
+export OMP_WAIT_POLICY=PASSIVE
+
+# Most frequent per-joint sigma in the CV table of a fit log (ties: the smallest).
+mode_sigma() {
+  awk '/^tau[0-9]+ / { c[$2]++ } END { best = ""; for (s in c) if (best == "" || c[s] > c[best] || (c[s] == c[best] && s + 0 < best + 0)) best = s; print best }' "$1"
+}
+
+run_one() {  # data-set folder, kernel, solver spec
+  local ds=$1 kernel=$2 spec=$3
+  local dir="$out/$ds" name="$kernel-$spec"
+  local train="$data_dir/$ds/train.csv" test="$data_dir/$ds/test.csv"
+  [[ -f "$dir/$name.metrics.csv" ]] && return 0
+  local solver_args=()
+  case "$spec" in
+    exact) solver_args=(--solver exact) ;;
+    nystrom-*) solver_args=(--solver nystrom --rank "${spec#nystrom-}") ;;
+    rff-*) solver_args=(--solver rff --rank "${spec#rff-}") ;;
+    *) echo "real_data_study.sh: unknown solver '$spec'" >&2; exit 2 ;;
+  esac
+  local kernel_args=(--kernel "$kernel")
+  if [[ "$kernel" == mkl ]]; then
+    # mkl's two sigmas: the ones pol and rbfs chose most often with the same solver
+    # (as `dynkern experiment` does); CV then searches delta x lambda.
+    local sp sr
+    sp=$(mode_sigma "$dir/pol-$spec.fit.log" 2> /dev/null || true)
+    sr=$(mode_sigma "$dir/rbfs-$spec.fit.log" 2> /dev/null || true)
+    if [[ -z "$sp" || -z "$sr" ]]; then
+      echo "  skipped $ds $name: mkl needs the pol and rbfs runs of $spec first" >&2
+      return 0
+    fi
+    kernel_args+=(--sigma "$sp" --sigma-rbfs "$sr" --delta-grid 0.2,0.5,0.8)
+  fi
+  local exclude=()
+  # Test rows that duplicate training rows (the SARCOS sets): also report the others.
+  [[ "$ds" == sarcos-ias-* ]] && exclude=(--exclude-rows-of "$train")
+  echo "[$(date -u +%H:%M:%S)] $ds: $name" >&2
+  local grid_args=()
+  [[ -n "$lambda_grid" ]] && grid_args=(--lambda-grid "$lambda_grid")
+  if ! nice "$D" fit --data "$train" "${kernel_args[@]}" "${solver_args[@]}" --cv "$folds" "${grid_args[@]}" \
+    --scale-inputs --standardize-targets --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" \
+    2> "$dir/$name.fit.err"; then
+    # A failed run (e.g. no candidate numerically positive definite) is recorded, not fatal.
+    echo "  failed: $(tail -n 1 "$dir/$name.fit.err")" >&2
+    echo "$ds $name failed: $(tail -n 1 "$dir/$name.fit.err")" >> "$out/study.log"
+    return 0
+  fi
+  nice "$D" predict --model "$dir/$name.dkm" --data "$test" --out "$dir/$name.pred.csv" "${exclude[@]}" \
+    --threads "$threads" --metrics-out "$dir/$name.metrics.tmp" > "$dir/$name.predict.log"
+  rm -f "$dir/$name.dkm" "$dir/$name.pred.csv"  # large; the logs and metrics are the record
+  mv "$dir/$name.metrics.tmp" "$dir/$name.metrics.csv"
+}
+
+if [[ $report_only -eq 0 ]]; then
+  {
+    echo "dynkern: $D"
+    echo "started: $(date -u '+%Y-%m-%d %H:%M:%S UTC'); $(uptime)"
+    echo "options: datasets=$datasets kernels=$kernels solvers=$solvers folds=$folds lambda_grid=${lambda_grid:-default} threads=$threads"
+  } >> "$out/study.log"
+  IFS=, read -r -a ds_list <<< "$datasets"
+  IFS=, read -r -a k_list <<< "$kernels"
+  IFS=, read -r -a s_list <<< "$solvers"
+  for ds in "${ds_list[@]}"; do
+    [[ -f "$data_dir/$ds/train.csv" && -f "$data_dir/$ds/test.csv" ]] ||
+      { echo "real_data_study.sh: $data_dir/$ds has no train.csv/test.csv" >&2; exit 2; }
+    mkdir -p "$out/$ds"
+    for spec in "${s_list[@]}"; do
+      for kernel in "${k_list[@]}"; do run_one "$ds" "$kernel" "$spec"; done
+    done
+    echo "finished $ds: $(date -u '+%H:%M:%S UTC'); $(uptime)" >> "$out/study.log"
+  done
+fi
+
+report_args=("$out")
+[[ $docs -eq 1 ]] && report_args+=(--docs "$repo/docs/real-data.md")
+/usr/bin/python3 "$repo/scripts/real_data_report.py" "${report_args[@]}" > "$out/report.md"
+echo "report: $out/report.md" >&2
