@@ -29,6 +29,7 @@ struct FitArgs {
   std::string ignore_q;
   bool scale_inputs = false;
   bool standardize_targets = false;
+  bool raw = false;
   int threads = 0;
   long tile_size = 128;
   std::string cholesky = "tiled";
@@ -40,7 +41,7 @@ struct FitArgs {
   std::string formulation = "whitened";
   // cross-validation
   int cv = 0;
-  std::string sigma_grid, sigma_rbfs_grid, delta_grid, lambda_grid;
+  std::string sigma_grid, sigma_rbfs_grid, delta_grid, lambda_grid, median_multiples;
   std::uint64_t seed = 0;
   std::string lambda_path = "pcg";
   // which of the single-value options were given explicitly
@@ -116,7 +117,13 @@ void run_fit(const FitArgs& a) {
   FitOptions options;
   options.exact.backend = parse_cholesky_backend(a.cholesky.c_str());
   options.exact.tiles.tile_size = a.tile_size;
-  options.scale_inputs = a.scale_inputs;
+  if (a.raw && a.cv == 0) throw InvalidArgument("--raw needs --cv K (without --cv, fit is raw unless a scaling flag is given)");
+  // Under --cv the inputs are scaled unless --raw (it helps every kernel on real robot data, and
+  // keeps pol's function space: docs/real-data.md). Target standardisation stays opt-in: it made
+  // no measurable difference there, and its centring puts a constant outside pol's space into
+  // the targets. Without --cv, fit computes SPEC §2-3 on the raw data unless asked otherwise.
+  if (a.raw && a.scale_inputs) throw InvalidArgument("--raw and --scale-inputs both given: use one of them");
+  options.scale_inputs = a.scale_inputs || (a.cv > 0 && !a.raw);
   options.standardize_targets = a.standardize_targets;
   options.solver = parse_solver_kind(a.solver);
   if (a.rank < 1) throw_invalid("--rank", ">= 1", std::to_string(a.rank));
@@ -152,6 +159,14 @@ void run_fit(const FitArgs& a) {
     cv.grid.delta = grid_from("--delta-grid", a.delta_grid, a.has_delta, "--delta", a.delta);
     if (!a.lambda_grid.empty() && !lambdas.empty()) throw InvalidArgument("--lambda and --lambda-grid both given: use one of them");
     cv.grid.lambda = a.lambda_grid.empty() ? lambdas : parse_number_list("--lambda-grid", a.lambda_grid);
+    if (!a.median_multiples.empty()) {
+      cv.grid.median_multiples = parse_number_list("--sigma-grid-median", a.median_multiples);
+      const bool mkl = kp.type == KernelType::Mkl;
+      if (mkl ? !cv.grid.sigma_rbfs.empty() : !cv.grid.sigma.empty()) {
+        throw InvalidArgument(std::string("--sigma-grid-median and ") + (mkl ? "--sigma-rbfs/--sigma-rbfs-grid" : "--sigma/--sigma-grid") +
+                              " both given: use one of them");
+      }
+    }
     // Validate the given grids now (the empty ones get data-dependent defaults later).
     CvGrid check = cv.grid;
     if (check.sigma.empty()) check.sigma = {1.0};
@@ -159,7 +174,8 @@ void run_fit(const FitArgs& a) {
     if (check.delta.empty()) check.delta = {0.5};
     if (check.lambda.empty()) check.lambda = {1.0};
     check.validate(kp.type);
-  } else if (!a.sigma_grid.empty() || !a.sigma_rbfs_grid.empty() || !a.delta_grid.empty() || !a.lambda_grid.empty()) {
+  } else if (!a.sigma_grid.empty() || !a.sigma_rbfs_grid.empty() || !a.delta_grid.empty() || !a.lambda_grid.empty() ||
+             !a.median_multiples.empty()) {
     throw InvalidArgument("the --*-grid options need --cv K");
   }
   apply_threads(a.threads);
@@ -197,8 +213,8 @@ void run_fit(const FitArgs& a) {
     print_cv_choice(cv_result, train, kp.type, auto_ignore, options.solver);
     std::printf("fit: %ld samples, N = %d, kernel %s, %s solver refit with the chosen parameters per joint%s%s\n",
                 static_cast<long>(train.size()), train.dof, to_string(kp.type), to_string(options.solver),
-                a.scale_inputs ? ", inputs scaled" : "",
-                a.standardize_targets ? ", targets standardised" : "");
+                options.scale_inputs ? ", inputs scaled" : ", raw inputs",
+                options.standardize_targets ? ", targets standardised" : ", raw targets");
   } else {
     std::string solver = "exact KRR";
     if (options.solver == SolverKind::Nystrom) {
@@ -232,8 +248,10 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--model", args->model, "output model file (.dkm)")->required();
   cmd->add_option("--ignore-q", args->ignore_q, "joints whose angle the kernel ignores, 1-based (e.g. 1); auto: CV tries with and without q1");
   cmd->add_flag("--scale-inputs", args->scale_inputs,
-                "divide qd, qdd (rbf: also q) columns by their training standard deviation");
+                "divide qd, qdd (rbf: also q) columns by their training standard deviation (default under --cv)");
   cmd->add_flag("--standardize-targets", args->standardize_targets, "learn (tau - mean) / std per joint");
+  cmd->add_flag("--raw", args->raw,
+                "with --cv: do not scale the inputs (under --cv, --scale-inputs is the default)");
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--tile-size", args->tile_size, "kernel tile size")->capture_default_str();
   cmd->add_option("--cholesky", args->cholesky, "tiled | lapack | eigen")->capture_default_str();
@@ -251,6 +269,8 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--cv", args->cv, "cross-validate with K folds over the grids (0 = off)")->capture_default_str();
   cmd->add_option("--sigma-grid", args->sigma_grid, "CV grid of --sigma (a,b,...); default: see docs/guide.md");
   cmd->add_option("--sigma-rbfs-grid", args->sigma_rbfs_grid, "CV grid of mkl's --sigma-rbfs");
+  cmd->add_option("--sigma-grid-median", args->median_multiples,
+                  "rbf/rbfs CV sigma grid (mkl: sigma-rbfs grid) as multiples of the median heuristic s (a,b,...; default 0.25,1,4,16; mkl 1,4)");
   cmd->add_option("--delta-grid", args->delta_grid, "CV grid of mkl's --delta");
   cmd->add_option("--lambda-grid", args->lambda_grid, "CV grid of --lambda");
   cmd->add_option("--seed", args->seed, "seed of the CV fold partition, the Nystrom centres or the random features")->capture_default_str();

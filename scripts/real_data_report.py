@@ -13,7 +13,7 @@ import os
 import re
 import sys
 
-KERNELS = ["pol", "rbf", "rbfs", "mkl"]
+KERNELS = ["pol", "rbf", "rbfs", "mkl", "linear"]
 BEGIN = "<!-- BEGIN GENERATED TABLES -->"
 END = "<!-- END GENERATED TABLES -->"
 TITLES = {
@@ -28,6 +28,8 @@ def solver_key(spec):
     """exact first, then Nyström by rank, then random features by D."""
     if spec == "exact":
         return (0, 0)
+    if spec == "ls":
+        return (3, 0)
     kind, _, m = spec.partition("-")
     return (1 if kind == "nystrom" else 2, int(m))
 
@@ -35,6 +37,8 @@ def solver_key(spec):
 def solver_label(spec):
     if spec == "exact":
         return "exact"
+    if spec == "ls":
+        return "least squares (numpy)"
     kind, _, m = spec.partition("-")
     return f"Nyström m={m}" if kind == "nystrom" else f"RFF D={m}"
 
@@ -121,7 +125,7 @@ def dataset_tables(folder, ds):
             out.append("| " + " | ".join(cells) + " |")
         out.append("")
     # Raw-unit MSE of the best run (for the literature that quotes MSE, not nMSE).
-    best = min(order, key=lambda ks: float(runs[ks]["metrics"]["all"]["mean"]["nmse"]))
+    best = min([ks for ks in order if ks[0] != "linear"] or order, key=lambda ks: float(runs[ks]["metrics"]["all"]["mean"]["nmse"]))
     a = runs[best]["metrics"]["all"]
     out += [f"Raw test MSE per joint (torque units²) of the run with the lowest mean nMSE ({best[0]}, {solver_label(best[1])}): "
             + ", ".join(fmt(float(a[str(j)]["mse"])) for j in range(1, dof + 1))
@@ -147,6 +151,32 @@ def dataset_tables(folder, ds):
     return out
 
 
+SCALINGS = ["raw", "inputs", "targets", "inputs+targets"]
+
+
+def scaling_table(folder, ds):
+    """Mean test nMSE of the Nyström m=1000 scaling runs (real_data_study.sh --scaling-study)."""
+    sub = os.path.join(folder, "scaling")
+    if not os.path.isdir(sub):
+        return []
+    out = [f"#### Input scaling and target standardisation: {TITLES.get(ds, ds)}", "",
+           "Mean test nMSE in % (all test rows), Nyström m = 1000, same CV as above; "
+           "*inputs* = `--scale-inputs`, *targets* = `--standardize-targets`.", "",
+           "| kernel | " + " | ".join(SCALINGS) + " |", "|---|" + "---|" * len(SCALINGS)]
+    for k in ["pol", "rbf", "rbfs"]:
+        cells = []
+        for lab in SCALINGS:
+            path = os.path.join(sub, f"{k}-{lab}.metrics.csv")
+            if os.path.exists(path):
+                with open(path, newline="") as f:
+                    rows = [r for r in csv.DictReader(f) if r["subset"] == "all" and r["joint"] == "mean"]
+                cells.append(pct(float(rows[0]["nmse"])))
+            else:
+                cells.append("—")
+        out.append(f"| {k} | " + " | ".join(cells) + " |")
+    return out + [""]
+
+
 def main(argv):
     if len(argv) < 2 or argv[1].startswith("-"):
         sys.stderr.write(__doc__)
@@ -164,6 +194,7 @@ def main(argv):
         folder = os.path.join(root, ds)
         if os.path.isdir(folder):
             lines += dataset_tables(folder, ds)
+            lines += scaling_table(folder, ds)
     log = os.path.join(root, "study.log")
     if os.path.exists(log):
         lines += ["Study log (`study.log`: start, options, machine load):", "", "```"]

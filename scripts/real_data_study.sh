@@ -3,7 +3,8 @@
 # kernel (pol, rbf, rbfs, mkl) with exact KRR and Nyström KRR at a few ranks (and random
 # features at one feature count), each cross-validated on the training rows only, refit on
 # all of them and evaluated on the test rows (normalised MSE per joint; on the SARCOS sets
-# also on the test rows that are not duplicates of training rows). Then
+# also on the test rows that are not duplicates of training rows), next to a linear
+# least-squares baseline (scripts/real_data_baseline.py, numpy). Then
 # scripts/real_data_report.py rewrites the tables of docs/real-data.md from the results.
 #
 #   scripts/real_data_study.sh [options]
@@ -16,8 +17,13 @@
 #     --solvers a,b,...   exact, nystrom-M (M centres), rff-D (D features);
 #                         default exact,nystrom-500,nystrom-1000,nystrom-2000,rff-2000
 #     --folds K           cross-validation folds (default 2: see docs/real-data.md for the cost)
-#     --lambda-grid L     default 1e-8,1e-6,1e-4,1e-2,1 ("" = the CLI default grid)
+#     --lambda-grid L     default 1e-10,1e-8,1e-6,1e-4,1e-2 ("" = the CLI default grid)
+#     --sigma-median M    rbf/rbfs sigma grid as multiples of the median heuristic
+#                         (default 0.0625,0.25,1,4)
 #     --threads T         default 0 (all cores)
+#     --scaling-study     instead of the study: Nyström m=1000 fits of pol, rbf and rbfs with each
+#                         combination of --scale-inputs and --standardize-targets (into
+#                         --out/<data set>/scaling/), the measurement behind the scaling choice
 #     --report-only       only regenerate the tables from the results in --out
 #     --no-docs           do not rewrite docs/real-data.md (the report goes to --out/report.md)
 #
@@ -35,9 +41,11 @@ datasets="sarcos-ias-real,barrett-wam-ias-real,sarcos-ias-sl-simulated,barrett-w
 kernels="pol,rbf,rbfs,mkl"
 solvers="exact,nystrom-500,nystrom-1000,nystrom-2000,rff-2000"
 folds=2
-lambda_grid="1e-8,1e-6,1e-4,1e-2,1"
+lambda_grid="1e-10,1e-8,1e-6,1e-4,1e-2"
+sigma_median="0.0625,0.25,1,4"
 threads=0
 report_only=0
+scaling_study=0
 docs=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -48,10 +56,12 @@ while [[ $# -gt 0 ]]; do
     --solvers) solvers=$2; shift 2 ;;
     --folds) folds=$2; shift 2 ;;
     --lambda-grid) lambda_grid=$2; shift 2 ;;
+    --sigma-median) sigma_median=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
     --report-only) report_only=1; shift ;;
+    --scaling-study) scaling_study=1; shift ;;
     --no-docs) docs=0; shift ;;
-    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,32p' "$0"; exit 0 ;;
     *) echo "real_data_study.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -83,6 +93,9 @@ run_one() {  # data-set folder, kernel, solver spec
     *) echo "real_data_study.sh: unknown solver '$spec'" >&2; exit 2 ;;
   esac
   local kernel_args=(--kernel "$kernel")
+  # rbf/rbfs: a sigma grid reaching further below the median heuristic than the default
+  # (on these data sets the default's smallest multiple, 0.25, was often the choice).
+  [[ "$kernel" == rbf || "$kernel" == rbfs ]] && kernel_args+=(--sigma-grid-median "$sigma_median")
   if [[ "$kernel" == mkl ]]; then
     # mkl's two sigmas: the ones pol and rbfs chose most often with the same solver
     # (as `dynkern experiment` does); CV then searches delta x lambda.
@@ -115,11 +128,43 @@ run_one() {  # data-set folder, kernel, solver spec
   mv "$dir/$name.metrics.tmp" "$dir/$name.metrics.csv"
 }
 
+scaling_one() {  # data-set folder, kernel, flags label
+  local ds=$1 kernel=$2 label=$3
+  local dir="$out/$ds/scaling" name="$kernel-$label"
+  [[ -f "$dir/$name.metrics.csv" ]] && return 0
+  mkdir -p "$dir"
+  local flags=()
+  [[ "$label" == *inputs* ]] && flags+=(--scale-inputs) || flags+=(--raw)
+  [[ "$label" == *targets* ]] && flags+=(--standardize-targets)
+  local grid_args=()
+  [[ -n "$lambda_grid" ]] && grid_args=(--lambda-grid "$lambda_grid")
+  echo "[$(date -u +%H:%M:%S)] $ds scaling: $name" >&2
+  if ! nice "$D" fit --data "$data_dir/$ds/train.csv" --kernel "$kernel" --solver nystrom --rank 1000 --cv "$folds" \
+    "${grid_args[@]}" "${flags[@]}" --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" 2> "$dir/$name.fit.err"; then
+    echo "$ds scaling $name failed: $(tail -n 1 "$dir/$name.fit.err")" >> "$out/study.log"
+    return 0
+  fi
+  nice "$D" predict --model "$dir/$name.dkm" --data "$data_dir/$ds/test.csv" --out "$dir/$name.pred.csv" \
+    --threads "$threads" --metrics-out "$dir/$name.metrics.tmp" > "$dir/$name.predict.log"
+  rm -f "$dir/$name.dkm" "$dir/$name.pred.csv"
+  mv "$dir/$name.metrics.tmp" "$dir/$name.metrics.csv"
+}
+
+if [[ $scaling_study -eq 1 && $report_only -eq 0 ]]; then
+  IFS=, read -r -a ds_list <<< "$datasets"
+  for ds in "${ds_list[@]}"; do
+    for kernel in pol rbf rbfs; do
+      for label in raw inputs targets inputs+targets; do scaling_one "$ds" "$kernel" "$label"; done
+    done
+  done
+  report_only=1
+fi
+
 if [[ $report_only -eq 0 ]]; then
   {
     echo "dynkern: $D"
     echo "started: $(date -u '+%Y-%m-%d %H:%M:%S UTC'); $(uptime)"
-    echo "options: datasets=$datasets kernels=$kernels solvers=$solvers folds=$folds lambda_grid=${lambda_grid:-default} threads=$threads"
+    echo "options: datasets=$datasets kernels=$kernels solvers=$solvers folds=$folds lambda_grid=${lambda_grid:-default} sigma_median=$sigma_median threads=$threads"
   } >> "$out/study.log"
   IFS=, read -r -a ds_list <<< "$datasets"
   IFS=, read -r -a k_list <<< "$kernels"
@@ -128,6 +173,13 @@ if [[ $report_only -eq 0 ]]; then
     [[ -f "$data_dir/$ds/train.csv" && -f "$data_dir/$ds/test.csv" ]] ||
       { echo "real_data_study.sh: $data_dir/$ds has no train.csv/test.csv" >&2; exit 2; }
     mkdir -p "$out/$ds"
+    # Reference point independent of dynkern: linear least squares (numpy).
+    if [[ ! -f "$out/$ds/linear-ls.metrics.csv" ]]; then
+      lin_args=()
+      [[ "$ds" == sarcos-ias-* ]] && lin_args=(--exclude-rows-of "$data_dir/$ds/train.csv")
+      nice /usr/bin/python3 "$repo/scripts/real_data_baseline.py" "$data_dir/$ds/train.csv" "$data_dir/$ds/test.csv" \
+        "$out/$ds/linear-ls.metrics.csv" "${lin_args[@]}"
+    fi
     for spec in "${s_list[@]}"; do
       for kernel in "${k_list[@]}"; do run_one "$ds" "$kernel" "$spec"; done
     done

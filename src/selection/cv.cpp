@@ -120,6 +120,16 @@ CvGrid CvGrid::with_defaults(KernelType type, const MatrixCRef& X, const JointSe
                     (type == KernelType::Mkl && (g.sigma_rbfs.empty() || g.delta.empty()));
   if (!need) return g;
   const CvGrid d = defaults(type, X, joints);
+  if (!g.median_multiples.empty() && type != KernelType::Pol) {
+    // The same s as the defaults use: rbf on the raw map, rbfs (and mkl's rbfs part) on (cos q, sin q, q̇, q̈).
+    const double s = type == KernelType::Rbf ? median_half_sq_distance(RbfKernel(joints.dof(), 1.0, joints).prepare(X))
+                                             : median_half_sq_distance(RbfsKernel(joints.dof(), 1.0, joints).prepare(X));
+    if (type == KernelType::Mkl) {
+      if (g.sigma_rbfs.empty()) g.sigma_rbfs = scaled(g.median_multiples, s);
+    } else if (g.sigma.empty()) {
+      g.sigma = scaled(g.median_multiples, s);
+    }
+  }
   if (g.sigma.empty()) g.sigma = d.sigma;
   if (g.lambda.empty()) g.lambda = d.lambda;
   if (type == KernelType::Mkl) {
@@ -130,6 +140,10 @@ CvGrid CvGrid::with_defaults(KernelType type, const MatrixCRef& X, const JointSe
 }
 
 void CvGrid::validate(KernelType type) const {
+  if (!median_multiples.empty()) {
+    if (type == KernelType::Pol) throw_invalid("median multiples", "rbf, rbfs or mkl (pol's sigma has no median heuristic)", "pol");
+    check_grid(median_multiples, "median multiples", 0.0, true, kInf);
+  }
   check_grid(sigma, "sigma grid", 0.0, true, kInf);
   check_grid(lambda, "lambda grid", 0.0, false, kInf);
   if (type == KernelType::Mkl) {

@@ -9,6 +9,9 @@
 #include "dynkern/io/csv.hpp"
 #include "dynkern/io/duplicates.hpp"
 #include "dynkern/model/model_io.hpp"
+#include "dynkern/model/scaling.hpp"
+#include "dynkern/selection/cv.hpp"
+#include <nlohmann/json.hpp>
 #include "support/cli.hpp"
 
 namespace dynkern {
@@ -127,6 +130,82 @@ TEST(RealDataCli, MetricsOptionsNeedTorques) {
   const CliResult missing = run_cli(dir, "predict --model m.dkm --data train.csv --out p.csv --exclude-rows-of nope.csv");
   EXPECT_NE(missing.code, 0);
   EXPECT_NE(missing.err.find("nope.csv"), std::string::npos) << missing.err;
+}
+
+TEST(RealDataCli, CvScalesInputsByDefaultRawTurnsItOff) {
+  TempDir dir;
+  const Dataset train = arm_like(120, 0.0);
+  write_dataset_csv(dir.file("train.csv"), train);
+  const std::string cv = "fit --data train.csv --kernel rbfs --cv 2 --sigma-grid 20,80 --lambda-grid 1e-3 --model m.dkm";
+  struct Case {
+    std::string flags;
+    bool inputs, targets;
+  };
+  for (const Case& c : {Case{"", true, false}, Case{"--raw", false, false}, Case{"--standardize-targets", true, true},
+                        Case{"--raw --standardize-targets", false, true}}) {
+    const CliResult fit = run_cli(dir, cv + " " + c.flags);
+    ASSERT_EQ(fit.code, 0) << c.flags << ": " << fit.err;
+    const Model m = load_model(dir.file("m.dkm"));
+    EXPECT_EQ(!m.input.empty(), c.inputs) << c.flags;
+    EXPECT_EQ(!m.target.empty(), c.targets) << c.flags;
+    if (c.inputs) {
+      // The scaling is the training standard deviation of qd, qdd (q stays in radians for rbfs).
+      const InputScaling want = InputScaling::fit(train.X, KernelType::Rbfs);
+      EXPECT_TRUE((m.input.divisor.array() == want.divisor.array()).all()) << c.flags;
+      for (int col = 0; col < 7; ++col) EXPECT_EQ(m.input.divisor[col], 1.0);
+    }
+    if (c.targets) {
+      for (int j = 0; j < 7; ++j) {
+        const double mean = train.tau.col(j).mean();
+        const double sd = std::sqrt((train.tau.col(j).array() - mean).square().mean());
+        EXPECT_NEAR(m.target.offset[j], mean, 1e-12 * (std::abs(mean) + sd));
+        EXPECT_NEAR(m.target.scale[j], sd, 1e-12 * sd);
+      }
+    }
+    EXPECT_NE(fit.out.find(c.inputs ? "inputs scaled" : "raw inputs"), std::string::npos) << fit.out;
+  }
+  // Without --cv nothing changes: raw unless asked; --raw is refused there.
+  ASSERT_EQ(run_cli(dir, "fit --data train.csv --kernel rbfs --sigma 20 --lambda 1e-3 --model m.dkm").code, 0);
+  EXPECT_TRUE(load_model(dir.file("m.dkm")).input.empty());
+  EXPECT_TRUE(load_model(dir.file("m.dkm")).target.empty());
+  const CliResult raw = run_cli(dir, "fit --data train.csv --kernel rbfs --sigma 20 --lambda 1e-3 --raw --model m.dkm");
+  EXPECT_EQ(raw.code, 1);
+  EXPECT_NE(raw.err.find("--raw needs --cv"), std::string::npos) << raw.err;
+  const CliResult both = run_cli(dir, cv + " --raw --scale-inputs");
+  EXPECT_EQ(both.code, 1);
+  EXPECT_NE(both.err.find("--raw and --scale-inputs"), std::string::npos) << both.err;
+}
+
+TEST(RealDataCli, SigmaGridMedianMultiples) {
+  TempDir dir;
+  const Dataset train = arm_like(90, 0.3);
+  write_dataset_csv(dir.file("train.csv"), train);
+  const CliResult fit = run_cli(dir, "fit --data train.csv --kernel rbf --cv 2 --sigma-grid-median 0.125,2 --lambda-grid 1e-2 --model m.dkm");
+  ASSERT_EQ(fit.code, 0) << fit.err;
+  // The grid recorded in the model is the multiples times the median heuristic of the scaled inputs.
+  const nlohmann::json info = nlohmann::json::parse(load_model(dir.file("m.dkm")).info_json);
+  const std::vector<double> recorded = info["cv"]["grid"]["sigma"].get<std::vector<double>>();
+  CvGrid g;
+  g.median_multiples = {0.125, 2.0};
+  const Matrix X = InputScaling::fit(train.X, KernelType::Rbf).apply(train.X);
+  const CvGrid want = g.with_defaults(KernelType::Rbf, X, JointSelection(7));
+  ASSERT_EQ(recorded.size(), 2u);
+  EXPECT_EQ(recorded, want.sigma);
+  EXPECT_DOUBLE_EQ(recorded[1] / recorded[0], 16.0);
+  // Conflicts and misuse are errors naming the options.
+  const std::string base = "fit --data train.csv --cv 2 --lambda-grid 1e-2 --model m.dkm --sigma-grid-median 1,4 ";
+  const CliResult both = run_cli(dir, base + "--kernel rbf --sigma-grid 1,2");
+  EXPECT_EQ(both.code, 1);
+  EXPECT_NE(both.err.find("--sigma-grid-median and --sigma/--sigma-grid both given"), std::string::npos) << both.err;
+  const CliResult pol = run_cli(dir, base + "--kernel pol");
+  EXPECT_EQ(pol.code, 1);
+  EXPECT_NE(pol.err.find("pol"), std::string::npos) << pol.err;
+  const CliResult neg = run_cli(dir, "fit --data train.csv --cv 2 --kernel rbfs --sigma-grid-median 1,-4 --model m.dkm");
+  EXPECT_EQ(neg.code, 1);
+  EXPECT_NE(neg.err.find("median multiples"), std::string::npos) << neg.err;
+  const CliResult nocv = run_cli(dir, "fit --data train.csv --kernel rbfs --lambda 1 --sigma-grid-median 1 --model m.dkm");
+  EXPECT_EQ(nocv.code, 1);
+  EXPECT_NE(nocv.err.find("need --cv"), std::string::npos) << nocv.err;
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // Cross-validation: planted problems, per-output choice, and agreement with refitting each fold by hand.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -147,6 +149,47 @@ TEST(CrossValidation, DefaultGridsAndValidation) {
   CvGrid mkl = CvGrid::defaults(KernelType::Mkl, X, JointSelection(2));
   mkl.delta = {1.5};
   EXPECT_THROW(mkl.validate(KernelType::Mkl), InvalidArgument);
+}
+
+// Brute-force median heuristic over all pairs (n <= 256: the library's subsample is every sample).
+double brute_median(const PointSet& p) {
+  std::vector<double> d;
+  for (Index i = 0; i < p.size(); ++i)
+    for (Index j = i + 1; j < p.size(); ++j) d.push_back(0.5 * (p.features.row(i) - p.features.row(j)).squaredNorm());
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+TEST(CrossValidation, MedianMultiplesGrid) {
+  const Matrix X = uniform_inputs(61, 2, 5);
+  CvGrid g;
+  g.median_multiples = {0.0625, 0.5, 2.0};
+  const double s_rbfs = brute_median(RbfsKernel(2, 1.0).prepare(X));
+  const double s_rbf = brute_median(RbfKernel(2, 1.0).prepare(X));
+  ASSERT_NE(s_rbf, s_rbfs);  // the two maps differ, so the test tells them apart
+  const CvGrid rbfs = g.with_defaults(KernelType::Rbfs, X, JointSelection(2));
+  ASSERT_EQ(rbfs.sigma.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(rbfs.sigma[static_cast<std::size_t>(i)], g.median_multiples[static_cast<std::size_t>(i)] * s_rbfs);
+  EXPECT_EQ(rbfs.lambda, CvGrid::defaults(KernelType::Rbfs, X, JointSelection(2)).lambda);
+  const CvGrid rbf = g.with_defaults(KernelType::Rbf, X, JointSelection(2));
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(rbf.sigma[static_cast<std::size_t>(i)], g.median_multiples[static_cast<std::size_t>(i)] * s_rbf);
+  // mkl: the multiples make the rbfs sigma grid; the pol sigma grid stays the default.
+  const CvGrid mkl = g.with_defaults(KernelType::Mkl, X, JointSelection(2));
+  const CvGrid mkl_default = CvGrid::defaults(KernelType::Mkl, X, JointSelection(2));
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(mkl.sigma_rbfs[static_cast<std::size_t>(i)], g.median_multiples[static_cast<std::size_t>(i)] * s_rbfs);
+  EXPECT_EQ(mkl.sigma, mkl_default.sigma);
+  // An explicit sigma grid wins over the multiples.
+  CvGrid fixed = g;
+  fixed.sigma = {3.0};
+  EXPECT_EQ(fixed.with_defaults(KernelType::Rbfs, X, JointSelection(2)).sigma, std::vector<double>{3.0});
+  // Validation: not for pol, multiples finite > 0.
+  CvGrid v = rbfs;
+  EXPECT_NO_THROW(v.validate(KernelType::Rbfs));
+  EXPECT_THROW(v.validate(KernelType::Pol), InvalidArgument);
+  v.median_multiples = {1.0, 0.0};
+  EXPECT_THROW(v.validate(KernelType::Rbfs), InvalidArgument);
+  v.median_multiples = {std::numeric_limits<double>::quiet_NaN()};
+  EXPECT_THROW(v.validate(KernelType::Rbf), InvalidArgument);
 }
 
 TEST(CrossValidation, FitModelCvRefitsTheChoiceAndRecordsIt) {

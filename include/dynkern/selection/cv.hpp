@@ -27,15 +27,21 @@ struct CvGrid {
   std::vector<double> sigma_rbfs;  ///< mkl's rbfs σ
   std::vector<double> delta;       ///< mkl's δ
   std::vector<double> lambda;      ///< ridge λ
+  /// Multiples of the median heuristic s that make the rbf/rbfs σ grid (mkl:
+  /// the σ_rbfs grid) when that grid is empty, instead of the default
+  /// multiples ({0.25, 1, 4, 16}; mkl {1, 4}). Empty = the defaults. Not for pol.
+  std::vector<double> median_multiples;
 
   /// The default grids for `type` on the (prepared, scaled) training inputs
   /// X: see docs/guide.md "Cross-validation". The rbf/rbfs σ grid is a set
   /// of multiples of the median heuristic s = median ‖φ(x) − φ(x')‖²/2 over
   /// a fixed, seeded subsample of pairs.
   static CvGrid defaults(KernelType type, const MatrixCRef& X, const JointSelection& joints);
-  /// Fills the empty grids of `*this` from `defaults`.
+  /// Fills the empty grids of `*this` from `defaults` (the rbf/rbfs σ or mkl
+  /// σ_rbfs grid from `median_multiples` when that is given).
   CvGrid with_defaults(KernelType type, const MatrixCRef& X, const JointSelection& joints) const;
-  /// Throws `InvalidArgument` for an empty grid or a value out of range.
+  /// Throws `InvalidArgument` for an empty grid or a value out of range, and
+  /// for `median_multiples` with pol or a multiple that is not finite > 0.
   void validate(KernelType type) const;
 };
 
