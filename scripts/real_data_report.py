@@ -73,7 +73,11 @@ def fmt(x, digits=3):
 
 
 def pct(x):
-    return "—" if x is None else f"{100 * x:.2f}"
+    """x in %, 3 significant digits (tiny values in e-notation)."""
+    if x is None:
+        return "—"
+    v = 100 * x
+    return f"{v:.3g}" if v == 0 or abs(v) >= 1e-3 else f"{v:.2e}"
 
 
 def dataset_tables(folder, ds):
@@ -91,7 +95,7 @@ def dataset_tables(folder, ds):
     out = [f"### {TITLES.get(ds, ds)}", ""]
     any_run = next(iter(runs.values()))
     n_all = int(any_run["metrics"]["all"]["mean"]["n"])
-    line = f"nMSE in % (MSE / variance of the test targets, per joint, then averaged over the {dof} joints) on all {n_all} test rows"
+    line = f"nMSE in % (3 significant digits; MSE / variance of the test targets, per joint, then averaged over the {dof} joints) on all {n_all} test rows"
     if has_unique:
         n_u = int(any_run["metrics"]["not-in-reference"]["mean"]["n"])
         line += f"; *unique* = on the {n_u} test rows that are not exact copies of a training row (normalised by their own variance)"
