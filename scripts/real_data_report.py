@@ -164,8 +164,9 @@ def scaling_table(folder, ds):
     if not os.path.isdir(sub):
         return []
     out = [f"#### Input scaling and target standardisation: {TITLES.get(ds, ds)}", "",
-           "Mean test nMSE in % (all test rows), Nyström m = 1000, same CV as above; "
-           "*inputs* = `--scale-inputs`, *targets* = `--standardize-targets`.", "",
+           "Mean test nMSE in % (all test rows), Nyström m = 1000, 2-fold CV over the default σ grids "
+           "and the λ grid of the low-rank runs (the log of the run says which); "
+           "*inputs* = `--scale-inputs`, *targets* = `--standardize-targets`, *raw* = neither.", "",
            "| kernel | " + " | ".join(SCALINGS) + " |", "|---|" + "---|" * len(SCALINGS)]
     for k in ["pol", "rbf", "rbfs"]:
         cells = []

@@ -17,7 +17,9 @@
 #     --solvers a,b,...   exact, nystrom-M (M centres), rff-D (D features);
 #                         default exact,nystrom-500,nystrom-1000,nystrom-2000,rff-2000
 #     --folds K           cross-validation folds (default 2: see docs/real-data.md for the cost)
-#     --lambda-grid L     default 1e-10,1e-8,1e-6,1e-4,1e-2 ("" = the CLI default grid)
+#     --lambda-grid L     lambda grid of every run ("" = the CLI default grid); or separately:
+#     --lambda-grid-exact L    exact runs (default 1e-10,1e-8,1e-6,1e-4,1e-2)
+#     --lambda-grid-lowrank L  Nystrom, rff and scaling runs (default 1e-10,1e-8,1e-6,1e-4,1e-2,1)
 #     --sigma-median M    rbf/rbfs sigma grid as multiples of the median heuristic
 #                         (default 0.0625,0.25,1,4)
 #     --threads T         default 0 (all cores)
@@ -41,7 +43,8 @@ datasets="sarcos-ias-real,barrett-wam-ias-real,sarcos-ias-sl-simulated,barrett-w
 kernels="pol,rbf,rbfs,mkl"
 solvers="exact,nystrom-500,nystrom-1000,nystrom-2000,rff-2000"
 folds=2
-lambda_grid="1e-10,1e-8,1e-6,1e-4,1e-2"
+lambda_grid_exact="1e-10,1e-8,1e-6,1e-4,1e-2"
+lambda_grid_lowrank="1e-10,1e-8,1e-6,1e-4,1e-2,1"
 sigma_median="0.0625,0.25,1,4"
 threads=0
 report_only=0
@@ -55,13 +58,15 @@ while [[ $# -gt 0 ]]; do
     --kernels) kernels=$2; shift 2 ;;
     --solvers) solvers=$2; shift 2 ;;
     --folds) folds=$2; shift 2 ;;
-    --lambda-grid) lambda_grid=$2; shift 2 ;;
+    --lambda-grid) lambda_grid_exact=$2; lambda_grid_lowrank=$2; shift 2 ;;
+    --lambda-grid-exact) lambda_grid_exact=$2; shift 2 ;;
+    --lambda-grid-lowrank) lambda_grid_lowrank=$2; shift 2 ;;
     --sigma-median) sigma_median=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
     --report-only) report_only=1; shift ;;
     --scaling-study) scaling_study=1; shift ;;
     --no-docs) docs=0; shift ;;
-    -h|--help) sed -n '2,32p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,35p' "$0"; exit 0 ;;
     *) echo "real_data_study.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -113,6 +118,8 @@ run_one() {  # data-set folder, kernel, solver spec
   [[ "$ds" == sarcos-ias-* ]] && exclude=(--exclude-rows-of "$train")
   echo "[$(date -u +%H:%M:%S)] $ds: $name" >&2
   local grid_args=()
+  local lambda_grid=$lambda_grid_lowrank
+  [[ "$spec" == exact ]] && lambda_grid=$lambda_grid_exact
   [[ -n "$lambda_grid" ]] && grid_args=(--lambda-grid "$lambda_grid")
   if ! nice "$D" fit --data "$train" "${kernel_args[@]}" "${solver_args[@]}" --cv "$folds" "${grid_args[@]}" \
     --scale-inputs --standardize-targets --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" \
@@ -137,7 +144,7 @@ scaling_one() {  # data-set folder, kernel, flags label
   [[ "$label" == *inputs* ]] && flags+=(--scale-inputs) || flags+=(--raw)
   [[ "$label" == *targets* ]] && flags+=(--standardize-targets)
   local grid_args=()
-  [[ -n "$lambda_grid" ]] && grid_args=(--lambda-grid "$lambda_grid")
+  [[ -n "$lambda_grid_lowrank" ]] && grid_args=(--lambda-grid "$lambda_grid_lowrank")
   echo "[$(date -u +%H:%M:%S)] $ds scaling: $name" >&2
   if ! nice "$D" fit --data "$data_dir/$ds/train.csv" --kernel "$kernel" --solver nystrom --rank 1000 --cv "$folds" \
     "${grid_args[@]}" "${flags[@]}" --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" 2> "$dir/$name.fit.err"; then
@@ -164,7 +171,7 @@ if [[ $report_only -eq 0 ]]; then
   {
     echo "dynkern: $D"
     echo "started: $(date -u '+%Y-%m-%d %H:%M:%S UTC'); $(uptime)"
-    echo "options: datasets=$datasets kernels=$kernels solvers=$solvers folds=$folds lambda_grid=${lambda_grid:-default} sigma_median=$sigma_median threads=$threads"
+    echo "options: datasets=$datasets kernels=$kernels solvers=$solvers folds=$folds lambda_grid_exact=${lambda_grid_exact:-default} lambda_grid_lowrank=${lambda_grid_lowrank:-default} sigma_median=$sigma_median threads=$threads"
   } >> "$out/study.log"
   IFS=, read -r -a ds_list <<< "$datasets"
   IFS=, read -r -a k_list <<< "$kernels"
