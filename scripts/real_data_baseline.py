@@ -54,7 +54,7 @@ def main(argv):
         keep = np.array([tuple(r) not in seen for r in rte])
         table += rows("not-in-reference", e[keep], tte[keep])
     with open(argv[3], "w", newline="") as f:
-        wr = csv.writer(f)
+        wr = csv.writer(f, lineterminator="\n")
         wr.writerow(["subset", "joint", "n", "mse", "nmse", "rms", "pe"])
         for r in table:
             wr.writerow([r[0], r[1], r[2]] + [repr(float(v)) for v in r[3:]])

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
@@ -206,6 +208,74 @@ TEST(RealDataCli, SigmaGridMedianMultiples) {
   const CliResult nocv = run_cli(dir, "fit --data train.csv --kernel rbfs --lambda 1 --sigma-grid-median 1 --model m.dkm");
   EXPECT_EQ(nocv.code, 1);
   EXPECT_NE(nocv.err.find("need --cv"), std::string::npos) << nocv.err;
+}
+
+// scripts/real_data_study.sh + real_data_report.py end to end on a tiny data folder named like
+// the SARCOS set (so the script also reports the non-duplicate test rows).
+TEST(RealDataCli, StudyScriptAndReport) {
+  TempDir dir;
+  const std::string data = dir.file("data/sarcos-ias-real");
+  std::filesystem::create_directories(data);
+  const Dataset train = arm_like(90, 0.0);
+  const Dataset fresh = arm_like(24, 0.9);
+  Dataset test = fresh;
+  test.X.conservativeResize(27, Eigen::NoChange);
+  test.tau.conservativeResize(27, Eigen::NoChange);
+  for (int r = 0; r < 3; ++r) {  // 3 copies of training rows
+    test.X.row(24 + r) = train.X.row(10 * r);
+    test.tau.row(24 + r) = train.tau.row(10 * r);
+  }
+  write_dataset_csv(data + "/train.csv", train);
+  write_dataset_csv(data + "/test.csv", test);
+  const std::string src = DYNKERN_SOURCE_DIR;
+  const std::string cmd = "cd '" + dir.path().string() + "' && DYNKERN='" + testing::cli_path() + "' bash '" + src +
+                          "/scripts/real_data_study.sh' --data-dir data --out out --datasets sarcos-ias-real "
+                          "--kernels pol,rbfs,mkl --solvers exact,nystrom-20 --no-docs > study.out 2> study.err";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << testing::read_text(dir.file("study.err"));
+  const std::string out = dir.file("out/sarcos-ias-real/");
+  for (const char* run : {"pol-exact", "rbfs-exact", "mkl-exact", "pol-nystrom-20", "rbfs-nystrom-20", "mkl-nystrom-20", "linear-ls"}) {
+    auto m = read_metrics(out + run + ".metrics.csv");
+    ASSERT_EQ(m.size(), 2u) << run;
+    EXPECT_EQ(m["all"]["mean"][0], 27.0) << run;
+    EXPECT_EQ(m["not-in-reference"]["mean"][0], 24.0) << run;  // C++ and Python dedup agree
+  }
+  // mkl used the sigma pol chose most often (ties: the smallest) and rbfs's likewise.
+  auto mode = [](const std::string& log, int column) {
+    std::istringstream in(testing::read_text(log));
+    std::map<double, int> count;
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.rfind("tau", 0) != 0) continue;
+      std::istringstream f(line);
+      std::string w;
+      std::vector<std::string> words;
+      while (f >> w) words.push_back(w);
+      count[std::stod(words[static_cast<std::size_t>(column)])]++;
+    }
+    double best = 0;
+    int n = -1;
+    for (const auto& [v, c] : count) {
+      if (c > n) {
+        best = v;
+        n = c;
+      }
+    }
+    return best;
+  };
+  EXPECT_DOUBLE_EQ(mode(out + "mkl-exact.fit.log", 1), mode(out + "pol-exact.fit.log", 1));
+  EXPECT_NEAR(mode(out + "mkl-exact.fit.log", 2), mode(out + "rbfs-exact.fit.log", 1), 1e-4 * mode(out + "rbfs-exact.fit.log", 1));
+  // The report replaces exactly the marked part of a document.
+  testing::write_text(dir.file("doc.md"), "# head\n<!-- BEGIN GENERATED TABLES -->\nstale-table-xyz\n<!-- END GENERATED TABLES -->\ntail\n");
+  const std::string report = "cd '" + dir.path().string() + "' && /usr/bin/python3 '" + src +
+                             "/scripts/real_data_report.py' out --docs doc.md > report.md";
+  ASSERT_EQ(std::system(report.c_str()), 0);
+  const std::string doc = testing::read_text(dir.file("doc.md"));
+  EXPECT_EQ(doc.rfind("# head\n<!-- BEGIN GENERATED TABLES -->\n", 0), 0u) << doc;
+  EXPECT_EQ(doc.find("stale-table-xyz"), std::string::npos);
+  EXPECT_NE(doc.find("| pol | exact |"), std::string::npos) << doc;
+  EXPECT_NE(doc.find("| mkl | Nyström m=20 |"), std::string::npos) << doc;
+  EXPECT_NE(doc.find("on the 24 test rows that are not exact copies"), std::string::npos) << doc;
+  EXPECT_NE(doc.find("<!-- END GENERATED TABLES -->\ntail\n"), std::string::npos) << doc;
 }
 
 }  // namespace
