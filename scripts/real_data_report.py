@@ -165,7 +165,7 @@ def scaling_table(folder, ds):
         return []
     out = [f"#### Input scaling and target standardisation: {TITLES.get(ds, ds)}", "",
            "Mean test nMSE in % (all test rows), Nyström m = 1000, 2-fold CV over the default σ grids "
-           "and the λ grid of the low-rank runs (the log of the run says which); "
+           "and the λ grid of the low-rank runs (default 10⁻¹⁰ … 1); "
            "*inputs* = `--scale-inputs`, *targets* = `--standardize-targets`, *raw* = neither.", "",
            "| kernel | " + " | ".join(SCALINGS) + " |", "|---|" + "---|" * len(SCALINGS)]
     for k in ["pol", "rbf", "rbfs"]:
