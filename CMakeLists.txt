@@ -22,6 +22,7 @@ set(BLA_VENDOR OpenBLAS)
 find_package(BLAS REQUIRED)
 find_package(LAPACK REQUIRED)
 find_package(CHOLMOD REQUIRED)
+find_package(nanoflann REQUIRED CONFIG)  # header-only k-d tree (libnanoflann-dev), private
 find_package(nlohmann_json 3 REQUIRED)
 
 # ---- internal flag targets (never global CMAKE_CXX_FLAGS edits) ----
@@ -57,7 +58,7 @@ target_compile_definitions(dynkern PUBLIC EIGEN_MAX_ALIGN_BYTES=64)
 target_link_libraries(dynkern
   PUBLIC Eigen3::Eigen
   PRIVATE OpenMP::OpenMP_CXX BLAS::BLAS LAPACK::LAPACK CHOLMOD::CHOLMOD
-          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:nanoflann::nanoflann>
           $<BUILD_INTERFACE:dynkern_warnings> $<BUILD_INTERFACE:dynkern_arch>
           $<BUILD_INTERFACE:dynkern_sanitize>)
 set_target_properties(dynkern PROPERTIES POSITION_INDEPENDENT_CODE ON)

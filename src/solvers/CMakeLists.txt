@@ -3,3 +3,5 @@ target_sources(dynkern PRIVATE cholesky.cpp exact.cpp lambda_path.cpp products.c
 target_sources(dynkern PRIVATE lowrank_detail.cpp centres.cpp nystrom.cpp)
 target_sources(dynkern PRIVATE random_features.cpp)
 # The random features' cos/sin use xsimd, found in src/kernels/CMakeLists.txt.
+# Sparse + low-rank solver (CHOLMOD, nanoflann; docs/sparse-lowrank.md).
+target_sources(dynkern PRIVATE neighbours.cpp sparse_cholesky.cpp sparse_lowrank.cpp)

@@ -96,6 +96,25 @@ void for_each_whitened_block(const Kernel& kernel, const PointSet& x, const Poin
       tiles);
 }
 
+std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, Index rank, const CentreOptions& options,
+                                  const std::vector<double>& lambda, const TileOptions& tiles) {
+  const Index n = train.size();
+  if (rank < 1) throw_invalid("rank", ">= 1", std::to_string(rank));
+  if (rank > n) {
+    throw_invalid("rank", "<= n = " + std::to_string(n) + " (the number of training samples)", std::to_string(rank));
+  }
+  CentreOptions c = options;
+  c.tiles = tiles;
+  if (c.method == CentreSelection::Leverage && c.leverage_lambda == 0.0) {
+    const double smallest = lambda.empty() ? 0.0 : *std::min_element(lambda.begin(), lambda.end());
+    double mean_diag = 0.0;
+    for (Index i = 0; i < n; ++i) mean_diag += kernel.diagonal(train, i);
+    mean_diag /= static_cast<double>(n);
+    c.leverage_lambda = smallest > 0.0 ? smallest : 1e-6 * mean_diag;
+  }
+  return select_centres(kernel, train, rank, c);
+}
+
 PointSet select_rows(const PointSet& points, const std::vector<Index>& rows) {
   PointSet out;
   out.features.resize(static_cast<Index>(rows.size()), points.features.cols());

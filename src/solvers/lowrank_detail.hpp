@@ -11,6 +11,7 @@
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/kernels/kernel.hpp"
+#include "dynkern/solvers/centres.hpp"
 #include "dynkern/tiles/gram.hpp"
 #include "solvers/products.hpp"
 
@@ -48,6 +49,13 @@ void for_each_whitened_block(const Kernel& kernel, const PointSet& x, const Poin
                              const MatrixCRef& l, Index block_rows,
                              const std::function<void(Index first_row, MatrixRef block)>& consume,
                              const TileOptions& tiles);
+
+/// The centres of a low-rank solver: `select_centres` with `options` and the
+/// solver's tiles, after checking 1 ≤ rank ≤ n; for leverage sampling without
+/// a λ of its own, the smallest of the fit's `lambda` (or 1e-6·mean diag K
+/// when that is 0).
+std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, Index rank, const CentreOptions& options,
+                                  const std::vector<double>& lambda, const TileOptions& tiles);
 
 /// Rows `rows` of a point set (a copy).
 PointSet select_rows(const PointSet& points, const std::vector<Index>& rows);

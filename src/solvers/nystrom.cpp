@@ -44,21 +44,7 @@ Index block_rows_for(const NystromOptions& options, Index m) {
 
 std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, const std::vector<double>& lambda,
                                   const NystromOptions& options) {
-  const Index n = train.size();
-  if (options.rank > n) {
-    throw_invalid("rank", "<= n = " + std::to_string(n) + " (the number of training samples)",
-                  std::to_string(options.rank));
-  }
-  CentreOptions c = options.centres;
-  c.tiles = options.tiles;
-  if (c.method == CentreSelection::Leverage && c.leverage_lambda == 0.0) {
-    const double smallest = *std::min_element(lambda.begin(), lambda.end());
-    double mean_diag = 0.0;
-    for (Index i = 0; i < n; ++i) mean_diag += kernel.diagonal(train, i);
-    mean_diag /= static_cast<double>(n);
-    c.leverage_lambda = smallest > 0.0 ? smallest : 1e-6 * mean_diag;
-  }
-  return select_centres(kernel, train, options.rank, c);
+  return detail::choose_centres(kernel, train, options.rank, options.centres, lambda, options.tiles);
 }
 
 }  // namespace
