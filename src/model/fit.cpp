@@ -1,6 +1,7 @@
 #include "dynkern/model/fit.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 namespace dynkern {
@@ -17,15 +18,16 @@ const char* to_string(SolverKind solver) {
     case SolverKind::Exact: return "exact";
     case SolverKind::Nystrom: return "nystrom";
     case SolverKind::RandomFeatures: return "rff";
+    case SolverKind::SparseLowRank: return "sparse-lowrank";
   }
   return "unknown";
 }
 
 SolverKind parse_solver_kind(std::string_view name) {
-  for (auto k : {SolverKind::Exact, SolverKind::Nystrom, SolverKind::RandomFeatures}) {
+  for (auto k : {SolverKind::Exact, SolverKind::Nystrom, SolverKind::RandomFeatures, SolverKind::SparseLowRank}) {
     if (name == to_string(k)) return k;
   }
-  throw_invalid("solver", "one of exact, nystrom, rff", "'" + std::string(name) + "'");
+  throw_invalid("solver", "one of exact, nystrom, rff, sparse-lowrank", "'" + std::string(name) + "'");
 }
 
 FitResult fit_model(const Dataset& train, const FitOptions& options) {
@@ -44,6 +46,10 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
     if (s.kernel.dof == 0) s.kernel.dof = N;
     if (s.kernel.dof != N) throw_invalid("kernel dof", std::to_string(N) + " (from the data)", std::to_string(s.kernel.dof));
     expand_lambda({s.lambda}, 1);
+    if (s.taper_radius == 0.0) s.taper_radius = options.sparse.taper_radius;
+    if (options.solver == SolverKind::SparseLowRank && (!(s.taper_radius > 0.0) || !std::isfinite(s.taper_radius))) {
+      throw_invalid("taper radius", "a finite value > 0", format_value(s.taper_radius));
+    }
   }
 
   FitResult result;
@@ -52,6 +58,8 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
   model.solver = to_string(options.solver);
   if (options.solver == SolverKind::Nystrom) options.nystrom.validate();
   if (options.solver == SolverKind::RandomFeatures) options.features.validate();
+  if (options.solver == SolverKind::SparseLowRank) options.sparse.validate();
+  const bool sparse = options.solver == SolverKind::SparseLowRank;
   if (options.scale_inputs) {
     // One scaling per model: all joints' kernels see the same inputs, so the
     // scaling follows the first joint's kernel type (rbf also scales q).
@@ -72,7 +80,8 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
     ExpansionPart part{Kernel(specs[static_cast<std::size_t>(j)].kernel), {}, {}, {}, {}, {}};
     for (int c = j; c < N; ++c) {
       if (!grouped[static_cast<std::size_t>(c)] &&
-          same_kernel(specs[static_cast<std::size_t>(c)].kernel, specs[static_cast<std::size_t>(j)].kernel)) {
+          same_kernel(specs[static_cast<std::size_t>(c)].kernel, specs[static_cast<std::size_t>(j)].kernel) &&
+          (!sparse || specs[static_cast<std::size_t>(c)].taper_radius == specs[static_cast<std::size_t>(j)].taper_radius)) {
         part.joints.push_back(c);
         part.lambda.push_back(specs[static_cast<std::size_t>(c)].lambda);
         grouped[static_cast<std::size_t>(c)] = true;
@@ -102,6 +111,23 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
       part.alpha = std::move(fit.alpha);
       result.jitter = std::max(result.jitter, fit.jitter);
       if (model.parts.empty()) result.rank = fit.rank();
+    } else if (sparse) {
+      SparseLowRankOptions so = options.sparse;
+      so.taper_radius = specs[static_cast<std::size_t>(j)].taper_radius;
+      SparseLowRankFit fit = fit_sparse_lowrank(part.kernel, points, targets, part.lambda, so);
+      result.sparse_stats.push_back(fit.stats);
+      if (fit.status != Status::Successful) {
+        result.status = fit.status;
+        result.message = fit.message;
+        return result;
+      }
+      result.jitter = std::max(result.jitter, fit.jitter);
+      if (model.parts.empty() && model.sparse_parts.empty()) result.rank = fit.rank();
+      SparseLowRankPart sp{part.kernel, part.joints, part.lambda, fit.taper, X(fit.centres, Eigen::all),
+                           std::move(fit.centre_weights), X, std::move(fit.alpha), std::move(fit.residual_basis),
+                           {}, {}, {}};
+      model.sparse_parts.push_back(std::move(sp));
+      continue;
     } else {
       RandomFeatureFit fit = fit_random_features(part.kernel, X, targets, part.lambda, options.features);
       if (fit.status != Status::Successful) {

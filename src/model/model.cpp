@@ -20,7 +20,7 @@ void Model::finalize() {
     throw_invalid("model target scaling", std::to_string(dof) + " finite offsets and scales > 0",
                   std::to_string(target.offset.size()) + " offsets, " + std::to_string(target.scale.size()) + " scales");
   }
-  if (parts.empty() && feature_parts.empty()) throw_invalid("model parts", ">= 1", "0");
+  if (parts.empty() && feature_parts.empty() && sparse_parts.empty()) throw_invalid("model parts", ">= 1", "0");
   std::vector<int> covered(static_cast<std::size_t>(dof), 0);
   for (std::size_t p = 0; p < parts.size(); ++p) {
     ExpansionPart& part = parts[p];
@@ -67,6 +67,49 @@ void Model::finalize() {
     }
     if (!part.weights.allFinite()) throw_invalid(where + " weights", "finite", "NaN or Inf");
   }
+  for (std::size_t p = 0; p < sparse_parts.size(); ++p) {
+    SparseLowRankPart& part = sparse_parts[p];
+    const std::string where = "model sparse part " + std::to_string(p + 1);
+    if (part.kernel.dof() != dof) throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.kernel.dof()));
+    if (part.joints.empty()) throw_invalid(where + " joints", ">= 1 joint", "none");
+    for (int j : part.joints) {
+      if (j < 0 || j >= dof) throw_invalid(where + " joint", "in [0, " + std::to_string(dof) + ")", std::to_string(j));
+      ++covered[static_cast<std::size_t>(j)];
+    }
+    if (part.lambda.size() != part.joints.size()) {
+      throw_invalid(where + " lambda count", std::to_string(part.joints.size()), std::to_string(part.lambda.size()));
+    }
+    part.taper.validate();
+    if (part.taper.dimension != static_cast<int>(part.kernel.feature_count())) {
+      throw_invalid(where + " taper dimension", std::to_string(part.kernel.feature_count()) + " (the kernel's feature width)",
+                    std::to_string(part.taper.dimension));
+    }
+    const auto k = static_cast<Index>(part.joints.size());
+    const Index m = part.centres.rows();
+    const Index n = part.train.rows();
+    if (part.centres.cols() != 3 * dof || m < 1 || part.train.cols() != 3 * dof || n < 1) {
+      throw_invalid(where + " points", "m >= 1 centres and n >= 1 training rows of " + std::to_string(3 * dof) + " columns",
+                    std::to_string(m) + " x " + std::to_string(part.centres.cols()) + " and " + std::to_string(n) + " x " +
+                        std::to_string(part.train.cols()));
+    }
+    if (part.centre_weights.rows() != m || part.centre_weights.cols() != k || part.alpha.rows() != n ||
+        part.alpha.cols() != k || part.residual_basis.rows() != m || part.residual_basis.cols() != n) {
+      throw_invalid(where + " coefficients",
+                    "weights " + std::to_string(m) + " x " + std::to_string(k) + ", alpha " + std::to_string(n) + " x " +
+                        std::to_string(k) + ", residual basis " + std::to_string(m) + " x " + std::to_string(n),
+                    "weights " + std::to_string(part.centre_weights.rows()) + " x " + std::to_string(part.centre_weights.cols()) +
+                        ", alpha " + std::to_string(part.alpha.rows()) + " x " + std::to_string(part.alpha.cols()) +
+                        ", residual basis " + std::to_string(part.residual_basis.rows()) + " x " +
+                        std::to_string(part.residual_basis.cols()));
+    }
+    if (!part.centres.allFinite() || !part.train.allFinite() || !part.centre_weights.allFinite() ||
+        !part.alpha.allFinite() || !part.residual_basis.allFinite()) {
+      throw_invalid(where + " values", "finite", "NaN or Inf");
+    }
+    part.prepared_centres = part.kernel.prepare(part.centres);
+    part.prepared_train = part.kernel.prepare(part.train);
+    part.neighbours = RadiusNeighbours(part.prepared_train);
+  }
   for (int j = 0; j < dof; ++j) {
     if (covered[static_cast<std::size_t>(j)] != 1) {
       throw_invalid("model joint " + std::to_string(j + 1), "predicted by exactly one part",
@@ -101,8 +144,20 @@ Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
       }
     }
   }
+  for (const SparseLowRankPart& part : sparse_parts) {
+    const Matrix f = predict_sparse_lowrank(part.kernel, part.taper, part.prepared_centres, part.centre_weights,
+                                            part.prepared_train, part.neighbours, part.alpha, part.residual_basis,
+                                            part.kernel.prepare(scaled), tiles);
+    for (std::size_t c = 0; c < part.joints.size(); ++c) out.col(part.joints[c]) = f.col(static_cast<Index>(c));
+  }
   target.restore(out);
   return out;
+}
+
+Index Model::sparse_sample_count() const {
+  Index n = 0;
+  for (const SparseLowRankPart& part : sparse_parts) n += part.train.rows();
+  return n;
 }
 
 Index Model::feature_count() const {

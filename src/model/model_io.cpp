@@ -147,6 +147,22 @@ Model model_from_payload_v1(const char* payload, std::size_t size) {
       model.feature_parts.push_back(std::move(part));
     }
   }
+  if (doc.contains("sparse_parts")) {
+    for (const json& p : doc.at("sparse_parts")) {
+      const json& t = p.at("taper");
+      SparseLowRankPart part{Kernel(kernel_from_json(p.at("kernel"), model.dof)),
+                             p.at("joints").get<std::vector<int>>(),
+                             p.at("lambda").get<std::vector<double>>(),
+                             {t.at("radius").get<double>(), t.at("dimension").get<int>(), t.at("smoothness").get<int>()},
+                             read_array(table, p.at("centres"), arrays, arrays_size),
+                             read_array(table, p.at("centre_weights"), arrays, arrays_size),
+                             read_array(table, p.at("train"), arrays, arrays_size),
+                             read_array(table, p.at("alpha"), arrays, arrays_size),
+                             read_array(table, p.at("residual_basis"), arrays, arrays_size),
+                             {}, {}, {}};
+      model.sparse_parts.push_back(std::move(part));
+    }
+  }
   model.info_json = doc.value("info", json::object()).dump();
   model.finalize();
   return model;
@@ -194,6 +210,26 @@ void save_model(const std::string& path, const Model& model) {
                         {"weights", arrays.add(part.weights)}});
     }
     doc["feature_parts"] = fparts;
+  }
+  // Sparse + low-rank parts (format 1, optional key: absent in the other models).
+  if (!model.sparse_parts.empty()) {
+    json sparts = json::array();
+    for (const SparseLowRankPart& part : model.sparse_parts) {
+      sparts.push_back({{"kernel", kernel_to_json(part.kernel.params())},
+                        {"joints", part.joints},
+                        {"lambda", part.lambda},
+                        {"taper",
+                         {{"function", "wendland"},
+                          {"radius", part.taper.radius},
+                          {"dimension", part.taper.dimension},
+                          {"smoothness", part.taper.smoothness}}},
+                        {"centres", arrays.add(part.centres)},
+                        {"centre_weights", arrays.add(part.centre_weights)},
+                        {"train", arrays.add(part.train)},
+                        {"alpha", arrays.add(part.alpha)},
+                        {"residual_basis", arrays.add(part.residual_basis)}});
+    }
+    doc["sparse_parts"] = sparts;
   }
   doc["arrays"] = arrays.table;
   doc["info"] = json::parse(model.info_json.empty() ? "{}" : model.info_json);

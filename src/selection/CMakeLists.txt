@@ -1,1 +1,3 @@
 target_sources(dynkern PRIVATE cv.cpp folds.cpp invariance.cpp)
+# Sparse + low-rank cross-validation (docs/sparse-lowrank.md).
+target_sources(dynkern PRIVATE sparse_lowrank_cv.cpp)

@@ -1,1 +1,1 @@
-dynkern_test(test_model test_fit.cpp test_model_io.cpp test_lowrank_model.cpp)
+dynkern_test(test_model test_fit.cpp test_model_io.cpp test_lowrank_model.cpp test_sparse_lowrank_model.cpp)

@@ -11,6 +11,7 @@
 #include "dynkern/solvers/exact.hpp"
 #include "dynkern/solvers/nystrom.hpp"
 #include "dynkern/solvers/random_features.hpp"
+#include "dynkern/solvers/sparse_lowrank.hpp"
 
 namespace dynkern {
 
@@ -18,6 +19,8 @@ namespace dynkern {
 struct JointSpec {
   KernelParams kernel;
   double lambda = 1e-6;
+  /// Sparse + low-rank: this joint's taper radius r (0: `FitOptions::sparse.taper_radius`).
+  double taper_radius = 0.0;
 };
 
 /// The solver `fit_model` uses for every joint.
@@ -25,9 +28,10 @@ enum class SolverKind {
   Exact,           ///< exact KRR (solvers/exact.hpp), O(n²) memory
   Nystrom,         ///< Nyström KRR (solvers/nystrom.hpp): expansion over m centres
   RandomFeatures,  ///< random-feature ridge (solvers/random_features.hpp)
+  SparseLowRank,   ///< Nyström plus a tapered sparse residual (solvers/sparse_lowrank.hpp)
 };
 
-/// "exact", "nystrom" or "rff".
+/// "exact", "nystrom", "rff" or "sparse-lowrank".
 const char* to_string(SolverKind solver);
 /// Parses a solver name; throws `InvalidArgument` naming the accepted names.
 SolverKind parse_solver_kind(std::string_view name);
@@ -46,6 +50,7 @@ struct FitOptions {
   ExactOptions exact;
   NystromOptions nystrom;        ///< used when solver == Nystrom
   RandomFeatureOptions features; ///< used when solver == RandomFeatures
+  SparseLowRankOptions sparse;   ///< used when solver == SparseLowRank (per-joint radii: JointSpec)
 };
 
 /// Outcome of `fit_model`.
@@ -55,13 +60,16 @@ struct FitResult {
   Model model;          ///< finalized when successful
   /// Nyström: the largest jitter ε added to a K_mm over the parts (0 if none).
   double jitter = 0.0;
-  /// Nyström: centres of the first part; random features: its feature count.
+  /// Nyström, sparse + low-rank: centres of the first part; random features: its feature count.
   Index rank = 0;
+  /// Sparse + low-rank: what each part's fit did (nnz, fill, memory, times), in part order.
+  std::vector<SparseLowRankStats> sparse_stats;
 };
 
 /// KRR per joint (SPEC §3) on `train` (which must have torques) with the
 /// solver of `options.solver`; joints with equal kernel parameters share one
-/// part (one Gram matrix, centre set or feature map).
+/// part (one Gram matrix, centre set or feature map; sparse + low-rank: also
+/// an equal taper radius, one sparse pattern and symbolic analysis).
 /// Throws `InvalidArgument` for invalid options or data; numerical failure
 /// is a status.
 FitResult fit_model(const Dataset& train, const FitOptions& options);
