@@ -12,6 +12,7 @@
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
 #include "dynkern/selection/cv.hpp"
+#include "dynkern/selection/sparse_lowrank_cv.hpp"
 #include "progress.hpp"
 
 namespace dynkern::cli {
@@ -38,6 +39,12 @@ struct FitArgs {
   long pivot_pool = 20000;
   std::string pol_features = "auto";
   std::string formulation = "whitened";
+  // sparse + low-rank
+  double taper_radius = 0.0;
+  std::string taper_radius_grid;
+  int taper_smoothness = 1;
+  std::string sparse_factorization = "auto";
+  double max_factor_mib = 8192.0;
   // cross-validation
   int cv = 0;
   std::string sigma_grid, sigma_rbfs_grid, delta_grid, lambda_grid;
@@ -85,6 +92,84 @@ void print_cv_choice(const CvResult& r, const Dataset& train, KernelType type, b
   }
 }
 
+// The sparse + low-rank options of the command line (every check before any data is read).
+void set_sparse_options(const FitArgs& a, FitOptions& options) {
+  SparseLowRankOptions& o = options.sparse;
+  o.rank = a.rank;
+  o.centres = options.nystrom.centres;
+  o.tiles.tile_size = a.tile_size;
+  o.taper_smoothness = a.taper_smoothness;
+  o.factorization = parse_sparse_factorization(a.sparse_factorization);
+  require_non_negative("--max-factor-mib", a.max_factor_mib);
+  o.max_factor_bytes = a.max_factor_mib * 1024.0 * 1024.0;
+  if (a.taper_smoothness < 0 || a.taper_smoothness > 2) {
+    throw_invalid("--taper-smoothness", "0, 1 or 2", std::to_string(a.taper_smoothness));
+  }
+  if (a.cv == 0) {
+    if (!a.taper_radius_grid.empty()) throw InvalidArgument("--taper-radius-grid needs --cv K");
+    if (a.taper_radius == 0.0) throw InvalidArgument("--taper-radius is required with --solver sparse-lowrank (or cross-validate with --cv K)");
+    require_positive("--taper-radius", a.taper_radius);
+    o.taper_radius = a.taper_radius;
+  } else if (a.taper_radius != 0.0) {
+    if (!a.taper_radius_grid.empty()) throw InvalidArgument("--taper-radius and --taper-radius-grid both given: use one of them");
+    require_positive("--taper-radius", a.taper_radius);
+  }
+  o.validate();
+}
+
+// One line per fitted sparse + low-rank part: sizes, memory and time per phase.
+void print_sparse_stats(const FitResult& r) {
+  for (std::size_t p = 0; p < r.sparse_stats.size(); ++p) {
+    const SparseLowRankStats& s = r.sparse_stats[p];
+    const double mib = 1.0 / (1024.0 * 1024.0);
+    std::printf("sparse part %zu: n = %ld, m = %ld, nnz(S) = %ld (%.1f neighbours per sample, %s search), nnz(L) = %.0f "
+                "(fill %.2f, %s, %s ordering), %d factorization%s\n",
+                p + 1, static_cast<long>(s.samples), static_cast<long>(s.rank), static_cast<long>(s.nnz), s.neighbours,
+                s.neighbour_search.c_str(), s.factor_nnz, s.fill, s.supernodal ? "supernodal" : "simplicial",
+                s.ordering.c_str(), s.factorizations, s.factorizations == 1 ? "" : "s");
+    std::printf("  memory: U %.1f MiB, S %.1f MiB, CHOLMOD peak %.1f MiB\n", s.basis_bytes * mib, s.sparse_bytes * mib,
+                s.factor_bytes * mib);
+    std::printf("  time: centres %.3f s, basis %.3f s, neighbours %.3f s, assembly %.3f s, analysis %.3f s, "
+                "factorization %.3f s, solves %.3f s, total %.3f s\n",
+                s.centre_seconds, s.basis_seconds, s.neighbour_seconds, s.assembly_seconds, s.analysis_seconds,
+                s.factor_seconds, s.solve_seconds, s.total_seconds);
+  }
+}
+
+// fit --solver sparse-lowrank --cv K: the library's sparse + low-rank CV over
+// the sigma, lambda and taper-radius grids, then the refit per joint.
+FitResult run_sparse_lowrank_cv(const FitArgs& a, const CvOptions& cv, const FitOptions& options, const Dataset& train,
+                                bool auto_ignore) {
+  SparseLowRankCvOptions o;
+  o.kernel = cv.kernel;
+  o.ignore_q_options = cv.ignore_q_options;
+  o.grid = cv.grid;
+  o.folds = cv.folds;
+  o.seed = cv.seed;
+  if (!a.taper_radius_grid.empty()) o.taper_radii = parse_number_list("--taper-radius-grid", a.taper_radius_grid);
+  if (a.taper_radius != 0.0) o.taper_radii = {a.taper_radius};
+  for (double r : o.taper_radii) require_positive("--taper-radius-grid", r);
+  Progress progress("cv");
+  o.progress = [&](int done, int all) { progress.update(done, all); };
+  SparseLowRankCvResult r;
+  FitResult result = fit_model_sparse_lowrank_cv(train, o, options, &r);
+  progress.finish();
+  if (result.status != Status::Successful) return result;
+  std::printf("cross-validation: %zu candidates, %d folds; %d symbolic analyses, %d numeric factorizations, %d failed systems\n",
+              r.candidates.size(), o.folds, r.analyses, r.factorizations, r.failures);
+  const bool mkl = cv.kernel == KernelType::Mkl;
+  std::printf("%-6s %12s %s %12s %12s %16s%s\n", "joint", "sigma", mkl ? "  sigma_rbfs        delta" : "", "lambda",
+              "taper_radius", "validation_mse", auto_ignore ? "  ignore_q" : "");
+  for (int j = 0; j < train.dof; ++j) {
+    const SparseLowRankCvCandidate& c = r.candidates[static_cast<std::size_t>(r.best[static_cast<std::size_t>(j)])];
+    std::printf("%-6s %12.5g ", ("tau" + std::to_string(j + 1)).c_str(), c.kernel.sigma);
+    if (mkl) std::printf("%12.5g %12.5g ", c.kernel.sigma_rbfs, c.kernel.delta);
+    std::printf("%12.5g %12.5g %16.6e%s\n", c.lambda, c.taper_radius, c.mse[j],
+                auto_ignore ? ("  " + joint_list(c.kernel.ignore_q)).c_str() : "");
+  }
+  return result;
+}
+
 void run_fit(const FitArgs& a) {
   // Check every parameter before reading any data.
   KernelParams kp;
@@ -128,12 +213,17 @@ void run_fit(const FitArgs& a) {
   options.features.seed = a.seed;
   options.features.pol = parse_pol_features(a.pol_features);
   if (options.solver == SolverKind::Nystrom) options.nystrom.validate();
+  const bool sparse = options.solver == SolverKind::SparseLowRank;
+  if (sparse) set_sparse_options(a, options);
+  if (!sparse && (a.taper_radius != 0.0 || !a.taper_radius_grid.empty())) {
+    throw InvalidArgument("--taper-radius and --taper-radius-grid need --solver sparse-lowrank");
+  }
   if (options.solver == SolverKind::RandomFeatures) {
     std::string why;
     if (!options.features.is_valid(&why)) throw_invalid("--rank", "an even feature count >= 2 for --solver rff", std::to_string(a.rank));
   }
-  if (a.cv > 0 && options.solver != SolverKind::Exact) {
-    throw InvalidArgument("--cv works with --solver exact only (the low-rank solvers' CV is the library's nystrom_cv_errors / random_feature_cv_errors)");
+  if (a.cv > 0 && options.solver != SolverKind::Exact && !sparse) {
+    throw InvalidArgument("--cv works with --solver exact or sparse-lowrank (the other low-rank solvers' CV is the library's nystrom_cv_errors / random_feature_cv_errors)");
   }
   CvOptions cv;
   if (a.cv > 0) {
@@ -173,7 +263,9 @@ void run_fit(const FitArgs& a) {
   Stopwatch fit_clock;
   FitResult result;
   CvResult cv_result;
-  if (a.cv > 0) {
+  if (a.cv > 0 && sparse) {
+    result = run_sparse_lowrank_cv(a, cv, options, train, auto_ignore);
+  } else if (a.cv > 0) {
     Progress progress("cv");
     cv.progress = [&](int done, int all) { progress.update(done, all); };
     result = fit_model_cv(train, cv, options, &cv_result);
@@ -190,7 +282,11 @@ void run_fit(const FitArgs& a) {
   const double fit_seconds = fit_clock.seconds();
   save_model(a.model, result.model);
 
-  if (a.cv > 0) {
+  if (a.cv > 0 && sparse) {
+    std::printf("fit: %ld samples, N = %d, kernel %s, sparse + low-rank refit with the chosen parameters per joint, %ld %s centres%s%s\n",
+                static_cast<long>(train.size()), train.dof, to_string(kp.type), static_cast<long>(result.rank),
+                a.centres.c_str(), a.scale_inputs ? ", inputs scaled" : "", a.standardize_targets ? ", targets standardised" : "");
+  } else if (a.cv > 0) {
     print_cv_choice(cv_result, train, kp.type, auto_ignore);
     std::printf("fit: %ld samples, N = %d, kernel %s, exact KRR refit with the chosen parameters per joint%s%s\n",
                 static_cast<long>(train.size()), train.dof, to_string(kp.type), a.scale_inputs ? ", inputs scaled" : "",
@@ -200,15 +296,21 @@ void run_fit(const FitArgs& a) {
     if (options.solver == SolverKind::Nystrom) {
       solver = "Nystrom KRR, " + std::to_string(result.rank) + " " + a.centres + " centres (seed " + std::to_string(a.seed) +
                "), jitter " + short_number(result.jitter);
+    } else if (sparse) {
+      solver = "sparse + low-rank KRR, " + std::to_string(result.rank) + " " + a.centres + " centres (seed " +
+               std::to_string(a.seed) + "), taper radius " + short_number(a.taper_radius) + ", jitter " +
+               short_number(result.jitter);
     } else if (options.solver == SolverKind::RandomFeatures) {
       solver = "random features, D = " + std::to_string(result.rank) + " (seed " + std::to_string(a.seed) + ")";
     }
-    const std::string kernel = result.model.parts.empty() ? Kernel(result.model.feature_parts.front().map.kernel).describe()
-                                                          : result.model.parts.front().kernel.describe();
+    const std::string kernel = !result.model.parts.empty()        ? result.model.parts.front().kernel.describe()
+                               : !result.model.sparse_parts.empty() ? result.model.sparse_parts.front().kernel.describe()
+                                                                    : Kernel(result.model.feature_parts.front().map.kernel).describe();
     std::printf("fit: %ld samples, N = %d, kernel %s, %s, lambda %s%s%s\n", static_cast<long>(train.size()), train.dof,
                 kernel.c_str(), solver.c_str(), a.lambda.c_str(), a.scale_inputs ? ", inputs scaled" : "",
                 a.standardize_targets ? ", targets standardised" : "");
   }
+  print_sparse_stats(result);
   std::printf("time: read %.3f s, fit %.3f s, total %.3f s\n", read_seconds, fit_seconds, total.seconds());
   std::printf("model written to %s\n", a.model.c_str());
 }
@@ -233,9 +335,19 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--tile-size", args->tile_size, "kernel tile size")->capture_default_str();
   cmd->add_option("--cholesky", args->cholesky, "recursive | lapack | eigen")->capture_default_str();
-  cmd->add_option("--solver", args->solver, "exact | nystrom | rff (random features)")->capture_default_str();
-  cmd->add_option("--rank", args->rank, "nystrom: number of centres m; rff: feature count D (even)")->capture_default_str();
-  cmd->add_option("--centres", args->centres, "nystrom centre selection: uniform | leverage | pivoted")
+  cmd->add_option("--solver", args->solver, "exact | nystrom | rff (random features) | sparse-lowrank")->capture_default_str();
+  cmd->add_option("--rank", args->rank, "nystrom, sparse-lowrank: number of centres m; rff: feature count D (even)")->capture_default_str();
+  cmd->add_option("--taper-radius", args->taper_radius,
+                  "sparse-lowrank: support radius r of the Wendland taper, in the kernel's input map (see docs/sparse-lowrank.md)");
+  cmd->add_option("--taper-radius-grid", args->taper_radius_grid,
+                  "sparse-lowrank --cv: grid of taper radii (a,b,...); default: radii with about 16, 64, 256 neighbours per sample");
+  cmd->add_option("--taper-smoothness", args->taper_smoothness, "sparse-lowrank: Wendland smoothness k (0, 1, 2)")
+      ->capture_default_str();
+  cmd->add_option("--sparse-factorization", args->sparse_factorization,
+                  "sparse-lowrank: CHOLMOD factor: auto | simplicial | supernodal")->capture_default_str();
+  cmd->add_option("--max-factor-mib", args->max_factor_mib,
+                  "sparse-lowrank: refuse a sparse factor above this size (MiB, 0 = no limit)")->capture_default_str();
+  cmd->add_option("--centres", args->centres, "nystrom, sparse-lowrank centre selection: uniform | leverage | pivoted")
       ->capture_default_str();
   cmd->add_option("--pivot-pool", args->pivot_pool, "pivoted centres: candidate pool size (0 = all samples)")
       ->capture_default_str();

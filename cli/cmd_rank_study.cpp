@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -45,6 +46,8 @@ struct StudyArgs {
   unsigned long long seed = 0;
   long error_sample = 1000;
   std::string pol_features = "auto";
+  std::string taper_radius;  // sparse-lowrank: one radius (worker) or a list (study)
+  int taper_smoothness = 1;
   // study only
   std::string ranks;
   std::string solvers = "nystrom,rff";
@@ -76,6 +79,8 @@ void add_kernel_options(CLI::App* cmd, StudyArgs& a) {
   cmd->add_option("--error-sample", a.error_sample, "training points of the fixed kernel-error subsample")
       ->capture_default_str();
   cmd->add_option("--pol-features", a.pol_features, "rff with pol/mkl: auto | exact | random")->capture_default_str();
+  cmd->add_option("--taper-smoothness", a.taper_smoothness, "sparse-lowrank: Wendland smoothness k (0, 1, 2)")
+      ->capture_default_str();
 }
 
 FitOptions fit_options(const StudyArgs& a, int dof, const std::string& solver, const std::string& centre, long rank,
@@ -106,6 +111,14 @@ FitOptions fit_options(const StudyArgs& a, int dof, const std::string& solver, c
   o.features.features = rank;
   o.features.seed = seed;
   o.features.pol = parse_pol_features(a.pol_features);
+  o.sparse.rank = rank;
+  o.sparse.centres = o.nystrom.centres;
+  o.sparse.taper_smoothness = a.taper_smoothness;
+  if (o.solver == SolverKind::SparseLowRank) {
+    const std::vector<double> r = parse_number_list("--taper-radius", a.taper_radius);
+    if (r.size() != 1) throw_invalid("--taper-radius", "one radius per configuration", a.taper_radius);
+    o.sparse.taper_radius = r.front();
+  }
   return o;
 }
 
@@ -135,6 +148,9 @@ void run_worker(const StudyArgs& a) {
     kernel_error = nystrom_kernel_error(part.kernel, part.prepared, part.kernel.prepare(sample));
   } else if (o.solver == SolverKind::RandomFeatures) {
     kernel_error = feature_kernel_error(r.model.feature_parts.front().map, sample);
+  } else if (o.solver == SolverKind::SparseLowRank) {
+    const SparseLowRankPart& part = r.model.sparse_parts.front();
+    kernel_error = sparse_lowrank_kernel_error(part.kernel, part.prepared_centres, part.kernel.prepare(sample), part.taper);
   }
   std::printf("%.17g,%.17g,%.17g,%.17g\n", rms, kernel_error, fit_seconds, predict_us);
 }
@@ -142,6 +158,7 @@ void run_worker(const StudyArgs& a) {
 struct Row {
   std::string solver, centres;
   long rank = 0;
+  std::string radius;  // sparse-lowrank's taper radius ("" otherwise)
   int repeat = 0;
   std::string values;  // the worker's line
   long peak_rss_kib = 0;
@@ -150,9 +167,10 @@ struct Row {
 // Runs the worker for one configuration in a child process and reads its
 // peak resident set size from wait4's rusage.
 Row run_child(const std::vector<std::string>& common, const std::string& solver,
-              const std::string& centre, long rank, int repeat) {
+              const std::string& centre, long rank, int repeat, const std::string& radius = "") {
   std::vector<std::string> args = {"dynkern", "rank-study-run"};
   args.insert(args.end(), common.begin(), common.end());
+  if (!radius.empty()) args.insert(args.end(), {"--taper-radius", radius});
   for (const std::string& s : {std::string("--solver"), solver, std::string("--centre"), centre, std::string("--rank"),
                                std::to_string(rank), std::string("--repeat"), std::to_string(repeat)}) {
     args.push_back(s);
@@ -190,7 +208,7 @@ Row run_child(const std::vector<std::string>& common, const std::string& solver,
                              " failed (see the message above)");
   }
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
-  Row row{solver, centre, rank, repeat, text, usage.ru_maxrss};
+  Row row{solver, centre, rank, radius, repeat, text, usage.ru_maxrss};
   return row;
 }
 
@@ -209,6 +227,8 @@ for r in rows:
         exact = float(r["test_rms"])
         continue
     key = r["solver"] if r["centres"] == "none" else r["solver"] + " / " + r["centres"]
+    if r.get("taper_radius"):
+        key += " r=" + r["taper_radius"]
     groups[key][int(r["rank"])].append((float(r["test_rms"]), float(r["kernel_rel_error"])))
 fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
 for key in sorted(groups):
@@ -266,7 +286,9 @@ void run_study(const StudyArgs& a) {
   for (std::stringstream ss(a.solvers); ss.good();) {
     std::string s;
     std::getline(ss, s, ',');
-    if (s != "nystrom" && s != "rff") throw_invalid("--solvers", "a list of nystrom, rff", "'" + a.solvers + "'");
+    if (s != "nystrom" && s != "rff" && s != "sparse-lowrank") {
+      throw_invalid("--solvers", "a list of nystrom, rff, sparse-lowrank", "'" + a.solvers + "'");
+    }
     solvers.push_back(s);
   }
   for (std::stringstream ss(a.centres); ss.good();) {
@@ -274,6 +296,17 @@ void run_study(const StudyArgs& a) {
     std::getline(ss, s, ',');
     parse_centre_selection(s);
     centres.push_back(s);
+  }
+  std::vector<std::string> radii;
+  if (std::find(solvers.begin(), solvers.end(), "sparse-lowrank") != solvers.end()) {
+    if (a.taper_radius.empty()) throw InvalidArgument("--solvers sparse-lowrank needs --taper-radius r (or a list a,b,...)");
+    for (double r : parse_number_list("--taper-radius", a.taper_radius)) {
+      require_positive("--taper-radius", r);
+      radii.push_back(format_value(r));
+    }
+  }
+  if (a.taper_smoothness < 0 || a.taper_smoothness > 2) {
+    throw_invalid("--taper-smoothness", "0, 1 or 2", std::to_string(a.taper_smoothness));
   }
   std::filesystem::create_directories(a.out);
   const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
@@ -287,15 +320,16 @@ void run_study(const StudyArgs& a) {
                                      "--delta", format_value(a.delta), "--lambda", a.lambda,
                                      "--threads", std::to_string(a.threads), "--seed", std::to_string(a.seed),
                                      "--error-sample", std::to_string(a.error_sample),
-                                     "--pol-features", a.pol_features};
+                                     "--pol-features", a.pol_features,
+                                     "--taper-smoothness", std::to_string(a.taper_smoothness)};
   if (!a.ignore_q.empty()) common.insert(common.end(), {"--ignore-q", a.ignore_q});
   if (a.scale_inputs) common.push_back("--scale-inputs");
   if (a.standardize_targets) common.push_back("--standardize-targets");
 
   std::vector<Row> rows;
   auto report = [](const Row& r) {
-    std::printf("%-8s %-9s rank %6ld repeat %d: %s, peak %ld KiB\n", r.solver.c_str(), r.centres.c_str(), r.rank,
-                r.repeat, r.values.c_str(), r.peak_rss_kib);
+    std::printf("%-8s %-9s rank %6ld%s repeat %d: %s, peak %ld KiB\n", r.solver.c_str(), r.centres.c_str(), r.rank,
+                r.radius.empty() ? "" : (" r " + r.radius).c_str(), r.repeat, r.values.c_str(), r.peak_rss_kib);
     std::fflush(stdout);
   };
   if (train.size() <= a.exact_max) {
@@ -303,14 +337,17 @@ void run_study(const StudyArgs& a) {
     report(rows.back());
   }
   for (const std::string& solver : solvers) {
-    const std::vector<std::string> cs = solver == "nystrom" ? centres : std::vector<std::string>{"none"};
+    const std::vector<std::string> cs = solver == "rff" ? std::vector<std::string>{"none"} : centres;
+    const std::vector<std::string> rs = solver == "sparse-lowrank" ? radii : std::vector<std::string>{""};
     for (const std::string& c : cs) {
-      for (int rank : ranks) {
-        for (int rep = 0; rep < a.repeats; ++rep) {
-          long rk = rank;
-          if (solver == "rff" && rk % 2 != 0) ++rk;  // cos/sin pairs
-          rows.push_back(run_child(common, solver, c, rk, rep));
-          report(rows.back());
+      for (const std::string& radius : rs) {
+        for (int rank : ranks) {
+          for (int rep = 0; rep < a.repeats; ++rep) {
+            long rk = rank;
+            if (solver == "rff" && rk % 2 != 0) ++rk;  // cos/sin pairs
+            rows.push_back(run_child(common, solver, c, rk, rep, radius));
+            report(rows.back());
+          }
         }
       }
     }
@@ -318,10 +355,11 @@ void run_study(const StudyArgs& a) {
   const std::string csv = (std::filesystem::path(a.out) / "rank_study.csv").string();
   {
     AtomicOutputFile file(csv);
-    file.stream() << "solver,centres,rank,repeat,test_rms,kernel_rel_error,fit_seconds,predict_us_per_sample,peak_rss_kib\n";
+    file.stream() << "solver,centres,rank,repeat,test_rms,kernel_rel_error,fit_seconds,predict_us_per_sample,peak_rss_kib,"
+                     "taper_radius\n";
     for (const Row& r : rows) {
       file.stream() << r.solver << ',' << r.centres << ',' << r.rank << ',' << r.repeat << ',' << r.values << ','
-                    << r.peak_rss_kib << '\n';
+                    << r.peak_rss_kib << ',' << r.radius << '\n';
     }
     file.commit();
   }
@@ -340,11 +378,12 @@ void run_study(const StudyArgs& a) {
 void add_rank_study_command(CLI::App& app) {
   auto args = std::make_shared<StudyArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "rank-study", "Accuracy, kernel error, time and memory of the Nystrom and random-feature solvers against rank");
+      "rank-study", "Accuracy, kernel error, time and memory of the Nystrom, random-feature and sparse + low-rank solvers against rank");
   add_kernel_options(cmd, *args);
   cmd->add_option("--ranks", args->ranks, "ranks to study, e.g. 50,100,200 (rff: feature counts)")->required();
-  cmd->add_option("--solvers", args->solvers, "comma list of nystrom, rff")->capture_default_str();
-  cmd->add_option("--centres", args->centres, "comma list of uniform, leverage, pivoted (nystrom)")
+  cmd->add_option("--solvers", args->solvers, "comma list of nystrom, rff, sparse-lowrank")->capture_default_str();
+  cmd->add_option("--taper-radius", args->taper_radius, "sparse-lowrank: taper radius, or a list a,b,... (one configuration each)");
+  cmd->add_option("--centres", args->centres, "comma list of uniform, leverage, pivoted (nystrom, sparse-lowrank)")
       ->capture_default_str();
   cmd->add_option("--repeats", args->repeats, "repeats per configuration (seeds seed .. seed + r - 1)")
       ->capture_default_str();
@@ -363,6 +402,7 @@ void add_rank_study_command(CLI::App& app) {
   worker->add_option("--centre", wargs->centre)->required();
   worker->add_option("--rank", wargs->rank)->required();
   worker->add_option("--repeat", wargs->repeat)->required();
+  worker->add_option("--taper-radius", wargs->taper_radius);
   worker->callback([wargs] { run_worker(*wargs); });
 }
 

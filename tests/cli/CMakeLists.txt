@@ -1,5 +1,5 @@
 if(TARGET dynkern_cli)
-  dynkern_test(test_cli test_cli.cpp test_lowrank_cli.cpp)
+  dynkern_test(test_cli test_cli.cpp test_lowrank_cli.cpp test_sparse_lowrank_cli.cpp)
   add_dependencies(test_cli dynkern_cli)
   dynkern_test(test_cli_simulate test_simulate.cpp)
   add_dependencies(test_cli_simulate dynkern_cli)

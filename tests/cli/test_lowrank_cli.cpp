@@ -92,13 +92,16 @@ TEST(LowrankCli, RankStudyWritesOneRowPerConfiguration) {
   std::istringstream in(testing::read_text(dir.file("study/rank_study.csv")));
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "solver,centres,rank,repeat,test_rms,kernel_rel_error,fit_seconds,predict_us_per_sample,peak_rss_kib");
+  EXPECT_EQ(line,
+            "solver,centres,rank,repeat,test_rms,kernel_rel_error,fit_seconds,predict_us_per_sample,peak_rss_kib,"
+            "taper_radius");
   std::vector<std::vector<std::string>> rows;
   while (std::getline(in, line)) {
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    ASSERT_EQ(f.size(), 9u) << line;
+    if (!line.empty() && line.back() == ',') f.emplace_back();  // the empty taper_radius of these solvers
+    ASSERT_EQ(f.size(), 10u) << line;
     rows.push_back(f);
   }
   ASSERT_EQ(rows.size(), 1u + (2 + 1) * 3 * 2);  // exact + (2 centre rules + rff) × 3 ranks × 2 repeats
