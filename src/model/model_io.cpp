@@ -147,6 +147,8 @@ Model model_from_payload_v1(const char* payload, std::size_t size) {
       model.feature_parts.push_back(std::move(part));
     }
   }
+  // Sparse + low-rank parts (optional key, written only by --solver sparse-lowrank;
+  // docs/sparse-lowrank.md): arrays centres, centre_weights, train, alpha, residual_basis.
   if (doc.contains("sparse_parts")) {
     for (const json& p : doc.at("sparse_parts")) {
       const json& t = p.at("taper");

@@ -65,8 +65,7 @@ struct Candidates {
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Adaptor<double, RowMajorPoints, double, std::uint32_t>,
                                                  RowMajorPoints, -1, std::uint32_t>;
 
-// Leaf size of the tree (16 beat 64 below 100 neighbours per point on the
-// 7-DOF trajectory data; docs/sparse-lowrank.md).
+// Leaf size of the tree (nanoflann's suggested range is 10–50).
 constexpr std::size_t kLeafSize = 16;
 
 // The tree's squared distances and the scan's ‖a‖² + ‖b‖² − 2aᵀb differ from
@@ -81,9 +80,11 @@ constexpr Index kScanBlock = 1024;
 constexpr Index kScanQueryChunk = 128;
 // Columns per parallel task of the tree's `pairs`.
 constexpr Index kTreeColumnChunk = 256;
-// Tree reads per scan read beyond which the scan is cheaper (measured on the
-// 7-DOF data: a tree read costs about 16 scan reads, docs/sparse-lowrank.md);
-// the triangle of `pairs` scans half the points per query.
+// Tree reads per scan read beyond which the scan is cheaper: a scan read is
+// part of a dense matrix product, a tree read a scattered access, so one tree
+// read is taken to cost about 16 scan reads (a rough figure, not tuned;
+// BM_Sparse_Pairs times both strategies); the triangle of `pairs` scans half
+// the points per query.
 constexpr double kQueryScanRatio = 16.0;
 constexpr double kPairScanRatio = 32.0;
 

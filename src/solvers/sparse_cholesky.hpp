@@ -11,7 +11,7 @@
 // with OpenBLAS at one thread (restored afterwards); multi-column solves are
 // split into fixed blocks of columns solved in parallel by OpenMP threads, each
 // with its own CHOLMOD workspace. Results are bitwise identical at every
-// thread count. docs/sparse-lowrank.md measures the cost.
+// thread count. docs/sparse-lowrank.md ("Numerics") discusses the cost.
 
 #include <cstdint>
 #include <memory>

@@ -102,7 +102,7 @@ Status neighbour_pattern(const PointSet& train, const RadiusNeighbours& index, d
     *message = "the taper radius " + format_value(radius) + " leaves about " + format_value(std::round(mean_found)) +
                " neighbours per sample: its Cholesky factor would need at least " +
                format_value(std::round(8.0 * estimate / (1 << 20))) + " MiB, above the limit of " + format_value(options.max_factor_bytes / (1 << 20)) +
-               " MiB: reduce the taper radius (or raise max_factor_bytes)";
+               " MiB: reduce the taper radius (or raise the limit: max_factor_bytes, dynkern fit --max-factor-mib)";
     return Status::NumericalIssue;
   }
   RadiusPairs pairs = index.pairs(radius, scan ? NeighbourStrategy::Scan : NeighbourStrategy::Tree);
@@ -186,7 +186,7 @@ Status analyse(detail::SparseCholesky& chol, const SparseSymmetric& s, const Spa
       *message = "the Cholesky factor of the sparse residual would need " + format_value(bytes / (1 << 20)) +
                  " MiB (nnz(S) = " + std::to_string(s.nnz()) + ", nnz(L) = " + format_value(chol.factor_nnz()) +
                  "), above the limit of " + format_value(options.max_factor_bytes / (1 << 20)) +
-                 " MiB: reduce the taper radius (or raise max_factor_bytes)";
+                 " MiB: reduce the taper radius (or raise the limit: max_factor_bytes, dynkern fit --max-factor-mib)";
     }
     return Status::NumericalIssue;
   }

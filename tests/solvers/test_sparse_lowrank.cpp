@@ -438,6 +438,28 @@ TEST(SparseLowRank, BitwiseEqualAtOneAndTwoThreadsAndChoosesCentres) {
   EXPECT_GT(fits[0].stats.factor_bytes, 0.0);
 }
 
+TEST(SparseLowRank, DefaultRadiiGiveAboutTheRequestedNeighbourCounts) {
+  const Index n = 2000;
+  const RbfsKernel kernel(3, 2.0);
+  const PointSet p = kernel.prepare(random_inputs(n, 3, 181));
+  const std::vector<double> radii = taper_radii_for_neighbours(p, {16.0, 64.0, 256.0});
+  ASSERT_EQ(radii.size(), 3u);
+  EXPECT_LT(radii[0], radii[1]);
+  EXPECT_LT(radii[1], radii[2]);
+  for (std::size_t c = 0; c < 3; ++c) {
+    // Mean count of points within the radius (itself included), by brute force over all pairs.
+    double count = 0;
+    for (Index i = 0; i < n; ++i) {
+      for (Index j = 0; j < n; ++j) count += (p.features.row(i) - p.features.row(j)).norm() < radii[c] ? 1 : 0;
+    }
+    count /= static_cast<double>(n);
+    const double want = 16.0 * std::pow(4.0, static_cast<double>(c));
+    EXPECT_GT(count, 0.7 * want) << want;  // a 256-point subsample estimate
+    EXPECT_LT(count, 1.3 * want) << want;
+  }
+  EXPECT_THROW(taper_radii_for_neighbours(p, {0.5}), std::invalid_argument);
+}
+
 TEST(SparseLowRank, InvalidInputThrowsAndOversizedFactorIsAStatus) {
   const int N = 2;
   const Matrix X = random_inputs(100, N, 171);

@@ -12,8 +12,9 @@
 /// 21–28 dimensions, larger radii). Both only propose candidates: membership
 /// is decided by dynkern's own `squared_distance`, so the sets do not depend
 /// on the strategy, the thread count or the tree, and j is a neighbour of i
-/// exactly when i is one of j. docs/sparse-lowrank.md measures both and a cell
-/// grid (which needs 3^d cells per query in d dimensions and was not kept).
+/// exactly when i is one of j. bench/bench_sparse.cpp (BM_Sparse_Pairs) times
+/// both; a cell grid was not built: it visits 3^d cells per query, hopeless
+/// for the d = 21–28 dimensions of the 7-DOF input maps.
 
 #include <cstdint>
 #include <memory>
@@ -81,7 +82,7 @@ class RadiusNeighbours {
   /// The cost estimate behind `Auto`: runs the tree on up to 64 evenly spaced
   /// rows of `queries`, counts the point coordinates it reads, and returns
   /// true when a scan of all n points per query would read fewer than
-  /// `ratio` times as many (measured crossover: docs/sparse-lowrank.md).
+  /// `ratio` times as many (the ratios used: src/solvers/neighbours.cpp).
   /// `mean_found` (optional) receives the mean number of neighbours of those
   /// rows. Deterministic (counts, not times).
   bool scan_is_cheaper(const PointSet& queries, double radius, double ratio, double* mean_found = nullptr) const;
