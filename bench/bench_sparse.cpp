@@ -132,7 +132,7 @@ void BM_Sparse_Factorize(benchmark::State& state) {
   state.counters["supernodal"] = f.chol->supernodal() ? 1 : 0;
 }
 BENCHMARK(BM_Sparse_Factorize)
-    ->Args({20000, 5})->Args({20000, 10})->Args({50000, 5})
+    ->Args({20000, 5})->Args({20000, 10})->Args({20000, 27})->Args({50000, 5})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Symbolic analysis (ordering, elimination tree, column counts).
@@ -143,7 +143,7 @@ void BM_Sparse_Analyse(benchmark::State& state) {
     benchmark::DoNotOptimize(c.analyse(f.s, SparseFactorization::Auto, nullptr, nullptr));
   }
 }
-BENCHMARK(BM_Sparse_Analyse)->Args({20000, 5})->Args({20000, 10})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Sparse_Analyse)->Args({20000, 5})->Args({20000, 10})->Args({20000, 27})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Solves with the factor: range(2) right-hand sides (7 = one per joint,
 // 208 = the Woodbury basis of m = 200 plus 7 targets, blocks of 16).
@@ -161,7 +161,7 @@ void BM_Sparse_Solve(benchmark::State& state) {
   state.counters["GFLOP/s"] = benchmark::Counter(4.0 * f.chol->factor_nnz() * static_cast<double>(k * state.iterations()),
                                                  benchmark::Counter::kIsRate, benchmark::Counter::kIs1000);
 }
-BENCHMARK(BM_Sparse_Solve)->Args({20000, 5, 7})->Args({20000, 5, 208})->Args({20000, 10, 7})
+BENCHMARK(BM_Sparse_Solve)->Args({20000, 5, 7})->Args({20000, 5, 208})->Args({20000, 10, 7})->Args({20000, 27, 7})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The whole fit: centres, U, neighbours, S, analysis, factorization, Woodbury.
