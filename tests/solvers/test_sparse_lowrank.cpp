@@ -407,6 +407,33 @@ TEST(SparseLowRank, CrossValidationEqualsDenseRefitsPerFold) {
   }
 }
 
+TEST(SparseLowRank, CrossValidationErrorsAreBitwiseEqualAtOneAndTwoThreads) {
+  const int N = 3;
+  const Index n = 1200;
+  const Matrix X = random_inputs(n, N, 191);
+  const Matrix Y = smooth_targets(X, N);
+  const RbfsKernel kernel(N, 4.0);
+  const PointSet train = kernel.prepare(X);
+  std::vector<int> folds(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) folds[static_cast<std::size_t>(i)] = static_cast<int>((i * 5) % 4);
+  SparseLowRankOptions opt;
+  opt.rank = 50;
+  std::vector<SparseLowRankCvErrors> runs;
+  for (int threads : {1, 2}) {
+    set_num_threads(threads);
+    runs.push_back(sparse_lowrank_cv_errors(kernel, train, Y, folds, {1e-3, 1e-1}, {1.5, 2.5}, opt));
+    ASSERT_EQ(runs.back().status, Status::Successful) << runs.back().message;
+  }
+  set_num_threads(0);
+  EXPECT_EQ(runs[0].centres, runs[1].centres);
+  EXPECT_EQ(runs[0].analyses, 2 * (1 + 4));
+  for (std::size_t r = 0; r < 2; ++r) {
+    EXPECT_TRUE(runs[0].mean_mse[r] == runs[1].mean_mse[r]) << r;
+    EXPECT_GT(runs[0].stats[r].nnz, n);
+  }
+  EXPECT_LT(runs[0].stats[0].nnz, runs[0].stats[1].nnz);
+}
+
 TEST(SparseLowRank, BitwiseEqualAtOneAndTwoThreadsAndChoosesCentres) {
   const int N = 3;
   const Index n = 1500;
