@@ -46,8 +46,11 @@ endif()
 add_library(dynkern)
 add_library(dynkern::dynkern ALIAS dynkern)
 target_compile_features(dynkern PUBLIC cxx_std_20)
+# <dynkern/version.hpp> is generated from the project version.
+configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/dynkern/version.hpp @ONLY)
 target_include_directories(dynkern
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The library may be compiled with wider vectors than its users: one Eigen
@@ -85,6 +88,7 @@ install(TARGETS dynkern EXPORT dynkernTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/dynkern DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/dynkern/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dynkern)
 install(EXPORT dynkernTargets NAMESPACE dynkern:: FILE dynkernTargets.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dynkern)
 configure_package_config_file(cmake/dynkernConfig.cmake.in

@@ -27,6 +27,7 @@ const char* to_string(Status status) {
     case Status::NotPositiveDefinite: return "not positive definite";
     case Status::NotConverging: return "not converging";
     case Status::NumericalIssue: return "numerical issue";
+    case Status::InvalidInput: return "invalid input";
   }
   return "unknown status";
 }

@@ -1,5 +1,5 @@
 target_sources(dynkern PRIVATE cholesky.cpp exact.cpp lambda_path.cpp products.cpp)
 # Low-rank solvers (Nyström, random features, centre selection).
 target_sources(dynkern PRIVATE lowrank_detail.cpp centres.cpp nystrom.cpp)
-target_sources(dynkern PRIVATE random_features.cpp)
+target_sources(dynkern PRIVATE random_features.cpp feature_row.cpp)
 # The random features' cos/sin use xsimd, found in src/kernels/CMakeLists.txt.

@@ -1,1 +1,4 @@
 dynkern_test(test_model test_fit.cpp test_model_io.cpp test_lowrank_model.cpp)
+# Its own binary: it replaces operator new, malloc, pthread_mutex_lock and
+# GOMP_parallel with counting versions (the real-time checks).
+dynkern_test(test_predictor test_predictor.cpp)

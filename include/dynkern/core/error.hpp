@@ -50,6 +50,7 @@ enum class Status {
   NotPositiveDefinite,  ///< a Cholesky factorization met a non-positive pivot
   NotConverging,        ///< an iterative method did not reach its tolerance
   NumericalIssue,       ///< NaN/Inf or another breakdown
+  InvalidInput,         ///< a `noexcept` call's input was unusable (wrong size, NaN or Inf): nothing computed
 };
 
 /// A short English name of a status ("not positive definite").

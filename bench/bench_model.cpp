@@ -1,0 +1,274 @@
+// Real-time prediction: the latency of `Predictor::predict` (one sample, all
+// N = 7 joints, one thread) for exact models of n = 5000 centres (each
+// kernel), Nyström models of m = 1000 centres and a random-feature model,
+// next to references measured in the same run: the batch path
+// `Model::predict` on one row, and a naive scalar loop over the centres.
+// Results and commands: docs/performance.md, "Real-time prediction".
+//
+// The models are built directly (random centres and coefficients): the
+// latency depends only on the sizes, not on the fitted values.
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "dynkern/core/threads.hpp"
+#include "dynkern/model/model.hpp"
+#include "dynkern/model/predictor.hpp"
+#include "dynkern/solvers/random_features.hpp"
+
+namespace {
+
+using dynkern::Index;
+using dynkern::KernelParams;
+using dynkern::KernelType;
+using dynkern::Matrix;
+using dynkern::Model;
+
+constexpr int kDof = 7;
+
+// splitmix64 → uniform doubles: fixed data on every platform.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : s_(seed) {}
+  double uniform(double lo, double hi) {
+    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return lo + (hi - lo) * static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
+
+ private:
+  std::uint64_t s_;
+};
+
+// n robot states (q ∈ [−π, π], q̇ ∈ [−2, 2], q̈ ∈ [−4, 4]).
+Matrix states(Index n, std::uint64_t seed) {
+  Rng rng(seed);
+  Matrix X(n, 3 * kDof);
+  for (Index i = 0; i < n; ++i) {
+    for (int j = 0; j < kDof; ++j) {
+      X(i, j) = rng.uniform(-M_PI, M_PI);
+      X(i, kDof + j) = rng.uniform(-2.0, 2.0);
+      X(i, 2 * kDof + j) = rng.uniform(-4.0, 4.0);
+    }
+  }
+  return X;
+}
+
+const char* kNames[] = {"pol", "rbf", "rbfs", "mkl"};
+
+KernelParams params(int which) {
+  KernelParams p;
+  p.type = static_cast<KernelType>(which);
+  p.dof = kDof;
+  p.sigma = which == 0 || which == 3 ? 1.0 : 3.0;
+  p.sigma_rbfs = 3.0;
+  p.delta = 0.5;
+  p.trace_scale = 0.02;
+  return p;
+}
+
+// One expansion part over m centres predicting all 7 joints (one kernel
+// shared by the joints), with input and target scaling — an exact model of
+// n = m training samples, or a Nyström model of m centres.
+Model expansion_model(int which, Index m) {
+  Model model;
+  model.dof = kDof;
+  model.parts.push_back({dynkern::Kernel(params(which)), {0, 1, 2, 3, 4, 5, 6}, std::vector<double>(kDof, 1e-6),
+                         states(m, 1), states(m, 2).leftCols(kDof), {}});
+  model.input.divisor = dynkern::Vector::Constant(3 * kDof, 1.5);
+  model.target.offset = dynkern::Vector::Constant(kDof, 0.1);
+  model.target.scale = dynkern::Vector::Constant(kDof, 2.0);
+  model.finalize();
+  return model;
+}
+
+void set_counters(benchmark::State& state, double centres) {
+  state.counters["centres/s"] = benchmark::Counter(centres, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// ---- the real-time predictor ---------------------------------------------------
+
+void predict_loop(benchmark::State& state, const Model& model) {
+  dynkern::set_num_threads(1);
+  dynkern::Predictor predictor(model);
+  const Matrix samples = states(64, 9);
+  std::vector<double> x(3 * kDof);
+  std::vector<double> tau(kDof);
+  Index i = 0;
+  for (auto _ : state) {
+    for (int c = 0; c < 3 * kDof; ++c) x[static_cast<std::size_t>(c)] = samples(i, c);
+    i = (i + 1) % samples.rows();
+    const dynkern::Status s = predictor.predict(x.data(), tau.data());
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(tau.data());
+    benchmark::ClobberMemory();
+  }
+  dynkern::set_num_threads(0);
+}
+
+// Exact model, n = 5000 centres, each kernel.
+void BM_Model_PredictOne(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const Index m = state.range(1);
+  const Model model = expansion_model(which, m);
+  predict_loop(state, model);
+  state.SetLabel(kNames[which]);
+  set_counters(state, static_cast<double>(m));
+}
+BENCHMARK(BM_Model_PredictOne)
+    ->ArgNames({"kernel", "m"})
+    ->ArgsProduct({{0, 1, 2, 3}, {5000, 1000, 256, 32}})
+    ->Unit(benchmark::kMicrosecond);
+
+// Seven parts of 5000 centres each: an exact model whose joints chose their
+// own kernel parameters in cross-validation (one expansion per joint).
+void BM_Model_PredictOnePerJointKernels(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const Index m = 5000;
+  Model model;
+  model.dof = kDof;
+  const Matrix centres = states(m, 1);
+  for (int j = 0; j < kDof; ++j) {
+    KernelParams p = params(which);
+    p.sigma *= 1.0 + 0.1 * j;
+    model.parts.push_back({dynkern::Kernel(p), {j}, {1e-6}, centres, states(m, 2 + j).leftCols(1), {}});
+  }
+  model.finalize();
+  predict_loop(state, model);
+  state.SetLabel(kNames[which]);
+  set_counters(state, static_cast<double>(m * kDof));
+}
+BENCHMARK(BM_Model_PredictOnePerJointKernels)->ArgNames({"kernel"})->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
+
+// Random features: D features (rbfs, or mkl with random pol features).
+void BM_Model_PredictOneFeatures(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const Index D = state.range(1);
+  dynkern::RandomFeatureOptions o;
+  o.features = D;
+  o.pol = dynkern::PolFeatures::Random;
+  Model model;
+  model.dof = kDof;
+  dynkern::FeaturePart part;
+  part.map = dynkern::make_feature_map(dynkern::Kernel(params(which)), states(500, 3), o);
+  part.joints = {0, 1, 2, 3, 4, 5, 6};
+  part.lambda.assign(kDof, 1e-6);
+  part.weights = states(part.map.dimension(), 4).leftCols(kDof);
+  model.feature_parts.push_back(part);
+  model.finalize();
+  predict_loop(state, model);
+  state.SetLabel(kNames[which]);
+  state.counters["features/s"] = benchmark::Counter(static_cast<double>(D), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Model_PredictOneFeatures)->ArgNames({"kernel", "D"})->ArgsProduct({{2, 3}, {1000}})->Unit(benchmark::kMicrosecond);
+
+// ---- references -------------------------------------------------------------------
+
+// The batch path on one row: Model::predict (prepare, gram_times, allocation
+// of its temporaries), the same model and thread count.
+void BM_Model_RefBatchPredictOne(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const Index m = state.range(1);
+  const Model model = expansion_model(which, m);
+  dynkern::set_num_threads(1);
+  const Matrix samples = states(64, 9);
+  Index i = 0;
+  for (auto _ : state) {
+    const Matrix tau = model.predict(samples.row(i));
+    i = (i + 1) % samples.rows();
+    benchmark::DoNotOptimize(tau.data());
+  }
+  dynkern::set_num_threads(0);
+  state.SetLabel(kNames[which]);
+  set_counters(state, static_cast<double>(m));
+}
+BENCHMARK(BM_Model_RefBatchPredictOne)
+    ->ArgNames({"kernel", "m"})
+    ->ArgsProduct({{0, 1, 2, 3}, {5000, 1000}})
+    ->Unit(benchmark::kMicrosecond);
+
+// A naive scalar loop: for each centre, the kernel from SPEC §2 on the raw
+// inputs (std::cos, std::exp per entry), then the 7 coefficient products.
+double naive_kernel(int which, const double* x, const double* c, double sigma) {
+  const int N = kDof;
+  auto pol = [&] {
+    double prod = 1.0;
+    for (int i = 0; i < N; ++i) prod *= (std::cos(x[i] - c[i]) + sigma) / (1.0 + sigma);
+    const double ks = prod - std::pow(sigma / (1.0 + sigma), N) + 1.0;
+    double vel = 0.0;
+    double acc = 0.0;
+    for (int i = 0; i < N; ++i) {
+      vel += x[N + i] * c[N + i];
+      acc += x[2 * N + i] * c[2 * N + i];
+    }
+    return (acc / N + (vel / N) * (vel / N)) * ks * ks + ks - 1.0;
+  };
+  auto rbfs = [&](double s) {
+    double d2 = 0.0;
+    for (int i = 0; i < N; ++i) {
+      const double dc = std::cos(x[i]) - std::cos(c[i]);
+      const double ds = std::sin(x[i]) - std::sin(c[i]);
+      d2 += dc * dc + ds * ds;
+    }
+    for (int i = N; i < 3 * N; ++i) d2 += (x[i] - c[i]) * (x[i] - c[i]);
+    return std::exp(-d2 / (2.0 * s));
+  };
+  switch (which) {
+    case 0: return pol();
+    case 1: {
+      double d2 = 0.0;
+      for (int i = 0; i < 3 * N; ++i) d2 += (x[i] - c[i]) * (x[i] - c[i]);
+      return std::exp(-d2 / (2.0 * sigma));
+    }
+    case 2: return rbfs(sigma);
+    default: return 0.5 * 0.02 * pol() + 0.5 * rbfs(3.0);
+  }
+}
+
+void BM_Model_RefNaiveLoop(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const Index m = state.range(1);
+  const Matrix centres_cm = states(m, 1);
+  // Row-major centres: one centre's 21 values contiguous.
+  std::vector<double> centres(static_cast<std::size_t>(m * 3 * kDof));
+  for (Index j = 0; j < m; ++j) {
+    for (int c = 0; c < 3 * kDof; ++c) centres[static_cast<std::size_t>(j * 3 * kDof + c)] = centres_cm(j, c);
+  }
+  const Matrix alpha = states(m, 2).leftCols(kDof);
+  std::vector<double> alpha_rm(static_cast<std::size_t>(m * kDof));
+  for (Index j = 0; j < m; ++j) {
+    for (int c = 0; c < kDof; ++c) alpha_rm[static_cast<std::size_t>(j * kDof + c)] = alpha(j, c);
+  }
+  const double sigma = params(which).sigma;
+  const Matrix samples = states(64, 9);
+  std::vector<double> x(3 * kDof);
+  double tau[kDof];
+  Index i = 0;
+  for (auto _ : state) {
+    for (int c = 0; c < 3 * kDof; ++c) x[static_cast<std::size_t>(c)] = samples(i, c) / 1.5;
+    i = (i + 1) % samples.rows();
+    for (double& t : tau) t = 0.0;
+    for (Index j = 0; j < m; ++j) {
+      const double k = naive_kernel(which, x.data(), centres.data() + j * 3 * kDof, sigma);
+      for (int c = 0; c < kDof; ++c) tau[c] += alpha_rm[static_cast<std::size_t>(j * kDof + c)] * k;
+    }
+    for (double& t : tau) t = 0.1 + 2.0 * t;
+    benchmark::DoNotOptimize(tau);
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(kNames[which]);
+  set_counters(state, static_cast<double>(m));
+}
+BENCHMARK(BM_Model_RefNaiveLoop)
+    ->ArgNames({"kernel", "m"})
+    ->ArgsProduct({{0, 1, 2, 3}, {5000, 1000}})
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,62 @@
+#pragma once
+/// \file
+/// The umbrella header: the whole public API of dynkern in one include.
+///
+///     #include <dynkern/dynkern.hpp>
+///
+/// and link `dynkern::dynkern` (CMake: `find_package(dynkern REQUIRED)`).
+/// docs/api.md describes the API area by area. Including the individual
+/// headers instead (e.g. <dynkern/model/predictor.hpp>) compiles faster.
+
+#include "dynkern/version.hpp"
+
+// core: errors and Status, Eigen aliases, random numbers, threads, metrics
+#include "dynkern/core/error.hpp"
+#include "dynkern/core/metrics.hpp"
+#include "dynkern/core/random.hpp"
+#include "dynkern/core/threads.hpp"
+#include "dynkern/core/types.hpp"
+
+// io: data-set CSV files, atomic file output
+#include "dynkern/io/atomic_file.hpp"
+#include "dynkern/io/csv.hpp"
+
+// kernels and the tile engine
+#include "dynkern/kernels/kernel.hpp"
+#include "dynkern/kernels/mkl.hpp"
+#include "dynkern/kernels/point_set.hpp"
+#include "dynkern/kernels/pol.hpp"
+#include "dynkern/kernels/rbf.hpp"
+#include "dynkern/tiles/gram.hpp"
+
+// solvers
+#include "dynkern/solvers/centres.hpp"
+#include "dynkern/solvers/cholesky.hpp"
+#include "dynkern/solvers/exact.hpp"
+#include "dynkern/solvers/lambda_path.hpp"
+#include "dynkern/solvers/nystrom.hpp"
+#include "dynkern/solvers/random_features.hpp"
+
+// model selection
+#include "dynkern/selection/cv.hpp"
+#include "dynkern/selection/folds.hpp"
+#include "dynkern/selection/invariance.hpp"
+
+// models: fitting, files, real-time prediction
+#include "dynkern/model/fit.hpp"
+#include "dynkern/model/model.hpp"
+#include "dynkern/model/model_io.hpp"
+#include "dynkern/model/predictor.hpp"
+#include "dynkern/model/scaling.hpp"
+
+// the robot simulator
+#include "dynkern/robot/dataset.hpp"
+#include "dynkern/robot/random_robot.hpp"
+#include "dynkern/robot/range.hpp"
+#include "dynkern/robot/rnea.hpp"
+#include "dynkern/robot/robot.hpp"
+#include "dynkern/robot/robot_json.hpp"
+#include "dynkern/robot/sampling.hpp"
+
+// the paper's experiment
+#include "dynkern/experiment/experiment.hpp"
