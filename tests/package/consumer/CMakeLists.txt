@@ -1,0 +1,9 @@
+# A project outside dynkern's tree that uses the installed package
+# (tests/package: built and run against a temporary install prefix).
+cmake_minimum_required(VERSION 3.20)
+project(dynkern_consumer LANGUAGES CXX)
+find_package(dynkern 0.1 REQUIRED)
+add_executable(dynkern_consumer main.cpp)
+# Compiled without -march=native: the library's public EIGEN_MAX_ALIGN_BYTES
+# keeps Eigen objects interchangeable across the boundary.
+target_link_libraries(dynkern_consumer PRIVATE dynkern::dynkern)
