@@ -127,7 +127,11 @@ std::vector<std::string> dataset_header(int dof, bool with_tau) {
 
 Dataset read_dataset_csv(const std::string& path, TauColumns tau_mode) {
   MappedFile file(path);
-  std::string_view text = file.view();
+  return parse_dataset_csv(file.view(), path, tau_mode);
+}
+
+Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauColumns tau_mode) {
+  const std::string path(source);
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte-order mark
   if (is_blank(text)) throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN])");
 
@@ -174,6 +178,27 @@ Dataset read_dataset_csv(const std::string& path, TauColumns tau_mode) {
     if (kind == Kind::Q) dof = std::max(dof, index);
   }
   if (dof == 0) throw DataError(path + ":1: no joint-position columns q1..qN in the header");
+  // Every q, qd and qdd column must be present, so a q index beyond a third
+  // of the columns means some are missing: name the first missing one
+  // without sizing anything by N (the index may be huge).
+  if (static_cast<std::size_t>(dof) > columns.size() / 3) {
+    for (const Kind k : {Kind::Q, Kind::Qd, Kind::Qdd}) {
+      std::vector<int> present;
+      for (const auto& [kind, index] : columns) {
+        if (kind == k) present.push_back(index);
+      }
+      std::sort(present.begin(), present.end());
+      int expected = 1;
+      for (const int index : present) {
+        if (index == expected) ++expected;
+        if (index > expected) break;
+      }
+      if (expected <= dof) {
+        throw DataError(path + ":1: missing column '" + kind_prefix(k) + std::to_string(expected) +
+                        "' (N = " + std::to_string(dof) + " from the q columns)");
+      }
+    }
+  }
   // slot[kind][index-1] = column number
   std::vector<std::vector<int>> slot(4, std::vector<int>(static_cast<std::size_t>(dof), -1));
   for (std::size_t c = 0; c < columns.size(); ++c) {

@@ -1,5 +1,6 @@
 #include "dynkern/model/model_io.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
@@ -7,6 +8,8 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/io/atomic_file.hpp"
@@ -66,88 +69,250 @@ json kernel_to_json(const KernelParams& p) {
           {"delta", p.delta},          {"trace_scale", p.trace_scale}, {"ignore_q", p.ignore_q}};
 }
 
-KernelParams kernel_from_json(const json& j, int dof) {
+// ---- reading (format 1) ------------------------------------------------------
+//
+// Every field is read through these helpers, which check its JSON type and
+// range before converting (nlohmann's get<int>() of 1e300 would be undefined
+// behaviour) and name the field in the error: "parts[0].kernel.sigma:
+// expected a number, got string".
+
+constexpr int kMaxDof = 1000;
+constexpr int kMaxJsonDepth = 64;
+
+[[noreturn]] void bad_field(const std::string& field, const std::string& expected, const json& got) {
+  std::string g = got.type_name();
+  if (got.is_number() || got.is_boolean()) g += " " + got.dump();
+  throw DataError(field + ": expected " + expected + ", got " + g);
+}
+
+const json& member(const json& obj, const std::string& field, const char* key) {
+  if (!obj.is_object()) bad_field(field, "an object", obj);
+  const auto it = obj.find(key);
+  if (it == obj.end()) throw DataError(field + "." + key + ": missing");
+  return *it;
+}
+
+std::int64_t get_int(const json& v, const std::string& field, std::int64_t lo, std::int64_t hi) {
+  if (!v.is_number_integer()) bad_field(field, "an integer", v);
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(hi)) bad_field(field, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v);
+    return static_cast<std::int64_t>(u);
+  }
+  const auto i = v.get<std::int64_t>();
+  if (i < lo || i > hi) bad_field(field, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v);
+  return i;
+}
+
+double get_number(const json& v, const std::string& field) {
+  if (!v.is_number()) bad_field(field, "a number", v);
+  return v.get<double>();
+}
+
+std::string get_string(const json& v, const std::string& field) {
+  if (!v.is_string()) bad_field(field, "a string", v);
+  return v.get<std::string>();
+}
+
+bool get_bool(const json& v, const std::string& field) {
+  if (!v.is_boolean()) bad_field(field, "true or false", v);
+  return v.get<bool>();
+}
+
+std::vector<int> get_ints(const json& v, const std::string& field, int lo, int hi) {
+  if (!v.is_array()) bad_field(field, "an array", v);
+  std::vector<int> out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    out.push_back(static_cast<int>(get_int(v[i], field + "[" + std::to_string(i) + "]", lo, hi)));
+  }
+  return out;
+}
+
+std::vector<double> get_numbers(const json& v, const std::string& field) {
+  if (!v.is_array()) bad_field(field, "an array", v);
+  std::vector<double> out;
+  for (std::size_t i = 0; i < v.size(); ++i) out.push_back(get_number(v[i], field + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+void only_keys(const json& obj, const std::string& field, std::initializer_list<const char*> keys) {
+  if (!obj.is_object()) bad_field(field, "an object", obj);
+  for (const auto& [key, value] : obj.items()) {
+    bool known = false;
+    for (const char* k : keys) known = known || key == k;
+    if (!known) throw DataError(field + ": unknown field '" + key + "' (not part of format 1)");
+  }
+}
+
+KernelParams kernel_from_json(const json& j, int dof, const std::string& field) {
+  only_keys(j, field, {"type", "sigma", "sigma_rbfs", "delta", "trace_scale", "ignore_q"});
   KernelParams p;
-  p.type = parse_kernel_type(j.at("type").get<std::string>());
+  p.type = parse_kernel_type(get_string(member(j, field, "type"), field + ".type"));
   p.dof = dof;
-  p.sigma = j.at("sigma").get<double>();
-  p.sigma_rbfs = j.at("sigma_rbfs").get<double>();
-  p.delta = j.at("delta").get<double>();
-  p.trace_scale = j.at("trace_scale").get<double>();
-  p.ignore_q = j.at("ignore_q").get<std::vector<int>>();
+  p.sigma = get_number(member(j, field, "sigma"), field + ".sigma");
+  p.sigma_rbfs = get_number(member(j, field, "sigma_rbfs"), field + ".sigma_rbfs");
+  p.delta = get_number(member(j, field, "delta"), field + ".delta");
+  p.trace_scale = get_number(member(j, field, "trace_scale"), field + ".trace_scale");
+  p.ignore_q = get_ints(member(j, field, "ignore_q"), field + ".ignore_q", 1, dof);
   return p;
 }
 
-// Reads array `index` of the table from the array section.
-Matrix read_array(const json& table, const json& ref, const char* data, std::size_t size) {
-  const auto index = ref.get<std::size_t>();
-  if (index >= table.size()) throw DataError("array reference out of range");
-  const json& a = table.at(index);
-  const auto rows = a.at("rows").get<std::int64_t>();
-  const auto cols = a.at("cols").get<std::int64_t>();
-  const auto offset = a.at("offset").get<std::uint64_t>();
-  if (rows < 0 || cols < 0 || (cols > 0 && static_cast<std::uint64_t>(rows) > UINT64_MAX / 8 / static_cast<std::uint64_t>(cols))) {
-    throw DataError("bad array shape");
+// The array section and its table.
+struct ArrayReader {
+  const json& table;
+  const char* data;
+  std::size_t size;
+
+  // Array referenced by `ref` (an index into the table), with its shape checked.
+  Matrix read(const json& ref, const std::string& field) const {
+    const auto index = static_cast<std::size_t>(get_int(ref, field, 0, static_cast<std::int64_t>(table.size()) - 1));
+    const json& a = table[index];
+    const std::string where = "arrays[" + std::to_string(index) + "]";
+    only_keys(a, where, {"rows", "cols", "offset"});
+    // Shapes are bounded by the payload: no allocation beyond its size.
+    const std::int64_t limit = std::int64_t{1} << 40;
+    const std::int64_t rows = get_int(member(a, where, "rows"), where + ".rows", 0, limit);
+    const std::int64_t cols = get_int(member(a, where, "cols"), where + ".cols", 0, limit);
+    const auto offset = static_cast<std::uint64_t>(get_int(member(a, where, "offset"), where + ".offset", 0, limit));
+    if (rows > 0 && static_cast<std::uint64_t>(cols) > size / 8 / static_cast<std::uint64_t>(rows)) {
+      throw DataError(where + ": " + std::to_string(rows) + " x " + std::to_string(cols) + " does not fit in the payload");
+    }
+    const std::uint64_t bytes = static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) * 8;
+    if (offset > size || bytes > size - offset) throw DataError(where + ": outside the array section");
+    Matrix m(rows, cols);
+    if (bytes > 0) std::memcpy(m.data(), data + offset, bytes);  // empty arrays have no storage
+    return m;
   }
-  const std::uint64_t bytes = static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) * 8;
-  if (offset > size || bytes > size - offset) throw DataError("array outside the payload");
-  Matrix m(rows, cols);
-  if (bytes > 0) std::memcpy(m.data(), data + offset, bytes);  // empty arrays have no storage
-  return m;
+
+  // A vector of exactly `n` values (an n × 1 array).
+  Vector read_vector(const json& ref, const std::string& field, Index n) const {
+    const Matrix m = read(ref, field);
+    if (m.rows() != n || m.cols() != 1) {
+      throw DataError(field + ": expected a " + std::to_string(n) + " x 1 array, got " + std::to_string(m.rows()) +
+                      " x " + std::to_string(m.cols()));
+    }
+    return m.col(0);
+  }
+};
+
+// Calls `read(part, "key[i]")` for each element of the array doc[key];
+// a missing key is an error when `required`, else an empty list.
+template <class Read>
+void for_each_part(const json& doc, const char* key, bool required, Read&& read) {
+  const auto it = doc.find(key);
+  if (it == doc.end()) {
+    if (required) throw DataError(std::string("description.") + key + ": missing");
+    return;
+  }
+  if (!it->is_array()) bad_field(key, "an array", *it);
+  for (std::size_t i = 0; i < it->size(); ++i) read((*it)[i], std::string(key) + "[" + std::to_string(i) + "]");
+}
+
+// An exact or Nyström expansion part (key "parts").
+ExpansionPart read_expansion_part(const json& p, const std::string& f, int N, const ArrayReader& arrays) {
+  only_keys(p, f, {"kernel", "joints", "lambda", "centres", "alpha"});
+  return ExpansionPart{Kernel(kernel_from_json(member(p, f, "kernel"), N, f + ".kernel")),
+                       get_ints(member(p, f, "joints"), f + ".joints", 0, N - 1),
+                       get_numbers(member(p, f, "lambda"), f + ".lambda"),
+                       arrays.read(member(p, f, "centres"), f + ".centres"),
+                       arrays.read(member(p, f, "alpha"), f + ".alpha"),
+                       {}};
+}
+
+// A random-feature part (key "feature_parts").
+FeaturePart read_feature_part(const json& p, const std::string& f, int N, const ArrayReader& arrays) {
+  only_keys(p, f, {"kernel", "joints", "lambda", "map", "weights"});
+  FeaturePart part;
+  part.map.kernel = kernel_from_json(member(p, f, "kernel"), N, f + ".kernel");
+  const json& m = member(p, f, "map");
+  const std::string fm = f + ".map";
+  only_keys(m, fm,
+            {"gaussian_frequencies", "gaussian_scale", "pol_exact", "pol_exact_scale", "pol_product_frequencies",
+             "pol_product_signs", "pol_product_scale", "pol_angle_frequencies", "pol_angle_scale"});
+  part.map.gaussian_frequencies = arrays.read(member(m, fm, "gaussian_frequencies"), fm + ".gaussian_frequencies");
+  part.map.gaussian_scale = get_number(member(m, fm, "gaussian_scale"), fm + ".gaussian_scale");
+  part.map.pol_exact = get_bool(member(m, fm, "pol_exact"), fm + ".pol_exact");
+  part.map.pol_exact_scale = get_number(member(m, fm, "pol_exact_scale"), fm + ".pol_exact_scale");
+  part.map.pol_product_frequencies =
+      arrays.read(member(m, fm, "pol_product_frequencies"), fm + ".pol_product_frequencies");
+  part.map.pol_product_signs = arrays.read(member(m, fm, "pol_product_signs"), fm + ".pol_product_signs");
+  part.map.pol_product_scale = get_number(member(m, fm, "pol_product_scale"), fm + ".pol_product_scale");
+  part.map.pol_angle_frequencies = arrays.read(member(m, fm, "pol_angle_frequencies"), fm + ".pol_angle_frequencies");
+  part.map.pol_angle_scale = get_number(member(m, fm, "pol_angle_scale"), fm + ".pol_angle_scale");
+  part.joints = get_ints(member(p, f, "joints"), f + ".joints", 0, N - 1);
+  part.lambda = get_numbers(member(p, f, "lambda"), f + ".lambda");
+  part.weights = arrays.read(member(p, f, "weights"), f + ".weights");
+  return part;
+}
+
+// Nesting depth of JSON text (brackets outside strings), so that deeply
+// nested input is refused before nlohmann's recursive parts (dump, the
+// destructor) could exhaust the stack.
+int json_depth(const char* text, std::size_t size) {
+  int depth = 0;
+  int max_depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < size; ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      max_depth = std::max(max_depth, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return max_depth;
 }
 
 Model model_from_payload_v1(const char* payload, std::size_t size) {
-  if (size < 8) throw DataError("payload too short");
+  if (size < 8) throw DataError("payload too short (" + std::to_string(size) + " bytes)");
   const auto json_size = get<std::uint64_t>(payload);
   if (json_size > size - 8) throw DataError("description larger than the payload");
+  if (json_depth(payload + 8, json_size) > kMaxJsonDepth) {
+    throw DataError("description nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+  }
   const json doc = json::parse(payload + 8, payload + 8 + json_size);
   std::size_t arrays_at = 8 + static_cast<std::size_t>(json_size);
   arrays_at = (arrays_at + 7) / 8 * 8;
   if (arrays_at > size) throw DataError("array section missing");
-  const char* arrays = payload + arrays_at;
-  const std::size_t arrays_size = size - arrays_at;
-  const json& table = doc.at("arrays");
+  only_keys(doc, "description",
+            {"format", "dof", "solver", "input_scaling", "target_scaling", "parts", "feature_parts", "arrays", "info"});
+  if (get_string(member(doc, "description", "format"), "format") != "dynkern-model") {
+    throw DataError("format: expected \"dynkern-model\"");
+  }
+  const json& table = member(doc, "description", "arrays");
+  if (!table.is_array()) bad_field("arrays", "an array", table);
+  const ArrayReader arrays{table, payload + arrays_at, size - arrays_at};
 
   Model model;
-  model.dof = doc.at("dof").get<int>();
-  model.solver = doc.at("solver").get<std::string>();
-  if (doc.contains("input_scaling") && !doc.at("input_scaling").is_null()) {
-    model.input.divisor = read_array(table, doc.at("input_scaling").at("divisor"), arrays, arrays_size).col(0);
+  model.dof = static_cast<int>(get_int(member(doc, "description", "dof"), "dof", 1, kMaxDof));
+  const int N = model.dof;
+  model.solver = get_string(member(doc, "description", "solver"), "solver");
+  if (const json& in = member(doc, "description", "input_scaling"); !in.is_null()) {
+    only_keys(in, "input_scaling", {"divisor"});
+    model.input.divisor = arrays.read_vector(member(in, "input_scaling", "divisor"), "input_scaling.divisor", 3 * N);
   }
-  if (doc.contains("target_scaling") && !doc.at("target_scaling").is_null()) {
-    model.target.offset = read_array(table, doc.at("target_scaling").at("offset"), arrays, arrays_size).col(0);
-    model.target.scale = read_array(table, doc.at("target_scaling").at("scale"), arrays, arrays_size).col(0);
+  if (const json& t = member(doc, "description", "target_scaling"); !t.is_null()) {
+    only_keys(t, "target_scaling", {"offset", "scale"});
+    model.target.offset = arrays.read_vector(member(t, "target_scaling", "offset"), "target_scaling.offset", N);
+    model.target.scale = arrays.read_vector(member(t, "target_scaling", "scale"), "target_scaling.scale", N);
   }
-  for (const json& p : doc.at("parts")) {
-    ExpansionPart part{Kernel(kernel_from_json(p.at("kernel"), model.dof)),
-                       p.at("joints").get<std::vector<int>>(),
-                       p.at("lambda").get<std::vector<double>>(),
-                       read_array(table, p.at("centres"), arrays, arrays_size),
-                       read_array(table, p.at("alpha"), arrays, arrays_size),
-                       {}};
-    model.parts.push_back(std::move(part));
-  }
-  if (doc.contains("feature_parts")) {
-    for (const json& p : doc.at("feature_parts")) {
-      FeaturePart part;
-      part.map.kernel = kernel_from_json(p.at("kernel"), model.dof);
-      const json& m = p.at("map");
-      part.map.gaussian_frequencies = read_array(table, m.at("gaussian_frequencies"), arrays, arrays_size);
-      part.map.gaussian_scale = m.at("gaussian_scale").get<double>();
-      part.map.pol_exact = m.at("pol_exact").get<bool>();
-      part.map.pol_exact_scale = m.at("pol_exact_scale").get<double>();
-      part.map.pol_product_frequencies = read_array(table, m.at("pol_product_frequencies"), arrays, arrays_size);
-      part.map.pol_product_signs = read_array(table, m.at("pol_product_signs"), arrays, arrays_size);
-      part.map.pol_product_scale = m.at("pol_product_scale").get<double>();
-      part.map.pol_angle_frequencies = read_array(table, m.at("pol_angle_frequencies"), arrays, arrays_size);
-      part.map.pol_angle_scale = m.at("pol_angle_scale").get<double>();
-      part.joints = p.at("joints").get<std::vector<int>>();
-      part.lambda = p.at("lambda").get<std::vector<double>>();
-      part.weights = read_array(table, p.at("weights"), arrays, arrays_size);
-      model.feature_parts.push_back(std::move(part));
-    }
-  }
-  model.info_json = doc.value("info", json::object()).dump();
+  // Part lists: "parts" is required, the others are optional keys (absent
+  // when empty). A new part type is one more reader and one more line here.
+  for_each_part(doc, "parts", true, [&](const json& p, const std::string& f) {
+    model.parts.push_back(read_expansion_part(p, f, N, arrays));
+  });
+  for_each_part(doc, "feature_parts", false, [&](const json& p, const std::string& f) {
+    model.feature_parts.push_back(read_feature_part(p, f, N, arrays));
+  });
+  model.info_json = doc.contains("info") ? doc["info"].dump() : "{}";
   model.finalize();
   return model;
 }
@@ -217,12 +382,8 @@ void save_model(const std::string& path, const Model& model) {
   file.commit();
 }
 
-Model load_model(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw IoError("cannot read '" + path + "'");
-  const std::string where = path + ": ";
+Model parse_model(std::string_view bytes, std::string_view source) {
+  const std::string where = std::string(source) + ": ";
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     throw DataError(where + "not a dynkern model file");
   }
@@ -249,13 +410,35 @@ Model load_model(const std::string& path) {
   if (payload_size < available) throw DataError(where + "corrupted model file (trailing bytes)");
   const char* payload = bytes.data() + kHeaderSize;
   if (fnv1a64(payload, payload_size) != checksum) throw DataError(where + "corrupted model file (checksum mismatch)");
+  return parse_model_payload(version, std::string_view(payload, payload_size), source);
+}
+
+Model parse_model_payload(unsigned version, std::string_view payload, std::string_view source) {
+  const std::string where = std::string(source) + ": ";
+  if (version == 0 || version > kModelFormatVersion) {
+    throw DataError(where + "model format version " + std::to_string(version) + " is not readable by this build");
+  }
   try {
-    return model_from_payload_v1(payload, payload_size);
+    return model_from_payload_v1(payload.data(), payload.size());
+  } catch (const DataError& e) {
+    throw DataError(where + "invalid model file (" + e.what() + ")");
   } catch (const json::exception& e) {
     throw DataError(where + "corrupted model file (" + e.what() + ")");
   } catch (const std::invalid_argument& e) {
     throw DataError(where + "invalid model file (" + e.what() + ")");
+  } catch (const std::length_error& e) {
+    throw DataError(where + "invalid model file (" + e.what() + ")");
+  } catch (const std::out_of_range& e) {
+    throw DataError(where + "invalid model file (" + e.what() + ")");
   }
+}
+
+Model load_model(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw IoError("cannot read '" + path + "'");
+  return parse_model(bytes, path);
 }
 
 }  // namespace dynkern

@@ -306,6 +306,10 @@ void FeatureMap::validate() const {
   if ((pol_exact || pol_product_frequencies.cols() > 0 || pol_angle_frequencies.cols() > 0) && !has_pol) {
     bad("pol block", "none for " + std::string(to_string(kernel.type)), "present");
   }
+  // (Checked before dimension(): 6^{N_a} overflows for large N_a.)
+  if (pol_exact && (na > 7 || pol_exact_dimension(kernel.dof, na) > (Index{1} << 20))) {
+    bad("exact pol block", "at most 2^20 features (N_a <= 7)", "N = " + std::to_string(kernel.dof) + ", N_a = " + std::to_string(na));
+  }
   if (pol_exact && (pol_product_frequencies.cols() > 0 || pol_angle_frequencies.cols() > 0)) {
     bad("pol block", "exact or random", "both");
   }

@@ -8,6 +8,7 @@
 /// columns are errors. Every value must be a finite number.
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dynkern/core/types.hpp"
@@ -32,6 +33,10 @@ enum class TauColumns { Required, Optional };
 /// Throws `IoError` when the file cannot be read and `DataError` for any
 /// malformed content (including an empty file or one with only a header).
 Dataset read_dataset_csv(const std::string& path, TauColumns tau = TauColumns::Optional);
+
+/// As `read_dataset_csv` on CSV text held in memory; `source` names it in
+/// error messages (in place of the file name).
+Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauColumns tau = TauColumns::Optional);
 
 /// The canonical header of a data set with `dof` joints.
 std::vector<std::string> dataset_header(int dof, bool with_tau);
