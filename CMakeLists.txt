@@ -4,6 +4,7 @@ project(dynkern VERSION 0.1.0 DESCRIPTION "Structured-kernel inverse dynamics le
 option(DYNKERN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DYNKERN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(DYNKERN_BUILD_CLI "Build the dynkern command-line tool" ON)
+option(DYNKERN_BUILD_EXAMPLES "Build the example programs (examples/, run by the tests)" ON)
 option(DYNKERN_NATIVE "Compile the library for this machine's CPU (-march=native)" ON)
 option(DYNKERN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
@@ -75,6 +76,10 @@ if(DYNKERN_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(DYNKERN_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 
 if(DYNKERN_BUILD_BENCH)
