@@ -80,6 +80,11 @@ Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
     throw_invalid("input columns", "3N = " + std::to_string(3 * dof) + " (the model's N = " + std::to_string(dof) + ")",
                   std::to_string(X.cols()));
   }
+  if (!X.allFinite()) {
+    for (Index i = 0; i < X.rows(); ++i) {
+      if (!X.row(i).allFinite()) throw_invalid("input row " + std::to_string(i + 1), "finite values", "NaN or Inf");
+    }
+  }
   const Matrix scaled = input.apply(X);
   Matrix out(X.rows(), dof);
   for (const ExpansionPart& part : parts) {

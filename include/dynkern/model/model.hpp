@@ -54,6 +54,8 @@ class Model {
   void finalize();
 
   /// Predicted torques (n × N) for the rows of X (n × 3N raw inputs).
+  /// Throws `InvalidArgument` for a wrong column count or a non-finite input
+  /// value (naming the row). O(n·m·N + n·D·N), parallel over tiles.
   Matrix predict(const MatrixCRef& X, const TileOptions& tiles = {}) const;
 
   /// Number of stored expansion centres over all parts.
