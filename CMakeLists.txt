@@ -7,6 +7,10 @@ option(DYNKERN_BUILD_CLI "Build the dynkern command-line tool" ON)
 option(DYNKERN_BUILD_EXAMPLES "Build the example programs (examples/, run by the tests)" ON)
 option(DYNKERN_NATIVE "Compile the library for this machine's CPU (-march=native)" ON)
 option(DYNKERN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DYNKERN_FUZZ "Build the libFuzzer targets (tests/fuzz/; Clang; implies DYNKERN_SANITIZE)" OFF)
+if(DYNKERN_FUZZ)
+  set(DYNKERN_SANITIZE ON)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -42,6 +46,9 @@ if(DYNKERN_SANITIZE)
   target_compile_options(dynkern_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(dynkern_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
+if(DYNKERN_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "DYNKERN_FUZZ needs Clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+endif()
 
 # ---- the library ----
 add_library(dynkern)
@@ -65,6 +72,9 @@ target_link_libraries(dynkern
           $<BUILD_INTERFACE:dynkern_warnings> $<BUILD_INTERFACE:dynkern_arch>
           $<BUILD_INTERFACE:dynkern_sanitize>)
 set_target_properties(dynkern PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(DYNKERN_FUZZ)
+  target_compile_options(dynkern PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzers
+endif()
 add_subdirectory(src)
 
 if(DYNKERN_BUILD_CLI)
@@ -76,6 +86,10 @@ if(DYNKERN_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(DYNKERN_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(DYNKERN_BUILD_EXAMPLES)

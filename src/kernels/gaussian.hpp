@@ -36,7 +36,7 @@ struct GaussianBody {
       }
     }
     if (f < d) add_squared_differences<P, C>(p, ps, b, ldb, f, d, even);
-    for (int k = 0; k < M; ++k) r[k] = xsimd::exp((even[k] + odd[k]) * Vec(neg_scale));
+    for (int k = 0; k < M; ++k) r[k] = exp_nonpositive((even[k] + odd[k]) * Vec(neg_scale));
   }
 };
 

@@ -102,7 +102,7 @@ struct MklBody {
       const Vec v = vel[k] * Vec(inv_n);
       const Vec w = xsimd::fma(acc[k], Vec(inv_n), v * v);
       const Vec kpol = xsimd::fma(w, ks * ks, ks1);
-      const Vec krbfs = xsimd::exp((d2[k] + e2[k]) * Vec(neg_scale));
+      const Vec krbfs = detail::exp_nonpositive((d2[k] + e2[k]) * Vec(neg_scale));
       r[k] = xsimd::fma(Vec(w_pol), kpol, Vec(w_rbfs) * krbfs);
     }
   }

@@ -33,6 +33,14 @@ inline constexpr Index kTransposeChunk = 256;
 
 inline Vec load(const double* p) { return Vec::load_unaligned(p); }
 
+/// exp(x) for x ≤ 0 (Gaussian kernels). x is first raised to −750, where exp
+/// is already 0 (the smallest subnormal is exp(−745.1)), so the result is
+/// bitwise xsimd::exp(x) for every x ≥ −750 — and −∞ or NaN arguments (from
+/// distances overflowing on huge inputs) never reach xsimd's double → int64
+/// conversion, which is undefined behaviour for them (found by UBSan under
+/// tests/fuzz/fuzz_model).
+inline Vec exp_nonpositive(Vec x) { return xsimd::exp(xsimd::max(x, Vec(-750.0))); }
+
 /// Full panels handled together when a column is computed alone (the single
 /// column of a one-sample evaluation): P independent accumulator chains hide
 /// the FMA latency.
