@@ -11,7 +11,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev
   liborocos-kdl-dev libnanoflann-dev
   libxsimd-dev
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev libomp-dev ccache
   python3 python3-numpy python3-scipy python3-sklearn python3-matplotlib
 )
 

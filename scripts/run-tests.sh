@@ -1,10 +1,58 @@
 #!/usr/bin/env bash
 # Installs what is missing (Debian packages), builds dynkern in Release and
-# runs the whole test suite. This is the command CI runs (.ci/run).
+# runs the whole test suite; then the hardening steps: the tests again under
+# AddressSanitizer + UndefinedBehaviorSanitizer, and each libFuzzer target
+# for a bounded time on its kept seed corpus. This is the command CI runs
+# (.ci/run).
+#
+#   DYNKERN_FUZZ_SECONDS=25   seconds per fuzz target (0 skips fuzzing)
+#   DYNKERN_SANITIZE_TESTS=1  0 skips the sanitizer build
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 jobs=$(nproc)
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+fuzz_seconds=${DYNKERN_FUZZ_SECONDS:-25}
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
+step() { echo "== run-tests: $* ($(date -u +%T))"; }
+
+step "Release build and tests"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${launcher[@]}"
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
+
+# Hardening: one Clang build with AddressSanitizer + UndefinedBehaviorSanitizer
+# (and libFuzzer coverage) of the library, the test binaries of the areas
+# that parse files and compute (io, kernels, tiles, solvers, model) and the
+# fuzz targets. -O1 keeps the build and the run short; the CLI, experiment,
+# selection and robot test binaries, the benchmarks and the package test are
+# left to the Release run above (build time). LowrankMemory measures peak RSS,
+# meaningless under ASan.
+hard=build-hardening
+if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ] || [ "$fuzz_seconds" != 0 ]; then
+  step "Clang ASan + UBSan build (tests and fuzz targets)"
+  cmake -S . -B "$hard" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDYNKERN_FUZZ=ON \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+    -DDYNKERN_BUILD_CLI=OFF -DDYNKERN_BUILD_BENCH=OFF -DDYNKERN_BUILD_EXAMPLES=OFF "${launcher[@]}"
+  cmake --build "$hard" -j"$jobs" --target test_csv test_kernels test_gram test_lowrank test_model test_predictor \
+    fuzz_model fuzz_csv
+fi
+export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ]; then
+  step "tests under ASan + UBSan"
+  ctest --test-dir "$hard" --output-on-failure -j"$jobs" -E "_NOT_BUILT|LowrankMemory|Package"
+fi
+
+if [ "$fuzz_seconds" != 0 ]; then
+  step "libFuzzer targets, ${fuzz_seconds} s each"
+  for target in model csv; do
+    # New inputs go to a scratch directory; the kept corpus is only read.
+    work=$hard/corpus-$target
+    mkdir -p "$work"
+    OMP_WAIT_POLICY=PASSIVE "$hard"/tests/fuzz/fuzz_$target -max_total_time="$fuzz_seconds" -timeout=10 \
+      -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$hard"/crash-$target- \
+      "$work" tests/fuzz/corpus/$target
+  done
+fi
+step "all passed"

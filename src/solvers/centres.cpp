@@ -183,7 +183,9 @@ std::vector<Index> pivoted_cholesky_centres(const Kernel& kernel, const PointSet
     Matrix kcc(T, T);
     gram_symmetric_into(kernel, cpts, kcc, true, tiles);
     Matrix lc(T, k);
-    for (Index t = 0; t < T; ++t) lc.row(t) = L.row(cand[static_cast<std::size_t>(t)]).head(k);
+    if (k > 0) {  // (row() of a T x 0 matrix offsets a null pointer: UB)
+      for (Index t = 0; t < T; ++t) lc.row(t) = L.row(cand[static_cast<std::size_t>(t)]).head(k);
+    }
     Vector dc(T);
     for (Index t = 0; t < T; ++t) dc[t] = d[cand[static_cast<std::size_t>(t)]];
     Matrix pc(T, b);
