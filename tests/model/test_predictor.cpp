@@ -30,6 +30,8 @@
 #endif
 namespace {
 std::atomic<bool> g_counting{false};
+// Set on the thread that runs `counted` (see the lock hook).
+thread_local bool t_counting_thread = false;
 std::atomic<long> g_allocations{0};
 std::atomic<long> g_locks{0};
 std::atomic<long> g_parallel_regions{0};
@@ -117,6 +119,12 @@ int posix_memalign(void** out, std::size_t a, std::size_t n) {
 extern "C" int pthread_mutex_lock(pthread_mutex_t* m) {
   using Fn = int (*)(pthread_mutex_t*);
   static const Fn real = reinterpret_cast<Fn>(dlsym(RTLD_NEXT, "pthread_mutex_lock"));
+#if defined(__clang__)
+  // Clang build (libomp): idle OpenMP workers of earlier regions lock
+  // pthread mutexes on their own schedule, so only the calling thread's locks
+  // count here. The GCC builds (libgomp sleeps on futexes) count every thread.
+  if (!t_counting_thread) return real(m);
+#endif
   if (g_counting.load(std::memory_order_relaxed)) g_locks.fetch_add(1, std::memory_order_relaxed);
   return real(m);
 }
@@ -145,9 +153,11 @@ Counts counted(F&& f) {
   g_allocations = 0;
   g_locks = 0;
   g_parallel_regions = 0;
+  t_counting_thread = true;
   g_counting = true;
   f();
   g_counting = false;
+  t_counting_thread = false;
   return {g_allocations.load(), g_locks.load(), g_parallel_regions.load()};
 }
 
