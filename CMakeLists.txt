@@ -4,8 +4,13 @@ project(dynkern VERSION 0.1.0 DESCRIPTION "Structured-kernel inverse dynamics le
 option(DYNKERN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DYNKERN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(DYNKERN_BUILD_CLI "Build the dynkern command-line tool" ON)
+option(DYNKERN_BUILD_EXAMPLES "Build the example programs (examples/, run by the tests)" ON)
 option(DYNKERN_NATIVE "Compile the library for this machine's CPU (-march=native)" ON)
 option(DYNKERN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DYNKERN_FUZZ "Build the libFuzzer targets (tests/fuzz/; Clang; implies DYNKERN_SANITIZE)" OFF)
+if(DYNKERN_FUZZ)
+  set(DYNKERN_SANITIZE ON)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -42,13 +47,19 @@ if(DYNKERN_SANITIZE)
   target_compile_options(dynkern_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(dynkern_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
+if(DYNKERN_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "DYNKERN_FUZZ needs Clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+endif()
 
 # ---- the library ----
 add_library(dynkern)
 add_library(dynkern::dynkern ALIAS dynkern)
 target_compile_features(dynkern PUBLIC cxx_std_20)
+# <dynkern/version.hpp> is generated from the project version.
+configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/dynkern/version.hpp @ONLY)
 target_include_directories(dynkern
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The library may be compiled with wider vectors than its users: one Eigen
@@ -62,6 +73,9 @@ target_link_libraries(dynkern
           $<BUILD_INTERFACE:dynkern_warnings> $<BUILD_INTERFACE:dynkern_arch>
           $<BUILD_INTERFACE:dynkern_sanitize>)
 set_target_properties(dynkern PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(DYNKERN_FUZZ)
+  target_compile_options(dynkern PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzers
+endif()
 add_subdirectory(src)
 
 if(DYNKERN_BUILD_CLI)
@@ -75,6 +89,14 @@ if(DYNKERN_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+if(DYNKERN_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+
+if(DYNKERN_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
 if(DYNKERN_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
@@ -86,6 +108,7 @@ install(TARGETS dynkern EXPORT dynkernTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/dynkern DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/dynkern/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dynkern)
 install(EXPORT dynkernTargets NAMESPACE dynkern:: FILE dynkernTargets.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dynkern)
 configure_package_config_file(cmake/dynkernConfig.cmake.in
