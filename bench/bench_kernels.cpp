@@ -14,6 +14,8 @@
 #include "dynkern/core/threads.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/tiles/gram.hpp"
+
+#include "bench_states.hpp"
 #include "kernels/simd.hpp"
 #include "solvers/blas.hpp"
 
@@ -26,35 +28,8 @@ using dynkern::PointSet;
 
 constexpr int kDof = 7;
 
-// splitmix64 → uniform doubles: fixed data on every platform.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : s_(seed) {}
-  double uniform(double lo, double hi) {
-    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
-    return lo + (hi - lo) * static_cast<double>(z >> 11) * 0x1.0p-53;
-  }
-
- private:
-  std::uint64_t s_;
-};
-
-// n robot states (q ∈ [−π, π], q̇ ∈ [−2, 2], q̈ ∈ [−4, 4]), N = 7.
-Matrix states(Index n, std::uint64_t seed) {
-  Rng rng(seed);
-  Matrix X(n, 3 * kDof);
-  for (Index i = 0; i < n; ++i) {
-    for (int j = 0; j < kDof; ++j) {
-      X(i, j) = rng.uniform(-M_PI, M_PI);
-      X(i, kDof + j) = rng.uniform(-2.0, 2.0);
-      X(i, 2 * kDof + j) = rng.uniform(-4.0, 4.0);
-    }
-  }
-  return X;
-}
+// n robot states (bench_states.hpp).
+Matrix states(Index n, std::uint64_t seed) { return dynkern::bench::random_states(n, kDof, seed); }
 
 const char* kNames[] = {"pol", "rbf", "rbfs", "mkl"};
 
@@ -346,7 +321,7 @@ void accuracy(const Matrix& X, double sigma, const Matrix& Kdiff, const Matrix& 
               double& err_dot) {
   err_diff = 0.0;
   err_dot = 0.0;
-  Rng rng(5);
+  dynkern::Rng rng(5);
   const Index n = X.rows();
   for (int s = 0; s < 20000 + n; ++s) {
     const Index i = s < n ? s : static_cast<Index>(rng.uniform(0, static_cast<double>(n)));

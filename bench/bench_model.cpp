@@ -19,6 +19,8 @@
 #include "dynkern/model/predictor.hpp"
 #include "dynkern/solvers/random_features.hpp"
 
+#include "bench_states.hpp"
+
 namespace {
 
 using dynkern::Index;
@@ -29,35 +31,8 @@ using dynkern::Model;
 
 constexpr int kDof = 7;
 
-// splitmix64 → uniform doubles: fixed data on every platform.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : s_(seed) {}
-  double uniform(double lo, double hi) {
-    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
-    return lo + (hi - lo) * static_cast<double>(z >> 11) * 0x1.0p-53;
-  }
-
- private:
-  std::uint64_t s_;
-};
-
-// n robot states (q ∈ [−π, π], q̇ ∈ [−2, 2], q̈ ∈ [−4, 4]).
-Matrix states(Index n, std::uint64_t seed) {
-  Rng rng(seed);
-  Matrix X(n, 3 * kDof);
-  for (Index i = 0; i < n; ++i) {
-    for (int j = 0; j < kDof; ++j) {
-      X(i, j) = rng.uniform(-M_PI, M_PI);
-      X(i, kDof + j) = rng.uniform(-2.0, 2.0);
-      X(i, 2 * kDof + j) = rng.uniform(-4.0, 4.0);
-    }
-  }
-  return X;
-}
+// n robot states (bench_states.hpp).
+Matrix states(Index n, std::uint64_t seed) { return dynkern::bench::random_states(n, kDof, seed); }
 
 const char* kNames[] = {"pol", "rbf", "rbfs", "mkl"};
 
