@@ -10,30 +10,13 @@
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
 #include "dynkern/selection/sparse_lowrank_cv.hpp"
+#include "support/random_data.hpp"
 #include "support/temp_dir.hpp"
 
 namespace dynkern {
 namespace {
 
-Dataset make_data(Index n, int N, unsigned long long seed) {
-  Dataset d;
-  d.dof = N;
-  d.X.resize(n, 3 * N);
-  unsigned long long s = seed;
-  auto u = [&](double lo, double hi) {
-    s = s * 6364136223846793005ull + 1442695040888963407ull;
-    return lo + (hi - lo) * static_cast<double>(s >> 11) * 0x1.0p-53;
-  };
-  for (Index i = 0; i < n; ++i) {
-    for (int j = 0; j < N; ++j) {
-      d.X(i, j) = u(-M_PI, M_PI);
-      d.X(i, N + j) = u(-1, 1);
-      d.X(i, 2 * N + j) = u(-1, 1);
-    }
-  }
-  d.tau = (d.X.leftCols(N).array().sin() * d.X.rightCols(N).array() + d.X.middleCols(N, N).array()).matrix();
-  return d;
-}
+Dataset make_data(Index n, int N, unsigned long long seed) { return testing::random_dataset(n, N, seed, 1.0, 1.0); }
 
 FitOptions sparse_options(double sigma, double radius, Index rank) {
   FitOptions o;

@@ -43,6 +43,16 @@ inline Matrix smooth_targets(const Matrix& X, int dof) {
   return Y;
 }
 
+/// A random n-sample data set of an N-joint robot: `random_inputs` states and
+/// the smooth target tau_j = sin(q_j) * qdd_j + qd_j.
+inline Dataset random_dataset(Index n, int N, unsigned long long seed, double qd = 2.0, double qdd = 4.0) {
+  Dataset d;
+  d.dof = N;
+  d.X = random_inputs(n, N, seed, qd, qdd);
+  d.tau = (d.X.leftCols(N).array().sin() * d.X.rightCols(N).array() + d.X.middleCols(N, N).array()).matrix();
+  return d;
+}
+
 /// A deterministic, smooth n-sample data set of an N-joint robot (no RNG):
 /// inputs are phase-shifted sines, tau_j = cos(q_j) * qdd_j.
 inline Dataset wave_dataset(Index n, int N, double phase) {
