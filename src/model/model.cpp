@@ -7,6 +7,24 @@
 
 namespace dynkern {
 
+namespace {
+
+// A part's joint list (non-empty, each in [0, dof), counted in `covered`) and
+// one λ per joint; the same rules for every part type.
+void check_joints(const std::string& where, const std::vector<int>& joints, const std::vector<double>& lambda, int dof,
+                  std::vector<int>& covered) {
+  if (joints.empty()) throw_invalid(where + " joints", ">= 1 joint", "none");
+  for (int j : joints) {
+    if (j < 0 || j >= dof) throw_invalid(where + " joint", "in [0, " + std::to_string(dof) + ")", std::to_string(j));
+    ++covered[static_cast<std::size_t>(j)];
+  }
+  if (lambda.size() != joints.size()) {
+    throw_invalid(where + " lambda count", std::to_string(joints.size()), std::to_string(lambda.size()));
+  }
+}
+
+}  // namespace
+
 void Model::finalize() {
   if (dof < 1) throw_invalid("model dof", ">= 1", std::to_string(dof));
   if (!input.empty() && (input.divisor.size() != 3 * dof || !(input.divisor.array() > 0.0).all() ||
@@ -26,14 +44,7 @@ void Model::finalize() {
     ExpansionPart& part = parts[p];
     const std::string where = "model part " + std::to_string(p + 1);
     if (part.kernel.dof() != dof) throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.kernel.dof()));
-    if (part.joints.empty()) throw_invalid(where + " joints", ">= 1 joint", "none");
-    for (int j : part.joints) {
-      if (j < 0 || j >= dof) throw_invalid(where + " joint", "in [0, " + std::to_string(dof) + ")", std::to_string(j));
-      ++covered[static_cast<std::size_t>(j)];
-    }
-    if (part.lambda.size() != part.joints.size()) {
-      throw_invalid(where + " lambda count", std::to_string(part.joints.size()), std::to_string(part.lambda.size()));
-    }
+    check_joints(where, part.joints, part.lambda, dof, covered);
     if (part.centres.cols() != 3 * dof || part.centres.rows() < 1) {
       throw_invalid(where + " centres", "m >= 1 rows of " + std::to_string(3 * dof) + " columns",
                     std::to_string(part.centres.rows()) + " x " + std::to_string(part.centres.cols()));
@@ -53,14 +64,7 @@ void Model::finalize() {
       throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.map.kernel.dof));
     }
     part.map.validate();
-    if (part.joints.empty()) throw_invalid(where + " joints", ">= 1 joint", "none");
-    for (int j : part.joints) {
-      if (j < 0 || j >= dof) throw_invalid(where + " joint", "in [0, " + std::to_string(dof) + ")", std::to_string(j));
-      ++covered[static_cast<std::size_t>(j)];
-    }
-    if (part.lambda.size() != part.joints.size()) {
-      throw_invalid(where + " lambda count", std::to_string(part.joints.size()), std::to_string(part.lambda.size()));
-    }
+    check_joints(where, part.joints, part.lambda, dof, covered);
     if (part.weights.rows() != part.map.dimension() || part.weights.cols() != static_cast<Index>(part.joints.size())) {
       throw_invalid(where + " weights", std::to_string(part.map.dimension()) + " x " + std::to_string(part.joints.size()),
                     std::to_string(part.weights.rows()) + " x " + std::to_string(part.weights.cols()));
@@ -71,14 +75,7 @@ void Model::finalize() {
     SparseLowRankPart& part = sparse_parts[p];
     const std::string where = "model sparse part " + std::to_string(p + 1);
     if (part.kernel.dof() != dof) throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.kernel.dof()));
-    if (part.joints.empty()) throw_invalid(where + " joints", ">= 1 joint", "none");
-    for (int j : part.joints) {
-      if (j < 0 || j >= dof) throw_invalid(where + " joint", "in [0, " + std::to_string(dof) + ")", std::to_string(j));
-      ++covered[static_cast<std::size_t>(j)];
-    }
-    if (part.lambda.size() != part.joints.size()) {
-      throw_invalid(where + " lambda count", std::to_string(part.joints.size()), std::to_string(part.lambda.size()));
-    }
+    check_joints(where, part.joints, part.lambda, dof, covered);
     part.taper.validate();
     if (part.taper.dimension != static_cast<int>(part.kernel.feature_count())) {
       throw_invalid(where + " taper dimension", std::to_string(part.kernel.feature_count()) + " (the kernel's feature width)",

@@ -75,6 +75,19 @@ JitteredCholesky factor_with_jitter(const MatrixCRef& k) {
   return out;
 }
 
+bool streaming_options_valid(Index block_rows, const TileOptions& tiles, const CentreOptions& centres,
+                             std::string* why) {
+  if (block_rows < 0) {
+    if (why != nullptr) *why = "block_rows: expected >= 0 (0 = automatic), got " + std::to_string(block_rows);
+    return false;
+  }
+  if (tiles.tile_size < 1) {
+    if (why != nullptr) *why = "tile_size: expected >= 1, got " + std::to_string(tiles.tile_size);
+    return false;
+  }
+  return centres.is_valid(why);
+}
+
 Index default_block_rows(Index m) {
   // 16 MiB of doubles per block: below glibc's largest mmap threshold (32 MiB),
   // so the blocks' scratch memory is reused rather than mapped afresh.

@@ -42,6 +42,12 @@ JitteredCholesky factor_with_jitter(const MatrixCRef& k);
 /// given m, so results do not depend on the machine or the thread count).
 Index default_block_rows(Index m);
 
+/// The streaming options every centre-based solver shares: block_rows ≥ 0
+/// (0 = automatic), tile size ≥ 1, valid centre options. False with the
+/// reason in `why` (when not null) for the first that is not.
+bool streaming_options_valid(Index block_rows, const TileOptions& tiles, const CentreOptions& centres,
+                             std::string* why);
+
 /// Streams B = K(x, c)·L^{-T} by blocks of `block_rows` rows of x:
 /// consume(first_row, B_block). K blocks come from the tile engine
 /// (`for_each_row_block`). Memory O(block_rows·m).

@@ -54,15 +54,7 @@ bool NystromOptions::is_valid(std::string* why) const {
     if (why != nullptr) *why = "rank: expected >= 1, got " + std::to_string(rank);
     return false;
   }
-  if (block_rows < 0) {
-    if (why != nullptr) *why = "block_rows: expected >= 0 (0 = automatic), got " + std::to_string(block_rows);
-    return false;
-  }
-  if (tiles.tile_size < 1) {
-    if (why != nullptr) *why = "tile_size: expected >= 1, got " + std::to_string(tiles.tile_size);
-    return false;
-  }
-  return centres.is_valid(why);
+  return detail::streaming_options_valid(block_rows, tiles, centres, why);
 }
 
 void NystromOptions::validate() const {
