@@ -167,6 +167,32 @@ std::vector<std::pair<double, double>> CvGrid::mkl_pairs() const {
   return pairs;
 }
 
+std::vector<KernelParams> CvGrid::kernel_configs(KernelType type, int dof, const JointSelection& joints) const {
+  KernelParams base;
+  base.type = type;
+  base.dof = dof;
+  base.ignore_q = joints.ignored();
+  std::vector<KernelParams> configs;
+  if (type == KernelType::Mkl) {
+    for (const auto& [sp, sr] : mkl_pairs()) {
+      for (double d : delta) {
+        KernelParams p = base;
+        p.sigma = sp;
+        p.sigma_rbfs = sr;
+        p.delta = d;
+        configs.push_back(p);
+      }
+    }
+  } else {
+    for (double s : sigma) {
+      KernelParams p = base;
+      p.sigma = s;
+      configs.push_back(p);
+    }
+  }
+  return configs;
+}
+
 std::vector<JointSpec> CvResult::chosen() const {
   std::vector<JointSpec> specs;
   for (int b : best) {
@@ -197,27 +223,7 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
   // Kernel configurations (everything but λ), in a fixed order.
   std::vector<KernelParams> configs;
   for (const JointSelection& joints : selections) {
-    KernelParams base;
-    base.type = o.kernel;
-    base.dof = N;
-    base.ignore_q = joints.ignored();
-    if (o.kernel == KernelType::Mkl) {
-      for (const auto& [sp, sr] : g.mkl_pairs()) {
-        for (double d : g.delta) {
-          KernelParams p = base;
-          p.sigma = sp;
-          p.sigma_rbfs = sr;
-          p.delta = d;
-          configs.push_back(p);
-        }
-      }
-    } else {
-      for (double s : g.sigma) {
-        KernelParams p = base;
-        p.sigma = s;
-        configs.push_back(p);
-      }
-    }
+    for (const KernelParams& p : g.kernel_configs(o.kernel, N, joints)) configs.push_back(p);
   }
   const std::size_t nl = g.lambda.size();
   const Index k = Y.cols();

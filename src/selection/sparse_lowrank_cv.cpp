@@ -15,35 +15,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Kernel configurations (everything but λ and r) of one joint selection, in a fixed order.
-std::vector<KernelParams> kernel_configs(KernelType type, int dof, const JointSelection& joints, const CvGrid& g) {
-  std::vector<KernelParams> configs;
-  KernelParams base;
-  base.type = type;
-  base.dof = dof;
-  base.ignore_q = joints.ignored();
-  if (type == KernelType::Mkl) {
-    for (double sp : g.sigma) {
-      for (double sr : g.sigma_rbfs) {
-        for (double d : g.delta) {
-          KernelParams p = base;
-          p.sigma = sp;
-          p.sigma_rbfs = sr;
-          p.delta = d;
-          configs.push_back(p);
-        }
-      }
-    }
-  } else {
-    for (double s : g.sigma) {
-      KernelParams p = base;
-      p.sigma = s;
-      configs.push_back(p);
-    }
-  }
-  return configs;
-}
-
 }  // namespace
 
 std::vector<JointSpec> SparseLowRankCvResult::chosen() const {
@@ -84,7 +55,7 @@ SparseLowRankCvResult cross_validate_sparse_lowrank(const MatrixCRef& X, const M
   result.folds = kfold_assignment(n, o.folds, o.seed);
   result.taper_radii = o.taper_radii;
   if (result.taper_radii.empty()) {
-    KernelParams first = kernel_configs(o.kernel, N, selections.front(), result.grid).front();
+    KernelParams first = result.grid.kernel_configs(o.kernel, N, selections.front()).front();
     result.taper_radii = taper_radii_for_neighbours(Kernel(first).prepare(X), {16.0, 64.0, 256.0});
   }
   const std::vector<double>& lambdas = result.grid.lambda;
@@ -92,7 +63,7 @@ SparseLowRankCvResult cross_validate_sparse_lowrank(const MatrixCRef& X, const M
 
   std::vector<KernelParams> configs;
   for (const JointSelection& joints : selections) {
-    for (const KernelParams& p : kernel_configs(o.kernel, N, joints, result.grid)) configs.push_back(p);
+    for (const KernelParams& p : result.grid.kernel_configs(o.kernel, N, joints)) configs.push_back(p);
   }
   int done = 0;
   for (const KernelParams& params : configs) {

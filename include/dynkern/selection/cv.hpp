@@ -36,6 +36,9 @@ struct CvGrid {
   /// `sigma` and `sigma_rbfs`, ordered by σ_pol (so a pol Gram serves
   /// consecutive pairs).
   std::vector<std::pair<double, double>> mkl_pairs() const;
+  /// The kernel configurations (everything but λ) of the grid for one joint
+  /// selection, in a fixed order: mkl's `mkl_pairs` × δ, else σ.
+  std::vector<KernelParams> kernel_configs(KernelType type, int dof, const JointSelection& joints) const;
 
   /// Multiples of the median heuristic s that make the rbf/rbfs σ grid (mkl:
   /// the σ_rbfs grid) when that grid is empty, instead of the default
