@@ -1,7 +1,9 @@
 // Low-rank solvers: Nyström and random-feature fits, centre selection and
-// prediction, next to the OpenBLAS dsyrk/dgemm they are bounded by (same run).
+// prediction, the symmetric rank update they are bounded by, and OpenBLAS
+// dsyrk/dgemm as references (same run).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -11,6 +13,8 @@
 #include "dynkern/solvers/nystrom.hpp"
 #include "dynkern/solvers/random_features.hpp"
 #include "solvers/blas.hpp"
+#include "solvers/lowrank_detail.hpp"
+#include "solvers/products.hpp"
 
 namespace {
 
@@ -132,6 +136,24 @@ void BM_Lowrank_DsyrkReference(benchmark::State& state) {
                                                  benchmark::Counter::kIs1000);
 }
 BENCHMARK(BM_Lowrank_DsyrkReference)->Args({20000, 1000})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// What the solvers use instead of dsyrk: Eigen kernels on fixed column panels
+// (bitwise reproducible at every thread count), in 16 MiB row blocks as the fit
+// streams them.
+void BM_Lowrank_GramUpdate(benchmark::State& state) {
+  const Index n = state.range(0), m = state.range(1);
+  const Index rows = detail::default_block_rows(m);
+  const Matrix Z = Matrix::Random(rows, m);
+  Matrix G(m, m);
+  for (auto _ : state) {
+    G.setZero();
+    for (Index first = 0; first < n; first += rows) detail::add_gram_tn(G, Z.topRows(std::min(rows, n - first)));
+    benchmark::DoNotOptimize(G.data());
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(1.0 * n * m * m * state.iterations(), benchmark::Counter::kIsRate,
+                                                 benchmark::Counter::kIs1000);
+}
+BENCHMARK(BM_Lowrank_GramUpdate)->Args({20000, 1000})->Args({20000, 2000})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Lowrank_DgemmReference(benchmark::State& state) {
   const Index n = state.range(0);

@@ -68,7 +68,7 @@ done
 repeats=$big_repeats
 read -r w p < <(measure $py "$here/sklearn_lowrank.py" nystrom train100k.csv test.csv $sigma $lambda 2000)
 row "sklearn nystrom n=100k m=2000" "$w" "$p" "$(cut -d, -f7 out.txt)"
-for cfg in "nystrom 100k 2000 whitened" "nystrom 100k 2000 normal" "nystrom 1m 1000 whitened"; do
+for cfg in "nystrom 100k 2000 auto" "nystrom 100k 2000 whitened" "nystrom 100k 2000 normal" "nystrom 1m 1000 auto"; do
   set -- $cfg
   read -r w p < <(measure "$dk" fit --data train$2.csv --kernel rbfs --sigma $sigma --lambda $lambda \
     --solver $1 --rank $3 --nystrom-formulation $4 --model m.dkm)

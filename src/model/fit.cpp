@@ -110,7 +110,10 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
       part.centres = X(fit.centres, Eigen::all);
       part.alpha = std::move(fit.alpha);
       result.jitter = std::max(result.jitter, fit.jitter);
-      if (model.parts.empty()) result.rank = fit.rank();
+      const bool first = model.parts.empty();
+      result.condition_estimate = std::max(result.condition_estimate, fit.condition_estimate);
+      if (first || fit.formulation == NystromFormulation::Whitened) result.formulation = fit.formulation;
+      if (first) result.rank = fit.rank();
     } else if (sparse) {
       SparseLowRankOptions so = options.sparse;
       so.taper_radius = specs[static_cast<std::size_t>(j)].taper_radius;

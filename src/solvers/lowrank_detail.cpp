@@ -7,7 +7,6 @@
 #include <string>
 
 #include "dynkern/solvers/cholesky.hpp"
-#include "solvers/blas.hpp"
 
 namespace dynkern::detail {
 
@@ -73,6 +72,28 @@ JitteredCholesky factor_with_jitter(const MatrixCRef& k) {
                 "mean diagonal (check the inputs and kernel parameters)";
   out.l.resize(0, 0);
   return out;
+}
+
+double condition_estimate(const MatrixCRef& l) {
+  const Index m = l.rows();
+  const auto lower = l.triangularView<Eigen::Lower>();
+  double trace = 0.0;  // trace(L·Lᵀ) = ‖L‖_F² over the lower triangle
+  for (Index j = 0; j < m; ++j) trace += l.col(j).tail(m - j).squaredNorm();
+  // A fixed, non-degenerate start vector (not orthogonal to any eigenvector
+  // in practice).
+  Vector v(m);
+  for (Index i = 0; i < m; ++i) v[i] = 1.0 + 0.5 * std::sin(0.7 * static_cast<double>(i) + 0.3);
+  v.normalize();
+  double inv_max = 0.0;
+  for (int step = 0; step < 30; ++step) {
+    lower.solveInPlace(v);              // L⁻¹v
+    lower.transpose().solveInPlace(v);  // L⁻ᵀL⁻¹v = A⁻¹v
+    const double norm = v.norm();
+    if (!std::isfinite(norm) || norm == 0.0) return std::numeric_limits<double>::infinity();
+    inv_max = norm;  // ‖A⁻¹v‖ for the unit v of the previous step
+    v /= norm;
+  }
+  return trace * inv_max;
 }
 
 bool streaming_options_valid(Index block_rows, const TileOptions& tiles, const CentreOptions& centres,
@@ -157,8 +178,8 @@ FeatureRidge::FeatureRidge(Index dim, Index outputs, int folds) : dim_(dim), out
 void FeatureRidge::accumulate(int f, const double* z, Index ldz, Index rows, const double* y, Index ldy) {
   if (rows == 0) return;
   const auto p = static_cast<std::size_t>(f);
-  blas::syrk('L', 'T', dim_, rows, 1.0, z, ldz, 1.0, g_[p].data(), dim_);
   const ConstBlock Z(z, rows, dim_, Eigen::OuterStride<>(ldz));
+  add_gram_tn(g_[p], Z);
   const ConstBlock Y(y, rows, outputs_, Eigen::OuterStride<>(ldy));
   add_product_tn(c_[p], Z, Y);
   yy_[p] += Y.colwise().squaredNorm().transpose();

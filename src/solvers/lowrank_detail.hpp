@@ -38,6 +38,13 @@ struct JitteredCholesky {
 /// ladder above, at most up to ε = 1e-2·mean diag. O(m³/3) per attempt.
 JitteredCholesky factor_with_jitter(const MatrixCRef& k);
 
+/// Estimated 2-norm condition number of A = L·Lᵀ (L: the lower triangle of
+/// the m × m `l`, nonsingular): trace(A) (≥ λ_max) times a power-iteration
+/// estimate of λ_max(A⁻¹) (30 steps of two triangular solves from a fixed
+/// start; ≤ the true value, to within a small factor unless the smallest
+/// eigenvalues are tightly clustered). O(m²) per step; deterministic.
+double condition_estimate(const MatrixCRef& l);
+
 /// Row-block size for streaming r × m blocks of about 16 MiB (fixed for a
 /// given m, so results do not depend on the machine or the thread count).
 Index default_block_rows(Index m);
@@ -68,7 +75,7 @@ PointSet select_rows(const PointSet& points, const std::vector<Index>& rows);
 
 /// Ridge regression in a feature space of dimension D, accumulated from
 /// streamed blocks of features Z (rows = samples): G = ZᵀZ (lower triangle,
-/// dsyrk), C = ZᵀY, and yᵀy per output. With `folds` > 0 every quantity is
+/// add_gram_tn), C = ZᵀY, and yᵀy per output. With `folds` > 0 every quantity is
 /// kept per fold, so that the system of "all folds but f" is the sum of the
 /// other folds' parts: all folds and all λ from one pass over the data.
 class FeatureRidge {

@@ -12,22 +12,55 @@ namespace dynkern {
 
 namespace {
 
-// The factorized centres: their features and L with K_mm + εI = L·Lᵀ.
+// The factorized centres: their features, L with K_mm + εI = L·Lᵀ, the
+// estimated condition number of L·Lᵀ and the formulation it decides.
 struct Factored {
   PointSet centres;
   detail::JitteredCholesky chol;
+  double condition = 0.0;
+  NystromFormulation formulation = NystromFormulation::Whitened;
 };
 
 Factored factor_centres(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
-                        const TileOptions& tiles) {
+                        const NystromOptions& options) {
   if (centres.empty()) throw_invalid("centres", ">= 1", "0");
   Factored f;
   f.centres = detail::select_rows(train, centres);
   const auto m = static_cast<Index>(centres.size());
   Matrix kmm(m, m);
-  gram_symmetric_into(kernel, f.centres, kmm, false, tiles);
+  gram_symmetric_into(kernel, f.centres, kmm, false, options.tiles);
   f.chol = detail::factor_with_jitter(kmm);
+  if (f.chol.status != Status::Successful) return f;
+  f.condition = detail::condition_estimate(f.chol.l);
+  f.formulation = options.formulation;
+  if (f.formulation == NystromFormulation::Auto) {
+    f.formulation = f.condition <= kNystromNormalMaxCondition ? NystromFormulation::Normal : NystromFormulation::Whitened;
+  }
   return f;
+}
+
+// Streams the training rows into `ridge` (with the rows' fold ids when
+// `folds` is not null) so that it holds BᵀB and BᵀY, B = K_nm·L⁻ᵀ, in the
+// formulation `f` chose.
+void accumulate(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets, const int* folds,
+                const Factored& f, const NystromOptions& options, detail::FeatureRidge& ridge) {
+  const Index m = f.centres.size();
+  const Index block_rows = options.block_rows > 0 ? options.block_rows : detail::default_block_rows(m);
+  auto add = [&](Index first, const MatrixCRef& b) {
+    if (folds != nullptr) {
+      ridge.add(b, targets.middleRows(first, b.rows()), folds + first);
+    } else {
+      ridge.add(b, targets.middleRows(first, b.rows()));
+    }
+  };
+  if (f.formulation == NystromFormulation::Whitened) {
+    detail::for_each_whitened_block(
+        kernel, train, f.centres, f.chol.l, block_rows, [&](Index first, MatrixRef b) { add(first, b); },
+        options.tiles);
+  } else {
+    for_each_row_block(kernel, train, f.centres, block_rows, add, options.tiles);
+    ridge.whiten(f.chol.l);
+  }
 }
 
 void check_data(const PointSet& train, const MatrixCRef& targets) {
@@ -38,16 +71,28 @@ void check_data(const PointSet& train, const MatrixCRef& targets) {
   if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
 }
 
-Index block_rows_for(const NystromOptions& options, Index m) {
-  return options.block_rows > 0 ? options.block_rows : detail::default_block_rows(m);
-}
-
 std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, const std::vector<double>& lambda,
                                   const NystromOptions& options) {
   return detail::choose_centres(kernel, train, options.rank, options.centres, lambda, options.tiles);
 }
 
 }  // namespace
+
+const char* to_string(NystromFormulation formulation) {
+  switch (formulation) {
+    case NystromFormulation::Auto: return "auto";
+    case NystromFormulation::Whitened: return "whitened";
+    case NystromFormulation::Normal: return "normal";
+  }
+  return "unknown";
+}
+
+NystromFormulation parse_nystrom_formulation(const std::string& name) {
+  for (auto f : {NystromFormulation::Auto, NystromFormulation::Whitened, NystromFormulation::Normal}) {
+    if (name == to_string(f)) return f;
+  }
+  throw_invalid("Nystrom formulation", "auto, whitened or normal", "'" + name + "'");
+}
 
 bool NystromOptions::is_valid(std::string* why) const {
   if (rank < 1) {
@@ -71,25 +116,18 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
   const std::vector<double> lam = expand_lambda(lambda, targets.cols());
   NystromFit fit;
   fit.centres = centres;
-  const Factored f = factor_centres(kernel, train, centres, options.tiles);
+  const Factored f = factor_centres(kernel, train, centres, options);
   if (f.chol.status != Status::Successful) {
     fit.status = f.chol.status;
     fit.message = f.chol.message;
     return fit;
   }
   fit.jitter = f.chol.jitter;
+  fit.formulation = f.formulation;
+  fit.condition_estimate = f.condition;
   const auto m = static_cast<Index>(centres.size());
   detail::FeatureRidge ridge(m, targets.cols());
-  if (options.whiten_blocks) {
-    detail::for_each_whitened_block(
-        kernel, train, f.centres, f.chol.l, block_rows_for(options, m),
-        [&](Index first, MatrixRef b) { ridge.add(b, targets.middleRows(first, b.rows())); }, options.tiles);
-  } else {
-    for_each_row_block(
-        kernel, train, f.centres, block_rows_for(options, m),
-        [&](Index first, const MatrixCRef& k) { ridge.add(k, targets.middleRows(first, k.rows())); }, options.tiles);
-    ridge.whiten(f.chol.l);
-  }
+  accumulate(kernel, train, targets, nullptr, f, options, ridge);
   detail::FeatureRidge::Solution sol = ridge.solve(lam);
   if (sol.status != Status::Successful) {
     fit.status = sol.status;
@@ -127,31 +165,18 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const Point
   const int F = detail::check_folds(folds, train.size());
   NystromCvErrors out;
   out.centres = centres;
-  const Factored f = factor_centres(kernel, train, centres, options.tiles);
+  const Factored f = factor_centres(kernel, train, centres, options);
   if (f.chol.status != Status::Successful) {
     out.status = f.chol.status;
     out.message = f.chol.message;
     return out;
   }
   out.jitter = f.chol.jitter;
+  out.formulation = f.formulation;
+  out.condition_estimate = f.condition;
   const auto m = static_cast<Index>(centres.size());
   detail::FeatureRidge ridge(m, targets.cols(), F);
-  if (options.whiten_blocks) {
-    detail::for_each_whitened_block(
-        kernel, train, f.centres, f.chol.l, block_rows_for(options, m),
-        [&](Index first, MatrixRef b) {
-          ridge.add(b, targets.middleRows(first, b.rows()), folds.data() + first);
-        },
-        options.tiles);
-  } else {
-    for_each_row_block(
-        kernel, train, f.centres, block_rows_for(options, m),
-        [&](Index first, const MatrixCRef& k) {
-          ridge.add(k, targets.middleRows(first, k.rows()), folds.data() + first);
-        },
-        options.tiles);
-    ridge.whiten(f.chol.l);
-  }
+  accumulate(kernel, train, targets, folds.data(), f, options, ridge);
   out.mse = ridge.cv_errors(lambdas, &out.failures);
   out.mean_mse = Matrix::Zero(static_cast<Index>(lambdas.size()), targets.cols());
   for (int h = 0; h < F; ++h) {

@@ -1,5 +1,6 @@
 #include "solvers/products.hpp"
 
+#include <Eigen/Core>
 #include <algorithm>
 
 namespace dynkern::detail {
@@ -10,6 +11,8 @@ namespace {
 constexpr Index kRowChunk = 512;
 // Output rows per task of the transposed product AᵀB.
 constexpr Index kColChunk = 64;
+// Columns of G per task of the symmetric update ZᵀZ.
+constexpr Index kGramPanel = 256;
 }  // namespace
 
 void add_product_nn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha) {
@@ -42,6 +45,21 @@ void add_product_tn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b) {
     const Index c0 = t * kColChunk;
     const Index w = std::min(kColChunk, d - c0);
     c.middleRows(c0, w).noalias() += a.middleCols(c0, w).transpose() * b;
+  }
+}
+
+void add_gram_tn(MatrixRef g, const MatrixCRef& z) {
+  const Index p = g.rows();
+  const Index tasks = (p + kGramPanel - 1) / kGramPanel;
+  // Panels in order of decreasing work (the first has the most rows below it).
+#pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
+  for (Index t = 0; t < tasks; ++t) {
+    const Index c0 = t * kGramPanel;
+    const Index w = std::min(kGramPanel, p - c0);
+    const auto panel = z.middleCols(c0, w);
+    g.block(c0, c0, w, w).selfadjointView<Eigen::Lower>().rankUpdate(panel.transpose());
+    const Index below = p - c0 - w;
+    if (below > 0) g.block(c0 + w, c0, below, w).noalias() += z.middleCols(c0 + w, below).transpose() * panel;
   }
 }
 

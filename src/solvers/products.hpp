@@ -2,7 +2,7 @@
 // Matrix products that are bitwise identical at every thread count: the rows
 // of the result are split into fixed chunks, each computed by single-threaded
 // Eigen code. (OpenBLAS dgemm with a thin output, m x 7 say, is not bitwise
-// reproducible across thread counts on this machine; dsyrk is.)
+// reproducible across thread counts on this machine.)
 
 #include "dynkern/core/types.hpp"
 
@@ -16,5 +16,13 @@ void add_product_nt(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, doubl
 
 /// C += Aᵀ·B (C p × k, A r × p, B r × k), parallel over fixed chunks of C's rows.
 void add_product_tn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b);
+
+/// The lower triangle of G (p × p) += Zᵀ·Z (Z r × p): a symmetric rank-r
+/// update, parallel over fixed panels of G's columns (the diagonal block of a
+/// panel by Eigen's rankUpdate, the rows below it by an Eigen product). The
+/// strict upper triangle of G is not written. Replaces OpenBLAS dsyrk: the
+/// same flops at Eigen's AVX-512 rate, and no OpenBLAS threads competing with
+/// the OpenMP ones (docs/performance.md, "Low-rank solvers").
+void add_gram_tn(MatrixRef g, const MatrixCRef& z);
 
 }  // namespace dynkern::detail

@@ -11,6 +11,8 @@
 #include "dynkern/core/threads.hpp"
 #include "dynkern/solvers/exact.hpp"
 #include "dynkern/solvers/nystrom.hpp"
+#include "solvers/lowrank_detail.hpp"
+#include "solvers/products.hpp"
 #include "support/random_data.hpp"
 
 namespace dynkern {
@@ -98,19 +100,100 @@ TEST(Nystrom, StreamedEqualsDenseFormulaAtAnyBlockSize) {
   for (std::size_t c = 0; c < centres.size(); ++c) C.row(static_cast<Index>(c)) = X.row(centres[c]);
   const Matrix Knm = naive_gram(X, C, k);
   const Matrix Kmm = naive_gram(C, C, k);
-  for (Index block : {Index{1}, Index{37}, Index{0}, Index{100000}, Index{-1}}) {
+  struct Case {
+    Index block;
+    NystromFormulation formulation;
+  };
+  const std::vector<Case> cases = {{1, NystromFormulation::Whitened},   {37, NystromFormulation::Whitened},
+                                   {0, NystromFormulation::Whitened},   {100000, NystromFormulation::Whitened},
+                                   {37, NystromFormulation::Normal},    {0, NystromFormulation::Normal},
+                                   {0, NystromFormulation::Auto}};
+  for (const Case& c : cases) {
+    const Index block = c.block;
     NystromOptions opt;
-    opt.block_rows = std::max<Index>(block, 0);
-    opt.whiten_blocks = block >= 0;  // -1: the squared accumulation, whitened afterwards
+    opt.block_rows = block;
+    opt.formulation = c.formulation;
     const NystromFit fit = fit_nystrom_with_centres(kernel, train, Y, lambda, centres, opt);
     ASSERT_EQ(fit.status, Status::Successful) << fit.message;
     EXPECT_EQ(fit.jitter, 0.0);
+    EXPECT_NE(fit.formulation, NystromFormulation::Auto);  // resolved
+    if (c.formulation != NystromFormulation::Auto) {
+      EXPECT_EQ(fit.formulation, c.formulation);
+    }
     for (Index j = 0; j < 3; ++j) {
       // The textbook (squared) normal equations, fine at this conditioning.
       const Matrix A = Knm.transpose() * Knm + lambda[static_cast<std::size_t>(j)] * Kmm;
       const Vector ref = A.fullPivLu().solve(Knm.transpose() * Y.col(j));
-      EXPECT_LT((Knm * fit.alpha.col(j) - Knm * ref).norm(), 1e-8 * (Knm * ref).norm()) << "block " << block;
+      EXPECT_LT((Knm * fit.alpha.col(j) - Knm * ref).norm(), 1e-8 * (Knm * ref).norm()) << "block " << block << " " << to_string(c.formulation);
     }
+  }
+}
+
+TEST(Nystrom, ConditionEstimateBracketsTheTrueConditionNumber) {
+  // A = Q·diag(s)·Qᵀ with a known spectrum: the estimate trace(A)·λ̂_max(A⁻¹)
+  // lies between κ/2 (power iteration close to converged) and m·κ (trace ≤ m·λ_max).
+  const Index m = 200;
+  const Matrix q = Matrix::Random(m, m).householderQr().householderQ();
+  for (double kappa : {1.0, 1e3, 1e8, 1e13}) {
+    Vector s(m);
+    for (Index i = 0; i < m; ++i) s[i] = std::pow(kappa, -static_cast<double>(i) / static_cast<double>(m - 1));
+    const Matrix a = q * s.asDiagonal() * q.transpose();
+    const Matrix l = a.llt().matrixL();
+    const double est = detail::condition_estimate(l);
+    EXPECT_GE(est, 0.5 * kappa) << kappa;
+    EXPECT_LE(est, static_cast<double>(m) * kappa * (1.0 + 1e-6)) << kappa;
+  }
+}
+
+TEST(Nystrom, AutoFormulationFollowsTheConditionOfKmm) {
+  // Narrow rbf: K_mm ≈ I (normal form); wide rbf: K_mm nearly singular (whitened).
+  const int N = 2;
+  const Matrix X = random_inputs(400, N, 51);
+  const Matrix Y = smooth_targets(X, N);
+  std::vector<Index> centres;
+  for (Index i = 0; i < 400; i += 4) centres.push_back(i);
+  struct Case {
+    double sigma;
+    NystromFormulation expected;
+  };
+  for (const Case& c : {Case{0.05, NystromFormulation::Normal}, Case{50.0, NystromFormulation::Whitened}}) {
+    const RbfKernel kernel(N, c.sigma);
+    const NystromFit fit = fit_nystrom_with_centres(kernel, kernel.prepare(X), Y, {1e-3}, centres);
+    ASSERT_EQ(fit.status, Status::Successful) << fit.message;
+    const Matrix xc = X(centres, Eigen::all);
+    const Matrix kmm = naive_gram(xc, xc, [&](const Vector& a, const Vector& b) { return naive_rbf(a, b, c.sigma); });
+    const Eigen::SelfAdjointEigenSolver<Matrix> es(kmm + fit.jitter * Matrix::Identity(kmm.rows(), kmm.rows()));
+    const double kappa = es.eigenvalues().maxCoeff() / es.eigenvalues().minCoeff();
+    // The planted cases are far from the threshold on either side.
+    if (c.expected == NystromFormulation::Normal) {
+      ASSERT_LT(kappa * static_cast<double>(centres.size()), kNystromNormalMaxCondition) << c.sigma;
+    } else {
+      ASSERT_GT(kappa, 2.0 * kNystromNormalMaxCondition) << c.sigma;
+    }
+    EXPECT_EQ(fit.formulation, c.expected) << "sigma " << c.sigma << " kappa " << kappa;
+    EXPECT_GE(fit.condition_estimate, 0.5 * kappa);
+  }
+}
+
+TEST(Nystrom, GramUpdateEqualsDenseProductAndIsThreadIndependent) {
+  // add_gram_tn (fixed column panels) against Eigen's ZᵀZ, at sizes around
+  // the panel width; bitwise equal at 1 and 2 threads.
+  for (Index p : {Index{1}, Index{130}, Index{256}, Index{257}, Index{700}}) {
+    const Matrix z = Matrix::Random(333, p);
+    const Matrix g0 = Matrix::Random(p, p);
+    Matrix g1 = g0;
+    set_num_threads(1);
+    detail::add_gram_tn(g1, z);
+    Matrix g2 = g0;
+    set_num_threads(2);
+    detail::add_gram_tn(g2, z);
+    set_num_threads(0);
+    const Matrix ref = g0 + z.transpose() * z;
+    const Matrix lower_err = (g1 - ref).triangularView<Eigen::Lower>();
+    EXPECT_LT(lower_err.cwiseAbs().maxCoeff(), 1e-12 * ref.cwiseAbs().maxCoeff()) << p;
+    const Matrix upper_diff = (g1 - g0).triangularView<Eigen::StrictlyUpper>();
+    EXPECT_EQ(upper_diff.cwiseAbs().maxCoeff(), 0.0) << p;  // strict upper triangle untouched
+    EXPECT_EQ(0, std::memcmp(g1.data(), g2.data(), sizeof(double) * g1.size())) << p;
   }
 }
 

@@ -60,6 +60,10 @@ struct FitResult {
   Model model;          ///< finalized when successful
   /// Nyström: the largest jitter ε added to a K_mm over the parts (0 if none).
   double jitter = 0.0;
+  /// Nyström: the formulation used — Whitened if any part used it, else
+  /// Normal — and the largest estimated condition number of K_mm + εI.
+  NystromFormulation formulation = NystromFormulation::Whitened;
+  double condition_estimate = 0.0;
   /// Nyström, sparse + low-rank: centres of the first part; random features: its feature count.
   Index rank = 0;
   /// Sparse + low-rank: what each part's fit did (nnz, fill, memory, times), in part order.

@@ -5,15 +5,18 @@
 /// and f(x) = Σ_j α_j·k(x, c_j) with α = (K_mn·K_nm + λ·K_mm)⁻¹·K_mn·y.
 ///
 /// Numerics (docs/solvers.md): K_mm + εI = L·Lᵀ with the smallest jitter ε
-/// that works (reported); the whitened features B = K_nm·L⁻ᵀ are streamed
-/// block by block (the n × m block is never stored); G = BᵀB (dsyrk) and BᵀY
-/// are accumulated; (G + λI)·β = BᵀY is solved by Cholesky and α = L⁻ᵀ·β.
-/// G + λI has eigenvalues ≥ λ whatever the conditioning of K_mm, unlike the
-/// squared normal equations K_mn·K_nm + λ·K_mm. With jitter the fit is the
-/// Nyström fit of K_mm + εI (a ridge of λε on α). Memory O(m² + block·m).
+/// that works (reported); the kernel blocks K_nm are streamed block by block
+/// (the n × m block is never stored) and G = BᵀB, BᵀY accumulated for the
+/// whitened features B = K_nm·L⁻ᵀ — either per block, or, when K_mm + εI is
+/// well conditioned, by whitening K_nmᵀK_nm afterwards (`NystromFormulation`);
+/// (G + λI)·β = BᵀY is solved by Cholesky and α = L⁻ᵀ·β. G + λI has
+/// eigenvalues ≥ λ whatever the conditioning of K_mm, unlike the squared
+/// normal equations K_mn·K_nm + λ·K_mm. With jitter the fit is the Nyström
+/// fit of K_mm + εI (a ridge of λε on α). Memory O(m² + block·m).
 ///
 /// Everything is bitwise reproducible at every thread count (the tile
-/// engine, dsyrk/dgemm and dynkern's own triangular solves and Cholesky).
+/// engine and dynkern's own products, triangular solves and Cholesky on
+/// fixed partitions).
 
 #include <cstdint>
 #include <string>
@@ -26,6 +29,32 @@
 
 namespace dynkern {
 
+/// How the Nyström system is formed from the streamed kernel blocks.
+enum class NystromFormulation {
+  /// Normal when the estimated condition number of K_mm + εI is at most
+  /// `kNystromNormalMaxCondition`, whitened otherwise: the normal form's extra
+  /// rounding error is then below u·10⁶ ≈ 2·10⁻¹⁰ relative, and it does half
+  /// the n·m² flops. The choice and the estimate are reported.
+  Auto,
+  /// Stream the whitened blocks B = K_nm·L⁻ᵀ (a triangular solve per block)
+  /// and accumulate BᵀB: accurate whatever the conditioning of K_mm.
+  Whitened,
+  /// Accumulate K_nmᵀK_nm, K_nmᵀY directly and whiten the m × m results
+  /// afterwards (L⁻¹·K_mnK_nm·L⁻ᵀ): half the n·m² flops, but rounding errors
+  /// of size u·‖K_nm‖² are amplified by 1/λ_min(K_mm + εI), i.e. a relative
+  /// error of about u·κ(K_mm + εI) in the whitened system.
+  Normal,
+};
+
+/// "auto", "whitened" or "normal".
+const char* to_string(NystromFormulation formulation);
+/// Parses a formulation name; throws `InvalidArgument` naming the accepted names.
+NystromFormulation parse_nystrom_formulation(const std::string& name);
+
+/// `NystromFormulation::Auto` uses the normal form up to this estimated
+/// condition number of K_mm + εI.
+inline constexpr double kNystromNormalMaxCondition = 1e6;
+
 /// Options of the Nyström solver.
 struct NystromOptions {
   /// Number of centres m (≥ 1; at most n). Pivoted selection may return fewer
@@ -33,13 +62,8 @@ struct NystromOptions {
   Index rank = 1000;
   /// Centre selection (method, seed, and its own parameters).
   CentreOptions centres;
-  /// true (default): stream the whitened blocks B = K_nm·L⁻ᵀ (a triangular
-  /// solve per block) and accumulate BᵀB — accurate whatever the conditioning
-  /// of K_mm. false: accumulate K_nmᵀK_nm, K_nmᵀY directly and whiten the m × m
-  /// results afterwards (L⁻¹·K_mnK_nm·L⁻ᵀ): half the n·m² flops, but rounding
-  /// errors of size u·‖K_nm‖² are amplified by 1/λ_min(K_mm + εI) — use only
-  /// with a well-conditioned K_mm or a large λ (docs/solvers.md compares them).
-  bool whiten_blocks = true;
+  /// How the m × m system is formed (docs/solvers.md, "Formulation").
+  NystromFormulation formulation = NystromFormulation::Auto;
   /// Training rows per streamed block (0: about 16 MiB of B per block).
   /// Results do not depend on it beyond the summation grouping of BᵀB.
   Index block_rows = 0;
@@ -58,6 +82,10 @@ struct NystromFit {
   std::vector<Index> centres;   ///< indices of the centres among the training points
   Matrix alpha;                 ///< m × k expansion coefficients (empty unless successful)
   double jitter = 0.0;          ///< ε added to K_mm's diagonal (0 when none was needed)
+  /// The formulation used (Whitened or Normal; Auto resolved) and the
+  /// estimated condition number of K_mm + εI it was chosen on.
+  NystromFormulation formulation = NystromFormulation::Whitened;
+  double condition_estimate = 0.0;
   Index rank() const { return static_cast<Index>(centres.size()); }
 };
 
@@ -65,7 +93,7 @@ struct NystromFit {
 /// (n × k) with its own λ (`lambda`: one value or one per column, each finite
 /// and ≥ 0). The prediction of output j is Σ_c alpha(c, j)·k(x, train_c).
 /// Time O(n·m·d) kernel entries + O(n·m²) flops (the triangular solves and
-/// dsyrk, at the dgemm rate) + O(m³) per distinct λ; memory O(m² + block·m).
+/// symmetric rank update, at the gemm rate) + O(m³) per distinct λ; memory O(m² + block·m).
 /// Throws `InvalidArgument` on invalid sizes or options; numerical failure
 /// (λ = 0 with a singular G) is a status.
 NystromFit fit_nystrom(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
@@ -83,6 +111,8 @@ struct NystromCvErrors {
   std::string message;
   std::vector<Index> centres;  ///< shared by all folds (chosen on the whole set, inputs only)
   double jitter = 0.0;
+  NystromFormulation formulation = NystromFormulation::Whitened;  ///< as in `NystromFit`
+  double condition_estimate = 0.0;
   /// mse[f](l, j): mean squared validation error on fold f of output j for
   /// lambdas[l], fitted on all the other folds. +inf where that system was
   /// not positive definite (λ = 0 only).

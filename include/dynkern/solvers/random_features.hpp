@@ -133,7 +133,7 @@ struct RandomFeatureFit {
 
 /// Draws the map and solves (ZᵀZ + λ_j I)w_j = ZᵀY_j for every column of
 /// `targets` (n × k; `lambda` one value or one per column), accumulating
-/// ZᵀZ (dsyrk) and ZᵀY block by block: Z is never stored whole. Time
+/// ZᵀZ (a symmetric rank update) and ZᵀY block by block: Z is never stored whole. Time
 /// O(n·D·d + n·D²) + O(D³) per distinct λ; memory O(D² + block·D).
 RandomFeatureFit fit_random_features(const Kernel& kernel, const MatrixCRef& X, const MatrixCRef& targets,
                                      const std::vector<double>& lambda, const RandomFeatureOptions& options = {});
