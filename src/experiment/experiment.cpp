@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <exception>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <tuple>
@@ -14,6 +16,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/metrics.hpp"
 #include "dynkern/core/random.hpp"
+#include "dynkern/core/threads.hpp"
 #include "dynkern/io/atomic_file.hpp"
 #include "dynkern/model/fit.hpp"
 #include "dynkern/robot/dataset.hpp"
@@ -327,6 +330,18 @@ void write_summaries(const std::vector<ResultRow>& rows, const std::string& out_
   file.commit();
 }
 
+namespace {
+
+// Variants computed side by side (below): as many as there are threads when
+// there are no more threads than variants, else one at a time.
+int variant_lanes(const ExperimentConfig& config) {
+  const int variants = static_cast<int>(config.variants.size());
+  const int threads = num_threads();
+  return variants > 1 && threads > 1 && threads <= variants ? threads : 1;
+}
+
+}  // namespace
+
 std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std::string& out_dir,
                                       const ExperimentProgress& progress) {
   config.validate();
@@ -403,43 +418,54 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
       std::vector<KernelType> kernels = config.kernels;
       std::sort(kernels.begin(), kernels.end());
       std::map<std::pair<int, int>, std::vector<double>> inherited;  // (kernel, variant) → σ values
-      for (KernelType k : kernels) {
-        for (KernelVariant v : config.variants) {
-          ++units;
+      // One variant's kernels, in order (mkl after pol and rbfs, whose choices
+      // it may inherit). Everything shared — rows, done, inherited, units,
+      // results.csv, progress — is touched under `mutex` only.
+      std::mutex mutex;
+      auto run_variant = [&](KernelVariant v) {
+        for (KernelType k : kernels) {
           const std::string what = "N=" + std::to_string(N) + " robot " + std::to_string(robot) + " " + to_string(k) +
                                    (config.variants.size() > 1 ? std::string(" ") + to_string(v) : "");
-          if (unit_done(k, v)) {
-            // What an mkl search inherits from this finished unit, rebuilt from its rows.
-            std::vector<double> sig;
-            for (Condition c : config.conditions) {
-              for (const ResultRow& r : rows) {
-                if (key_of(r) == Key{static_cast<int>(c), N, robot, static_cast<int>(k), static_cast<int>(v)}) {
-                  sig.push_back(mode_of(r.sigma, 0, r.sigma.size()));
-                }
-              }
-            }
-            inherited[{static_cast<int>(k), static_cast<int>(v)}] = sig;
-            if (progress) progress(units, total, what + " (done before)");
-            continue;
-          }
           CvOptions o;
-          o.kernel = k;
-          if (v == KernelVariant::Invariant) o.ignore_q_options = {{1}};
-          o.grid = config.grids[static_cast<std::size_t>(k)];
-          if (k == KernelType::Mkl && o.grid.sigma.empty() && o.grid.sigma_rbfs.empty()) {
-            // Each condition's (pol σ, rbfs σ) pair: the two kernels' most frequent choices.
-            const auto pol = inherited.find({static_cast<int>(KernelType::Pol), static_cast<int>(v)});
-            const auto rbfs = inherited.find({static_cast<int>(KernelType::Rbfs), static_cast<int>(v)});
-            if (pol != inherited.end() && rbfs != inherited.end() && pol->second.size() == rbfs->second.size()) {
-              for (std::size_t c = 0; c < pol->second.size(); ++c) {
-                const std::pair<double, double> pair{pol->second[c], rbfs->second[c]};
-                if (std::find(o.grid.sigma_pairs.begin(), o.grid.sigma_pairs.end(), pair) == o.grid.sigma_pairs.end()) {
-                  o.grid.sigma_pairs.push_back(pair);
+          std::vector<bool> needed(sets.size(), false);  // conditions still missing a row
+          {
+            const std::lock_guard<std::mutex> lock(mutex);
+            if (unit_done(k, v)) {
+              // What an mkl search inherits from this finished unit, rebuilt from its rows.
+              std::vector<double> sig;
+              for (Condition c : config.conditions) {
+                for (const ResultRow& r : rows) {
+                  if (key_of(r) == Key{static_cast<int>(c), N, robot, static_cast<int>(k), static_cast<int>(v)}) {
+                    sig.push_back(mode_of(r.sigma, 0, r.sigma.size()));
+                  }
                 }
               }
-              // Placeholders for validation; the pairs decide.
-              o.grid.sigma = {o.grid.sigma_pairs.front().first};
-              o.grid.sigma_rbfs = {o.grid.sigma_pairs.front().second};
+              inherited[{static_cast<int>(k), static_cast<int>(v)}] = sig;
+              ++units;
+              if (progress) progress(units, total, what + " (done before)");
+              continue;
+            }
+            for (std::size_t c = 0; c < sets.size(); ++c) {
+              needed[c] = !done.count({static_cast<int>(config.conditions[c]), N, robot, static_cast<int>(k), static_cast<int>(v)});
+            }
+            o.kernel = k;
+            if (v == KernelVariant::Invariant) o.ignore_q_options = {{1}};
+            o.grid = config.grids[static_cast<std::size_t>(k)];
+            if (k == KernelType::Mkl && o.grid.sigma.empty() && o.grid.sigma_rbfs.empty()) {
+              // Each condition's (pol σ, rbfs σ) pair: the two kernels' most frequent choices.
+              const auto pol = inherited.find({static_cast<int>(KernelType::Pol), static_cast<int>(v)});
+              const auto rbfs = inherited.find({static_cast<int>(KernelType::Rbfs), static_cast<int>(v)});
+              if (pol != inherited.end() && rbfs != inherited.end() && pol->second.size() == rbfs->second.size()) {
+                for (std::size_t c = 0; c < pol->second.size(); ++c) {
+                  const std::pair<double, double> pair{pol->second[c], rbfs->second[c]};
+                  if (std::find(o.grid.sigma_pairs.begin(), o.grid.sigma_pairs.end(), pair) == o.grid.sigma_pairs.end()) {
+                    o.grid.sigma_pairs.push_back(pair);
+                  }
+                }
+                // Placeholders for validation; the pairs decide.
+                o.grid.sigma = {o.grid.sigma_pairs.front().first};
+                o.grid.sigma_rbfs = {o.grid.sigma_pairs.front().second};
+              }
             }
           }
           o.folds = config.folds;
@@ -448,9 +474,9 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
           const CvResult cv = cross_validate(X, Y, o);
           const double cv_seconds = since(t0);
           const std::vector<JointSpec> chosen = cv.chosen();
-          inherited[{static_cast<int>(k), static_cast<int>(v)}] = inherited_sigmas(chosen, N);
+          std::vector<ResultRow> unit_rows;
           for (std::size_t c = 0; c < sets.size(); ++c) {
-            if (done.count({static_cast<int>(config.conditions[c]), N, robot, static_cast<int>(k), static_cast<int>(v)})) continue;
+            if (!needed[c]) continue;
             FitOptions fo;
             fo.joints.assign(chosen.begin() + static_cast<std::ptrdiff_t>(c) * N,
                              chosen.begin() + static_cast<std::ptrdiff_t>(c + 1) * N);
@@ -485,14 +511,44 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
             }
             row.fit_seconds = cv_seconds + refit_seconds;
             row.predict_us_per_sample = 1e6 * predict_seconds / static_cast<double>(config.test);
+            unit_rows.push_back(std::move(row));
+          }
+          const std::lock_guard<std::mutex> lock(mutex);
+          inherited[{static_cast<int>(k), static_cast<int>(v)}] = inherited_sigmas(chosen, N);
+          for (ResultRow& row : unit_rows) {
             done[key_of(row)] = true;
             rows.push_back(std::move(row));
           }
           // Keep results.csv complete after every unit: an interrupted run resumes from here.
           std::sort(rows.begin(), rows.end(), [](const ResultRow& a, const ResultRow& b) { return key_of(a) < key_of(b); });
           write_results(rows, results_path);
+          ++units;
           if (progress) progress(units, total, what);
         }
+      };
+      // With no more threads than variants (a small machine), the variants run
+      // side by side, one thread each: the per-fold factorizations and CG
+      // products at n <= 3333 use two cores at 70-95 % (docs/performance.md),
+      // two single-threaded searches at ~100 %. The numbers are the same
+      // either way (every computation is bitwise independent of the thread
+      // count); the fit_seconds and predict_us_per_sample columns are then
+      // single-thread times.
+      const int lanes = variant_lanes(config);
+      if (lanes > 1) {
+        std::vector<std::exception_ptr> errors(config.variants.size());
+#pragma omp parallel for num_threads(lanes) schedule(static, 1)
+        for (std::size_t i = 0; i < config.variants.size(); ++i) {
+          try {
+            run_variant(config.variants[i]);
+          } catch (...) {
+            errors[i] = std::current_exception();
+          }
+        }
+        for (const std::exception_ptr& e : errors) {
+          if (e) std::rethrow_exception(e);
+        }
+      } else {
+        for (KernelVariant v : config.variants) run_variant(v);
       }
     }
   }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "dynkern/core/threads.hpp"
 #include "dynkern/experiment/experiment.hpp"
 #include "support/cli.hpp"
 #include "support/temp_dir.hpp"
@@ -72,6 +73,23 @@ TEST(Experiment, WritesEveryFileWithTheRightColumns) {
     }
     EXPECT_EQ(rows[i].lambda.size(), static_cast<std::size_t>(rows[i].dof));
     EXPECT_GT(rows[i].rms, 0.0);
+  }
+}
+
+TEST(Experiment, VariantsSideBySideGiveTheRowsOfOneAtATime) {
+  // Two threads run the paper and invariant variants side by side (one
+  // thread each), one thread runs them in turn: the same rows bit for bit.
+  TempDir one, two;
+  set_num_threads(1);
+  const auto serial = run_experiment(tiny(), one.path().string());
+  set_num_threads(2);
+  const auto lanes = run_experiment(tiny(), two.path().string());
+  set_num_threads(0);
+  ASSERT_EQ(serial.size(), lanes.size());
+  for (std::size_t i = 0; i < serial.size(); ++i) {
+    EXPECT_TRUE(same_results(serial[i], lanes[i])) << i;
+    EXPECT_EQ(serial[i].sigma_rbfs, lanes[i].sigma_rbfs) << i;
+    EXPECT_EQ(serial[i].delta, lanes[i].delta) << i;
   }
 }
 
