@@ -46,23 +46,33 @@ const Dataset& data(Index n) {
   return it->second;
 }
 
+// Third argument: 0 = whitened form (triangular solves + rank update, 2·n·m²
+// flops), 1 = normal form (the rank update only, n·m² flops). Pinned, so the
+// rate does not depend on what `auto` would pick for these states.
 void BM_Lowrank_NystromFit(benchmark::State& state) {
   const Index n = state.range(0), m = state.range(1);
+  const bool normal = state.range(2) == 1;
   const Dataset& d = data(n);
   const RbfsKernel kernel(kDof, 4.0);
   const PointSet train = kernel.prepare(d.X);
   NystromOptions o;
   o.rank = m;
+  o.formulation = normal ? NystromFormulation::Normal : NystromFormulation::Whitened;
   for (auto _ : state) {
     NystromFit fit = fit_nystrom(kernel, train, d.tau, {1e-3}, o);
     benchmark::DoNotOptimize(fit.alpha.data());
   }
-  // Triangular solves + dsyrk: 2·n·m² flops.
-  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * m * m * state.iterations(), benchmark::Counter::kIsRate,
-                                                 benchmark::Counter::kIs1000);
+  state.counters["GFLOP/s"] = benchmark::Counter((normal ? 1.0 : 2.0) * n * m * m * state.iterations(),
+                                                 benchmark::Counter::kIsRate, benchmark::Counter::kIs1000);
   state.SetItemsProcessed(state.iterations() * n);
 }
-BENCHMARK(BM_Lowrank_NystromFit)->Args({20000, 250})->Args({20000, 500})->Args({20000, 1000})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Lowrank_NystromFit)
+    ->Args({20000, 250, 0})
+    ->Args({20000, 500, 0})
+    ->Args({20000, 1000, 0})
+    ->Args({20000, 1000, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_Lowrank_RffFit(benchmark::State& state) {
   const Index n = state.range(0), D = state.range(1);
@@ -123,7 +133,7 @@ void BM_Lowrank_PredictRff(benchmark::State& state) { predict_bench(state, Solve
 BENCHMARK(BM_Lowrank_PredictNystrom)->Args({1000, 1})->Args({1000, 1000})->Args({1000, 10000})->UseRealTime();
 BENCHMARK(BM_Lowrank_PredictRff)->Args({1000, 1})->Args({1000, 1000})->Args({1000, 10000})->UseRealTime();
 
-// References: the floor of the Nyström accumulation (dsyrk of n × m) and dgemm.
+// References: OpenBLAS dsyrk of n × m (what the rank update replaced) and dgemm.
 void BM_Lowrank_DsyrkReference(benchmark::State& state) {
   const Index n = state.range(0), m = state.range(1);
   const Matrix Z = Matrix::Random(n, m);

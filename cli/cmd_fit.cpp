@@ -218,9 +218,6 @@ void run_fit(const FitArgs& a) {
   if (a.pivot_pool < 0) throw_invalid("--pivot-pool", ">= 0 (0 = all samples)", std::to_string(a.pivot_pool));
   options.nystrom.centres.pivot_pool = a.pivot_pool;
   options.nystrom.tiles.tile_size = a.tile_size;
-  if (a.formulation != "auto" && a.formulation != "whitened" && a.formulation != "normal") {
-    throw_invalid("--nystrom-formulation", "auto, whitened or normal", "'" + a.formulation + "'");
-  }
   options.nystrom.formulation = parse_nystrom_formulation(a.formulation);
   options.features.features = a.rank;
   options.features.seed = a.seed;
@@ -316,8 +313,8 @@ void run_fit(const FitArgs& a) {
     std::string solver = "exact KRR";
     if (options.solver == SolverKind::Nystrom) {
       solver = "Nystrom KRR, " + std::to_string(result.rank) + " " + a.centres + " centres (seed " + std::to_string(a.seed) +
-               "), jitter " + short_number(result.jitter) + ", " + to_string(result.formulation) +
-               " formulation (cond(K_mm) ~ " + short_number(result.condition_estimate) + ")";
+               "), jitter " + short_number(result.jitter) + ", " + to_string(result.formulation) + " formulation" +
+               (result.condition_estimate > 0.0 ? " (cond(K_mm) ~ " + short_number(result.condition_estimate) + ")" : "");
     } else if (sparse) {
       solver = "sparse + low-rank KRR, " + std::to_string(result.rank) + " " + a.centres + " centres (seed " +
                std::to_string(a.seed) + "), taper radius " + short_number(a.taper_radius) + ", jitter " +
@@ -376,8 +373,9 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--pivot-pool", args->pivot_pool, "pivoted centres: candidate pool size (0 = all samples)")
       ->capture_default_str();
   cmd->add_option("--nystrom-formulation", args->formulation,
-                  "auto (normal when cond(K_mm) <= 1e6, else whitened) | whitened (B = K_nm L^-T per block, stable "
-                  "whatever cond(K_mm)) | normal (K_nm^T K_nm, half the flops); see docs/solvers.md")
+                  "auto (normal where its rounding is safe for cond(K_mm) and lambda, else whitened) | whitened "
+                  "(B = K_nm L^-T per block, stable whatever cond(K_mm)) | normal (K_nm^T K_nm, half the flops); "
+                  "see docs/solvers.md")
       ->capture_default_str();
   cmd->add_option("--pol-features", args->pol_features, "rff with pol/mkl: auto | exact | random feature map")
       ->capture_default_str();

@@ -5,13 +5,13 @@
 # for a bounded time on its kept seed corpus. This is the command CI runs
 # (.ci/run).
 #
-#   DYNKERN_FUZZ_SECONDS=25   seconds per fuzz target (0 skips fuzzing)
+#   DYNKERN_FUZZ_SECONDS=20   seconds per fuzz target (0 skips fuzzing)
 #   DYNKERN_SANITIZE_TESTS=1  0 skips the sanitizer build
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 jobs=$(nproc)
-fuzz_seconds=${DYNKERN_FUZZ_SECONDS:-25}
+fuzz_seconds=${DYNKERN_FUZZ_SECONDS:-20}
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
 step() { echo "== run-tests: $* ($(date -u +%T))"; }

@@ -1,6 +1,9 @@
 #include "dynkern/experiment/experiment.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -172,6 +175,18 @@ void ExperimentConfig::validate() const {
   if (conditions.empty()) throw_invalid("conditions", "at least one", "none");
   if (kernels.empty()) throw_invalid("kernels", "at least one", "none");
   if (variants.empty()) throw_invalid("variants", "at least one", "none");
+  // A repeated entry would compute (and, with side-by-side variants, write) a unit twice.
+  auto check_distinct = [](const auto& values, const char* what) {
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) {
+        if (values[i] == values[j]) throw_invalid(what, "distinct values", "a repeated value");
+      }
+    }
+  };
+  check_distinct(dofs, "dof");
+  check_distinct(conditions, "conditions");
+  check_distinct(kernels, "kernels");
+  check_distinct(variants, "variants");
   if (!(noise >= 0.0) || !std::isfinite(noise)) throw_invalid("noise", "a finite value >= 0", format_value(noise));
   if (grids.size() != 4) throw_invalid("grids", "one per kernel type (4)", std::to_string(grids.size()));
 }
@@ -422,8 +437,10 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
       // it may inherit). Everything shared — rows, done, inherited, units,
       // results.csv, progress — is touched under `mutex` only.
       std::mutex mutex;
+      std::atomic<bool> failed{false};  // a lane threw: the other stops at its next unit
       auto run_variant = [&](KernelVariant v) {
         for (KernelType k : kernels) {
+          if (failed) return;
           const std::string what = "N=" + std::to_string(N) + " robot " + std::to_string(robot) + " " + to_string(k) +
                                    (config.variants.size() > 1 ? std::string(" ") + to_string(v) : "");
           CvOptions o;
@@ -538,10 +555,14 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
         std::vector<std::exception_ptr> errors(config.variants.size());
 #pragma omp parallel for num_threads(lanes) schedule(static, 1)
         for (std::size_t i = 0; i < config.variants.size(); ++i) {
+          // One thread per lane, whatever OMP_MAX_ACTIVE_LEVELS allows: the
+          // library's regions inside see a team of one (a per-task setting).
+          omp_set_num_threads(1);
           try {
             run_variant(config.variants[i]);
           } catch (...) {
             errors[i] = std::current_exception();
+            failed = true;
           }
         }
         for (const std::exception_ptr& e : errors) {

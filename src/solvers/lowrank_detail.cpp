@@ -90,8 +90,10 @@ double condition_estimate(const MatrixCRef& l) {
     lower.transpose().solveInPlace(v);  // L⁻ᵀL⁻¹v = A⁻¹v
     const double norm = v.norm();
     if (!std::isfinite(norm) || norm == 0.0) return std::numeric_limits<double>::infinity();
-    inv_max = norm;  // ‖A⁻¹v‖ for the unit v of the previous step
+    const double previous = inv_max;
+    inv_max = norm;  // ‖A⁻¹v‖ for the unit v of the previous step (non-decreasing)
     v /= norm;
+    if (step >= 4 && inv_max <= previous * (1.0 + 1e-3)) break;
   }
   return trace * inv_max;
 }

@@ -39,10 +39,13 @@ struct JitteredCholesky {
 JitteredCholesky factor_with_jitter(const MatrixCRef& k);
 
 /// Estimated 2-norm condition number of A = L·Lᵀ (L: the lower triangle of
-/// the m × m `l`, nonsingular): trace(A) (≥ λ_max) times a power-iteration
-/// estimate of λ_max(A⁻¹) (30 steps of two triangular solves from a fixed
-/// start; ≤ the true value, to within a small factor unless the smallest
-/// eigenvalues are tightly clustered). O(m²) per step; deterministic.
+/// the m × m `l`, nonsingular): trace(A) (≥ λ_max, ≤ m·λ_max) times a
+/// power-iteration estimate of λ_max(A⁻¹) from a fixed start vector (two
+/// triangular solves per step; it stops when the estimate changes by less
+/// than 10⁻³ in a step, after at most 30). The power estimate never exceeds
+/// λ_max(A⁻¹); after k steps it is at least |c|^{1/k}·λ_max(A⁻¹), c the start
+/// vector's component in the lowest eigenspace — so κ̂ lies in about
+/// [|c|^{1/k}·κ, m·κ]. O(m²) per step; deterministic.
 double condition_estimate(const MatrixCRef& l);
 
 /// Row-block size for streaming r × m blocks of about 16 MiB (fixed for a

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "dynkern/solvers/exact.hpp"
@@ -31,12 +32,24 @@ Factored factor_centres(const Kernel& kernel, const PointSet& train, const std::
   gram_symmetric_into(kernel, f.centres, kmm, false, options.tiles);
   f.chol = detail::factor_with_jitter(kmm);
   if (f.chol.status != Status::Successful) return f;
-  f.condition = detail::condition_estimate(f.chol.l);
   f.formulation = options.formulation;
-  if (f.formulation == NystromFormulation::Auto) {
-    f.formulation = f.condition <= kNystromNormalMaxCondition ? NystromFormulation::Normal : NystromFormulation::Whitened;
-  }
+  if (f.formulation == NystromFormulation::Auto) f.condition = detail::condition_estimate(f.chol.l);
   return f;
+}
+
+// Resolves Auto (docs/solvers.md, "Formulation"): the normal form's extra
+// rounding in the whitened Gram G is about u·κ·‖G‖ with ‖G‖ ≤ trace G ≤
+// Σᵢ k(xᵢ, xᵢ) (since B·Bᵀ ≤ K); it is taken when κ ≤ kNystromNormalMaxCondition
+// and that bound is at most 10⁻³ of the smallest λ (so never for λ = 0).
+NystromFormulation resolve_formulation(const Factored& f, const Kernel& kernel, const PointSet& train,
+                                       const std::vector<double>& lambdas) {
+  if (f.formulation != NystromFormulation::Auto) return f.formulation;
+  if (!(f.condition <= kNystromNormalMaxCondition)) return NystromFormulation::Whitened;
+  double diag_sum = 0.0;
+  for (Index i = 0; i < train.size(); ++i) diag_sum += kernel.diagonal(train, i);
+  const double min_lambda = *std::min_element(lambdas.begin(), lambdas.end());
+  const double perturbation = std::numeric_limits<double>::epsilon() * f.condition * diag_sum;
+  return perturbation <= 1e-3 * min_lambda ? NystromFormulation::Normal : NystromFormulation::Whitened;
 }
 
 // Streams the training rows into `ridge` (with the rows' fold ids when
@@ -116,19 +129,28 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
   const std::vector<double> lam = expand_lambda(lambda, targets.cols());
   NystromFit fit;
   fit.centres = centres;
-  const Factored f = factor_centres(kernel, train, centres, options);
+  Factored f = factor_centres(kernel, train, centres, options);
   if (f.chol.status != Status::Successful) {
     fit.status = f.chol.status;
     fit.message = f.chol.message;
     return fit;
   }
   fit.jitter = f.chol.jitter;
-  fit.formulation = f.formulation;
   fit.condition_estimate = f.condition;
+  f.formulation = resolve_formulation(f, kernel, train, lam);
   const auto m = static_cast<Index>(centres.size());
   detail::FeatureRidge ridge(m, targets.cols());
   accumulate(kernel, train, targets, nullptr, f, options, ridge);
   detail::FeatureRidge::Solution sol = ridge.solve(lam);
+  if (sol.status != Status::Successful && options.formulation == NystromFormulation::Auto &&
+      f.formulation == NystromFormulation::Normal) {
+    // Auto's bound is an estimate: a failed normal-form solve is redone whitened.
+    f.formulation = NystromFormulation::Whitened;
+    ridge = detail::FeatureRidge(m, targets.cols());
+    accumulate(kernel, train, targets, nullptr, f, options, ridge);
+    sol = ridge.solve(lam);
+  }
+  fit.formulation = f.formulation;
   if (sol.status != Status::Successful) {
     fit.status = sol.status;
     fit.message = sol.message;
@@ -165,19 +187,27 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const Point
   const int F = detail::check_folds(folds, train.size());
   NystromCvErrors out;
   out.centres = centres;
-  const Factored f = factor_centres(kernel, train, centres, options);
+  Factored f = factor_centres(kernel, train, centres, options);
   if (f.chol.status != Status::Successful) {
     out.status = f.chol.status;
     out.message = f.chol.message;
     return out;
   }
   out.jitter = f.chol.jitter;
-  out.formulation = f.formulation;
   out.condition_estimate = f.condition;
+  f.formulation = resolve_formulation(f, kernel, train, lambdas);
   const auto m = static_cast<Index>(centres.size());
   detail::FeatureRidge ridge(m, targets.cols(), F);
   accumulate(kernel, train, targets, folds.data(), f, options, ridge);
   out.mse = ridge.cv_errors(lambdas, &out.failures);
+  if (out.failures > 0 && options.formulation == NystromFormulation::Auto &&
+      f.formulation == NystromFormulation::Normal) {
+    f.formulation = NystromFormulation::Whitened;  // as in the fit: redo a failing normal form whitened
+    ridge = detail::FeatureRidge(m, targets.cols(), F);
+    accumulate(kernel, train, targets, folds.data(), f, options, ridge);
+    out.mse = ridge.cv_errors(lambdas, &out.failures);
+  }
+  out.formulation = f.formulation;
   out.mean_mse = Matrix::Zero(static_cast<Index>(lambdas.size()), targets.cols());
   for (int h = 0; h < F; ++h) {
     out.mean_mse += static_cast<double>(ridge.count(h)) * out.mse[static_cast<std::size_t>(h)];

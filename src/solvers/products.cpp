@@ -11,8 +11,14 @@ namespace {
 constexpr Index kRowChunk = 512;
 // Output rows per task of the transposed product AᵀB.
 constexpr Index kColChunk = 64;
-// Columns of G per task of the symmetric update ZᵀZ.
-constexpr Index kGramPanel = 256;
+// Columns of G per task of the symmetric update ZᵀZ: about a quarter of G
+// (at least 4 tasks, so that two threads share the triangle's uneven panels
+// evenly), rounded up to 32 columns, at most 256 (the fastest width measured
+// at p = 1000, docs/performance.md). Depends on p only.
+Index gram_panel_width(Index p) {
+  const Index quarter = (p + 3) / 4;
+  return std::clamp<Index>((quarter + 31) / 32 * 32, 32, 256);
+}
 }  // namespace
 
 void add_product_nn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha) {
@@ -50,12 +56,13 @@ void add_product_tn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b) {
 
 void add_gram_tn(MatrixRef g, const MatrixCRef& z) {
   const Index p = g.rows();
-  const Index tasks = (p + kGramPanel - 1) / kGramPanel;
+  const Index width = gram_panel_width(p);
+  const Index tasks = (p + width - 1) / width;
   // Panels in order of decreasing work (the first has the most rows below it).
 #pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
   for (Index t = 0; t < tasks; ++t) {
-    const Index c0 = t * kGramPanel;
-    const Index w = std::min(kGramPanel, p - c0);
+    const Index c0 = t * width;
+    const Index w = std::min(width, p - c0);
     const auto panel = z.middleCols(c0, w);
     g.block(c0, c0, w, w).selfadjointView<Eigen::Lower>().rankUpdate(panel.transpose());
     const Index below = p - c0 - w;

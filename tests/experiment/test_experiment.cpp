@@ -6,8 +6,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <stdexcept>
+#include <thread>
 
+#include "dynkern/core/error.hpp"
 #include "dynkern/core/threads.hpp"
 #include "dynkern/experiment/experiment.hpp"
 #include "support/cli.hpp"
@@ -83,14 +87,54 @@ TEST(Experiment, VariantsSideBySideGiveTheRowsOfOneAtATime) {
   set_num_threads(1);
   const auto serial = run_experiment(tiny(), one.path().string());
   set_num_threads(2);
-  const auto lanes = run_experiment(tiny(), two.path().string());
+  // The progress callback sees both lanes' threads, and its count rises to the total.
+  std::set<std::thread::id> threads;
+  int last = 0, total = 0;
+  bool monotone = true;
+  const auto lanes = run_experiment(tiny(), two.path().string(), [&](int done, int all, const std::string&) {
+    threads.insert(std::this_thread::get_id());
+    monotone = monotone && done == last + 1;
+    last = done;
+    total = all;
+  });
   set_num_threads(0);
+  EXPECT_EQ(threads.size(), 2u);
+  EXPECT_TRUE(monotone);
+  EXPECT_EQ(last, total);
   ASSERT_EQ(serial.size(), lanes.size());
   for (std::size_t i = 0; i < serial.size(); ++i) {
     EXPECT_TRUE(same_results(serial[i], lanes[i])) << i;
     EXPECT_EQ(serial[i].sigma_rbfs, lanes[i].sigma_rbfs) << i;
     EXPECT_EQ(serial[i].delta, lanes[i].delta) << i;
   }
+}
+
+TEST(Experiment, ALaneThatThrowsStopsTheRunAndKeepsFinishedRows) {
+  TempDir dir;
+  set_num_threads(2);
+  int calls = 0;
+  EXPECT_THROW(run_experiment(tiny(), dir.path().string(),
+                              [&](int, int, const std::string& what) {
+                                if (++calls == 3) throw std::runtime_error("stop at " + what);
+                              }),
+               std::runtime_error);
+  set_num_threads(0);
+  // The units finished before the throw are in results.csv, the rest is not.
+  const auto kept = read_results(dir.file("results.csv"));
+  EXPECT_GE(kept.size(), 2u * 3u);  // the three finished units, two conditions each
+  EXPECT_LT(kept.size(), 2u * 2u * 4u * 2u);
+}
+
+TEST(Experiment, RepeatedVariantsKernelsOrDofsAreRefused) {
+  ExperimentConfig c = tiny();
+  c.variants = {KernelVariant::Paper, KernelVariant::Paper};
+  EXPECT_THROW(c.validate(), InvalidArgument);
+  c = tiny();
+  c.kernels = {KernelType::Pol, KernelType::Rbf, KernelType::Pol};
+  EXPECT_THROW(c.validate(), InvalidArgument);
+  c = tiny();
+  c.dofs = {2, 2};
+  EXPECT_THROW(c.validate(), InvalidArgument);
 }
 
 TEST(Experiment, ResumingKeepsFinishedRowsAndRecomputesOnlyMissingOnes) {

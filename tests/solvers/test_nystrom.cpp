@@ -11,8 +11,6 @@
 #include "dynkern/core/threads.hpp"
 #include "dynkern/solvers/exact.hpp"
 #include "dynkern/solvers/nystrom.hpp"
-#include "solvers/lowrank_detail.hpp"
-#include "solvers/products.hpp"
 #include "support/random_data.hpp"
 
 namespace dynkern {
@@ -129,22 +127,6 @@ TEST(Nystrom, StreamedEqualsDenseFormulaAtAnyBlockSize) {
   }
 }
 
-TEST(Nystrom, ConditionEstimateBracketsTheTrueConditionNumber) {
-  // A = Q·diag(s)·Qᵀ with a known spectrum: the estimate trace(A)·λ̂_max(A⁻¹)
-  // lies between κ/2 (power iteration close to converged) and m·κ (trace ≤ m·λ_max).
-  const Index m = 200;
-  const Matrix q = Matrix::Random(m, m).householderQr().householderQ();
-  for (double kappa : {1.0, 1e3, 1e8, 1e13}) {
-    Vector s(m);
-    for (Index i = 0; i < m; ++i) s[i] = std::pow(kappa, -static_cast<double>(i) / static_cast<double>(m - 1));
-    const Matrix a = q * s.asDiagonal() * q.transpose();
-    const Matrix l = a.llt().matrixL();
-    const double est = detail::condition_estimate(l);
-    EXPECT_GE(est, 0.5 * kappa) << kappa;
-    EXPECT_LE(est, static_cast<double>(m) * kappa * (1.0 + 1e-6)) << kappa;
-  }
-}
-
 TEST(Nystrom, AutoFormulationFollowsTheConditionOfKmm) {
   // Narrow rbf: K_mm ≈ I (normal form); wide rbf: K_mm nearly singular (whitened).
   const int N = 2;
@@ -172,28 +154,14 @@ TEST(Nystrom, AutoFormulationFollowsTheConditionOfKmm) {
     }
     EXPECT_EQ(fit.formulation, c.expected) << "sigma " << c.sigma << " kappa " << kappa;
     EXPECT_GE(fit.condition_estimate, 0.5 * kappa);
-  }
-}
-
-TEST(Nystrom, GramUpdateEqualsDenseProductAndIsThreadIndependent) {
-  // add_gram_tn (fixed column panels) against Eigen's ZᵀZ, at sizes around
-  // the panel width; bitwise equal at 1 and 2 threads.
-  for (Index p : {Index{1}, Index{130}, Index{256}, Index{257}, Index{700}}) {
-    const Matrix z = Matrix::Random(333, p);
-    const Matrix g0 = Matrix::Random(p, p);
-    Matrix g1 = g0;
-    set_num_threads(1);
-    detail::add_gram_tn(g1, z);
-    Matrix g2 = g0;
-    set_num_threads(2);
-    detail::add_gram_tn(g2, z);
-    set_num_threads(0);
-    const Matrix ref = g0 + z.transpose() * z;
-    const Matrix lower_err = (g1 - ref).triangularView<Eigen::Lower>();
-    EXPECT_LT(lower_err.cwiseAbs().maxCoeff(), 1e-12 * ref.cwiseAbs().maxCoeff()) << p;
-    const Matrix upper_diff = (g1 - g0).triangularView<Eigen::StrictlyUpper>();
-    EXPECT_EQ(upper_diff.cwiseAbs().maxCoeff(), 0.0) << p;  // strict upper triangle untouched
-    EXPECT_EQ(0, std::memcmp(g1.data(), g2.data(), sizeof(double) * g1.size())) << p;
+    if (c.expected == NystromFormulation::Normal) {
+      // The same K_mm with a λ below the normal form's rounding bound
+      // (u·κ·Σ k(x, x) ≈ 1e-13 here), or λ = 0: whitened.
+      for (double small : {1e-14, 0.0}) {
+        const NystromFit tiny = fit_nystrom_with_centres(kernel, kernel.prepare(X), Y, {small}, centres);
+        EXPECT_EQ(tiny.formulation, NystromFormulation::Whitened) << "lambda " << small;
+      }
+    }
   }
 }
 

@@ -68,7 +68,7 @@ struct ResultRow {
   double rms = 0, pe = 0;              ///< against the test targets of the condition (noisy for friction-noise)
   double rms_clean = 0, pe_clean = 0;  ///< against the noise-free test targets
   std::vector<double> sigma, sigma_rbfs, delta, lambda;  ///< chosen per joint
-  double fit_seconds = 0;              ///< cross-validation (shared by the conditions) + refit
+  double fit_seconds = 0;              ///< cross-validation (shared by the conditions) + refit; wall time, see run_experiment
   double predict_us_per_sample = 0;    ///< batch prediction of the test set / test samples
 };
 
@@ -76,13 +76,19 @@ struct ResultRow {
 std::vector<std::string> result_columns();
 
 /// Progress: (units done, units in all, a short description of the unit).
+/// With side-by-side variants (`run_experiment`) it may be called from a
+/// worker thread, never by two threads at once; a slow callback delays the
+/// other variant.
 using ExperimentProgress = std::function<void(int done, int total, const std::string& what)>;
 
 /// Runs the experiment into `out_dir` (created if needed): results.csv
 /// (rewritten atomically after each unit), summary.csv, summary.md and
 /// config.json. Rows already in results.csv are kept, not recomputed; a
 /// directory holding results of another configuration is refused
-/// (`InvalidArgument`). Returns all rows.
+/// (`InvalidArgument`). Returns all rows. With no more threads than variants
+/// (`set_num_threads`), the variants run side by side, one thread each — the
+/// rows are the same bit for bit, the timing columns are then single-thread
+/// times, and the peak memory is about that of two cross-validations.
 std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std::string& out_dir,
                                       const ExperimentProgress& progress = {});
 

@@ -31,10 +31,13 @@ namespace dynkern {
 
 /// How the Nyström system is formed from the streamed kernel blocks.
 enum class NystromFormulation {
-  /// Normal when the estimated condition number of K_mm + εI is at most
-  /// `kNystromNormalMaxCondition`, whitened otherwise: the normal form's extra
-  /// rounding error is then below u·10⁶ ≈ 2·10⁻¹⁰ relative, and it does half
-  /// the n·m² flops. The choice and the estimate are reported.
+  /// Normal when it is safe, whitened otherwise: the normal form's extra
+  /// rounding in the whitened Gram G is about u·κ·‖G‖ (κ the condition
+  /// number of K_mm + εI, ‖G‖ ≤ Σᵢ k(xᵢ, xᵢ)); Auto takes it when the
+  /// estimated κ is at most `kNystromNormalMaxCondition` and u·κ·Σᵢ k(xᵢ, xᵢ)
+  /// is at most 10⁻³ of the smallest λ (never for λ = 0). A normal-form fit
+  /// whose ridge system still fails is redone whitened. It does half the n·m²
+  /// flops. The choice and the estimate are reported.
   Auto,
   /// Stream the whitened blocks B = K_nm·L⁻ᵀ (a triangular solve per block)
   /// and accumulate BᵀB: accurate whatever the conditioning of K_mm.
@@ -51,8 +54,8 @@ const char* to_string(NystromFormulation formulation);
 /// Parses a formulation name; throws `InvalidArgument` naming the accepted names.
 NystromFormulation parse_nystrom_formulation(const std::string& name);
 
-/// `NystromFormulation::Auto` uses the normal form up to this estimated
-/// condition number of K_mm + εI.
+/// `NystromFormulation::Auto` uses the normal form only up to this estimated
+/// condition number of K_mm + εI (and only when λ allows, above).
 inline constexpr double kNystromNormalMaxCondition = 1e6;
 
 /// Options of the Nyström solver.
@@ -82,8 +85,9 @@ struct NystromFit {
   std::vector<Index> centres;   ///< indices of the centres among the training points
   Matrix alpha;                 ///< m × k expansion coefficients (empty unless successful)
   double jitter = 0.0;          ///< ε added to K_mm's diagonal (0 when none was needed)
-  /// The formulation used (Whitened or Normal; Auto resolved) and the
-  /// estimated condition number of K_mm + εI it was chosen on.
+  /// The formulation used (Whitened or Normal; Auto resolved) and, with
+  /// Auto, the estimated condition number of K_mm + εI it was chosen on
+  /// (0 when the formulation was given).
   NystromFormulation formulation = NystromFormulation::Whitened;
   double condition_estimate = 0.0;
   Index rank() const { return static_cast<Index>(centres.size()); }
