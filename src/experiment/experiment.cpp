@@ -387,10 +387,13 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
   int units = 0;
   for (int N : config.dofs) {
     for (int robot = 1; robot <= config.robots; ++robot) {
+      auto key = [&](Condition c, KernelType k, KernelVariant v) {
+        return Key{static_cast<int>(c), N, robot, static_cast<int>(k), static_cast<int>(v)};
+      };
       // Which (kernel, variant) units still miss a row for some condition.
       auto unit_done = [&](KernelType k, KernelVariant v) {
         for (Condition c : config.conditions) {
-          if (!done.count({static_cast<int>(c), N, robot, static_cast<int>(k), static_cast<int>(v)})) return false;
+          if (!done.count(key(c, k, v))) return false;
         }
         return true;
       };
@@ -452,7 +455,7 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
               std::vector<double> sig;
               for (Condition c : config.conditions) {
                 for (const ResultRow& r : rows) {
-                  if (key_of(r) == Key{static_cast<int>(c), N, robot, static_cast<int>(k), static_cast<int>(v)}) {
+                  if (key_of(r) == key(c, k, v)) {
                     sig.push_back(mode_of(r.sigma, 0, r.sigma.size()));
                   }
                 }
@@ -463,7 +466,7 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
               continue;
             }
             for (std::size_t c = 0; c < sets.size(); ++c) {
-              needed[c] = !done.count({static_cast<int>(config.conditions[c]), N, robot, static_cast<int>(k), static_cast<int>(v)});
+              needed[c] = !done.count(key(config.conditions[c], k, v));
             }
             o.kernel = k;
             if (v == KernelVariant::Invariant) o.ignore_q_options = {{1}};

@@ -76,6 +76,26 @@ void accumulate(const Kernel& kernel, const PointSet& train, const MatrixCRef& t
   }
 }
 
+// Accumulates the ridge parts (F folds, 0 = none) in the formulation `f`
+// chose and evaluates them with `evaluate`, which stores its result and says
+// whether the system failed. Auto's bound is an estimate: when its normal form
+// fails, the parts are accumulated again whitened (f.formulation updated).
+template <class Evaluate>
+detail::FeatureRidge accumulate_and_evaluate(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                                             const int* folds, int F, Factored& f, const NystromOptions& options,
+                                             const Evaluate& evaluate) {
+  detail::FeatureRidge ridge(f.centres.size(), targets.cols(), F);
+  accumulate(kernel, train, targets, folds, f, options, ridge);
+  if (evaluate(ridge) && options.formulation == NystromFormulation::Auto &&
+      f.formulation == NystromFormulation::Normal) {
+    f.formulation = NystromFormulation::Whitened;
+    ridge = detail::FeatureRidge(f.centres.size(), targets.cols(), F);
+    accumulate(kernel, train, targets, folds, f, options, ridge);
+    evaluate(ridge);
+  }
+  return ridge;
+}
+
 void check_data(const PointSet& train, const MatrixCRef& targets) {
   const Index n = train.size();
   if (n < 1) throw_invalid("training set", ">= 1 sample", "0");
@@ -138,18 +158,11 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
   fit.jitter = f.chol.jitter;
   fit.condition_estimate = f.condition;
   f.formulation = resolve_formulation(f, kernel, train, lam);
-  const auto m = static_cast<Index>(centres.size());
-  detail::FeatureRidge ridge(m, targets.cols());
-  accumulate(kernel, train, targets, nullptr, f, options, ridge);
-  detail::FeatureRidge::Solution sol = ridge.solve(lam);
-  if (sol.status != Status::Successful && options.formulation == NystromFormulation::Auto &&
-      f.formulation == NystromFormulation::Normal) {
-    // Auto's bound is an estimate: a failed normal-form solve is redone whitened.
-    f.formulation = NystromFormulation::Whitened;
-    ridge = detail::FeatureRidge(m, targets.cols());
-    accumulate(kernel, train, targets, nullptr, f, options, ridge);
+  detail::FeatureRidge::Solution sol;
+  accumulate_and_evaluate(kernel, train, targets, nullptr, 0, f, options, [&](const detail::FeatureRidge& ridge) {
     sol = ridge.solve(lam);
-  }
+    return sol.status != Status::Successful;
+  });
   fit.formulation = f.formulation;
   if (sol.status != Status::Successful) {
     fit.status = sol.status;
@@ -196,17 +209,11 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const Point
   out.jitter = f.chol.jitter;
   out.condition_estimate = f.condition;
   f.formulation = resolve_formulation(f, kernel, train, lambdas);
-  const auto m = static_cast<Index>(centres.size());
-  detail::FeatureRidge ridge(m, targets.cols(), F);
-  accumulate(kernel, train, targets, folds.data(), f, options, ridge);
-  out.mse = ridge.cv_errors(lambdas, &out.failures);
-  if (out.failures > 0 && options.formulation == NystromFormulation::Auto &&
-      f.formulation == NystromFormulation::Normal) {
-    f.formulation = NystromFormulation::Whitened;  // as in the fit: redo a failing normal form whitened
-    ridge = detail::FeatureRidge(m, targets.cols(), F);
-    accumulate(kernel, train, targets, folds.data(), f, options, ridge);
-    out.mse = ridge.cv_errors(lambdas, &out.failures);
-  }
+  const detail::FeatureRidge ridge =
+      accumulate_and_evaluate(kernel, train, targets, folds.data(), F, f, options, [&](const detail::FeatureRidge& r) {
+        out.mse = r.cv_errors(lambdas, &out.failures);
+        return out.failures > 0;
+      });
   out.formulation = f.formulation;
   out.mean_mse = Matrix::Zero(static_cast<Index>(lambdas.size()), targets.cols());
   for (int h = 0; h < F; ++h) {
