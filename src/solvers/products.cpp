@@ -13,8 +13,9 @@ constexpr Index kRowChunk = 512;
 constexpr Index kColChunk = 64;
 // Columns of G per task of the symmetric update ZᵀZ: about a quarter of G
 // (at least 4 tasks, so that two threads share the triangle's uneven panels
-// evenly), rounded up to 32 columns, at most 256 (the fastest width measured
-// at p = 1000, docs/performance.md). Depends on p only.
+// evenly), rounded up to 32 columns, at most 256 (the fastest of 64…512 in a
+// scratch sweep at p = 1000 on the 2-core EPYC: 117 GFLOP/s, 128 → 112,
+// 512 → 82). Depends on p only.
 Index gram_panel_width(Index p) {
   const Index quarter = (p + 3) / 4;
   return std::clamp<Index>((quarter + 31) / 32 * 32, 32, 256);
