@@ -11,6 +11,9 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev
   liborocos-kdl-dev libnanoflann-dev
   libxsimd-dev
+  liburdfdom-dev libkdl-parser-dev
+  libopenmpi-dev openmpi-bin libscalapack-openmpi-dev libhdf5-openmpi-dev
+  pybind11-dev python3-dev python3-pytest
   clang libclang-rt-14-dev libomp-dev ccache
   python3 python3-numpy python3-scipy python3-sklearn python3-matplotlib
 )
