@@ -11,6 +11,14 @@ option(DYNKERN_FUZZ "Build the libFuzzer targets (tests/fuzz/; Clang; implies DY
 if(DYNKERN_FUZZ)
   set(DYNKERN_SANITIZE ON)
 endif()
+# The Python module (python/, docs/python.md): on when pybind11 and the Python
+# headers are found (off in sanitizer builds: Python cannot load an ASan module).
+include(python/find_python.cmake)
+if(DYNKERN_SANITIZE)
+  set(DYNKERN_PYTHON_FOUND OFF)
+endif()
+option(DYNKERN_PYTHON "Build the Python module dynkern (python/; default: on when pybind11 and the Python headers are found)"
+       ${DYNKERN_PYTHON_FOUND})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -100,6 +108,10 @@ endif()
 if(DYNKERN_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+if(DYNKERN_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # ---- install and export: find_package(dynkern) from an install prefix ----

@@ -1,0 +1,111 @@
+#pragma once
+// The adapter between the Python module and the library's fitting layer:
+// `dynkern.KernelRidge`'s settings (the flags of `dynkern fit`, under their
+// Python names) in, a fitted `Model` plus what cross-validation chose out.
+// It is the only code of the module that knows `FitOptions`, `CvOptions`,
+// `fit_model`, `fit_model_cv`, `fit_model_sparse_lowrank_cv` and the part
+// types of `Model`, so a change of the library's model / fit / CV layer
+// changes this file pair and nothing else. No pybind11 here.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dynkern/core/types.hpp"
+#include "dynkern/kernels/kernel.hpp"
+#include "dynkern/model/model.hpp"
+#include "views.hpp"
+
+namespace dynkern::python {
+
+/// What `dynkern.KernelRidge` was constructed with, one field per keyword
+/// (the `dynkern fit` flag of the same name; docs/python.md lists them).
+/// Optional fields are "not given": the CLI's default applies.
+struct FitSettings {
+  std::string kernel = "rbf";
+  std::string solver = "exact";
+  std::optional<double> sigma;        ///< --sigma (under cv: fixes σ)
+  std::optional<double> sigma_rbfs;   ///< --sigma-rbfs
+  std::optional<double> delta;        ///< --delta
+  std::vector<double> lam;            ///< --lambda: one value, one per joint, or (cv) the λ grid
+  bool ignore_q_auto = false;         ///< --ignore-q auto
+  std::vector<int> ignore_q;          ///< --ignore-q LIST (1-based)
+  int cv = 0;                         ///< --cv K (0: no cross-validation)
+  std::vector<double> sigma_grid, sigma_rbfs_grid, delta_grid, lambda_grid, sigma_grid_median;
+  std::optional<bool> scale_inputs;   ///< not given: on under cv (the CLI's default), off otherwise
+  bool standardize_targets = false;
+  std::uint64_t seed = 0;
+  long rank = 1000;
+  std::string centres = "uniform";
+  long pivot_pool = 20000;
+  std::string nystrom_formulation = "auto";
+  std::string pol_features = "auto";
+  std::optional<double> taper_radius;
+  std::vector<double> taper_radius_grid;
+  int taper_smoothness = 1;
+  std::string sparse_factorization = "auto";
+  double max_factor_mib = 8192.0;
+  long tile_size = 128;
+  std::string cholesky = "tiled";
+  std::string lambda_path = "pcg";
+};
+
+/// The hyper-parameters one joint (output) was fitted with.
+struct JointChoice {
+  KernelParams kernel;
+  double lambda = 0.0;
+  double taper_radius = 0.0;  ///< sparse + low-rank only (0 otherwise)
+};
+
+/// One cross-validation candidate and its mean squared validation error per output.
+struct CandidateRecord {
+  JointChoice params;
+  Vector mse;
+};
+
+/// What cross-validation searched and chose.
+struct CvRecord {
+  std::vector<CandidateRecord> candidates;
+  std::vector<int> best;   ///< per output: index into `candidates`
+  std::vector<int> folds;  ///< fold of each training sample
+};
+
+/// A fitted model and how it was obtained.
+struct FitOutcome {
+  Model model;
+  std::optional<CvRecord> cv;  ///< when cross-validated
+  bool scale_inputs = false;   ///< what was applied
+  bool standardize_targets = false;
+  double jitter = 0.0;         ///< Nyström: the largest jitter added to K_mm
+  std::string formulation;     ///< Nyström: "whitened" or "normal"
+  double condition_estimate = 0.0;
+  Index rank = 0;              ///< centres (Nyström, sparse) or features (rff) of the first part
+};
+
+/// Called after each cross-validation unit with (units done, units in all).
+/// It may throw to stop the fit (the exception leaves the library unwinding
+/// cleanly: no state is kept between calls).
+using ProgressCallback = std::function<void(int done, int total)>;
+
+/// A numerical failure (a status other than Successful, or cross-validation
+/// in which every candidate failed): `dynkern.NumericalError` in Python.
+class NumericalFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Fits `settings` to inputs X (n × 3N: q, q̇, q̈) and targets Y (n × N),
+/// exactly as `dynkern fit` does with the corresponding flags on the same
+/// data. Throws `InvalidArgument` for invalid settings or data (the messages
+/// name the Python keywords), `NumericalFailure` for a numerical failure, and
+/// whatever `progress` throws. X and Y are copied once into the library's
+/// data set (any layout; float32 widened). Long: call without the GIL.
+FitOutcome fit(const FitSettings& settings, const StridedView& X, const StridedView& Y,
+               const ProgressCallback& progress);
+
+/// Per output joint, the hyper-parameters of the part of `model` predicting it.
+std::vector<JointChoice> joint_choices(const Model& model);
+
+}  // namespace dynkern::python
