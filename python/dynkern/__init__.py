@@ -24,10 +24,19 @@ from ._dynkern import (  # noqa: E402
     num_threads,
     set_num_threads,
 )
-from ._estimator import KernelRidge  # noqa: E402
 from ._simulate import Simulation, simulate  # noqa: E402
 
 wait_policy = _threads.wait_policy
+
+
+def __getattr__(name):
+    # KernelRidge imports scikit-learn (a second or more): only when it is used, so that programs that
+    # only load models and predict start quickly.
+    if name == "KernelRidge":
+        from ._estimator import KernelRidge
+
+        return KernelRidge
+    raise AttributeError(f"module 'dynkern' has no attribute {name!r}")
 
 __all__ = [
     "KernelRidge",

@@ -3,6 +3,7 @@
 import numbers
 
 import numpy as np
+import scipy.sparse
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils.validation import check_array, check_is_fitted
 
@@ -54,6 +55,20 @@ def _ignore_q(v):
     if joints is None or not all(_is_int(j) for j in joints):
         raise ValueError(f"ignore_q: expected None, 'auto', a 1-based joint or a sequence of them, got {v!r}")
     return False, [int(j) for j in joints]
+
+
+def _check_dense(a, name, dims):
+    """One-line errors for what scikit-learn's validation would report at length."""
+    if scipy.sparse.issparse(a):
+        raise TypeError(f"{name}: expected a dense array, got a sparse matrix (dynkern takes no sparse input; "
+                        f"use {name}.toarray())")
+    if np.iscomplexobj(a):
+        raise ValueError(f"{name}: Complex data not supported (expected real numbers, got complex values)")
+    ndim = np.ndim(a)
+    if ndim not in dims:
+        expected = "a 2-D array (rows = samples)" if dims == (2,) else "a 1-D or 2-D array (rows = samples)"
+        hint = "; a single sample is X.reshape(1, -1)" if ndim == 1 else ""
+        raise ValueError(f"{name}: expected {expected}, got a {ndim}-D array of shape {np.shape(a)}{hint}")
 
 
 class KernelRidge(RegressorMixin, BaseEstimator):
@@ -226,10 +241,10 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         return self
 
     def _fit(self, settings, X, Y, progress):
+        _check_dense(X, "X", (2,))
+        _check_dense(Y, "Y", (1, 2))
         X = _validate_data(self, X, reset=True, dtype=None, force_all_finite=False)
         Y = check_array(Y, ensure_2d=False, dtype=None, force_all_finite=False, input_name="Y")
-        if Y.ndim not in (1, 2):
-            raise ValueError(f"Y: expected a 1-D or 2-D array, got {Y.ndim} dimensions")
         with thread_count(self.n_threads):
             model, cv, info = _dynkern._fit(settings, X, Y[:, None] if Y.ndim == 1 else Y, progress)
         self._y_1d = Y.ndim == 1
@@ -250,6 +265,7 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         ValueError for a wrong column count or NaN/Inf inputs (naming the row).
         """
         check_is_fitted(self)
+        _check_dense(X, "X", (2,))
         X = _validate_data(self, X, reset=False, dtype=None, force_all_finite=False)
         with thread_count(self.n_threads):
             predicted = self.model_.predict(X, tile_size=self.tile_size)

@@ -3,6 +3,7 @@
 #include <string>
 
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
 #include "dynkern/model/model_io.hpp"
@@ -64,7 +65,7 @@ void bind_model_class(py::module_& m) {
            "Predicted torques (n x N) for the rows of X (n x 3N raw inputs q, qd, qdd). Parallel over tiles, "
            "without the GIL. ValueError for a wrong column count or a non-finite input (naming the row). "
            "X is read in place when it is float64 in Fortran order.")
-      .def("save", [](const Model& md, const std::string& path) { save_model(path, md); }, py::arg("path"),
+      .def("save", [](const Model& md, const std::filesystem::path& path) { save_model(path.string(), md); }, py::arg("path"),
            "Writes the model file atomically (temporary file + rename): the CLI's and C++'s load_model read it. "
            "OSError when it cannot be written.")
       .def("to_bytes", [](const Model& md) { return py::bytes(model_bytes(md)); },
@@ -77,7 +78,7 @@ void bind_model_class(py::module_& m) {
         return "<dynkern.Model N=" + std::to_string(md.dof) + " solver='" + md.solver + "' centres=" +
                std::to_string(md.centre_count()) + ">";
       });
-  m.def("load_model", [](const std::string& path) { return std::make_shared<Model>(load_model(path)); },
+  m.def("load_model", [](const std::filesystem::path& path) { return std::make_shared<Model>(load_model(path.string())); },
         py::arg("path"),
         "Reads and validates a model file (.dkm, written by the CLI, C++ or Model.save). OSError when it cannot be "
         "read; ValueError (one line naming the file and the problem) when it is not a valid dynkern model.");

@@ -5,6 +5,7 @@
 #include <string>
 
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
 #include "dynkern/robot/dataset.hpp"
@@ -77,7 +78,7 @@ void bind_robot_class(py::module_& m) {
                   py::arg("dof"), py::arg("seed"),
                   "A random robot with `dof` joints and physically feasible parameters; depends only on (dof, seed) "
                   "(the robot of `dynkern simulate --dof N --robot-seed S`).")
-      .def_static("from_json", [](const std::string& path) { return std::make_shared<RobotModel>(load_robot_json(path)); },
+      .def_static("from_json", [](const std::filesystem::path& path) { return std::make_shared<RobotModel>(load_robot_json(path.string())); },
                   py::arg("path"), "Reads a robot file (docs/robot.md); OSError if unreadable, ValueError naming the field.")
       .def_static("from_json_text",
                   [](const std::string& text, const std::string& source) {
@@ -85,7 +86,7 @@ void bind_robot_class(py::module_& m) {
                   },
                   py::arg("text"), py::arg("source") = "robot json", "Parses a robot from JSON text.")
       .def("to_json", [](const RobotModel& r) { return robot_to_json(r); }, "The robot file's text (round-trips bit for bit).")
-      .def("save_json", [](const RobotModel& r, const std::string& path) { save_robot_json(path, r); }, py::arg("path"),
+      .def("save_json", [](const RobotModel& r, const std::filesystem::path& path) { save_robot_json(path.string(), r); }, py::arg("path"),
            "Writes the robot file atomically.")
       .def_property_readonly("dof", &RobotModel::dof, "N, the number of joints.")
       .def_property_readonly("gravity", [](const RobotModel& r) { return to_numpy(Vector(r.gravity())); },

@@ -1,0 +1,132 @@
+"""Threads, the GIL and signals: Python runs while a fit is in progress; Ctrl-C stops a cross-validated fit
+within a second leaving nothing behind; progress callbacks; the OpenMP wait policy set at import."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import dynkern
+from dynkern._dynkern import _testing
+
+
+def largest_pause_while(work):
+    """Runs work() on a thread; returns (its duration, the largest gap between the main thread's ticks)."""
+    go = threading.Event()
+    finished = threading.Event()
+    span = []
+
+    def run():
+        go.wait()  # the main thread is ticking
+        t0 = time.perf_counter()
+        work()
+        span.append(time.perf_counter() - t0)
+        finished.set()
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    ticks = [time.perf_counter()]
+    go.set()
+    while not finished.is_set():
+        time.sleep(0.001)
+        ticks.append(time.perf_counter())
+    thread.join()
+    return span[0], float(np.max(np.diff(ticks)))
+
+
+def test_python_runs_while_a_fit_is_in_progress():
+    sim = dynkern.simulate(dynkern.Robot.random(3, seed=1), 500, seed=1)
+    est = dynkern.KernelRidge(kernel="rbfs", cv=3, sigma_grid=[1.0, 4.0], n_threads=1)
+    duration, pause = largest_pause_while(lambda: est.fit(sim.X, sim.tau))
+    assert duration > 0.2  # long enough for the measurement to mean something
+    assert pause < 0.5 * duration, (duration, pause)
+    # The negative control: a call that keeps the GIL stops the main thread for its whole length.
+    held, blocked = largest_pause_while(lambda: _testing.hold_gil(0.3))
+    assert blocked > 0.8 * held
+
+
+def test_progress_callback_sees_every_unit(data3):
+    train, _ = data3
+    calls = []
+    est = dynkern.KernelRidge(kernel="rbfs", cv=3, ignore_q="auto", sigma_grid=[1.0, 4.0])
+    est.fit(train.X, train.tau, progress=lambda done, total: calls.append((done, total)))
+    units = 2 * 2 * 3  # sigma values x joint selections x folds: one call per (parameters, fold)
+    assert calls == [(i, units) for i in range(1, units + 1)]
+
+
+def test_an_exception_in_the_callback_stops_the_fit(data3):
+    train, _ = data3
+
+    def stop(done, total):
+        if done == 2:
+            raise LookupError("stop at unit 2")
+
+    est = dynkern.KernelRidge(kernel="rbfs", cv=3)
+    with pytest.raises(LookupError, match="^stop at unit 2$"):
+        est.fit(train.X, train.tau, progress=stop)
+    assert not hasattr(est, "model_")
+    est.fit(train.X, train.tau)  # and the library is fine afterwards
+    assert est.model_.dof == 3
+
+
+INTERRUPTED_FIT = textwrap.dedent("""
+    import sys, time
+    import dynkern
+    sim = dynkern.simulate(dynkern.Robot.random(3, seed=1), 800, seed=1)
+    est = dynkern.KernelRidge(kernel="rbfs", cv=3, ignore_q="auto", n_threads=1)
+    def progress(done, total):
+        print("unit", done, total, flush=True)
+    try:
+        est.fit(sim.X, sim.tau, progress=progress)
+        est.save(sys.argv[1])
+    except KeyboardInterrupt:
+        print("interrupted", time.monotonic(), flush=True)  # CLOCK_MONOTONIC: the parent's clock too
+        raise
+""")
+
+
+def test_ctrl_c_stops_a_fit_within_a_second(tmp_path):
+    model = tmp_path / "never.dkm"
+    child = subprocess.Popen([sys.executable, "-c", INTERRUPTED_FIT, str(model)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    first = child.stdout.readline()  # the fit is under way
+    assert first.startswith("unit 1 "), first + child.stderr.read()
+    total = int(first.split()[2])
+    sent = time.monotonic()
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=30)
+    assert child.returncode != 0 and "KeyboardInterrupt" in err, err
+    lines = out.splitlines()
+    assert lines[-1].startswith("interrupted ")
+    latency = float(lines[-1].split()[1]) - sent  # until the exception, not the interpreter's exit
+    assert latency < 1.0, latency
+    assert len(lines) - 1 < total - 1  # it did stop early
+    assert not model.exists() and not list(tmp_path.iterdir())  # nothing written, nothing half-written
+
+
+def run_python(code, **env):
+    environment = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    environment.update(env)
+    done = subprocess.run([sys.executable, "-W", "always", "-c", code], capture_output=True, text=True,
+                          env=environment)
+    assert done.returncode == 0, done.stderr
+    return done.stdout.strip(), done.stderr
+
+
+def test_importing_dynkern_sets_the_passive_wait_policy():
+    out, err = run_python("import os, dynkern; print(os.environ['OMP_WAIT_POLICY'], *dynkern.wait_policy())")
+    assert out == "PASSIVE PASSIVE dynkern" and "RuntimeWarning" not in err
+    out, _ = run_python("import dynkern; print(*dynkern.wait_policy())", OMP_WAIT_POLICY="ACTIVE")
+    assert out == "ACTIVE environment"
+
+
+def test_a_late_import_warns():
+    out, err = run_python("import sklearn, dynkern; print(*dynkern.wait_policy())")
+    assert out == "default libgomp loaded before dynkern"
+    assert "RuntimeWarning: dynkern: libgomp (OpenMP) was loaded before dynkern" in err
