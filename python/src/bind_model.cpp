@@ -92,19 +92,45 @@ void bind_model_class(py::module_& m) {
 
 using SampleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-// Predictor.predict: the thinnest path (x converted only if it is not contiguous float64).
-py::object predict_one(Predictor& p, const SampleArray& x, const py::object& out) {
-  const Index n = p.input_size();
-  if (x.ndim() != 1 || x.shape(0) != n) {
-    throw_invalid("x", "a 1-D array of " + std::to_string(n) + " values (q, qd, qdd)", "shape " + shape_text(x));
+// The values of one sample: in place when x is a contiguous, aligned float64 1-D array of n values
+// (checked field by field: pybind11's converting caster alone costs about 1 us per call), else
+// through one conversion kept in `converted`.
+const double* sample_values(py::handle x, Index n, py::object& converted) {
+  if (py::isinstance<py::array>(x)) {
+    const auto a = py::reinterpret_borrow<py::array>(x);
+    if (a.ndim() == 1 && a.shape(0) == n && a.strides(0) == sizeof(double) && a.itemsize() == sizeof(double) &&
+        a.dtype().kind() == 'f' && a.dtype().byteorder() != '>' &&
+        reinterpret_cast<std::uintptr_t>(a.data()) % alignof(double) == 0) {
+      return static_cast<const double*>(a.data());
+    }
   }
-  py::array_t<double> tau = out.is_none() ? py::array_t<double>(p.dof()) : out.cast<py::array_t<double>>();
-  if (!out.is_none() && (!out.is(tau) || tau.ndim() != 1 || tau.shape(0) != p.dof() ||
-                         !(tau.flags() & py::array::c_style) || !tau.writeable())) {
-    throw_invalid("out", "a writable contiguous float64 array of " + std::to_string(p.dof()) + " values", "another array");
+  const SampleArray c = SampleArray::ensure(x);
+  if (!c) throw py::error_already_set();
+  if (c.ndim() != 1 || c.shape(0) != n) {
+    throw_invalid("x", "a 1-D array of " + std::to_string(n) + " values (q, qd, qdd)", "shape " + shape_text(c));
   }
-  const Status s = p.predict(x.data(), tau.mutable_data());
-  if (s != Status::Successful) predictor_failure(s, n);
+  converted = c;
+  return c.data();
+}
+
+// Predictor.predict: the thinnest path from Python to Predictor::predict.
+py::object predict_one(Predictor& p, py::handle x, py::handle out) {
+  py::object converted;
+  const double* values = sample_values(x, p.input_size(), converted);
+  py::array_t<double> tau;
+  if (out.is_none()) {
+    tau = py::array_t<double>(p.dof());
+  } else {
+    if (!py::isinstance<py::array_t<double>>(out)) {
+      throw_invalid("out", "a writable contiguous float64 array of " + std::to_string(p.dof()) + " values", "another array");
+    }
+    tau = py::reinterpret_borrow<py::array_t<double>>(out);
+    if (tau.ndim() != 1 || tau.shape(0) != p.dof() || !(tau.flags() & py::array::c_style) || !tau.writeable()) {
+      throw_invalid("out", "a writable contiguous float64 array of " + std::to_string(p.dof()) + " values", "another array");
+    }
+  }
+  const Status s = p.predict(values, tau.mutable_data());
+  if (s != Status::Successful) predictor_failure(s, p.input_size());
   return tau;
 }
 

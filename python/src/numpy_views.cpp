@@ -25,10 +25,8 @@ py::array viewable(py::handle obj, const char* name) {
   }
   const char kind = a.dtype().kind();
   if (kind == 'c') throw_invalid(name, "real numbers", "complex values (dtype " + std::string(py::str(a.dtype())) + ")");
-  const bool f64 = a.dtype().is(py::dtype::of<double>());
-  const bool f32 = a.dtype().is(py::dtype::of<float>());
-  bool usable = (f64 || f32) && a.dtype().byteorder() != '>';
   const py::ssize_t item = a.itemsize();
+  bool usable = kind == 'f' && (item == 8 || item == 4) && a.dtype().byteorder() != '>';  // native float64/32
   for (py::ssize_t d = 0; usable && d < a.ndim(); ++d) usable = a.strides(d) >= 0 && a.strides(d) % item == 0;
   usable = usable && reinterpret_cast<std::uintptr_t>(a.data()) % static_cast<std::uintptr_t>(item) == 0;
   if (usable) return a;

@@ -74,6 +74,17 @@ def test_c_order_and_float32_are_converted_once(fitted):
         np.testing.assert_array_equal(predicted, est.predict(np.asfortranarray(X, dtype=np.float64)))
 
 
+def test_other_dtypes_are_converted_once(fitted):
+    est, test = fitted
+    expected = est.predict(test.X)
+    for X in (test.X.astype(">f8"), test.X.astype(np.longdouble)):  # big-endian; wider than float64
+        _testing.reset()
+        np.testing.assert_array_equal(est.model_.predict(X), expected)
+        assert _testing.conversions() == 1
+    ints = np.round(test.X * 1000).astype(np.int32)
+    np.testing.assert_array_equal(est.model_.predict(ints), est.model_.predict(ints.astype(np.float64)))
+
+
 def test_fit_copies_each_array_once(data3):
     train, _ = data3
     for X, Y in ((np.asfortranarray(train.X), np.asfortranarray(train.tau)),

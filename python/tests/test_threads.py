@@ -41,8 +41,8 @@ def largest_pause_while(work):
 
 
 def test_python_runs_while_a_fit_is_in_progress():
-    sim = dynkern.simulate(dynkern.Robot.random(3, seed=1), 500, seed=1)
-    est = dynkern.KernelRidge(kernel="rbfs", cv=3, sigma_grid=[1.0, 4.0], n_threads=1)
+    sim = dynkern.simulate(dynkern.Robot.random(3, seed=1), 600, seed=1)
+    est = dynkern.KernelRidge(kernel="rbfs", cv=3, n_threads=1)
     duration, pause = largest_pause_while(lambda: est.fit(sim.X, sim.tau))
     assert duration > 0.2  # long enough for the measurement to mean something
     assert pause < 0.5 * duration, (duration, pause)
@@ -81,7 +81,7 @@ INTERRUPTED_FIT = textwrap.dedent("""
     sim = dynkern.simulate(dynkern.Robot.random(3, seed=1), 800, seed=1)
     est = dynkern.KernelRidge(kernel="rbfs", cv=3, ignore_q="auto", n_threads=1)
     def progress(done, total):
-        print("unit", done, total, flush=True)
+        print("unit", done, total, time.monotonic(), flush=True)
     try:
         est.fit(sim.X, sim.tau, progress=progress)
         est.save(sys.argv[1])
@@ -95,18 +95,22 @@ def test_ctrl_c_stops_a_fit_within_a_second(tmp_path):
     model = tmp_path / "never.dkm"
     child = subprocess.Popen([sys.executable, "-c", INTERRUPTED_FIT, str(model)], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True, env=os.environ.copy())
-    first = child.stdout.readline()  # the fit is under way
-    assert first.startswith("unit 1 "), first + child.stderr.read()
-    total = int(first.split()[2])
+    first = [child.stdout.readline() for _ in range(3)]  # the fit is under way
+    assert all(line.startswith("unit ") for line in first), "".join(first) + child.stderr.read()
+    total = int(first[0].split()[2])
+    unit = (float(first[2].split()[3]) - float(first[0].split()[3])) / 2  # seconds per unit here and now
+    time.sleep(unit / 2)  # into the next unit's C++ work, not the callback's Python code
     sent = time.monotonic()
     child.send_signal(signal.SIGINT)
-    out, err = child.communicate(timeout=30)
+    out, err = child.communicate(timeout=60)
     assert child.returncode != 0 and "KeyboardInterrupt" in err, err
     lines = out.splitlines()
     assert lines[-1].startswith("interrupted ")
     latency = float(lines[-1].split()[1]) - sent  # until the exception, not the interpreter's exit
-    assert latency < 1.0, latency
-    assert len(lines) - 1 < total - 1  # it did stop early
+    # At the next unit boundary: within a second, unless a loaded machine makes one unit itself longer.
+    assert latency < max(1.0, 2 * unit + 0.2), (latency, unit)
+    assert sum(float(line.split()[3]) > sent for line in lines[:-1]) <= 1
+    assert 3 + len(lines) - 1 < total  # it did stop early
     assert not model.exists() and not list(tmp_path.iterdir())  # nothing written, nothing half-written
 
 

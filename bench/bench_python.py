@@ -1,0 +1,148 @@
+#!/usr/bin/env python3
+"""Benchmarks of the Python module (docs/python.md, "Speed").
+
+1. Python overhead of one Predictor.predict call above the same C++ call
+   (Predictor::predict in a C++ loop, timed inside the module): goal <= 2 us.
+2. Overhead of a batch Model.predict / KernelRidge.predict of 10^4 rows above
+   the C++ Model::predict on the same (Fortran-ordered) matrix: goal <= 2 %.
+3. dynkern.KernelRidge(kernel="rbf") against sklearn.kernel_ridge.KernelRidge
+   at n = 5000 in the same process: fit and predict times, their ratio, and
+   how far the predictions differ.
+
+Every figure is the median of --repeats runs; timings are only compared within
+one run (the machine is shared). Run from the repository root:
+
+    PYTHONPATH=build/python /usr/bin/python3 bench/bench_python.py --update docs/python.md
+
+which prints the table and replaces the block between the markers
+"<!-- bench_python begin -->" and "<!-- bench_python end -->" in that file.
+"""
+
+import argparse
+import os
+import statistics
+import subprocess
+import time
+
+import dynkern  # first: OMP_WAIT_POLICY=PASSIVE before scikit-learn loads libgomp
+import numpy as np
+from dynkern._dynkern import _testing
+from sklearn.kernel_ridge import KernelRidge as SkKernelRidge
+
+BEGIN, END = "<!-- bench_python begin -->", "<!-- bench_python end -->"
+
+
+def median_time(f, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def predictor_overhead(model, X, repeats):
+    """Seconds per call: (C++ loop, Python loop, Python loop with out=)."""
+    p = dynkern.Predictor(model)
+    rows = [np.ascontiguousarray(x) for x in X]
+    out = np.empty(model.dof)
+    cxx, py, py_out = [], [], []
+    for _ in range(repeats):
+        cxx.append(_testing.predictor_seconds(p, X, 1))
+        t0 = time.perf_counter()
+        for x in rows:
+            p.predict(x)
+        py.append((time.perf_counter() - t0) / len(rows))
+        t0 = time.perf_counter()
+        for x in rows:
+            p.predict(x, out=out)
+        py_out.append((time.perf_counter() - t0) / len(rows))
+    return statistics.median(cxx), statistics.median(py), statistics.median(py_out)
+
+
+def batch_overhead(est, X, repeats):
+    """Seconds of one batch prediction: (C++ Model::predict, Model.predict, KernelRidge.predict)."""
+    cxx, py, sk = [], [], []
+    for _ in range(repeats):  # interleaved, so that load changes hit all three alike
+        cxx.append(_testing.batch_predict_seconds(est.model_, X))
+        py.append(median_time(lambda: est.model_.predict(X), 1))
+        sk.append(median_time(lambda: est.predict(X), 1))
+    return statistics.median(cxx), statistics.median(py), statistics.median(sk)
+
+
+def against_sklearn(train, test, sigma, lam, repeats):
+    ours = dynkern.KernelRidge(kernel="rbf", sigma=sigma, lam=lam, cv=0)
+    theirs = SkKernelRidge(kernel="rbf", gamma=1.0 / (2.0 * sigma), alpha=lam)
+    fit = {"dynkern": [], "scikit-learn": []}
+    predict = {"dynkern": [], "scikit-learn": []}
+    for _ in range(repeats):
+        for name, est in (("dynkern", ours), ("scikit-learn", theirs)):
+            fit[name].append(median_time(lambda: est.fit(train.X, train.tau), 1))
+            predict[name].append(median_time(lambda: est.predict(test.X), 1))
+    a, b = ours.predict(test.X), theirs.predict(test.X)
+    gap = float(np.abs(a - b).max() / np.abs(b).max())
+    return ({k: statistics.median(v) for k, v in fit.items()}, {k: statistics.median(v) for k, v in predict.items()},
+            gap)
+
+
+def run(args):
+    robot = dynkern.Robot.random(3, seed=7)
+    train = dynkern.simulate(robot, args.n, seed=1, friction=True, normalize=True, noise=0.05)
+    test = dynkern.simulate(train.robot, args.batch, seed=2, friction=True, normalize=True)
+    est = dynkern.KernelRidge(kernel="rbfs", sigma=8.0, lam=1e-3, cv=0).fit(train.X, train.tau)
+    X = np.asfortranarray(test.X)
+
+    cxx, py, py_out = predictor_overhead(est.model_, X[: args.calls], args.repeats)
+    b_cxx, b_py, b_est = batch_overhead(est, X, args.repeats)
+    fit, predict, gap = against_sklearn(train, test, 8.0, 1e-3, args.sk_repeats)
+
+    load = os.getloadavg()[0]
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    us = 1e6
+    lines = [
+        f"Measured by `bench/bench_python.py` (commit {commit}, {os.cpu_count()} cores, load average {load:.1f}, "
+        f"{dynkern.num_threads()} threads; medians of {args.repeats} runs, {args.sk_repeats} for the comparison).",
+        "",
+        "| what | C++ | Python | overhead |",
+        "|---|---|---|---|",
+        f"| `Predictor.predict(x)`, 3-joint rbfs model, {args.n} centres | {cxx * us:.2f} us | {py * us:.2f} us "
+        f"| {(py - cxx) * us:.2f} us |",
+        f"| `Predictor.predict(x, out=tau)` | {cxx * us:.2f} us | {py_out * us:.2f} us | {(py_out - cxx) * us:.2f} us |",
+        f"| `Model.predict(X)`, {args.batch} rows | {b_cxx * 1e3:.2f} ms | {b_py * 1e3:.2f} ms "
+        f"| {100 * (b_py / b_cxx - 1):+.1f} % |",
+        f"| `KernelRidge.predict(X)` (with scikit-learn's input checks), {args.batch} rows | {b_cxx * 1e3:.2f} ms "
+        f"| {b_est * 1e3:.2f} ms | {100 * (b_est / b_cxx - 1):+.1f} % |",
+        "",
+        f"| n = {args.n}, 9 inputs, 3 outputs, rbf, fixed sigma and lambda | dynkern | scikit-learn | ratio |",
+        "|---|---|---|---|",
+        f"| fit | {fit['dynkern']:.3f} s | {fit['scikit-learn']:.3f} s | {fit['scikit-learn'] / fit['dynkern']:.2f}x |",
+        f"| predict {args.batch} rows | {predict['dynkern']:.3f} s | {predict['scikit-learn']:.3f} s "
+        f"| {predict['scikit-learn'] / predict['dynkern']:.2f}x |",
+        "",
+        f"Largest prediction difference between the two, relative to the largest prediction: {gap:.1e}.",
+    ]
+    return "\n".join(lines)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--n", type=int, default=5000, help="training samples (default 5000)")
+    parser.add_argument("--batch", type=int, default=10000, help="rows of the batch predictions (default 10^4)")
+    parser.add_argument("--calls", type=int, default=2000, help="one-sample calls per run (default 2000)")
+    parser.add_argument("--repeats", type=int, default=15, help="runs of the overhead measurements (default 15)")
+    parser.add_argument("--sk-repeats", type=int, default=3, help="runs of the comparison (default 3)")
+    parser.add_argument("--update", metavar="DOC", help="replace the benchmark block of this Markdown file")
+    args = parser.parse_args()
+    table = run(args)
+    print(table)
+    if args.update:
+        with open(args.update, encoding="utf-8") as f:
+            text = f.read()
+        head, rest = text.split(BEGIN, 1)
+        _, tail = rest.split(END, 1)
+        with open(args.update, "w", encoding="utf-8") as f:
+            f.write(f"{head}{BEGIN}\n{table}\n{END}{tail}")
+
+
+if __name__ == "__main__":
+    main()
