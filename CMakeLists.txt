@@ -13,9 +13,9 @@ if(DYNKERN_FUZZ)
 endif()
 # The Python module (python/, docs/python.md): on when pybind11 and the Python
 # headers are found (off in sanitizer builds: Python cannot load an ASan module).
-include(python/find_python.cmake)
-if(DYNKERN_SANITIZE)
-  set(DYNKERN_PYTHON_FOUND OFF)
+set(DYNKERN_PYTHON_FOUND OFF)
+if(NOT DYNKERN_SANITIZE AND (NOT DEFINED DYNKERN_PYTHON OR DYNKERN_PYTHON))
+  include(python/find_python.cmake)
 endif()
 option(DYNKERN_PYTHON "Build the Python module dynkern (python/; default: on when pybind11 and the Python headers are found)"
        ${DYNKERN_PYTHON_FOUND})

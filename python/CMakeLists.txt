@@ -4,12 +4,12 @@
 # `PYTHONPATH=build/python /usr/bin/python3 -c "import dynkern"` works from the
 # build tree; `cmake --install` puts the package into the interpreter's
 # site-packages (DYNKERN_PYTHON_INSTALL_DIR).
+if(DYNKERN_SANITIZE)
+  message(FATAL_ERROR "DYNKERN_PYTHON and DYNKERN_SANITIZE: the interpreter cannot load a sanitized module; turn one off")
+endif()
 if(NOT (Python3_FOUND AND pybind11_FOUND))
   message(FATAL_ERROR "DYNKERN_PYTHON needs pybind11 (pybind11-dev) and the Python 3 headers (python3-dev) for "
                       "${Python3_EXECUTABLE}; scripts/install-deps.sh installs them (or configure with -DDYNKERN_PYTHON=OFF)")
-endif()
-if(DYNKERN_SANITIZE)
-  message(FATAL_ERROR "DYNKERN_PYTHON and DYNKERN_SANITIZE: the interpreter cannot load a sanitized module; turn one off")
 endif()
 
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/dynkern)
