@@ -41,22 +41,27 @@ def median_time(f, repeats):
     return statistics.median(times)
 
 
-def predictor_overhead(model, X, repeats):
-    """Seconds per call: (C++ loop, Python loop, Python loop with out=)."""
+def predictor_overhead(model, X, repeats, block=100):
+    """Seconds per call: (C++ loop, Python loop, Python loop with out=), medians over short paired blocks.
+
+    The blocks are short (`block` calls, well under a scheduler time slice for small models) and the C++ and
+    Python loops alternate, so that preemption on a shared machine hits few blocks and both sides alike.
+    """
     p = dynkern.Predictor(model)
-    rows = [np.ascontiguousarray(x) for x in X]
     out = np.empty(model.dof)
     cxx, py, py_out = [], [], []
     for _ in range(repeats):
-        cxx.append(_testing.predictor_seconds(p, X, 1))
-        t0 = time.perf_counter()
-        for x in rows:
-            p.predict(x)
-        py.append((time.perf_counter() - t0) / len(rows))
-        t0 = time.perf_counter()
-        for x in rows:
-            p.predict(x, out=out)
-        py_out.append((time.perf_counter() - t0) / len(rows))
+        for start in range(0, X.shape[0] - block + 1, block):
+            rows = [np.ascontiguousarray(x) for x in X[start:start + block]]
+            cxx.append(_testing.predictor_seconds(p, X[start:start + block], 1))
+            t0 = time.perf_counter()
+            for x in rows:
+                p.predict(x)
+            py.append((time.perf_counter() - t0) / block)
+            t0 = time.perf_counter()
+            for x in rows:
+                p.predict(x, out=out)
+            py_out.append((time.perf_counter() - t0) / block)
     return statistics.median(cxx), statistics.median(py), statistics.median(py_out)
 
 
@@ -93,6 +98,9 @@ def run(args):
     X = np.asfortranarray(test.X)
 
     cxx, py, py_out = predictor_overhead(est.model_, X[: args.calls], args.repeats)
+    # a small model, whose C++ call is short enough that the difference is not lost in the noise of a shared machine
+    small = dynkern.KernelRidge(kernel="rbfs", sigma=8.0, lam=1e-3, cv=0).fit(train.X[:50], train.tau[:50])
+    s_cxx, s_py, s_py_out = predictor_overhead(small.model_, X[: args.calls], args.repeats)
     b_cxx, b_py, b_est = batch_overhead(est, X, args.repeats)
     fit, predict, gap = against_sklearn(train, test, 8.0, 1e-3, args.sk_repeats)
 
@@ -101,13 +109,17 @@ def run(args):
     us = 1e6
     lines = [
         f"Measured by `bench/bench_python.py` (commit {commit}, {os.cpu_count()} cores, load average {load:.1f}, "
-        f"{dynkern.num_threads()} threads; medians of {args.repeats} runs, {args.sk_repeats} for the comparison).",
+        f"{dynkern.num_threads()} threads; medians of {args.repeats} runs — of blocks of 100 calls for `Predictor` — "
+        f"and of {args.sk_repeats} for the comparison).",
         "",
         "| what | C++ | Python | overhead |",
         "|---|---|---|---|",
         f"| `Predictor.predict(x)`, 3-joint rbfs model, {args.n} centres | {cxx * us:.2f} us | {py * us:.2f} us "
         f"| {(py - cxx) * us:.2f} us |",
         f"| `Predictor.predict(x, out=tau)` | {cxx * us:.2f} us | {py_out * us:.2f} us | {(py_out - cxx) * us:.2f} us |",
+        f"| `Predictor.predict(x)`, 50 centres | {s_cxx * us:.2f} us | {s_py * us:.2f} us | {(s_py - s_cxx) * us:.2f} us |",
+        f"| `Predictor.predict(x, out=tau)`, 50 centres | {s_cxx * us:.2f} us | {s_py_out * us:.2f} us "
+        f"| {(s_py_out - s_cxx) * us:.2f} us |",
         f"| `Model.predict(X)`, {args.batch} rows | {b_cxx * 1e3:.2f} ms | {b_py * 1e3:.2f} ms "
         f"| {100 * (b_py / b_cxx - 1):+.1f} % |",
         f"| `KernelRidge.predict(X)` (with scikit-learn's input checks), {args.batch} rows | {b_cxx * 1e3:.2f} ms "
