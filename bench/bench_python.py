@@ -42,7 +42,7 @@ def median_time(f, repeats):
 
 
 def predictor_overhead(model, X, repeats, block=100):
-    """Seconds per call: (C++ loop, Python loop, Python loop with out=), medians over short paired blocks.
+    """Seconds per call: (C++ loop, Python loop, Python loop writing into `out`), medians over short paired blocks.
 
     The blocks are short (`block` calls, well under a scheduler time slice for small models) and the C++ and
     Python loops alternate, so that preemption on a shared machine hits few blocks and both sides alike.
@@ -60,7 +60,7 @@ def predictor_overhead(model, X, repeats, block=100):
             py.append((time.perf_counter() - t0) / block)
             t0 = time.perf_counter()
             for x in rows:
-                p.predict(x, out=out)
+                p.predict(x, out)
             py_out.append((time.perf_counter() - t0) / block)
     return statistics.median(cxx), statistics.median(py), statistics.median(py_out)
 
@@ -116,9 +116,9 @@ def run(args):
         "|---|---|---|---|",
         f"| `Predictor.predict(x)`, 3-joint rbfs model, {args.n} centres | {cxx * us:.2f} us | {py * us:.2f} us "
         f"| {(py - cxx) * us:.2f} us |",
-        f"| `Predictor.predict(x, out=tau)` | {cxx * us:.2f} us | {py_out * us:.2f} us | {(py_out - cxx) * us:.2f} us |",
+        f"| `Predictor.predict(x, tau)` (into `tau`) | {cxx * us:.2f} us | {py_out * us:.2f} us | {(py_out - cxx) * us:.2f} us |",
         f"| `Predictor.predict(x)`, 50 centres | {s_cxx * us:.2f} us | {s_py * us:.2f} us | {(s_py - s_cxx) * us:.2f} us |",
-        f"| `Predictor.predict(x, out=tau)`, 50 centres | {s_cxx * us:.2f} us | {s_py_out * us:.2f} us "
+        f"| `Predictor.predict(x, tau)`, 50 centres | {s_cxx * us:.2f} us | {s_py_out * us:.2f} us "
         f"| {(s_py_out - s_cxx) * us:.2f} us |",
         f"| `Model.predict(X)`, {args.batch} rows | {b_cxx * 1e3:.2f} ms | {b_py * 1e3:.2f} ms "
         f"| {100 * (b_py / b_cxx - 1):+.1f} % |",

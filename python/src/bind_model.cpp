@@ -147,7 +147,8 @@ void bind_predictor(py::module_& m) {
       .def_property_readonly("feature_count", &Predictor::feature_count, "Random/explicit features.")
       .def_property_readonly("memory_bytes", &Predictor::memory_bytes, "Bytes the predictor holds.")
       .def("predict", &predict_one, py::arg("x"), py::arg("out") = py::none(),
-          "The N torques of one sample x = (q, qd, qdd) (3N values). With `out` (a float64 array of N values) the "
+          "The N torques of one sample x = (q, qd, qdd) (3N values). With `out` (a float64 array of N values; pass it "
+          "positionally: matching the keyword costs about a microsecond) the "
           "result is written there and `out` returned. ValueError for a wrong size or a NaN/Inf input; "
           "NumericalError when the output overflows.");
 }
