@@ -134,3 +134,20 @@ def test_a_late_import_warns():
     out, err = run_python("import sklearn, dynkern; print(*dynkern.wait_policy())")
     assert out == "default libgomp loaded before dynkern"
     assert "RuntimeWarning: dynkern: libgomp (OpenMP) was loaded before dynkern" in err
+
+
+def test_concurrent_fits_equal_sequential_ones(data3):
+    train, test = data3
+    settings = [dict(kernel="rbfs", cv=3), dict(kernel="pol", cv=2, ignore_q=1)]
+    alone = [dynkern.KernelRidge(**s).fit(train.X, train.tau).model_.to_bytes() for s in settings]
+    together = [None, None]
+
+    def fit(i):
+        together[i] = dynkern.KernelRidge(**settings[i]).fit(train.X, train.tau).model_.to_bytes()
+
+    threads = [threading.Thread(target=fit, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert together == alone
