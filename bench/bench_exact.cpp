@@ -61,7 +61,7 @@ void BM_Selection_Cv(benchmark::State& state, LambdaPathMethod method) {
   int factorizations = 0;
   for (auto _ : state) {
     const CvResult r = cross_validate(d.X, d.tau, o);
-    factorizations = r.path.factorizations;
+    factorizations = r.stats.factorizations;
     benchmark::DoNotOptimize(r.best.data());
   }
   state.counters["factorizations"] = factorizations;

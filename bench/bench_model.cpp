@@ -53,8 +53,8 @@ KernelParams params(int which) {
 Model expansion_model(int which, Index m) {
   Model model;
   model.dof = kDof;
-  model.parts.push_back({dynkern::Kernel(params(which)), {0, 1, 2, 3, 4, 5, 6}, std::vector<double>(kDof, 1e-6),
-                         states(m, 1), states(m, 2).leftCols(kDof), {}});
+  model.parts.push_back(dynkern::ExpansionPart{dynkern::Kernel(params(which)), {0, 1, 2, 3, 4, 5, 6},
+                                              std::vector<double>(kDof, 1e-6), states(m, 1), states(m, 2).leftCols(kDof), {}});
   model.input.divisor = dynkern::Vector::Constant(3 * kDof, 1.5);
   model.target.offset = dynkern::Vector::Constant(kDof, 0.1);
   model.target.scale = dynkern::Vector::Constant(kDof, 2.0);
@@ -111,7 +111,7 @@ void BM_Model_PredictOnePerJointKernels(benchmark::State& state) {
   for (int j = 0; j < kDof; ++j) {
     KernelParams p = params(which);
     p.sigma *= 1.0 + 0.1 * j;
-    model.parts.push_back({dynkern::Kernel(p), {j}, {1e-6}, centres, states(m, 2 + j).leftCols(1), {}});
+    model.parts.push_back(dynkern::ExpansionPart{dynkern::Kernel(p), {j}, {1e-6}, centres, states(m, 2 + j).leftCols(1), {}});
   }
   model.finalize();
   predict_loop(state, model);
@@ -134,7 +134,7 @@ void BM_Model_PredictOneFeatures(benchmark::State& state) {
   part.joints = {0, 1, 2, 3, 4, 5, 6};
   part.lambda.assign(kDof, 1e-6);
   part.weights = states(part.map.dimension(), 4).leftCols(kDof);
-  model.feature_parts.push_back(part);
+  model.parts.push_back(part);
   model.finalize();
   predict_loop(state, model);
   state.SetLabel(kNames[which]);

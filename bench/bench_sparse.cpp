@@ -107,10 +107,9 @@ const Factored& factored(Index n, std::int64_t r10, Index m) {
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   Factored f;
-  SparseLowRankOptions o;
-  o.taper_radius = radius_of(r10);
+  const SparseLowRankOptions o;
   const PointSet p = kernel().prepare(data(n).X);
-  f.s = detail::tapered_residual(kernel(), p, uniform_centres(n, m, 1), o);
+  f.s = detail::tapered_residual(kernel(), p, uniform_centres(n, m, 1), radius_of(r10), o);
   f.chol = std::make_unique<detail::SparseCholesky>();
   f.chol->analyse(f.s, SparseFactorization::Auto, nullptr, nullptr);
   f.chol->factorize(f.s, 1e-3, nullptr);
@@ -172,10 +171,10 @@ void BM_Sparse_Fit(benchmark::State& state) {
   const PointSet p = kernel().prepare(d.X);
   SparseLowRankOptions o;
   o.rank = state.range(2);
-  o.taper_radius = radius_of(state.range(1));
+  const double radius = radius_of(state.range(1));
   SparseLowRankStats st;
   for (auto _ : state) {
-    SparseLowRankFit fit = fit_sparse_lowrank(kernel(), p, d.Y, {1e-3}, o);
+    SparseLowRankFit fit = fit_sparse_lowrank(kernel(), p, d.Y, {1e-3}, radius, o);
     st = fit.stats;
     benchmark::DoNotOptimize(fit.alpha.data());
   }

@@ -117,7 +117,7 @@ FitOptions fit_options(const StudyArgs& a, int dof, const std::string& solver, c
   if (o.solver == SolverKind::SparseLowRank) {
     const std::vector<double> r = parse_number_list("--taper-radius", a.taper_radius);
     if (r.size() != 1) throw_invalid("--taper-radius", "one radius per configuration", a.taper_radius);
-    o.sparse.taper_radius = r.front();
+    for (JointSpec& spec : o.joints) spec.taper_radius = r.front();
   }
   return o;
 }
@@ -142,16 +142,7 @@ void run_worker(const StudyArgs& a) {
   const Index s = std::min<Index>(train.size(), a.error_sample);
   const std::vector<Index> idx = uniform_centres(train.size(), s, 0x5eed);
   const Matrix sample = r.model.input.apply(train.X(idx, Eigen::all));
-  double kernel_error = 0.0;
-  if (o.solver == SolverKind::Nystrom) {
-    const ExpansionPart& part = r.model.parts.front();
-    kernel_error = nystrom_kernel_error(part.kernel, part.prepared, part.kernel.prepare(sample));
-  } else if (o.solver == SolverKind::RandomFeatures) {
-    kernel_error = feature_kernel_error(r.model.feature_parts.front().map, sample);
-  } else if (o.solver == SolverKind::SparseLowRank) {
-    const SparseLowRankPart& part = r.model.sparse_parts.front();
-    kernel_error = sparse_lowrank_kernel_error(part.kernel, part.prepared_centres, part.kernel.prepare(sample), part.taper);
-  }
+  const double kernel_error = make_solver(o)->kernel_error(r.model.parts.front(), sample);
   std::printf("%.17g,%.17g,%.17g,%.17g\n", rms, kernel_error, fit_seconds, predict_us);
 }
 

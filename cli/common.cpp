@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <utility>
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/threads.hpp"
@@ -57,6 +59,41 @@ void require_non_negative(const std::string& option, double value) {
 void require_in_range(const std::string& option, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi)) {
     throw_invalid(option, "a value in [" + format_value(lo) + ", " + format_value(hi) + "]", format_value(value));
+  }
+}
+
+void validate_flags(const std::function<void()>& check) {
+  // Library parameter names (messages "<name>: expected ...") and their flags.
+  static const std::pair<const char*, const char*> kFlags[] = {
+      {"sigma_rbfs", "--sigma-rbfs"},   {"sigma", "--sigma"},
+      {"delta", "--delta"},             {"lambda", "--lambda"},
+      {"rank", "--rank"},               {"taper radius", "--taper-radius"},
+      {"taper smoothness", "--taper-smoothness"}, {"tile_size", "--tile-size"},
+      {"max_factor_bytes", "--max-factor-mib"},   {"ignore_q", "--ignore-q"},
+      {"features", "--rank"},  // rff's feature count D
+  };
+  // Grid names anywhere in a message and their flags.
+  static const std::pair<const char*, const char*> kGrids[] = {
+      {"median multiples and the sigma grid", "--sigma-grid-median and --sigma/--sigma-grid"},
+      {"median multiples and the sigma_rbfs grid", "--sigma-grid-median and --sigma-rbfs/--sigma-rbfs-grid"},
+      {"sigma_rbfs grid", "--sigma-rbfs-grid"},
+      {"sigma grid", "--sigma-grid"},         {"lambda grid", "--lambda-grid"},
+      {"delta grid", "--delta-grid"},         {"taper radius grid", "--taper-radius-grid"},
+  };
+  try {
+    check();
+  } catch (const InvalidArgument& e) {
+    std::string what = e.what();
+    for (const auto& [name, flag] : kGrids) {
+      if (const std::size_t at = what.find(name); at != std::string::npos) {
+        throw InvalidArgument(what.replace(at, std::strlen(name), flag));
+      }
+    }
+    for (const auto& [name, flag] : kFlags) {
+      const std::string prefix = std::string(name) + ":";
+      if (what.compare(0, prefix.size(), prefix) == 0) throw InvalidArgument(flag + what.substr(std::strlen(name)));
+    }
+    throw;
   }
 }
 

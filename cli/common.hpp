@@ -2,6 +2,7 @@
 // Helpers shared by the sub-commands: option parsing and checks, timing.
 
 #include <chrono>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,12 @@ void require_positive(const std::string& option, double value);
 void require_non_negative(const std::string& option, double value);
 /// Throws unless lo <= v <= hi.
 void require_in_range(const std::string& option, double value, double lo, double hi);
+
+/// Runs the library's validation `check` (before any data are read) and
+/// rethrows its `InvalidArgument` with the library's parameter name replaced
+/// by the command's flag ("sigma: expected ..." → "--sigma: expected ...")
+/// for the parameters that are flags of every command with the same name.
+void validate_flags(const std::function<void()>& check);
 
 /// Applies --threads (0 = all cores).
 void apply_threads(int threads);

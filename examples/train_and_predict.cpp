@@ -40,7 +40,6 @@ int main(int argc, char** argv) {
     cv.folds = 3;
     cv.seed = 1;
     cv.ignore_q_options = {{}, {1}};
-    cv.center_targets = true;
     dynkern::FitOptions fit;
     fit.scale_inputs = true;          // q̇, q̈ divided by their training std
     fit.standardize_targets = true;   // (τ − mean)/std per joint
@@ -50,10 +49,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "fit failed: %s (%s)\n", dynkern::to_string(fitted.status), fitted.message.c_str());
       return 1;
     }
-    for (const dynkern::ExpansionPart& part : fitted.model.parts) {
-      const dynkern::KernelParams& k = part.kernel.params();
-      for (std::size_t j = 0; j < part.joints.size(); ++j) {
-        std::printf("joint %d: sigma = %g, lambda = %g, q1 %s\n", part.joints[j] + 1, k.sigma, part.lambda[j],
+    for (const dynkern::ExpansionPart* part : fitted.model.parts_of<dynkern::ExpansionPart>()) {
+      const dynkern::KernelParams& k = part->kernel.params();
+      for (std::size_t j = 0; j < part->joints.size(); ++j) {
+        std::printf("joint %d: sigma = %g, lambda = %g, q1 %s\n", part->joints[j] + 1, k.sigma, part->lambda[j],
                     k.ignore_q.empty() ? "used" : "ignored");
       }
     }

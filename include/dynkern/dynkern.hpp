@@ -39,6 +39,7 @@
 #include "dynkern/solvers/nystrom.hpp"
 #include "dynkern/solvers/random_features.hpp"
 #include "dynkern/solvers/sparse_lowrank.hpp"
+#include "dynkern/solvers/taper.hpp"
 
 // model selection
 #include "dynkern/selection/cv.hpp"
@@ -50,8 +51,10 @@
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model.hpp"
 #include "dynkern/model/model_io.hpp"
+#include "dynkern/model/parts.hpp"
 #include "dynkern/model/predictor.hpp"
 #include "dynkern/model/scaling.hpp"
+#include "dynkern/model/solver.hpp"
 
 // the robot simulator
 #include "dynkern/robot/dataset.hpp"

@@ -482,9 +482,6 @@ std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std:
                     o.grid.sigma_pairs.push_back(pair);
                   }
                 }
-                // Placeholders for validation; the pairs decide.
-                o.grid.sigma = {o.grid.sigma_pairs.front().first};
-                o.grid.sigma_rbfs = {o.grid.sigma_pairs.front().second};
               }
             }
           }

@@ -4,30 +4,115 @@
 #include <cmath>
 #include <string>
 
+#include "dynkern/solvers/exact.hpp"
+
 namespace dynkern {
 
 namespace {
+
 bool same_kernel(const KernelParams& a, const KernelParams& b) {
   return a.type == b.type && a.dof == b.dof && a.sigma == b.sigma && a.sigma_rbfs == b.sigma_rbfs &&
          a.delta == b.delta && a.trace_scale == b.trace_scale && a.ignore_q == b.ignore_q;
 }
-}  // namespace
 
-const char* to_string(SolverKind solver) {
-  switch (solver) {
-    case SolverKind::Exact: return "exact";
-    case SolverKind::Nystrom: return "nystrom";
-    case SolverKind::RandomFeatures: return "rff";
-    case SolverKind::SparseLowRank: return "sparse-lowrank";
+// A spec's kernel parameters, checked before the data are seen (dof 0 = from
+// the data: checked with the smallest N its ignore_q list allows).
+void check_kernel(KernelParams p) {
+  if (p.dof == 0) {
+    p.dof = 1;
+    for (int j : p.ignore_q) p.dof = std::max(p.dof, j + 1);
   }
-  return "unknown";
+  (void)Kernel(p);
 }
 
-SolverKind parse_solver_kind(std::string_view name) {
-  for (auto k : {SolverKind::Exact, SolverKind::Nystrom, SolverKind::RandomFeatures, SolverKind::SparseLowRank}) {
-    if (name == to_string(k)) return k;
+// The joints of `specs` grouped into parts: equal kernel parameters (and,
+// for sparse + low-rank, an equal taper radius) share one part.
+std::vector<std::vector<int>> group_joints(const std::vector<JointSpec>& specs, bool by_radius) {
+  std::vector<std::vector<int>> groups;
+  std::vector<bool> grouped(specs.size(), false);
+  for (std::size_t j = 0; j < specs.size(); ++j) {
+    if (grouped[j]) continue;
+    std::vector<int> group;
+    for (std::size_t c = j; c < specs.size(); ++c) {
+      if (!grouped[c] && same_kernel(specs[c].kernel, specs[j].kernel) &&
+          (!by_radius || specs[c].taper_radius == specs[j].taper_radius)) {
+        group.push_back(static_cast<int>(c));
+        grouped[c] = true;
+      }
+    }
+    groups.push_back(std::move(group));
   }
-  throw_invalid("solver", "one of exact, nystrom, rff, sparse-lowrank", "'" + std::string(name) + "'");
+  return groups;
+}
+
+}  // namespace
+
+void FitOptions::validate() const {
+  const bool radius = make_solver(*this)->uses_taper_radius();  // validates the solver's options
+  for (const JointSpec& s : joints) {
+    check_kernel(s.kernel);
+    expand_lambda({s.lambda}, 1);
+    if (radius && (!(s.taper_radius > 0.0) || !std::isfinite(s.taper_radius))) {
+      throw_invalid("taper radius", "a finite value > 0 (required by the sparse-lowrank solver)",
+                    format_value(s.taper_radius));
+    }
+    if (!radius && s.taper_radius != 0.0) {
+      throw_invalid("taper radius", std::string("none: only the sparse-lowrank solver takes one, not ") + to_string(solver),
+                    format_value(s.taper_radius));
+    }
+  }
+  if (scale_inputs) {
+    // One scaling per model: all joints' kernels see the same inputs (rbf also scales q).
+    for (const JointSpec& s : joints) {
+      if ((s.kernel.type == KernelType::Rbf) != (joints.front().kernel.type == KernelType::Rbf)) {
+        throw_invalid("scale_inputs with per-joint kernels", "all joints rbf or none", "a mix");
+      }
+    }
+  }
+}
+
+Index FitResult::rank() const { return parts.empty() ? 0 : parts.front().rank(); }
+
+double FitResult::jitter() const {
+  double j = 0.0;
+  for (const PartSummary& p : parts) j = std::max(j, p.jitter());
+  return j;
+}
+
+FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& specs, const Solver& solver) {
+  const int N = data.dof;
+  if (specs.size() != static_cast<std::size_t>(N)) {
+    throw_invalid("joint specs", std::to_string(N) + " (one per joint)", std::to_string(specs.size()));
+  }
+  FitResult result;
+  Model& model = result.model;
+  model.dof = N;
+  model.solver = to_string(solver.kind());
+  model.input = data.input;
+  model.target = data.target;
+  for (const std::vector<int>& joints : group_joints(specs, solver.uses_taper_radius())) {
+    const JointSpec& spec = specs[static_cast<std::size_t>(joints.front())];
+    const Kernel base(spec.kernel);
+    const PointSet points = base.prepare(data.X);
+    const Kernel kernel = base.fitted_to(points);  // mkl: the trace scale of the training inputs
+    std::vector<double> lambda;
+    Matrix targets(data.Y.rows(), static_cast<Index>(joints.size()));
+    for (std::size_t c = 0; c < joints.size(); ++c) {
+      lambda.push_back(specs[static_cast<std::size_t>(joints[c])].lambda);
+      targets.col(static_cast<Index>(c)) = data.Y.col(joints[c]);
+    }
+    PartFit fit = solver.fit({kernel, points, data.X, targets, joints, lambda, spec.taper_radius});
+    if (fit.summary) result.parts.push_back(std::move(*fit.summary));
+    if (fit.status != Status::Successful) {
+      result.status = fit.status;
+      result.message = fit.message;
+      return result;
+    }
+    model.parts.push_back(std::move(*fit.part));
+  }
+  model.finalize();
+  result.status = Status::Successful;
+  return result;
 }
 
 FitResult fit_model(const Dataset& train, const FitOptions& options) {
@@ -40,113 +125,17 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
   if (options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(N)) {
     throw_invalid("joint specs", "1 or " + std::to_string(N), std::to_string(options.joints.size()));
   }
+  options.validate();
   std::vector<JointSpec> specs(static_cast<std::size_t>(N), options.joints.front());
   if (options.joints.size() == static_cast<std::size_t>(N)) specs = options.joints;
   for (JointSpec& s : specs) {
     if (s.kernel.dof == 0) s.kernel.dof = N;
     if (s.kernel.dof != N) throw_invalid("kernel dof", std::to_string(N) + " (from the data)", std::to_string(s.kernel.dof));
-    expand_lambda({s.lambda}, 1);
-    if (s.taper_radius == 0.0) s.taper_radius = options.sparse.taper_radius;
-    if (options.solver == SolverKind::SparseLowRank && (!(s.taper_radius > 0.0) || !std::isfinite(s.taper_radius))) {
-      throw_invalid("taper radius", "a finite value > 0", format_value(s.taper_radius));
-    }
   }
-
-  FitResult result;
-  Model& model = result.model;
-  model.dof = N;
-  model.solver = to_string(options.solver);
-  if (options.solver == SolverKind::Nystrom) options.nystrom.validate();
-  if (options.solver == SolverKind::RandomFeatures) options.features.validate();
-  if (options.solver == SolverKind::SparseLowRank) options.sparse.validate();
-  const bool sparse = options.solver == SolverKind::SparseLowRank;
-  if (options.scale_inputs) {
-    // One scaling per model: all joints' kernels see the same inputs, so the
-    // scaling follows the first joint's kernel type (rbf also scales q).
-    model.input = InputScaling::fit(train.X, specs.front().kernel.type);
-    for (const JointSpec& s : specs) {
-      if ((s.kernel.type == KernelType::Rbf) != (specs.front().kernel.type == KernelType::Rbf)) {
-        throw_invalid("scale_inputs with per-joint kernels", "all joints rbf or none", "a mix");
-      }
-    }
-  }
-  if (options.standardize_targets) model.target = TargetScaling::fit(train.tau);
-  const Matrix X = model.input.apply(train.X);
-  const Matrix Y = model.target.standardise(train.tau);
-
-  std::vector<bool> grouped(static_cast<std::size_t>(N), false);
-  for (int j = 0; j < N; ++j) {
-    if (grouped[static_cast<std::size_t>(j)]) continue;
-    ExpansionPart part{Kernel(specs[static_cast<std::size_t>(j)].kernel), {}, {}, {}, {}, {}};
-    for (int c = j; c < N; ++c) {
-      if (!grouped[static_cast<std::size_t>(c)] &&
-          same_kernel(specs[static_cast<std::size_t>(c)].kernel, specs[static_cast<std::size_t>(j)].kernel) &&
-          (!sparse || specs[static_cast<std::size_t>(c)].taper_radius == specs[static_cast<std::size_t>(j)].taper_radius)) {
-        part.joints.push_back(c);
-        part.lambda.push_back(specs[static_cast<std::size_t>(c)].lambda);
-        grouped[static_cast<std::size_t>(c)] = true;
-      }
-    }
-    const PointSet points = part.kernel.prepare(X);
-    part.kernel = part.kernel.fitted_to(points);
-    Matrix targets(X.rows(), static_cast<Index>(part.joints.size()));
-    for (std::size_t c = 0; c < part.joints.size(); ++c) targets.col(static_cast<Index>(c)) = Y.col(part.joints[c]);
-    if (options.solver == SolverKind::Exact) {
-      ExactFit fit = fit_exact(part.kernel, points, targets, part.lambda, options.exact);
-      if (fit.status != Status::Successful) {
-        result.status = fit.status;
-        result.message = fit.message;
-        return result;
-      }
-      part.centres = X;
-      part.alpha = std::move(fit.alpha);
-    } else if (options.solver == SolverKind::Nystrom) {
-      NystromFit fit = fit_nystrom(part.kernel, points, targets, part.lambda, options.nystrom);
-      if (fit.status != Status::Successful) {
-        result.status = fit.status;
-        result.message = fit.message;
-        return result;
-      }
-      part.centres = X(fit.centres, Eigen::all);
-      part.alpha = std::move(fit.alpha);
-      result.jitter = std::max(result.jitter, fit.jitter);
-      const bool first = model.parts.empty();
-      result.condition_estimate = std::max(result.condition_estimate, fit.condition_estimate);
-      if (first || fit.formulation == NystromFormulation::Whitened) result.formulation = fit.formulation;
-      if (first) result.rank = fit.rank();
-    } else if (sparse) {
-      SparseLowRankOptions so = options.sparse;
-      so.taper_radius = specs[static_cast<std::size_t>(j)].taper_radius;
-      SparseLowRankFit fit = fit_sparse_lowrank(part.kernel, points, targets, part.lambda, so);
-      result.sparse_stats.push_back(fit.stats);
-      if (fit.status != Status::Successful) {
-        result.status = fit.status;
-        result.message = fit.message;
-        return result;
-      }
-      result.jitter = std::max(result.jitter, fit.jitter);
-      if (model.parts.empty() && model.sparse_parts.empty()) result.rank = fit.rank();
-      SparseLowRankPart sp{part.kernel, part.joints, part.lambda, fit.taper, X(fit.centres, Eigen::all),
-                           std::move(fit.centre_weights), X, std::move(fit.alpha), std::move(fit.residual_basis),
-                           {}, {}, {}};
-      model.sparse_parts.push_back(std::move(sp));
-      continue;
-    } else {
-      RandomFeatureFit fit = fit_random_features(part.kernel, X, targets, part.lambda, options.features);
-      if (fit.status != Status::Successful) {
-        result.status = fit.status;
-        result.message = fit.message;
-        return result;
-      }
-      if (model.feature_parts.empty()) result.rank = fit.map.dimension();
-      model.feature_parts.push_back({std::move(fit.map), part.joints, part.lambda, std::move(fit.weights)});
-      continue;
-    }
-    model.parts.push_back(std::move(part));
-  }
-  model.finalize();
-  result.status = Status::Successful;
-  return result;
+  const std::unique_ptr<Solver> solver = make_solver(options);
+  const TrainingData data = preprocess(N, train.X, train.tau, options.scale_inputs, options.standardize_targets,
+                                       specs.front().kernel.type);
+  return fit_parts(data, specs, *solver);
 }
 
 }  // namespace dynkern

@@ -4,26 +4,52 @@
 #include <string>
 
 #include "dynkern/core/error.hpp"
+#include "model/part_traits.hpp"
 
 namespace dynkern {
 
-namespace {
+namespace detail {
 
-// A part's joint list (non-empty, each in [0, dof), counted in `covered`) and
-// one λ per joint; the same rules for every part type.
-void check_joints(const std::string& where, const std::vector<int>& joints, const std::vector<double>& lambda, int dof,
-                  std::vector<int>& covered) {
+void check_part_joints(const std::string& where, const std::vector<int>& joints, const std::vector<double>& lambda,
+                       int dof) {
   if (joints.empty()) throw_invalid(where + " joints", ">= 1 joint", "none");
   for (int j : joints) {
     if (j < 0 || j >= dof) throw_invalid(where + " joint", "in [0, " + std::to_string(dof) + ")", std::to_string(j));
-    ++covered[static_cast<std::size_t>(j)];
   }
   if (lambda.size() != joints.size()) {
     throw_invalid(where + " lambda count", std::to_string(joints.size()), std::to_string(lambda.size()));
   }
 }
 
-}  // namespace
+void scatter_joints(const Matrix& f, const std::vector<int>& joints, MatrixRef out) {
+  for (std::size_t c = 0; c < joints.size(); ++c) out.col(joints[c]) = f.col(static_cast<Index>(c));
+}
+
+}  // namespace detail
+
+const std::vector<int>& part_joints(const ModelPart& part) {
+  return std::visit([](const auto& p) -> const std::vector<int>& { return p.joints; }, part);
+}
+
+const std::vector<double>& part_lambda(const ModelPart& part) {
+  return std::visit([](const auto& p) -> const std::vector<double>& { return p.lambda; }, part);
+}
+
+KernelParams part_kernel(const ModelPart& part) {
+  return std::visit(
+      [](const auto& p) -> KernelParams {
+        if constexpr (std::is_same_v<std::remove_cvref_t<decltype(p)>, FeaturePart>) {
+          return p.map.kernel;
+        } else {
+          return p.kernel.params();
+        }
+      },
+      part);
+}
+
+const char* part_kind(const ModelPart& part) {
+  return detail::visit_part(part, [](const auto&, auto traits) { return decltype(traits)::kind; });
+}
 
 void Model::finalize() {
   if (dof < 1) throw_invalid("model dof", ">= 1", std::to_string(dof));
@@ -38,74 +64,12 @@ void Model::finalize() {
     throw_invalid("model target scaling", std::to_string(dof) + " finite offsets and scales > 0",
                   std::to_string(target.offset.size()) + " offsets, " + std::to_string(target.scale.size()) + " scales");
   }
-  if (parts.empty() && feature_parts.empty() && sparse_parts.empty()) throw_invalid("model parts", ">= 1", "0");
+  if (parts.empty()) throw_invalid("model parts", ">= 1", "0");
   std::vector<int> covered(static_cast<std::size_t>(dof), 0);
   for (std::size_t p = 0; p < parts.size(); ++p) {
-    ExpansionPart& part = parts[p];
     const std::string where = "model part " + std::to_string(p + 1);
-    if (part.kernel.dof() != dof) throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.kernel.dof()));
-    check_joints(where, part.joints, part.lambda, dof, covered);
-    if (part.centres.cols() != 3 * dof || part.centres.rows() < 1) {
-      throw_invalid(where + " centres", "m >= 1 rows of " + std::to_string(3 * dof) + " columns",
-                    std::to_string(part.centres.rows()) + " x " + std::to_string(part.centres.cols()));
-    }
-    if (part.alpha.rows() != part.centres.rows() || part.alpha.cols() != static_cast<Index>(part.joints.size())) {
-      throw_invalid(where + " coefficients",
-                    std::to_string(part.centres.rows()) + " x " + std::to_string(part.joints.size()),
-                    std::to_string(part.alpha.rows()) + " x " + std::to_string(part.alpha.cols()));
-    }
-    if (!part.centres.allFinite() || !part.alpha.allFinite()) throw_invalid(where + " values", "finite", "NaN or Inf");
-    part.prepared = part.kernel.prepare(part.centres);
-  }
-  for (std::size_t p = 0; p < feature_parts.size(); ++p) {
-    FeaturePart& part = feature_parts[p];
-    const std::string where = "model feature part " + std::to_string(p + 1);
-    if (part.map.kernel.dof != dof) {
-      throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.map.kernel.dof));
-    }
-    part.map.validate();
-    check_joints(where, part.joints, part.lambda, dof, covered);
-    if (part.weights.rows() != part.map.dimension() || part.weights.cols() != static_cast<Index>(part.joints.size())) {
-      throw_invalid(where + " weights", std::to_string(part.map.dimension()) + " x " + std::to_string(part.joints.size()),
-                    std::to_string(part.weights.rows()) + " x " + std::to_string(part.weights.cols()));
-    }
-    if (!part.weights.allFinite()) throw_invalid(where + " weights", "finite", "NaN or Inf");
-  }
-  for (std::size_t p = 0; p < sparse_parts.size(); ++p) {
-    SparseLowRankPart& part = sparse_parts[p];
-    const std::string where = "model sparse part " + std::to_string(p + 1);
-    if (part.kernel.dof() != dof) throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.kernel.dof()));
-    check_joints(where, part.joints, part.lambda, dof, covered);
-    part.taper.validate();
-    if (part.taper.dimension != static_cast<int>(part.kernel.feature_count())) {
-      throw_invalid(where + " taper dimension", std::to_string(part.kernel.feature_count()) + " (the kernel's feature width)",
-                    std::to_string(part.taper.dimension));
-    }
-    const auto k = static_cast<Index>(part.joints.size());
-    const Index m = part.centres.rows();
-    const Index n = part.train.rows();
-    if (part.centres.cols() != 3 * dof || m < 1 || part.train.cols() != 3 * dof || n < 1) {
-      throw_invalid(where + " points", "m >= 1 centres and n >= 1 training rows of " + std::to_string(3 * dof) + " columns",
-                    std::to_string(m) + " x " + std::to_string(part.centres.cols()) + " and " + std::to_string(n) + " x " +
-                        std::to_string(part.train.cols()));
-    }
-    if (part.centre_weights.rows() != m || part.centre_weights.cols() != k || part.alpha.rows() != n ||
-        part.alpha.cols() != k || part.residual_basis.rows() != m || part.residual_basis.cols() != n) {
-      throw_invalid(where + " coefficients",
-                    "weights " + std::to_string(m) + " x " + std::to_string(k) + ", alpha " + std::to_string(n) + " x " +
-                        std::to_string(k) + ", residual basis " + std::to_string(m) + " x " + std::to_string(n),
-                    "weights " + std::to_string(part.centre_weights.rows()) + " x " + std::to_string(part.centre_weights.cols()) +
-                        ", alpha " + std::to_string(part.alpha.rows()) + " x " + std::to_string(part.alpha.cols()) +
-                        ", residual basis " + std::to_string(part.residual_basis.rows()) + " x " +
-                        std::to_string(part.residual_basis.cols()));
-    }
-    if (!part.centres.allFinite() || !part.train.allFinite() || !part.centre_weights.allFinite() ||
-        !part.alpha.allFinite() || !part.residual_basis.allFinite()) {
-      throw_invalid(where + " values", "finite", "NaN or Inf");
-    }
-    part.prepared_centres = part.kernel.prepare(part.centres);
-    part.prepared_train = part.kernel.prepare(part.train);
-    part.neighbours = RadiusNeighbours(part.prepared_train);
+    detail::visit_part(parts[p], [&](auto& part, auto traits) { decltype(traits)::finalize(part, dof, where); });
+    for (int j : part_joints(parts[p])) ++covered[static_cast<std::size_t>(j)];
   }
   for (int j = 0; j < dof; ++j) {
     if (covered[static_cast<std::size_t>(j)] != 1) {
@@ -126,52 +90,30 @@ Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
     }
   }
   const Matrix scaled = input.apply(X);
-  Matrix out(X.rows(), dof);
-  for (const ExpansionPart& part : parts) {
-    const PointSet points = part.kernel.prepare(scaled);
-    const Matrix f = gram_times(part.kernel, points, part.prepared, part.alpha, tiles);
-    for (std::size_t c = 0; c < part.joints.size(); ++c) out.col(part.joints[c]) = f.col(static_cast<Index>(c));
-  }
-  for (const FeaturePart& part : feature_parts) {
-    // Streamed by blocks of rows so that Z (n × D) is never held whole.
-    const Index block = 4096;
-    Matrix z;
-    for (Index r0 = 0; r0 < scaled.rows(); r0 += block) {
-      const Index r = std::min(block, scaled.rows() - r0);
-      z.resize(r, part.map.dimension());
-      evaluate_features(part.map, scaled.middleRows(r0, r), z);
-      const Matrix f = z * part.weights;
-      for (std::size_t c = 0; c < part.joints.size(); ++c) {
-        out.col(part.joints[c]).segment(r0, r) = f.col(static_cast<Index>(c));
-      }
-    }
-  }
-  for (const SparseLowRankPart& part : sparse_parts) {
-    const Matrix f = predict_sparse_lowrank(part.kernel, part.taper, part.prepared_centres, part.centre_weights,
-                                            part.prepared_train, part.neighbours, part.alpha, part.residual_basis,
-                                            part.kernel.prepare(scaled), tiles);
-    for (std::size_t c = 0; c < part.joints.size(); ++c) out.col(part.joints[c]) = f.col(static_cast<Index>(c));
+  Matrix out = Matrix::Zero(X.rows(), dof);
+  for (const ModelPart& part : parts) {
+    detail::visit_part(part, [&](const auto& p, auto traits) { decltype(traits)::predict(p, scaled, tiles, out); });
   }
   target.restore(out);
   return out;
 }
 
-Index Model::sparse_sample_count() const {
-  Index n = 0;
-  for (const SparseLowRankPart& part : sparse_parts) n += part.train.rows();
-  return n;
+Index Model::centre_count() const {
+  Index m = 0;
+  for (const ExpansionPart* p : parts_of<ExpansionPart>()) m += p->centres.rows();
+  return m;
 }
 
 Index Model::feature_count() const {
   Index d = 0;
-  for (const FeaturePart& part : feature_parts) d += part.map.dimension();
+  for (const FeaturePart* p : parts_of<FeaturePart>()) d += p->map.dimension();
   return d;
 }
 
-Index Model::centre_count() const {
-  Index m = 0;
-  for (const ExpansionPart& part : parts) m += part.centres.rows();
-  return m;
+Index Model::sparse_sample_count() const {
+  Index n = 0;
+  for (const SparseLowRankPart* p : parts_of<SparseLowRankPart>()) n += p->train.rows();
+  return n;
 }
 
 }  // namespace dynkern

@@ -60,4 +60,15 @@ TargetScaling TargetScaling::fit(const MatrixCRef& tau) {
   return s;
 }
 
+TrainingData preprocess(int dof, const MatrixCRef& X, const MatrixCRef& tau, bool scale_inputs, bool standardize_targets,
+                        KernelType kernel) {
+  TrainingData data;
+  data.dof = dof;
+  if (scale_inputs) data.input = InputScaling::fit(X, kernel);
+  if (standardize_targets) data.target = TargetScaling::fit(tau);
+  data.X = data.input.apply(X);
+  data.Y = data.target.standardise(tau);
+  return data;
+}
+
 }  // namespace dynkern

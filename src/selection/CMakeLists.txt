@@ -1,3 +1,1 @@
-target_sources(dynkern PRIVATE cv.cpp folds.cpp invariance.cpp)
-# Sparse + low-rank cross-validation (docs/sparse-lowrank.md).
-target_sources(dynkern PRIVATE sparse_lowrank_cv.cpp)
+target_sources(dynkern PRIVATE cv.cpp cv_grid.cpp folds.cpp invariance.cpp sparse_lowrank_cv.cpp)

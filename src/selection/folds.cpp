@@ -18,6 +18,19 @@ std::vector<int> kfold_assignment(Index n, int folds, std::uint64_t seed) {
   return fold;
 }
 
+std::vector<int> contiguous_folds(Index n, int folds) {
+  if (folds < 2 || static_cast<Index>(folds) > n) {
+    throw_invalid("folds", "an integer in [2, n = " + std::to_string(n) + "]", std::to_string(folds));
+  }
+  std::vector<int> fold(static_cast<std::size_t>(n));
+  for (int f = 0; f < folds; ++f) {
+    const Index begin = n * f / folds;
+    const Index end = n * (f + 1) / folds;
+    for (Index i = begin; i < end; ++i) fold[static_cast<std::size_t>(i)] = f;
+  }
+  return fold;
+}
+
 std::vector<Index> fold_indices(const std::vector<int>& assignment, int fold, bool in_fold) {
   std::vector<Index> idx;
   for (std::size_t i = 0; i < assignment.size(); ++i) {

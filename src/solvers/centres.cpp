@@ -69,10 +69,7 @@ bool CentreOptions::is_valid(std::string* why) const {
   return true;
 }
 
-void CentreOptions::validate() const {
-  std::string why;
-  if (!is_valid(&why)) throw InvalidArgument(why);
-}
+void CentreOptions::validate() const { throw_unless_valid(*this); }
 
 std::vector<Index> uniform_centres(Index n, Index m, std::uint64_t seed) {
   check_rank(n, m);

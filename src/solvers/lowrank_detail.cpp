@@ -111,6 +111,15 @@ bool streaming_options_valid(Index block_rows, const TileOptions& tiles, const C
   return centres.is_valid(why);
 }
 
+bool centre_solver_options_valid(Index rank, Index block_rows, const TileOptions& tiles, const CentreOptions& centres,
+                                 std::string* why) {
+  if (rank < 1) {
+    if (why != nullptr) *why = "rank: expected >= 1, got " + std::to_string(rank);
+    return false;
+  }
+  return streaming_options_valid(block_rows, tiles, centres, why);
+}
+
 Index default_block_rows(Index m) {
   // 16 MiB of doubles per block: below glibc's largest mmap threshold (32 MiB),
   // so the blocks' scratch memory is reused rather than mapped afresh.

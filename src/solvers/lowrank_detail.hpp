@@ -57,6 +57,10 @@ Index default_block_rows(Index m);
 /// reason in `why` (when not null) for the first that is not.
 bool streaming_options_valid(Index block_rows, const TileOptions& tiles, const CentreOptions& centres,
                              std::string* why);
+/// As `streaming_options_valid`, first checking the rank m ≥ 1 (the options
+/// of the Nyström and sparse + low-rank solvers).
+bool centre_solver_options_valid(Index rank, Index block_rows, const TileOptions& tiles, const CentreOptions& centres,
+                                 std::string* why);
 
 /// Streams B = K(x, c)·L^{-T} by blocks of `block_rows` rows of x:
 /// consume(first_row, B_block). K blocks come from the tile engine

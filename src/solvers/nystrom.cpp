@@ -128,17 +128,10 @@ NystromFormulation parse_nystrom_formulation(const std::string& name) {
 }
 
 bool NystromOptions::is_valid(std::string* why) const {
-  if (rank < 1) {
-    if (why != nullptr) *why = "rank: expected >= 1, got " + std::to_string(rank);
-    return false;
-  }
-  return detail::streaming_options_valid(block_rows, tiles, centres, why);
+  return detail::centre_solver_options_valid(rank, block_rows, tiles, centres, why);
 }
 
-void NystromOptions::validate() const {
-  std::string why;
-  if (!is_valid(&why)) throw InvalidArgument(why);
-}
+void NystromOptions::validate() const { throw_unless_valid(*this); }
 
 NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
                                     const std::vector<double>& lambda, const std::vector<Index>& centres,

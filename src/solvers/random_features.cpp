@@ -278,10 +278,7 @@ bool RandomFeatureOptions::is_valid(std::string* why) const {
   return true;
 }
 
-void RandomFeatureOptions::validate() const {
-  std::string why;
-  if (!is_valid(&why)) throw InvalidArgument(why);
-}
+void RandomFeatureOptions::validate() const { throw_unless_valid(*this); }
 
 Index FeatureMap::dimension() const {
   Index d = 2 * gaussian_frequencies.cols() + 2 * pol_product_frequencies.cols() + 2 * pol_angle_frequencies.cols();

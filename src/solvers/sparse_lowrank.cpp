@@ -50,12 +50,26 @@ void check_data(const PointSet& train, const MatrixCRef& targets) {
   if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
 }
 
-// Everything but the rank and the centre rule (which only the variants that
-// choose centres read).
+// Every option but the rank, which only the variants that choose centres read.
+bool settings_valid(const SparseLowRankOptions& o, std::string* why) {
+  if (o.taper_smoothness < 0 || o.taper_smoothness > 2) {
+    if (why != nullptr) *why = "taper smoothness: expected 0, 1 or 2, got " + std::to_string(o.taper_smoothness);
+    return false;
+  }
+  if (!(o.max_factor_bytes >= 0.0)) {
+    if (why != nullptr) *why = "max_factor_bytes: expected >= 0 (0 = no limit), got " + format_value(o.max_factor_bytes);
+    return false;
+  }
+  return detail::streaming_options_valid(o.block_rows, o.tiles, o.centres, why);
+}
+
 void validate_solver_options(const SparseLowRankOptions& o) {
-  SparseLowRankOptions copy = o;
-  copy.rank = 1;
-  copy.validate();
+  std::string why;
+  if (!settings_valid(o, &why)) throw InvalidArgument(why);
+}
+
+void check_radius(double radius) {
+  if (!(radius > 0.0) || !std::isfinite(radius)) throw_invalid("taper radius", "a finite value > 0", format_value(radius));
 }
 
 Index block_rows_for(const SparseLowRankOptions& options, Index m) {
@@ -315,10 +329,7 @@ bool WendlandTaper::is_valid(std::string* why) const {
   return true;
 }
 
-void WendlandTaper::validate() const {
-  std::string why;
-  if (!is_valid(&why)) throw InvalidArgument(why);
-}
+void WendlandTaper::validate() const { throw_unless_valid(*this); }
 
 const char* to_string(SparseFactorization mode) {
   switch (mode) {
@@ -341,38 +352,24 @@ bool SparseLowRankOptions::is_valid(std::string* why) const {
     if (why != nullptr) *why = "rank: expected >= 1, got " + std::to_string(rank);
     return false;
   }
-  if (!(taper_radius > 0.0) || !std::isfinite(taper_radius)) {
-    if (why != nullptr) *why = "taper radius: expected a finite value > 0, got " + format_value(taper_radius);
-    return false;
-  }
-  if (taper_smoothness < 0 || taper_smoothness > 2) {
-    if (why != nullptr) *why = "taper smoothness: expected 0, 1 or 2, got " + std::to_string(taper_smoothness);
-    return false;
-  }
-  if (!(max_factor_bytes >= 0.0)) {
-    if (why != nullptr) *why = "max_factor_bytes: expected >= 0 (0 = no limit), got " + format_value(max_factor_bytes);
-    return false;
-  }
-  return detail::streaming_options_valid(block_rows, tiles, centres, why);
+  return settings_valid(*this, why);
 }
 
-void SparseLowRankOptions::validate() const {
-  std::string why;
-  if (!is_valid(&why)) throw InvalidArgument(why);
-}
+void SparseLowRankOptions::validate() const { throw_unless_valid(*this); }
 
 // ---- the fit ----
 
 SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
                                                  const std::vector<double>& lambda, const std::vector<Index>& centres,
-                                                 const SparseLowRankOptions& options) {
+                                                 double taper_radius, const SparseLowRankOptions& options) {
   const auto start = Clock::now();
   validate_solver_options(options);
+  check_radius(taper_radius);
   check_data(train, targets);
   const std::vector<double> lam = expand_lambda(lambda, targets.cols());
   SparseLowRankFit fit;
   fit.centres = centres;
-  fit.taper = {options.taper_radius, static_cast<int>(train.features.cols()), options.taper_smoothness};
+  fit.taper = {taper_radius, static_cast<int>(train.features.cols()), options.taper_smoothness};
   fit.taper.dimension = std::max(fit.taper.dimension, 1);
   SparseLowRankStats& st = fit.stats;
 
@@ -390,7 +387,7 @@ SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const Poi
   t = Clock::now();
   const RadiusNeighbours index(train);
   SparseSymmetric s;
-  Status status = neighbour_pattern(train, index, options.taper_radius, options, s, &st.neighbour_search, &fit.message);
+  Status status = neighbour_pattern(train, index, taper_radius, options, s, &st.neighbour_search, &fit.message);
   st.neighbour_seconds = seconds_since(t);
   if (status != Status::Successful) {
     fit.status = status;
@@ -471,15 +468,17 @@ SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const Poi
 }
 
 SparseLowRankFit fit_sparse_lowrank(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
-                                    const std::vector<double>& lambda, const SparseLowRankOptions& options) {
+                                    const std::vector<double>& lambda, double taper_radius,
+                                    const SparseLowRankOptions& options) {
   const auto start = Clock::now();
   options.validate();
+  check_radius(taper_radius);
   check_data(train, targets);
   const std::vector<double> lam = expand_lambda(lambda, targets.cols());
   const std::vector<Index> centres =
       detail::choose_centres(kernel, train, options.rank, options.centres, lam, options.tiles);
   const double centre_seconds = seconds_since(start);
-  SparseLowRankFit fit = fit_sparse_lowrank_with_centres(kernel, train, targets, lam, centres, options);
+  SparseLowRankFit fit = fit_sparse_lowrank_with_centres(kernel, train, targets, lam, centres, taper_radius, options);
   fit.stats.centre_seconds = centre_seconds;
   fit.stats.total_seconds = seconds_since(start);
   return fit;
@@ -729,16 +728,16 @@ SparseLowRankCvErrors sparse_lowrank_cv_errors(const Kernel& kernel, const Point
 // ---- private access for tests and benchmarks ----
 
 SparseSymmetric detail::tapered_residual(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
-                                         const SparseLowRankOptions& options) {
+                                         double taper_radius, const SparseLowRankOptions& options) {
   validate_solver_options(options);
+  check_radius(taper_radius);
   const LowRank lr = low_rank_basis(kernel, train, centres, options);
   if (lr.chol.status != Status::Successful) throw InvalidArgument("tapered_residual: " + lr.chol.message);
-  const WendlandTaper taper{options.taper_radius, std::max(1, static_cast<int>(train.features.cols())),
-                            options.taper_smoothness};
+  const WendlandTaper taper{taper_radius, std::max(1, static_cast<int>(train.features.cols())), options.taper_smoothness};
   const RadiusNeighbours index(train);
   SparseSymmetric s;
   std::string message;
-  if (neighbour_pattern(train, index, options.taper_radius, options, s, nullptr, &message) != Status::Successful) {
+  if (neighbour_pattern(train, index, taper_radius, options, s, nullptr, &message) != Status::Successful) {
     throw InvalidArgument("tapered_residual: " + message);
   }
   fill_residuals(kernel, train, lr.ut, s, &taper, nullptr);

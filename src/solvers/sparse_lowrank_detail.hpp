@@ -15,6 +15,6 @@ namespace dynkern::detail {
 /// `InvalidArgument` when K_mm cannot be factorized or the pattern exceeds
 /// `options.max_factor_bytes`.
 SparseSymmetric tapered_residual(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
-                                 const SparseLowRankOptions& options);
+                                 double taper_radius, const SparseLowRankOptions& options);
 
 }  // namespace dynkern::detail

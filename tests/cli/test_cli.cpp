@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "dynkern/io/csv.hpp"
+#include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
 #include "support/cli.hpp"
 #include "support/random_data.hpp"
@@ -74,6 +75,45 @@ TEST(Cli, FitPredictRoundTrip) {
   ASSERT_EQ(pred.code, 0) << pred.err;
   EXPECT_EQ(pred.out.find("all"), std::string::npos);
   EXPECT_EQ(read_predictions(dir.file("p2.csv"), 2).rows(), 40);
+}
+
+// Every kernel and preprocessing flag of `fit` reaches the library: the
+// CLI's model predicts what `fit_model` with the same options predicts, and
+// changing any one flag changes the model.
+TEST(Cli, FitFlagsGiveTheModelOfTheLibraryCall) {
+  TempDir dir;
+  const Dataset train = wave_dataset(120, 3, 0.0);
+  const Dataset test = wave_dataset(30, 3, 0.7);
+  write_dataset_csv(dir.file("train.csv"), train);
+  const std::string base = "fit --data train.csv --kernel mkl --lambda 1e-3 --model m.dkm";
+  const std::string flags = " --sigma 0.7 --sigma-rbfs 2.5 --delta 0.3 --ignore-q 1 --scale-inputs --standardize-targets";
+  ASSERT_EQ(run_cli(dir, base + flags).code, 0);
+  const Matrix cli = load_model(dir.file("m.dkm")).predict(test.X);
+  FitOptions o;
+  JointSpec spec;
+  spec.kernel.type = KernelType::Mkl;
+  spec.kernel.sigma = 0.7;
+  spec.kernel.sigma_rbfs = 2.5;
+  spec.kernel.delta = 0.3;
+  spec.kernel.ignore_q = {1};
+  spec.lambda = 1e-3;
+  o.joints = {spec};
+  o.scale_inputs = o.standardize_targets = true;
+  const FitResult lib = fit_model(train, o);
+  ASSERT_EQ(lib.status, Status::Successful);
+  const Matrix want = lib.model.predict(test.X);
+  EXPECT_LT((cli - want).norm(), 1e-12 * want.norm());
+  for (const std::string& changed :
+       {std::string(" --sigma 0.9 --sigma-rbfs 2.5 --delta 0.3 --ignore-q 1 --scale-inputs --standardize-targets"),
+        std::string(" --sigma 0.7 --sigma-rbfs 3.5 --delta 0.3 --ignore-q 1 --scale-inputs --standardize-targets"),
+        std::string(" --sigma 0.7 --sigma-rbfs 2.5 --delta 0.6 --ignore-q 1 --scale-inputs --standardize-targets"),
+        std::string(" --sigma 0.7 --sigma-rbfs 2.5 --delta 0.3 --scale-inputs --standardize-targets"),
+        std::string(" --sigma 0.7 --sigma-rbfs 2.5 --delta 0.3 --ignore-q 1 --standardize-targets"),
+        std::string(" --sigma 0.7 --sigma-rbfs 2.5 --delta 0.3 --ignore-q 1 --scale-inputs")}) {
+    ASSERT_EQ(run_cli(dir, base + changed).code, 0) << changed;
+    const Matrix other = load_model(dir.file("m.dkm")).predict(test.X);
+    EXPECT_GT((other - cli).norm(), 1e-6 * cli.norm()) << "no effect:" << changed;
+  }
 }
 
 // Runs a command that must fail: non-zero exit, one line on stderr naming the problem, no output file.

@@ -10,7 +10,7 @@
 #include "dynkern/io/csv.hpp"
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
-#include "dynkern/selection/sparse_lowrank_cv.hpp"
+#include "dynkern/selection/cv.hpp"
 #include "support/cli.hpp"
 
 namespace dynkern {
@@ -37,10 +37,10 @@ FitOptions reference_options() {
   spec.kernel.type = KernelType::Rbfs;
   spec.kernel.sigma = 2.0;
   spec.lambda = 1e-2;
+  spec.taper_radius = 1.2;
   o.joints = {spec};
   o.solver = SolverKind::SparseLowRank;
   o.sparse.rank = 40;
-  o.sparse.taper_radius = 1.2;
   o.sparse.centres.seed = 3;
   return o;
 }
@@ -59,8 +59,9 @@ TEST(SparseLowRankCli, FitPrintsStatsAndWritesTheLibrarysModel) {
   }
   const FitResult ref = fit_model(train, reference_options());
   ASSERT_EQ(ref.status, Status::Successful) << ref.message;
-  ASSERT_EQ(ref.sparse_stats.size(), 1u);
-  EXPECT_NE(fit.out.find("nnz(S) = " + std::to_string(ref.sparse_stats[0].nnz) + " "), std::string::npos) << fit.out;
+  ASSERT_EQ(ref.parts.size(), 1u);
+  const SparseLowRankStats& stats = std::get<SparseLowRankSummary>(ref.parts[0].details).stats;
+  EXPECT_NE(fit.out.find("nnz(S) = " + std::to_string(stats.nnz) + " "), std::string::npos) << fit.out;
   const Model back = load_model(dir.file("m.dkm"));
   EXPECT_EQ(back.solver, "sparse-lowrank");
   EXPECT_EQ(back.predict(test.X), ref.model.predict(test.X));
@@ -82,18 +83,19 @@ TEST(SparseLowRankCli, CrossValidationOverARadiusGrid) {
   ASSERT_EQ(fit.code, 0) << fit.err;
   EXPECT_NE(fit.out.find("taper_radius"), std::string::npos) << fit.out;
   EXPECT_NE(fit.out.find("8 candidates, 3 folds"), std::string::npos) << fit.out;
-  SparseLowRankCvOptions cv;
+  CvOptions cv;  // the split: auto, as fit's default --cv-split
   cv.kernel = KernelType::Rbfs;
   cv.grid.sigma = {1.0, 4.0};
   cv.grid.lambda = {1e-3, 1e-1};
-  cv.taper_radii = {0.6, 1.5};
+  cv.grid.taper_radius = {0.6, 1.5};
   cv.folds = 3;
   cv.seed = 2;
   FitOptions o = reference_options();
+  o.joints.clear();
   o.sparse.rank = 30;
   o.sparse.centres.seed = 2;
   o.scale_inputs = true;  // fit --cv scales the inputs unless --raw (docs/guide.md)
-  const FitResult ref = fit_model_sparse_lowrank_cv(train, cv, o);
+  const FitResult ref = fit_model_cv(train, cv, o);
   ASSERT_EQ(ref.status, Status::Successful) << ref.message;
   const Dataset test = data(20, 2, 2.0);
   EXPECT_EQ(load_model(dir.file("m.dkm")).predict(test.X), ref.model.predict(test.X));

@@ -130,7 +130,7 @@ TEST(FitModel, PerJointKernelsAndTraceScale) {
   // The stored trace scale is n / tr K_pol over the training set.
   double trace = 0;
   for (Index i = 0; i < 300; ++i) trace += naive_pol(d.X.row(i).transpose(), d.X.row(i).transpose(), 2, 0.4);
-  EXPECT_NEAR(r.model.parts[0].kernel.params().trace_scale, 300 / trace, 1e-12 * 300 / trace);
+  EXPECT_NEAR(std::get<ExpansionPart>(r.model.parts[0]).kernel.params().trace_scale, 300 / trace, 1e-12 * 300 / trace);
   // Each joint's prediction equals a single-joint fit with its own spec.
   const Matrix Xt = random_inputs(50, 2, 12);
   const Matrix pred = r.model.predict(Xt);

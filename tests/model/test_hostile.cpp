@@ -46,12 +46,14 @@ FitOptions options(KernelType type, double sigma, double lambda) {
 Matrix absolute_terms(const Model& m, const Matrix& Xt) {
   const Matrix X = m.input.apply(Xt);
   Matrix S = Matrix::Zero(Xt.rows(), m.dof);
-  for (const ExpansionPart& part : m.parts) {
+  for (const ExpansionPart* expansion : m.parts_of<ExpansionPart>()) {
+    const ExpansionPart& part = *expansion;
     const Matrix K = gram_cross(part.kernel, part.kernel.prepare(X), part.prepared);
     const Matrix T = K.cwiseAbs() * part.alpha.cwiseAbs();
     for (std::size_t c = 0; c < part.joints.size(); ++c) S.col(part.joints[c]) += T.col(static_cast<Index>(c));
   }
-  for (const FeaturePart& part : m.feature_parts) {
+  for (const FeaturePart* features : m.parts_of<FeaturePart>()) {
+    const FeaturePart& part = *features;
     const Matrix T = evaluate_features(part.map, X).cwiseAbs() * part.weights.cwiseAbs();
     for (std::size_t c = 0; c < part.joints.size(); ++c) S.col(part.joints[c]) += T.col(static_cast<Index>(c));
   }

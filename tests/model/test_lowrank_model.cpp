@@ -41,9 +41,9 @@ TEST(LowrankModel, NystromModelPredictsItsExpansion) {
   EXPECT_EQ(r.model.solver, "nystrom");
   ASSERT_EQ(r.model.parts.size(), 1u);
   EXPECT_EQ(r.model.centre_count(), 120);
-  EXPECT_EQ(r.rank, 120);
+  EXPECT_EQ(r.rank(), 120);
   // The expansion evaluated term by term from the SPEC formula.
-  const ExpansionPart& part = r.model.parts[0];
+  const ExpansionPart& part = std::get<ExpansionPart>(r.model.parts[0]);
   const Matrix pred = r.model.predict(test.X);
   for (Index i = 0; i < test.size(); i += 7) {
     for (int j = 0; j < 3; ++j) {
@@ -77,9 +77,9 @@ TEST(LowrankModel, RandomFeatureModelPredictsZW) {
     const FitResult r = fit_model(train, o);
     ASSERT_EQ(r.status, Status::Successful) << r.message;
     EXPECT_EQ(r.model.solver, "rff");
-    ASSERT_TRUE(r.model.parts.empty());
-    ASSERT_EQ(r.model.feature_parts.size(), 1u);
-    const FeaturePart& part = r.model.feature_parts[0];
+    ASSERT_EQ(r.model.parts.size(), 1u);
+    ASSERT_EQ(r.model.parts_of<FeaturePart>().size(), 1u);
+    const FeaturePart& part = std::get<FeaturePart>(r.model.parts[0]);
     const Matrix ref = evaluate_features(part.map, test.X) * part.weights;
     EXPECT_LT((r.model.predict(test.X) - ref).norm(), 1e-13 * ref.norm()) << to_string(type);
   }
@@ -112,15 +112,16 @@ TEST(LowrankModel, InvalidFeaturePartsAreRejected) {
   const FitResult r = fit_model(train, options_for(SolverKind::RandomFeatures, KernelType::Rbf, 20));
   ASSERT_EQ(r.status, Status::Successful);
   Model m = r.model;
-  m.feature_parts[0].weights.conservativeResize(19, 2);
+  auto features = [](Model& model) -> FeaturePart& { return std::get<FeaturePart>(model.parts[0]); };
+  features(m).weights.conservativeResize(19, 2);
   EXPECT_THROW(m.finalize(), std::invalid_argument);
   m = r.model;
-  m.feature_parts[0].joints = {0};
-  m.feature_parts[0].lambda = {1e-3};
-  m.feature_parts[0].weights.conservativeResize(20, 1);
+  features(m).joints = {0};
+  features(m).lambda = {1e-3};
+  features(m).weights.conservativeResize(20, 1);
   EXPECT_THROW(m.finalize(), std::invalid_argument);  // joint 2 not covered
   m = r.model;
-  m.feature_parts[0].map.gaussian_frequencies(0, 0) = std::nan("");
+  features(m).map.gaussian_frequencies(0, 0) = std::nan("");
   EXPECT_THROW(m.finalize(), std::invalid_argument);
   EXPECT_THROW(parse_solver_kind("svd"), std::invalid_argument);
   EXPECT_EQ(parse_solver_kind("rff"), SolverKind::RandomFeatures);

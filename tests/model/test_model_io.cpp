@@ -67,8 +67,8 @@ TEST(ModelFile, RoundTripGivesIdenticalPredictions) {
       const Model r = load_model(dir.file("m.dkm"));
       EXPECT_EQ(r.dof, 2);
       EXPECT_EQ(r.parts.size(), m.parts.size());
-      EXPECT_EQ(r.parts[0].kernel.params().ignore_q, std::vector<int>{1});
-      EXPECT_EQ(r.parts[0].kernel.params().trace_scale, m.parts[0].kernel.params().trace_scale);
+      EXPECT_EQ(part_kernel(r.parts[0]).ignore_q, std::vector<int>{1});
+      EXPECT_EQ(part_kernel(r.parts[0]).trace_scale, part_kernel(m.parts[0]).trace_scale);
       EXPECT_EQ(r.info_json, R"({"note":"test"})");
       EXPECT_TRUE((r.predict(Xt).array() == m.predict(Xt).array()).all()) << to_string(t);
     }

@@ -17,10 +17,13 @@
 
 #include "dynkern/core/threads.hpp"
 #include "dynkern/model/fit.hpp"
+#include "dynkern/model/model_io.hpp"
 #include "dynkern/model/predictor.hpp"
 #include "dynkern/solvers/random_features.hpp"
 #include "kernels/reference.hpp"
 #include "solvers/feature_row.hpp"
+#include "support/random_data.hpp"
+#include "support/temp_dir.hpp"
 
 // ---- counting hooks (this binary only) ----
 // The replaced operator new takes its memory from malloc and delete gives it
@@ -192,7 +195,8 @@ void naive_expansion(const Model& model, const Vector& x, Vector& tau, Vector& m
   if (!model.input.empty()) xs = x.cwiseQuotient(model.input.divisor);
   tau = Vector::Zero(model.dof);
   magnitude = Vector::Zero(model.dof);
-  for (const ExpansionPart& part : model.parts) {
+  for (const ExpansionPart* expansion : model.parts_of<ExpansionPart>()) {
+    const ExpansionPart& part = *expansion;
     KernelParams p = part.kernel.params();
     for (Index j = 0; j < part.centres.rows(); ++j) {
       const double k = naive_kernel(p, xs, part.centres.row(j).transpose());
@@ -358,7 +362,7 @@ TEST(Predictor, FeatureModelsAgreeWithModelPredict) {
     part.joints = {0, 2};
     part.lambda = {1e-3, 1e-3};
     part.weights = Matrix::NullaryExpr(part.map.dimension(), 2, [&](Index, Index) { return rng.uniform(-1, 1); });
-    model.feature_parts.push_back(part);
+    model.parts.push_back(part);
     // Joint 2 by an expansion part: a model mixing both kinds.
     ExpansionPart ex{Kernel(test::all_kernel_params(N)[2]), {1}, {1e-3}, random_states(40, N, 44), Matrix(), {}};
     ex.alpha = Matrix::NullaryExpr(40, 1, [&](Index, Index) { return rng.uniform(-1, 1); });
@@ -386,6 +390,102 @@ TEST(Predictor, FeatureModelsAgreeWithModelPredict) {
   }
 }
 
+// A model with a sparse + low-rank part of each radius (joints 1, 2: the
+// residual part exercised) and, when `mixed`, joint 3 by an expansion part
+// and joint 4 by a feature part: every kind in one model.
+Model sparse_model(bool mixed) {
+  const int N = 4;
+  const Dataset train = testing::random_dataset(300, N, 61, 1.0, 1.0);
+  FitOptions o;
+  KernelParams p;
+  p.type = KernelType::Rbfs;
+  p.sigma = 3.0;
+  o.solver = SolverKind::SparseLowRank;
+  o.sparse.rank = 25;
+  o.scale_inputs = o.standardize_targets = true;
+  o.joints = {{p, 1e-2, 1.2}, {p, 1e-2, 2.0}, {p, 1e-2, 1.2}, {p, 1e-2, 1.2}};
+  FitResult r = fit_model(train, o);
+  EXPECT_EQ(r.status, Status::Successful) << r.message;
+  if (!mixed) return r.model;
+  // Joints 3 and 4 move to an expansion and a feature part of their own.
+  Model m = r.model;
+  m.parts.clear();
+  SparseLowRankPart sparse = std::get<SparseLowRankPart>(r.model.parts[0]);  // joints 1, 3, 4 (radius 1.2)
+  sparse.joints = {0};
+  sparse.lambda = {1e-2};
+  sparse.alpha = sparse.alpha.leftCols(1).eval();
+  sparse.centre_weights = sparse.centre_weights.leftCols(1).eval();
+  m.parts.push_back(sparse);
+  m.parts.push_back(r.model.parts[1]);  // joint 2 (radius 2)
+  test::TestRng rng(62);
+  ExpansionPart ex{Kernel(test::all_kernel_params(N)[0]), {2}, {1e-3}, random_states(45, N, 63), Matrix(), {}};
+  ex.alpha = Matrix::NullaryExpr(45, 1, [&](Index, Index) { return rng.uniform(-1, 1); });
+  m.parts.push_back(ex);
+  RandomFeatureOptions fo;
+  fo.features = 64;
+  FeaturePart fp;
+  fp.map = make_feature_map(Kernel(test::all_kernel_params(N)[2]), train.X, fo);
+  fp.joints = {3};
+  fp.lambda = {1e-3};
+  fp.weights = Matrix::NullaryExpr(fp.map.dimension(), 1, [&](Index, Index) { return rng.uniform(-1, 1); });
+  m.parts.push_back(fp);
+  m.finalize();
+  return m;
+}
+
+// An upper bound on the magnitude of the terms each joint's prediction sums
+// (the scale of its rounding errors), from naive products: for a sparse part
+// Σ_c |k(x,c) w_c| + Σ_j |α_j|·(k(x, x_j) + Σ_c |k(x,c) g_jc|) over all j;
+// for the others the sums of |α k| and |z w|.
+Matrix term_magnitudes(const Model& m, const Matrix& Xt) {
+  const Matrix X = m.input.apply(Xt);
+  Matrix S = Matrix::Zero(Xt.rows(), m.dof);
+  for (const ModelPart& any : m.parts) {
+    Matrix T;
+    if (const auto* p = std::get_if<SparseLowRankPart>(&any)) {
+      const PointSet x = p->kernel.prepare(X);
+      const Matrix kc = gram_cross(p->kernel, x, p->prepared_centres).cwiseAbs();
+      const Matrix kt = gram_cross(p->kernel, x, p->prepared_train).cwiseAbs();
+      const Matrix kg = kc * p->residual_basis.cwiseAbs();
+      T = kc * p->centre_weights.cwiseAbs() + (kt + kg) * p->alpha.cwiseAbs();
+    } else if (const auto* e = std::get_if<ExpansionPart>(&any)) {
+      T = gram_cross(e->kernel, e->kernel.prepare(X), e->prepared).cwiseAbs() * e->alpha.cwiseAbs();
+    } else {
+      const auto& f = std::get<FeaturePart>(any);
+      T = evaluate_features(f.map, X).cwiseAbs() * f.weights.cwiseAbs();
+    }
+    for (std::size_t c = 0; c < part_joints(any).size(); ++c) S.col(part_joints(any)[c]) = T.col(static_cast<Index>(c));
+  }
+  if (!m.target.empty()) S = S.array().rowwise() * m.target.scale.transpose().array();
+  return S;
+}
+
+TEST(Predictor, SparseLowRankAndMixedModelsAgreeWithModelPredict) {
+  testing::TempDir dir;
+  for (bool mixed : {false, true}) {
+    const Model model = sparse_model(mixed);
+    ASSERT_FALSE(model.parts_of<SparseLowRankPart>().empty());
+    // The same through the model file.
+    const std::string path = dir.file(mixed ? "mixed.dkm" : "sparse.dkm");
+    save_model(path, model);
+    const Model loaded = load_model(path);
+    const Matrix X = random_states(40, 4, 64).array() * 0.5;  // near the training states: neighbours found
+    const Matrix batch = model.predict(X);
+    const Matrix scale = term_magnitudes(model, X);
+    Predictor direct(model);
+    Predictor from_file(loaded);
+    EXPECT_EQ(direct.sample_count(), model.sparse_sample_count());
+    for (Index i = 0; i < X.rows(); ++i) {
+      const Vector a = predict_one(direct, X.row(i).transpose());
+      const Vector b = predict_one(from_file, X.row(i).transpose());
+      for (int j = 0; j < 4; ++j) {
+        EXPECT_NEAR(a[j], batch(i, j), 1e-12 * scale(i, j)) << (mixed ? "mixed" : "sparse") << " row " << i << " joint " << j;
+        EXPECT_EQ(a[j], b[j]);  // the file keeps every bit
+      }
+    }
+  }
+}
+
 TEST(Predictor, PredictAllocatesNothingLocksNothingAndStaysOffOpenMp) {
   set_num_threads(2);  // the predictor must not use the team even when it may
   const int N = 7;
@@ -404,20 +504,25 @@ TEST(Predictor, PredictAllocatesNothingLocksNothingAndStaysOffOpenMp) {
     part.lambda.assign(part.joints.size(), 1e-3);
     part.weights = Matrix::NullaryExpr(part.map.dimension(), static_cast<Index>(part.joints.size()),
                                        [&](Index, Index) { return rng.uniform(-1, 1); });
-    features.feature_parts.push_back(part);
+    features.parts.push_back(part);
   }
   features.finalize();
   const Matrix X = random_states(50, N, 54);
-  for (const Model* model : {&expansion, static_cast<const Model*>(&features)}) {
+  // The sparse + low-rank and mixed models have N = 4: their own inputs.
+  const Model sparse = sparse_model(false), mixed = sparse_model(true);
+  const Matrix X4 = random_states(50, 4, 55).array() * 0.5;
+  for (const Model* model : {&expansion, static_cast<const Model*>(&features), &sparse, &mixed}) {
+    const int Nm = model->dof;
+    const Matrix& Xm = Nm == N ? X : X4;
     Predictor predictor(*model);
-    std::vector<double> x(static_cast<std::size_t>(3 * N));
-    std::vector<double> tau(static_cast<std::size_t>(N));
-    std::vector<double> bad(static_cast<std::size_t>(3 * N), std::numeric_limits<double>::quiet_NaN());
+    std::vector<double> x(static_cast<std::size_t>(3 * Nm));
+    std::vector<double> tau(static_cast<std::size_t>(Nm));
+    std::vector<double> bad(static_cast<std::size_t>(3 * Nm), std::numeric_limits<double>::quiet_NaN());
     int ok = 0;
     const Counts c = counted([&] {
       for (int rep = 0; rep < 4; ++rep) {
-        for (Index i = 0; i < X.rows(); ++i) {
-          for (int k = 0; k < 3 * N; ++k) x[static_cast<std::size_t>(k)] = X(i, k);
+        for (Index i = 0; i < Xm.rows(); ++i) {
+          for (int k = 0; k < 3 * Nm; ++k) x[static_cast<std::size_t>(k)] = Xm(i, k);
           ok += predictor.predict(x.data(), tau.data()) == Status::Successful;
           ok += predictor.predict(std::span<const double>(x), std::span<double>(tau)) == Status::Successful;
         }
@@ -426,7 +531,7 @@ TEST(Predictor, PredictAllocatesNothingLocksNothingAndStaysOffOpenMp) {
         ok -= predictor.predict(std::span<const double>(x).first(3), std::span<double>(tau)) == Status::Successful;
       }
     });
-    EXPECT_EQ(ok, 4 * 2 * X.rows());
+    EXPECT_EQ(ok, 4 * 2 * Xm.rows());
     EXPECT_EQ(c.allocations, 0);
     EXPECT_EQ(c.locks, 0);
     EXPECT_EQ(c.regions, 0);
@@ -538,8 +643,8 @@ TEST(Predictor, RejectsInvalidModels) {
   Model empty;
   EXPECT_THROW(Predictor{empty}, InvalidArgument);
   Model model = expansion_model(test::all_kernel_params(2), 2, 10, false, 91);
-  model.parts[0].joints = {0};  // joint 2 predicted by no part... and joint 1 twice
-  model.parts[1].joints = {0};
+  std::get<ExpansionPart>(model.parts[0]).joints = {0};  // joint 2 predicted by no part... and joint 1 twice
+  std::get<ExpansionPart>(model.parts[1]).joints = {0};
   EXPECT_THROW(Predictor{model}, InvalidArgument);
 }
 

@@ -9,7 +9,7 @@
 
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
-#include "dynkern/selection/sparse_lowrank_cv.hpp"
+#include "dynkern/selection/cv.hpp"
 #include "support/random_data.hpp"
 #include "support/temp_dir.hpp"
 
@@ -24,10 +24,10 @@ FitOptions sparse_options(double sigma, double radius, Index rank) {
   spec.kernel.type = KernelType::Rbfs;
   spec.kernel.sigma = sigma;
   spec.lambda = 1e-2;
+  spec.taper_radius = radius;
   o.joints = {spec};
   o.solver = SolverKind::SparseLowRank;
   o.sparse.rank = rank;
-  o.sparse.taper_radius = radius;
   return o;
 }
 
@@ -52,11 +52,12 @@ TEST(SparseLowRankModel, PredictsTheNystromPartPlusTheTaperedResidualTermByTerm)
   const FitResult r = fit_model(train, o);
   ASSERT_EQ(r.status, Status::Successful) << r.message;
   EXPECT_EQ(r.model.solver, "sparse-lowrank");
-  ASSERT_EQ(r.model.sparse_parts.size(), 1u);
-  ASSERT_EQ(r.sparse_stats.size(), 1u);
-  EXPECT_EQ(r.rank, 40);
+  ASSERT_EQ(r.model.parts_of<SparseLowRankPart>().size(), 1u);
+  ASSERT_EQ(r.parts.size(), 1u);
+  ASSERT_TRUE(std::holds_alternative<SparseLowRankSummary>(r.parts[0].details));
+  EXPECT_EQ(r.rank(), 40);
   EXPECT_EQ(r.model.sparse_sample_count(), 500);
-  const SparseLowRankPart& part = r.model.sparse_parts[0];
+  const SparseLowRankPart& part = std::get<SparseLowRankPart>(r.model.parts[0]);
   EXPECT_EQ(part.taper.dimension, 4 * N);
   EXPECT_EQ(part.taper.radius, radius);
   auto k = [&](const Vector& a, const Vector& b) { return std::exp(-(a - b).squaredNorm() / (2 * sigma)); };
@@ -105,16 +106,16 @@ TEST(SparseLowRankModel, FileRoundTripKeepsPredictionsBitwiseWithPerJointRadii) 
   o.joints[2].lambda = 1e-1;       // same part as joint 1 (same kernel and radius)
   const FitResult r = fit_model(train, o);
   ASSERT_EQ(r.status, Status::Successful) << r.message;
-  ASSERT_EQ(r.model.sparse_parts.size(), 2u);
-  EXPECT_EQ(r.model.sparse_parts[0].joints, (std::vector<int>{0, 2}));
-  EXPECT_EQ(r.model.sparse_parts[1].joints, (std::vector<int>{1}));
+  ASSERT_EQ(r.model.parts_of<SparseLowRankPart>().size(), 2u);
+  EXPECT_EQ(part_joints(r.model.parts[0]), (std::vector<int>{0, 2}));
+  EXPECT_EQ(part_joints(r.model.parts[1]), (std::vector<int>{1}));
   const std::string path = dir.file("m.dkm");
   save_model(path, r.model);
   const Model back = load_model(path);
   EXPECT_EQ(back.solver, "sparse-lowrank");
-  ASSERT_EQ(back.sparse_parts.size(), 2u);
-  EXPECT_EQ(back.sparse_parts[1].taper.radius, 1.5);
-  EXPECT_EQ(back.sparse_parts[0].lambda, (std::vector<double>{1e-2, 1e-1}));
+  ASSERT_EQ(back.parts_of<SparseLowRankPart>().size(), 2u);
+  EXPECT_EQ(back.parts_of<SparseLowRankPart>()[1]->taper.radius, 1.5);
+  EXPECT_EQ(back.parts_of<SparseLowRankPart>()[0]->lambda, (std::vector<double>{1e-2, 1e-1}));
   EXPECT_EQ(r.model.predict(test.X), back.predict(test.X));
   // Single-point (equal up to the summation order of the batched products) and NaN queries.
   const Matrix one = back.predict(test.X.topRows(1)), all = r.model.predict(test.X);
@@ -129,22 +130,23 @@ TEST(SparseLowRankModel, InvalidSparsePartsAreRejected) {
   const FitResult r = fit_model(train, sparse_options(2.0, 1.0, 15));
   ASSERT_EQ(r.status, Status::Successful) << r.message;
   Model m = r.model;
-  m.sparse_parts[0].alpha.conservativeResize(119, 2);
+  auto sparse = [](Model& model) -> SparseLowRankPart& { return std::get<SparseLowRankPart>(model.parts[0]); };
+  sparse(m).alpha.conservativeResize(119, 2);
   EXPECT_THROW(m.finalize(), std::invalid_argument);
   m = r.model;
-  m.sparse_parts[0].taper.dimension = 6;  // rbfs with N = 2 has 8 features
+  sparse(m).taper.dimension = 6;  // rbfs with N = 2 has 8 features
   EXPECT_THROW(m.finalize(), std::invalid_argument);
   m = r.model;
-  m.sparse_parts[0].taper.radius = -1.0;
+  sparse(m).taper.radius = -1.0;
   EXPECT_THROW(m.finalize(), std::invalid_argument);
   m = r.model;
-  m.sparse_parts[0].residual_basis(3, 4) = std::nan("");
+  sparse(m).residual_basis(3, 4) = std::nan("");
   EXPECT_THROW(m.finalize(), std::invalid_argument);
   m = r.model;
-  m.sparse_parts[0].joints = {0};
-  m.sparse_parts[0].lambda = {1e-2};
-  m.sparse_parts[0].alpha.conservativeResize(120, 1);
-  m.sparse_parts[0].centre_weights.conservativeResize(15, 1);
+  sparse(m).joints = {0};
+  sparse(m).lambda = {1e-2};
+  sparse(m).alpha.conservativeResize(120, 1);
+  sparse(m).centre_weights.conservativeResize(15, 1);
   EXPECT_THROW(m.finalize(), std::invalid_argument);  // joint 2 not covered
   FitOptions o = sparse_options(2.0, 0.0, 15);
   EXPECT_THROW(fit_model(train, o), std::invalid_argument);  // no radius
@@ -153,31 +155,32 @@ TEST(SparseLowRankModel, InvalidSparsePartsAreRejected) {
 TEST(SparseLowRankModel, CrossValidatedFitRefitsEachJointsArgmin) {
   const int N = 2;
   const Dataset train = make_data(400, N, 6);
-  SparseLowRankCvOptions cv;
+  CvOptions cv;
   cv.kernel = KernelType::Rbfs;
   cv.grid.sigma = {1.0, 4.0};
   cv.grid.lambda = {1e-3, 1e-1};
-  cv.taper_radii = {0.7, 1.4};
+  cv.grid.taper_radius = {0.7, 1.4};
   cv.folds = 3;
   FitOptions fit = sparse_options(1.0, 1.0, 30);
-  SparseLowRankCvResult res;
-  const FitResult r = fit_model_sparse_lowrank_cv(train, cv, fit, &res);
+  fit.joints.clear();
+  CvResult res;
+  const FitResult r = fit_model_cv(train, cv, fit, &res);
   ASSERT_EQ(r.status, Status::Successful) << r.message;
   ASSERT_EQ(res.candidates.size(), 2u * 2u * 2u);
   ASSERT_EQ(res.best.size(), 2u);
-  EXPECT_EQ(res.factorizations, 2 * 2 * 3 * 2);  // σ × r × folds × λ
+  EXPECT_EQ(res.stats.factorizations, 2 * 2 * 3 * 2);  // σ × r × folds × λ
   for (int j = 0; j < N; ++j) {
-    const SparseLowRankCvCandidate& best = res.candidates[static_cast<std::size_t>(res.best[static_cast<std::size_t>(j)])];
-    for (const SparseLowRankCvCandidate& c : res.candidates) EXPECT_LE(best.mse[j], c.mse[j]);
+    const CvCandidate& best = res.candidates[static_cast<std::size_t>(res.best[static_cast<std::size_t>(j)])];
+    for (const CvCandidate& c : res.candidates) EXPECT_LE(best.mse[j], c.mse[j]);
     // The refit uses the choice: the part predicting joint j has its σ, λ and radius.
     bool found = false;
-    for (const SparseLowRankPart& p : r.model.sparse_parts) {
-      for (std::size_t c = 0; c < p.joints.size(); ++c) {
-        if (p.joints[c] != j) continue;
+    for (const SparseLowRankPart* p : r.model.parts_of<SparseLowRankPart>()) {
+      for (std::size_t c = 0; c < p->joints.size(); ++c) {
+        if (p->joints[c] != j) continue;
         found = true;
-        EXPECT_EQ(p.kernel.params().sigma, best.kernel.sigma);
-        EXPECT_EQ(p.lambda[c], best.lambda);
-        EXPECT_EQ(p.taper.radius, best.taper_radius);
+        EXPECT_EQ(p->kernel.params().sigma, best.kernel.sigma);
+        EXPECT_EQ(p->lambda[c], best.lambda);
+        EXPECT_EQ(p->taper.radius, best.taper_radius);
       }
     }
     EXPECT_TRUE(found);

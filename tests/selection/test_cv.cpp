@@ -144,7 +144,9 @@ TEST(CrossValidation, DefaultGridsAndValidation) {
   bad.sigma = {1.0, -1.0};
   EXPECT_THROW(bad.validate(KernelType::Rbfs), InvalidArgument);
   bad = g;
-  bad.lambda = {};
+  bad.lambda = {};  // an empty grid takes the defaults
+  EXPECT_NO_THROW(bad.validate(KernelType::Rbfs));
+  bad.lambda = {-1.0};
   EXPECT_THROW(bad.validate(KernelType::Rbfs), InvalidArgument);
   CvGrid mkl = CvGrid::defaults(KernelType::Mkl, X, JointSelection(2));
   mkl.delta = {1.5};
@@ -182,9 +184,10 @@ TEST(CrossValidation, MedianMultiplesGrid) {
   CvGrid fixed = g;
   fixed.sigma = {3.0};
   EXPECT_EQ(fixed.with_defaults(KernelType::Rbfs, X, JointSelection(2)).sigma, std::vector<double>{3.0});
-  // Validation: not for pol, multiples finite > 0.
-  CvGrid v = rbfs;
+  // Validation: not for pol, multiples finite > 0, not with the grid they would make.
+  CvGrid v = g;
   EXPECT_NO_THROW(v.validate(KernelType::Rbfs));
+  EXPECT_THROW(fixed.validate(KernelType::Rbfs), InvalidArgument);
   EXPECT_THROW(v.validate(KernelType::Pol), InvalidArgument);
   v.median_multiples = {1.0, 0.0};
   EXPECT_THROW(v.validate(KernelType::Rbfs), InvalidArgument);
@@ -248,19 +251,19 @@ TEST(CrossValidation, LowRankSolversUseTheirOnePassErrors) {
   o.grid.sigma = {2.0, 20.0};
   o.grid.lambda = {1e-6, 1e-2};
   o.seed = 3;
-  o.solver = SolverKind::Nystrom;
-  o.nystrom.rank = 60;
-  o.features.features = 200;
+  SolverOptions so;
+  so.nystrom.rank = 60;
+  so.features.features = 200;
   for (SolverKind solver : {SolverKind::Nystrom, SolverKind::RandomFeatures}) {
-    o.solver = solver;
-    const CvResult r = cross_validate(X, Y, o);
+    so.solver = solver;
+    const CvResult r = cross_validate(X, Y, o, *make_solver(so));
     ASSERT_EQ(r.candidates.size(), 4u);
     for (std::size_t c = 0; c < r.candidates.size(); c += 2) {
       const Kernel k = Kernel(r.candidates[c].kernel);
       const PointSet p = k.prepare(X);
       const Matrix ref = solver == SolverKind::Nystrom
-                             ? nystrom_cv_errors(k.fitted_to(p), p, Y, r.folds, o.grid.lambda, o.nystrom).mean_mse
-                             : random_feature_cv_errors(k.fitted_to(p), X, Y, r.folds, o.grid.lambda, o.features).mean_mse;
+                             ? nystrom_cv_errors(k.fitted_to(p), p, Y, r.folds, o.grid.lambda, so.nystrom).mean_mse
+                             : random_feature_cv_errors(k.fitted_to(p), X, Y, r.folds, o.grid.lambda, so.features).mean_mse;
       for (int l = 0; l < 2; ++l) {
         EXPECT_TRUE((r.candidates[c + static_cast<std::size_t>(l)].mse.transpose().array() == ref.row(l).array()).all());
       }
@@ -276,7 +279,7 @@ TEST(CrossValidation, LowRankSolversUseTheirOnePassErrors) {
   f.nystrom.rank = 60;
   const FitResult fr = fit_model_cv(d, o, f);
   ASSERT_EQ(fr.status, Status::Successful);
-  EXPECT_EQ(fr.model.parts.front().centres.rows(), 60);
+  EXPECT_EQ(std::get<ExpansionPart>(fr.model.parts.front()).centres.rows(), 60);
 }
 
 TEST(CrossValidation, MklSigmaPairsReplaceTheProduct) {

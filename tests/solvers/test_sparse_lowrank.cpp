@@ -173,9 +173,8 @@ TEST(SparseLowRank, TaperedResidualMatchesDenseFormulaAndIsPositiveSemiDefinite)
   for (const Case& c : cases(N)) {
     const PointSet train = c.kernel.prepare(X);
     for (double radius : {0.8, 2.0}) {
-      SparseLowRankOptions opt;
-      opt.taper_radius = radius;
-      const detail::SparseSymmetric s = detail::tapered_residual(c.kernel, train, centres, opt);
+      const SparseLowRankOptions opt;
+      const detail::SparseSymmetric s = detail::tapered_residual(c.kernel, train, centres, radius, opt);
       const Dense d = dense_pieces(X, rows_of(X, centres), train.features, c.k, radius, 1);
       const Matrix S = to_dense(s);
       EXPECT_LT((S - d.S).norm(), 1e-9 * d.K.norm()) << c.kernel.describe() << " r " << radius;
@@ -198,9 +197,8 @@ TEST(SparseCholeskyCholmod, SolvesByTheirResidualForEveryModeAndShift) {
   const Matrix X = random_inputs(n, N, 111);
   const RbfsKernel kernel(N, 3.0);
   const PointSet train = kernel.prepare(X);
-  SparseLowRankOptions opt;
-  opt.taper_radius = 2.5;
-  const detail::SparseSymmetric s = detail::tapered_residual(kernel, train, every(n, 20), opt);
+  const SparseLowRankOptions opt;
+  const detail::SparseSymmetric s = detail::tapered_residual(kernel, train, every(n, 20), 2.5, opt);
   const Matrix A = to_dense(s);
   Matrix B(n, 37);  // not a multiple of the solve's 16-column blocks
   testing::Lcg g{7};
@@ -249,10 +247,9 @@ TEST(SparseLowRank, FitSolvesTheDenseSystemAndPredictsWithTheDenseFormula) {
   for (const Case& c : cases(N)) {
     const PointSet train = c.kernel.prepare(X);
     SparseLowRankOptions opt;
-    opt.taper_radius = 1.5;
     for (SparseFactorization mode : {SparseFactorization::Simplicial, SparseFactorization::Supernodal}) {
       opt.factorization = mode;
-      const SparseLowRankFit fit = fit_sparse_lowrank_with_centres(c.kernel, train, Y, lambda, centres, opt);
+      const SparseLowRankFit fit = fit_sparse_lowrank_with_centres(c.kernel, train, Y, lambda, centres, 1.5, opt);
       ASSERT_EQ(fit.status, Status::Successful) << fit.message;
       ASSERT_EQ(fit.jitter, 0.0);
       EXPECT_EQ(fit.stats.factorizations, 2);
@@ -294,9 +291,9 @@ TEST(SparseLowRank, LargeRadiusReproducesExactKrr) {
   const double lambda = 1e-2;
   for (const Case& c : cases(N)) {
     const PointSet train = c.kernel.prepare(X);
-    SparseLowRankOptions opt;
-    opt.taper_radius = 1e8 * max_distance(train);  // T = 1 − O(1e-15) everywhere: K̃ = K
-    const SparseLowRankFit fit = fit_sparse_lowrank_with_centres(c.kernel, train, Y, {lambda}, every(n, 17), opt);
+    const SparseLowRankOptions opt;
+    const double radius = 1e8 * max_distance(train);  // T = 1 − O(1e-15) everywhere: K̃ = K
+    const SparseLowRankFit fit = fit_sparse_lowrank_with_centres(c.kernel, train, Y, {lambda}, every(n, 17), radius, opt);
     ASSERT_EQ(fit.status, Status::Successful) << fit.message;
     EXPECT_EQ(fit.stats.nnz, n * (n + 1) / 2);
     const Matrix K = naive_gram(X, X, c.k);
@@ -316,9 +313,9 @@ TEST(SparseLowRank, TinyRadiusReproducesNystromWithTheResidualDiagonal) {
   const double lambda = 1e-1;
   for (const Case& c : cases(N)) {
     const PointSet train = c.kernel.prepare(X);
-    SparseLowRankOptions opt;
-    opt.taper_radius = 0.5 * min_distance(train);  // no pair but the diagonal: S = diag(K − Q)
-    const SparseLowRankFit fit = fit_sparse_lowrank_with_centres(c.kernel, train, Y, {lambda}, centres, opt);
+    const SparseLowRankOptions opt;
+    const double radius = 0.5 * min_distance(train);  // no pair but the diagonal: S = diag(K − Q)
+    const SparseLowRankFit fit = fit_sparse_lowrank_with_centres(c.kernel, train, Y, {lambda}, centres, radius, opt);
     ASSERT_EQ(fit.status, Status::Successful) << fit.message;
     EXPECT_EQ(fit.stats.nnz, n);
     EXPECT_DOUBLE_EQ(fit.stats.fill, 1.0);
@@ -350,9 +347,8 @@ TEST(SparseLowRank, TinyRadiusReproducesNystromWithTheResidualDiagonal) {
   const Matrix Yd = smooth_targets(Xd, N) + Matrix::Constant(80, N, 0.01);
   const RbfsKernel kernel(N, 2.0);
   const PointSet train = kernel.prepare(Xd);
-  SparseLowRankOptions opt;
-  opt.taper_radius = 1e-6;
-  const SparseLowRankFit fit = fit_sparse_lowrank_with_centres(kernel, train, Yd, {lambda}, every(40, 1), opt);
+  const SparseLowRankOptions opt;
+  const SparseLowRankFit fit = fit_sparse_lowrank_with_centres(kernel, train, Yd, {lambda}, every(40, 1), 1e-6, opt);
   ASSERT_EQ(fit.status, Status::Successful) << fit.message;
   const NystromFit ny = fit_nystrom_with_centres(kernel, train, Yd, {lambda}, every(40, 1));
   const PointSet test = kernel.prepare(Xt);
@@ -444,13 +440,12 @@ TEST(SparseLowRank, BitwiseEqualAtOneAndTwoThreadsAndChoosesCentres) {
   const PointSet test = kernel.prepare(random_inputs(300, N, 162));
   SparseLowRankOptions opt;
   opt.rank = 60;
-  opt.taper_radius = 2.0;
   opt.centres.seed = 5;
   std::vector<SparseLowRankFit> fits;
   std::vector<Matrix> preds;
   for (int threads : {1, 2}) {
     set_num_threads(threads);
-    fits.push_back(fit_sparse_lowrank(kernel, train, Y, {1e-2}, opt));
+    fits.push_back(fit_sparse_lowrank(kernel, train, Y, {1e-2}, 2.0, opt));
     ASSERT_EQ(fits.back().status, Status::Successful) << fits.back().message;
     preds.push_back(predict(kernel, train, fits.back(), test));
   }
@@ -495,34 +490,28 @@ TEST(SparseLowRank, InvalidInputThrowsAndOversizedFactorIsAStatus) {
   const PointSet train = kernel.prepare(X);
   SparseLowRankOptions opt;
   opt.rank = 10;
-  opt.taper_radius = 1.0;
+  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y, {1e-2}, 0.0, opt), std::invalid_argument);
+  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y, {1e-2}, std::nan(""), opt), std::invalid_argument);
   SparseLowRankOptions bad = opt;
-  bad.taper_radius = 0.0;
-  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y, {1e-2}, bad), std::invalid_argument);
-  bad = opt;
-  bad.taper_radius = std::nan("");
-  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y, {1e-2}, bad), std::invalid_argument);
-  bad = opt;
   bad.rank = 101;
-  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y, {1e-2}, bad), std::invalid_argument);
+  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y, {1e-2}, 1.0, bad), std::invalid_argument);
   bad = opt;
   bad.taper_smoothness = 3;
-  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y, {1e-2}, bad), std::invalid_argument);
-  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y, {-1.0}, opt), std::invalid_argument);
+  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y, {1e-2}, 1.0, bad), std::invalid_argument);
+  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y, {-1.0}, 1.0, opt), std::invalid_argument);
   Matrix Ynan = Y;
   Ynan(3, 1) = std::nan("");
-  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Ynan, {1e-2}, opt), std::invalid_argument);
-  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y.topRows(50), {1e-2}, opt), std::invalid_argument);
+  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Ynan, {1e-2}, 1.0, opt), std::invalid_argument);
+  EXPECT_THROW(fit_sparse_lowrank(kernel, train, Y.topRows(50), {1e-2}, 1.0, opt), std::invalid_argument);
   SparseLowRankOptions tiny = opt;
-  tiny.taper_radius = 1e3;  // every pair
   tiny.max_factor_bytes = 1000.0;
-  const SparseLowRankFit fit = fit_sparse_lowrank(kernel, train, Y, {1e-2}, tiny);
+  const SparseLowRankFit fit = fit_sparse_lowrank(kernel, train, Y, {1e-2}, 1e3, tiny);  // every pair
   EXPECT_NE(fit.status, Status::Successful);
   EXPECT_NE(fit.message.find("taper radius"), std::string::npos) << fit.message;
   // n = 1: one centre, S = [K − Q] = [0] (up to rounding), λ > 0.
   SparseLowRankOptions single;
   single.rank = 1;
-  const SparseLowRankFit one = fit_sparse_lowrank(kernel, kernel.prepare(X.topRows(1)), Y.topRows(1), {0.5}, single);
+  const SparseLowRankFit one = fit_sparse_lowrank(kernel, kernel.prepare(X.topRows(1)), Y.topRows(1), {0.5}, 1.0, single);
   ASSERT_EQ(one.status, Status::Successful) << one.message;
   const double k11 = naive_rbfs(X.row(0).transpose(), X.row(0).transpose(), N, 2.0);
   EXPECT_NEAR(one.alpha(0, 0), Y(0, 0) / (k11 + 0.5), 1e-12);

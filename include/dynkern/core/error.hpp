@@ -43,6 +43,14 @@ class IoError : public std::runtime_error {
 /// Formats a double for an error message (shortest round-trip form).
 std::string format_value(double value);
 
+/// The `validate()` of an options type with `bool is_valid(std::string* why)`:
+/// throws `InvalidArgument` with the reason unless the options are valid.
+template <class Options>
+void throw_unless_valid(const Options& options) {
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidArgument(why);
+}
+
 /// Outcome of a numerical computation (the Eigen/Spectra convention).
 enum class Status {
   Successful,           ///< the computation finished and its result is usable

@@ -7,37 +7,25 @@
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/io/csv.hpp"
+#include "dynkern/kernels/kernel.hpp"
 #include "dynkern/model/model.hpp"
-#include "dynkern/solvers/exact.hpp"
-#include "dynkern/solvers/nystrom.hpp"
-#include "dynkern/solvers/random_features.hpp"
-#include "dynkern/solvers/sparse_lowrank.hpp"
+#include "dynkern/model/solver.hpp"
 
 namespace dynkern {
 
-/// Hyper-parameters of one joint's regression.
+/// Hyper-parameters of one joint's regression: the per-candidate values.
 struct JointSpec {
   KernelParams kernel;
   double lambda = 1e-6;
-  /// Sparse + low-rank: this joint's taper radius r (0: `FitOptions::sparse.taper_radius`).
+  /// Sparse + low-rank: this joint's taper radius r (finite, > 0; required
+  /// by that solver, 0 = none for the others).
   double taper_radius = 0.0;
 };
 
-/// The solver `fit_model` uses for every joint.
-enum class SolverKind {
-  Exact,           ///< exact KRR (solvers/exact.hpp), O(n²) memory
-  Nystrom,         ///< Nyström KRR (solvers/nystrom.hpp): expansion over m centres
-  RandomFeatures,  ///< random-feature ridge (solvers/random_features.hpp)
-  SparseLowRank,   ///< Nyström plus a tapered sparse residual (solvers/sparse_lowrank.hpp)
-};
-
-/// "exact", "nystrom", "rff" or "sparse-lowrank".
-const char* to_string(SolverKind solver);
-/// Parses a solver name; throws `InvalidArgument` naming the accepted names.
-SolverKind parse_solver_kind(std::string_view name);
-
-/// Options of `fit_model`.
-struct FitOptions {
+/// Options of `fit_model`: the per-joint hyper-parameters, the preprocessing
+/// (fitted once, on the training set, and recorded in the model) and the
+/// solver with its settings (the `SolverOptions` base).
+struct FitOptions : SolverOptions {
   /// One spec for every joint, or one per joint (joints with equal kernel
   /// parameters share one Gram matrix; with equal λ also one factorization).
   std::vector<JointSpec> joints;
@@ -46,11 +34,13 @@ struct FitOptions {
   bool scale_inputs = false;
   /// Learn (τ − mean)/std per joint (`TargetScaling::fit`). Off: raw targets.
   bool standardize_targets = false;
-  SolverKind solver = SolverKind::Exact;
-  ExactOptions exact;
-  NystromOptions nystrom;        ///< used when solver == Nystrom
-  RandomFeatureOptions features; ///< used when solver == RandomFeatures
-  SparseLowRankOptions sparse;   ///< used when solver == SparseLowRank (per-joint radii: JointSpec)
+
+  /// Everything that can be checked before the data are seen: the solver's
+  /// options, each joint spec's kernel parameters (dof 0 = from the data)
+  /// and λ, the taper radius where the solver needs one and its absence
+  /// where it does not, and one scaling for all joints (scale_inputs with
+  /// rbf and non-rbf joints mixed is refused). Throws `InvalidArgument`.
+  void validate() const;
 };
 
 /// Outcome of `fit_model`.
@@ -58,16 +48,13 @@ struct FitResult {
   Status status = Status::NotComputed;
   std::string message;  ///< actionable text when not successful
   Model model;          ///< finalized when successful
-  /// Nyström: the largest jitter ε added to a K_mm over the parts (0 if none).
-  double jitter = 0.0;
-  /// Nyström: the formulation used — Whitened if any part used it, else
-  /// Normal — and the largest estimated condition number of K_mm + εI.
-  NystromFormulation formulation = NystromFormulation::Whitened;
-  double condition_estimate = 0.0;
-  /// Nyström, sparse + low-rank: centres of the first part; random features: its feature count.
-  Index rank = 0;
-  /// Sparse + low-rank: what each part's fit did (nnz, fill, memory, times), in part order.
-  std::vector<SparseLowRankStats> sparse_stats;
+  /// What each part's fit did, in model order (the failing part last when not successful).
+  std::vector<PartSummary> parts;
+
+  /// The first part's rank (`PartSummary::rank`; 0 without parts).
+  Index rank() const;
+  /// The largest jitter over the parts.
+  double jitter() const;
 };
 
 /// KRR per joint (SPEC §3) on `train` (which must have torques) with the
@@ -77,5 +64,11 @@ struct FitResult {
 /// Throws `InvalidArgument` for invalid options or data; numerical failure
 /// is a status.
 FitResult fit_model(const Dataset& train, const FitOptions& options);
+
+/// The step of `fit_model` after the preprocessing: the parts of `specs`
+/// (one per joint, dof set) on `data` (inputs and targets already scaled by
+/// `data`'s scalings, which the model records). For callers that have
+/// preprocessed once (the CV driver's refit).
+FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& specs, const Solver& solver);
 
 }  // namespace dynkern

@@ -43,7 +43,10 @@ class PredictorPart;
 /// - runs a fixed sequence of loops whose lengths depend only on the model
 ///   (m centres and D features over all parts): O(m·N + D·N) time per sample,
 ///   the same for every input value (up to the data-dependent cost of
-///   `std::cos`/`std::sin` and of subnormal arithmetic).
+///   `std::cos`/`std::sin` and of subnormal arithmetic). A sparse + low-rank
+///   part adds a scan of its n training points and work for each of the s
+///   neighbours found within the taper radius: O(n·N + s·(m + N)), s ≤ n
+///   depending on the input (at most O(n·m)).
 ///
 /// The results agree with `Model::predict` on the same rows to rounding
 /// (relative 1e-12 of the sum of the absolute terms; the one-sample path sums
@@ -92,6 +95,8 @@ class Predictor {
   Index centre_count() const noexcept { return centres_; }
   /// Number of random/explicit features over all feature parts.
   Index feature_count() const noexcept { return features_; }
+  /// Number of stored training points over all sparse + low-rank parts.
+  Index sample_count() const noexcept { return samples_; }
   /// Bytes of memory the predictor holds (model copies and scratch).
   std::size_t memory_bytes() const noexcept { return bytes_; }
 
@@ -99,6 +104,7 @@ class Predictor {
   int dof_ = 0;
   Index centres_ = 0;
   Index features_ = 0;
+  Index samples_ = 0;
   std::size_t bytes_ = 0;
   Vector divisor_;      ///< input scaling (empty: identity)
   Vector offset_;       ///< target scaling (empty: identity)

@@ -38,4 +38,20 @@ struct TargetScaling {
   static TargetScaling fit(const MatrixCRef& tau);
 };
 
+/// A training set after the model's preprocessing — input scaling and target
+/// standardisation, each fitted once on the training set and recorded in the
+/// model — as the solvers see it.
+struct TrainingData {
+  int dof = 0;
+  InputScaling input;   ///< empty unless requested
+  TargetScaling target; ///< empty unless requested
+  Matrix X;             ///< n × 3N: input.apply(raw inputs)
+  Matrix Y;             ///< n × N: target.standardise(raw torques)
+};
+
+/// Fits the requested scalings on (X, tau) — the input scaling for the
+/// kernel family `kernel` (rbf also scales q) — and applies them. O(n·N).
+TrainingData preprocess(int dof, const MatrixCRef& X, const MatrixCRef& tau, bool scale_inputs, bool standardize_targets,
+                        KernelType kernel);
+
 }  // namespace dynkern

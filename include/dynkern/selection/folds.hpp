@@ -15,6 +15,11 @@ namespace dynkern {
 /// unless 2 ≤ folds ≤ n.
 std::vector<int> kfold_assignment(Index n, int folds, std::uint64_t seed);
 
+/// The fold of each of n samples in file order: K blocks of consecutive
+/// samples, fold f = [⌊f·n/K⌋, ⌊(f+1)·n/K⌋) (sizes differ by at most one).
+/// Throws `InvalidArgument` unless 2 ≤ folds ≤ n.
+std::vector<int> contiguous_folds(Index n, int folds);
+
 /// Indices of the samples in fold `fold` (`in_fold` true) or outside it, ascending.
 std::vector<Index> fold_indices(const std::vector<int>& assignment, int fold, bool in_fold);
 

@@ -36,33 +36,10 @@
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/solvers/centres.hpp"
 #include "dynkern/solvers/neighbours.hpp"
+#include "dynkern/solvers/taper.hpp"
 #include "dynkern/tiles/gram.hpp"
 
 namespace dynkern {
-
-/// Wendland's compactly supported radial function φ_{d,k} (Wendland 1995,
-/// "Piecewise polynomial, positive definite and compactly supported radial
-/// functions of minimal degree", Adv. Comput. Math. 4, 389–396), positive
-/// definite in R^d and C^{2k} at the origin, normalised to φ(0) = 1. With
-/// ρ = distance / radius and ℓ = ⌊d/2⌋ + k + 1:
-///
-///     k = 0:  (1 − ρ)₊^ℓ
-///     k = 1:  (1 − ρ)₊^{ℓ+1} ((ℓ + 1)ρ + 1)
-///     k = 2:  (1 − ρ)₊^{ℓ+2} ((ℓ² + 4ℓ + 3)ρ² + (3ℓ + 6)ρ + 3) / 3
-struct WendlandTaper {
-  double radius = 1.0;  ///< support radius r (> 0), in the units of the input map
-  int dimension = 1;    ///< d ≥ 1: positive definite in R^d
-  int smoothness = 1;   ///< k ∈ {0, 1, 2}
-
-  /// ℓ = ⌊d/2⌋ + k + 1.
-  int exponent() const { return dimension / 2 + smoothness + 1; }
-  /// φ_{d,k}(√squared_distance / radius); exactly 0 at and beyond the radius.
-  double of_squared_distance(double squared_distance) const;
-  /// True when usable; otherwise false with the reason in `why`.
-  bool is_valid(std::string* why) const;
-  /// Throws `InvalidArgument` naming the first invalid field.
-  void validate() const;
-};
 
 /// How CHOLMOD stores the factor of S + λI.
 enum class SparseFactorization {
@@ -82,9 +59,6 @@ struct SparseLowRankOptions {
   Index rank = 200;
   /// Centre selection (method, seed, ...), as for Nyström.
   CentreOptions centres;
-  /// Support radius r of the taper (finite, > 0), in the units of the
-  /// kernel's input map (after the model's input scaling).
-  double taper_radius = 1.0;
   /// Wendland smoothness k ∈ {0, 1, 2} (C⁰, C², C⁴).
   int taper_smoothness = 1;
   SparseFactorization factorization = SparseFactorization::Auto;
@@ -142,7 +116,9 @@ struct SparseLowRankFit {
 };
 
 /// Selects centres with `options.centres` and fits every column of `targets`
-/// (n × k) with its own λ (`lambda`: one value or one per column, finite and
+/// (n × k) with the taper of support radius `taper_radius` (finite, > 0, in
+/// the units of the kernel's input map, after the model's input scaling) and
+/// its own λ (`lambda`: one value or one per column, finite and
 /// ≥ 0; λ = 0 fails unless S is positive definite). Time: n·m kernel
 /// entries + n·m² flops for U, the neighbour search, nnz(S)·(m + d) for S,
 /// then per distinct λ one sparse factorization and 2m + 2k sparse solves
@@ -151,13 +127,14 @@ struct SparseLowRankFit {
 /// Throws `InvalidArgument` on invalid sizes or options; numerical failure
 /// (A not positive definite, a factor above `max_factor_bytes`) is a status.
 SparseLowRankFit fit_sparse_lowrank(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
-                                    const std::vector<double>& lambda, const SparseLowRankOptions& options);
+                                    const std::vector<double>& lambda, double taper_radius,
+                                    const SparseLowRankOptions& options);
 
 /// As `fit_sparse_lowrank` with given centres (indices into `train`;
 /// `options.rank` and `options.centres` are ignored).
 SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
                                                  const std::vector<double>& lambda, const std::vector<Index>& centres,
-                                                 const SparseLowRankOptions& options);
+                                                 double taper_radius, const SparseLowRankOptions& options);
 
 /// Predictions (n_test × k) of a fitted expansion at the prepared points
 /// `test` (the formula in the file comment). `centres` and `train` are the

@@ -1,0 +1,83 @@
+#pragma once
+/// \file
+/// The kinds of model part: what a fitted model holds for a group of joints.
+///
+/// A `Model` is a list of `ModelPart`s, a closed `std::variant` of the kinds
+/// below. Everything a part kind does — validation, batch prediction, the
+/// real-time predictor, the model file — is written once per kind in
+/// src/model/parts/<kind>.cpp as a specialisation of the private
+/// `PartTraits<Kind>` (src/model/part_traits.hpp) and reached through
+/// `std::visit` with no catch-all: a kind missing anywhere fails to compile.
+/// docs/design.md ("Models, parts and solvers") has the picture.
+///
+/// Which solver produces which kind: exact and Nyström KRR → `ExpansionPart`;
+/// random features (and pol's explicit map) → `FeaturePart`; sparse +
+/// low-rank → `SparseLowRankPart`.
+
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "dynkern/core/types.hpp"
+#include "dynkern/kernels/kernel.hpp"
+#include "dynkern/kernels/point_set.hpp"
+#include "dynkern/solvers/neighbours.hpp"
+#include "dynkern/solvers/random_features.hpp"
+#include "dynkern/solvers/taper.hpp"
+
+namespace dynkern {
+
+/// One kernel expansion f(x) = Σ_j α_j·k(x, c_j) predicting a group of joints
+/// that share a kernel (exact KRR: the centres are the training inputs).
+struct ExpansionPart {
+  Kernel kernel;
+  std::vector<int> joints;     ///< 0-based output joints, ascending
+  std::vector<double> lambda;  ///< the ridge λ of each joint (a record)
+  Matrix centres;              ///< m × 3N, inputs after the model's input scaling
+  Matrix alpha;                ///< m × joints.size()
+  PointSet prepared;           ///< kernel.prepare(centres), rebuilt by `Model::finalize`
+};
+
+/// A feature-space part f(x) = z(x)ᵀ·W predicting a group of joints that
+/// share a kernel (random features, or pol's explicit map).
+struct FeaturePart {
+  FeatureMap map;              ///< z, with the approximated kernel
+  std::vector<int> joints;     ///< 0-based output joints, ascending
+  std::vector<double> lambda;  ///< the ridge λ of each joint (a record)
+  Matrix weights;              ///< D × joints.size()
+};
+
+/// A sparse + low-rank part (solvers/sparse_lowrank.hpp) predicting a group
+/// of joints that share a kernel and a taper:
+/// f(x) = Σ_c k(x, c)·w_c + Σ_{‖φ(x) − φ(x_j)‖ < r} T(x, x_j)·(k(x, x_j) − k_m(x)ᵀ g_j)·α_j.
+struct SparseLowRankPart {
+  Kernel kernel;
+  std::vector<int> joints;       ///< 0-based output joints, ascending
+  std::vector<double> lambda;    ///< the ridge λ of each joint (a record)
+  WendlandTaper taper;           ///< radius, d (the kernel's feature width), smoothness
+  Matrix centres;                ///< m × 3N, inputs after the model's input scaling
+  Matrix centre_weights;         ///< m × joints.size(): w
+  Matrix train;                  ///< n × 3N training inputs after the input scaling
+  Matrix alpha;                  ///< n × joints.size()
+  Matrix residual_basis;         ///< m × n: column j is g_j = (K_mm + εI)⁻¹ k_m(x_j)
+  PointSet prepared_centres;     ///< kernel.prepare(centres), rebuilt by `Model::finalize`
+  PointSet prepared_train;       ///< kernel.prepare(train), rebuilt by `Model::finalize`
+  RadiusNeighbours neighbours;   ///< index over `prepared_train`, rebuilt by `Model::finalize`
+};
+
+/// Any part of a model. Adding a kind: its struct here, one line in this
+/// variant, and its `PartTraits` in a new src/model/parts/<kind>.cpp
+/// (the compiler then lists every place that needs it).
+using ModelPart = std::variant<ExpansionPart, FeaturePart, SparseLowRankPart>;
+
+/// The 0-based joints a part predicts (ascending).
+const std::vector<int>& part_joints(const ModelPart& part);
+/// The ridge λ of each of the part's joints (a record).
+const std::vector<double>& part_lambda(const ModelPart& part);
+/// The part's kernel parameters (for a feature part: the approximated kernel).
+KernelParams part_kernel(const ModelPart& part);
+/// The kind's name as the model file and `describe` spell it: "expansion",
+/// "features" or "sparse-lowrank".
+const char* part_kind(const ModelPart& part);
+
+}  // namespace dynkern

@@ -1,0 +1,101 @@
+#pragma once
+// What each kind of model part does, written once per kind (private).
+//
+// `PartTraits<Kind>` is declared here and specialised in the kind's own file
+// src/model/parts/<kind>.cpp; there is no primary definition, so a kind of
+// `ModelPart` without its traits fails to compile wherever the model visits
+// its parts (finalize, predict, the predictor, the file). Every use goes
+// through `std::visit` or `for_each_part_kind` with no catch-all.
+//
+// A specialisation provides:
+//   static constexpr const char* kind;      // "expansion", "features", "sparse-lowrank"
+//   static constexpr const char* file_key;  // the description's list key ("parts", ...)
+//   static void finalize(Kind&, int dof, const std::string& where);
+//       validates sizes and values (throws InvalidArgument naming `where`:
+//       joints in [0, dof), one λ each, matrix shapes, finite values)
+//       and rebuilds the derived members (prepared points, indices)
+//   static void predict(const Kind&, const MatrixCRef& scaled, const TileOptions&, MatrixRef out);
+//       writes the part's standardised predictions into its joints' columns
+//       of `out` (n × N) for the scaled inputs
+//   static std::unique_ptr<PredictorPart> predictor(const Kind&);
+//       the real-time evaluator (src/model/predictor_parts.hpp)
+//   static json write(const Kind&, ArrayWriter&);
+//   static Kind read(const json&, const std::string& field, int dof, const ArrayReader&);
+// 
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+#include "dynkern/model/parts.hpp"
+#include "dynkern/tiles/gram.hpp"
+#include "model/model_io_detail.hpp"
+#include "model/predictor_parts.hpp"
+
+namespace dynkern::detail {
+
+template <class Kind>
+struct PartTraits;
+
+template <>
+struct PartTraits<ExpansionPart> {
+  static constexpr const char* kind = "expansion";
+  static constexpr const char* file_key = "parts";
+  static void finalize(ExpansionPart& part, int dof, const std::string& where);
+  static void predict(const ExpansionPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
+  static std::unique_ptr<PredictorPart> predictor(const ExpansionPart& part);
+  static json write(const ExpansionPart& part, ArrayWriter& arrays);
+  static ExpansionPart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+};
+
+template <>
+struct PartTraits<FeaturePart> {
+  static constexpr const char* kind = "features";
+  static constexpr const char* file_key = "feature_parts";
+  static void finalize(FeaturePart& part, int dof, const std::string& where);
+  static void predict(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
+  static std::unique_ptr<PredictorPart> predictor(const FeaturePart& part);
+  static json write(const FeaturePart& part, ArrayWriter& arrays);
+  static FeaturePart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+};
+
+template <>
+struct PartTraits<SparseLowRankPart> {
+  static constexpr const char* kind = "sparse-lowrank";
+  static constexpr const char* file_key = "sparse_parts";
+  static void finalize(SparseLowRankPart& part, int dof, const std::string& where);
+  static void predict(const SparseLowRankPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
+  static std::unique_ptr<PredictorPart> predictor(const SparseLowRankPart& part);
+  static json write(const SparseLowRankPart& part, ArrayWriter& arrays);
+  static SparseLowRankPart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+};
+
+/// Calls f(part, traits) with the concrete part and its `PartTraits` (no catch-all).
+template <class Part, class F>
+decltype(auto) visit_part(Part&& part, F&& f) {
+  return std::visit(
+      [&](auto& concrete) -> decltype(auto) {
+        using Kind = std::remove_cvref_t<decltype(concrete)>;
+        return f(concrete, PartTraits<Kind>{});
+      },
+      std::forward<Part>(part));
+}
+
+/// Calls f(std::type_identity<Kind>{}) for every kind of `ModelPart`, in variant order.
+template <class F>
+void for_each_part_kind(F&& f) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (f(std::type_identity<std::variant_alternative_t<I, ModelPart>>{}), ...);
+  }(std::make_index_sequence<std::variant_size_v<ModelPart>>{});
+}
+
+/// The checks every kind makes of its joint list and λ record: joints
+/// ascending in [0, dof), at least one, one λ per joint.
+void check_part_joints(const std::string& where, const std::vector<int>& joints, const std::vector<double>& lambda,
+                       int dof);
+
+/// Scatters the columns of f (n × joints.size()) into out's joint columns.
+void scatter_joints(const Matrix& f, const std::vector<int>& joints, MatrixRef out);
+
+}  // namespace dynkern::detail

@@ -1,0 +1,232 @@
+// The sparse + low-rank part (solvers/sparse_lowrank.hpp): validation, batch
+// and real-time prediction, the model file.
+#include <algorithm>
+#include <string>
+
+#include "dynkern/core/error.hpp"
+#include "dynkern/solvers/sparse_lowrank.hpp"
+#include "model/part_traits.hpp"
+
+namespace dynkern::detail {
+
+namespace {
+
+// One sample's f(x) = Σ_c k(x, c)·w_c + Σ_{‖φ(x) − φ(x_j)‖ < r} T(x, x_j)·(k(x, x_j) − k_m(x)ᵀg_j)·α_j
+// with every buffer allocated up front:
+// 1. k_m(x) over the padded centres, tile by tile (as the expansion part), and
+//    its dot products with the centre weights;
+// 2. the neighbours: squared distances to all n training points, one
+//    vectorised pass per feature column, as a filter with a relative slack of
+//    1e-10; each candidate is confirmed with `squared_distance`, the function
+//    the batch path decides membership with, so both find the same set;
+// 3. the neighbours' rows gathered into a padded point set, their kernel
+//    values in whole tiles, and per neighbour the taper, the residual
+//    k(x, x_j) − k_m(x)ᵀg_j (g_j padded with zeros) and the weighted sum.
+// Time O(m·d + n·d + s·(m + d)) for s neighbours (s ≤ n: at most O(n·m)).
+class SparseLowRankPredictor final : public PredictorPart {
+ public:
+  explicit SparseLowRankPredictor(const SparseLowRankPart& part)
+      : kernel_(part.kernel), taper_(part.taper), joints_(part.joints) {
+    const PointSet centres = kernel_.prepare(part.centres);
+    const PointSet train = kernel_.prepare(part.train);
+    const Index m = centres.size();
+    const Index n = train.size();
+    const Index d = centres.features.cols();
+    const Index k = part.alpha.cols();
+    mp_ = round_up(m, kPredictorPad);
+    const Index np = round_up(n, kPredictorPad);
+    centres_.features.resize(mp_, d);
+    centres_.features.topRows(m) = centres.features;
+    for (Index r = m; r < mp_; ++r) centres_.features.row(r) = centres.features.row(0);
+    weights_ = Matrix::Zero(mp_, k);
+    weights_.topRows(m) = part.centre_weights;
+    basis_ = Matrix::Zero(mp_, n);
+    basis_.topRows(m) = part.residual_basis;
+    train_ = train;
+    alpha_ = part.alpha.transpose();  // k × n: a neighbour's coefficients contiguous
+    gathered_.features.resize(np, d);
+    for (Index r = 0; r < np; ++r) gathered_.features.row(r) = train.features.row(0);
+    sample_.features.resize(1, d);
+    kx_ = Vector::Zero(mp_);
+    distance_ = Vector::Zero(n);
+    found_ = Eigen::Matrix<Index, Eigen::Dynamic, 1>::Zero(n);
+    found_distance_ = Vector::Zero(n);
+    kv_ = Vector::Zero(np);
+    acc_ = Vector::Zero(k);
+  }
+
+  void evaluate(const double* x, double* f) noexcept override {
+    const Index N = kernel_.dof();
+    kernel_.prepare_into(Eigen::Map<const Matrix>(x, 1, 3 * N), sample_);
+    const Index k = weights_.cols();
+    for (Index i0 = 0; i0 < mp_; i0 += kPredictorBlock) {
+      const Index len = std::min(kPredictorBlock, mp_ - i0);
+      kernel_.tile(centres_, i0, i0 + len, sample_, 0, 1, kx_.data() + i0, len);
+    }
+    for (Index c = 0; c < k; ++c) acc_[c] = simd_dot(kx_.data(), weights_.col(c).data(), mp_);
+
+    const Index count = find_neighbours();
+    const Index padded = round_up(count, kPredictorPad);
+    for (Index i0 = 0; i0 < padded; i0 += kPredictorBlock) {
+      const Index len = std::min(kPredictorBlock, padded - i0);
+      kernel_.tile(gathered_, i0, i0 + len, sample_, 0, 1, kv_.data() + i0, len);
+    }
+    for (Index t = 0; t < count; ++t) {
+      const Index j = found_[t];
+      const double residual = kv_[t] - simd_dot(kx_.data(), basis_.col(j).data(), mp_);
+      const double w = taper_.of_squared_distance(found_distance_[t]) * residual;
+      for (Index c = 0; c < k; ++c) acc_[c] += w * alpha_(c, j);
+    }
+    for (Index c = 0; c < k; ++c) f[joints_[static_cast<std::size_t>(c)]] += acc_[c];
+  }
+
+  Index centres() const noexcept override { return mp_; }
+  Index samples() const noexcept override { return train_.size(); }
+  std::size_t memory_bytes() const noexcept override {
+    return static_cast<std::size_t>(centres_.features.size() + weights_.size() + basis_.size() + train_.features.size() +
+                                    alpha_.size() + gathered_.features.size() + sample_.features.size() + kx_.size() +
+                                    distance_.size() + found_.size() + found_distance_.size() + kv_.size() + acc_.size()) *
+           sizeof(double);
+  }
+
+ private:
+  // The training points within the radius, into found_ (ascending) with
+  // their squared distances, their feature rows into gathered_; returns the count.
+  Index find_neighbours() noexcept {
+    const Index n = train_.size();
+    const Index d = train_.features.cols();
+    distance_.setZero();
+    for (Index c = 0; c < d; ++c) {
+      const double s = sample_.features(0, c);
+      const double* col = train_.features.col(c).data();
+      double* dist = distance_.data();
+      for (Index i = 0; i < n; ++i) {
+        const double diff = col[i] - s;
+        dist[i] += diff * diff;
+      }
+    }
+    const double r2 = taper_.radius * taper_.radius;
+    const double filter = r2 * (1.0 + 1e-10);
+    Index count = 0;
+    for (Index i = 0; i < n; ++i) {
+      if (!(distance_[i] < filter)) continue;
+      const double exact = squared_distance(sample_, 0, train_, i);
+      if (!(exact < r2)) continue;
+      found_[count] = i;
+      found_distance_[count] = exact;
+      gathered_.features.row(count) = train_.features.row(i);
+      ++count;
+    }
+    return count;
+  }
+
+  Kernel kernel_;
+  WendlandTaper taper_;
+  std::vector<int> joints_;
+  Index mp_ = 0;
+  PointSet centres_;        // mp × d, prepared, padded
+  Matrix weights_;          // mp × k, zero in the padding rows
+  Matrix basis_;            // mp × n: g_j, zero in the padding rows
+  PointSet train_;          // n × d, prepared
+  Matrix alpha_;            // k × n
+  PointSet gathered_;       // np × d: the neighbours' rows (the rest stale but finite)
+  PointSet sample_;         // 1 × d
+  Vector kx_;               // mp: k(x, c)
+  Vector distance_;         // n: the filter's squared distances
+  Eigen::Matrix<Index, Eigen::Dynamic, 1> found_;  // n: neighbour indices
+  Vector found_distance_;   // n: their exact squared distances
+  Vector kv_;               // np: k(x, x_j) of the neighbours
+  Vector acc_;              // k sums
+};
+
+}  // namespace
+
+void PartTraits<SparseLowRankPart>::finalize(SparseLowRankPart& part, int dof, const std::string& where) {
+  if (part.kernel.dof() != dof) throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.kernel.dof()));
+  check_part_joints(where, part.joints, part.lambda, dof);
+  part.taper.validate();
+  if (part.taper.dimension != static_cast<int>(part.kernel.feature_count())) {
+    throw_invalid(where + " taper dimension", std::to_string(part.kernel.feature_count()) + " (the kernel's feature width)",
+                  std::to_string(part.taper.dimension));
+  }
+  const auto k = static_cast<Index>(part.joints.size());
+  const Index m = part.centres.rows();
+  const Index n = part.train.rows();
+  const auto shape = [](const Matrix& a) { return std::to_string(a.rows()) + " x " + std::to_string(a.cols()); };
+  if (part.centres.cols() != 3 * dof || m < 1 || part.train.cols() != 3 * dof || n < 1) {
+    throw_invalid(where + " points", "m >= 1 centres and n >= 1 training rows of " + std::to_string(3 * dof) + " columns",
+                  shape(part.centres) + " and " + shape(part.train));
+  }
+  if (part.centre_weights.rows() != m || part.centre_weights.cols() != k || part.alpha.rows() != n ||
+      part.alpha.cols() != k || part.residual_basis.rows() != m || part.residual_basis.cols() != n) {
+    const std::string mk = std::to_string(m) + " x " + std::to_string(k);
+    throw_invalid(where + " coefficients",
+                  "weights " + mk + ", alpha " + std::to_string(n) + " x " + std::to_string(k) + ", residual basis " +
+                      std::to_string(m) + " x " + std::to_string(n),
+                  "weights " + shape(part.centre_weights) + ", alpha " + shape(part.alpha) + ", residual basis " +
+                      shape(part.residual_basis));
+  }
+  if (!part.centres.allFinite() || !part.train.allFinite() || !part.centre_weights.allFinite() ||
+      !part.alpha.allFinite() || !part.residual_basis.allFinite()) {
+    throw_invalid(where + " values", "finite", "NaN or Inf");
+  }
+  part.prepared_centres = part.kernel.prepare(part.centres);
+  part.prepared_train = part.kernel.prepare(part.train);
+  part.neighbours = RadiusNeighbours(part.prepared_train);
+}
+
+void PartTraits<SparseLowRankPart>::predict(const SparseLowRankPart& part, const MatrixCRef& scaled,
+                                            const TileOptions& tiles, MatrixRef out) {
+  scatter_joints(predict_sparse_lowrank(part.kernel, part.taper, part.prepared_centres, part.centre_weights,
+                                        part.prepared_train, part.neighbours, part.alpha, part.residual_basis,
+                                        part.kernel.prepare(scaled), tiles),
+                 part.joints, out);
+}
+
+std::unique_ptr<PredictorPart> PartTraits<SparseLowRankPart>::predictor(const SparseLowRankPart& part) {
+  return std::make_unique<SparseLowRankPredictor>(part);
+}
+
+json PartTraits<SparseLowRankPart>::write(const SparseLowRankPart& part, ArrayWriter& arrays) {
+  return {{"kernel", kernel_to_json(part.kernel.params())},
+          {"joints", part.joints},
+          {"lambda", part.lambda},
+          {"taper",
+           {{"function", "wendland"},
+            {"radius", part.taper.radius},
+            {"dimension", part.taper.dimension},
+            {"smoothness", part.taper.smoothness}}},
+          {"centres", arrays.add(part.centres)},
+          {"centre_weights", arrays.add(part.centre_weights)},
+          {"train", arrays.add(part.train)},
+          {"alpha", arrays.add(part.alpha)},
+          {"residual_basis", arrays.add(part.residual_basis)}};
+}
+
+SparseLowRankPart PartTraits<SparseLowRankPart>::read(const json& p, const std::string& f, int N,
+                                                      const ArrayReader& arrays) {
+  only_keys(p, f, {"kernel", "joints", "lambda", "taper", "centres", "centre_weights", "train", "alpha", "residual_basis"});
+  const json& t = member(p, f, "taper");
+  const std::string ft = f + ".taper";
+  only_keys(t, ft, {"function", "radius", "dimension", "smoothness"});
+  const std::string function = get_string(member(t, ft, "function"), ft + ".function");
+  if (function != "wendland") throw DataError(ft + ".function: expected \"wendland\", got \"" + function + "\"");
+  WendlandTaper taper;
+  taper.radius = get_number(member(t, ft, "radius"), ft + ".radius");
+  taper.dimension = static_cast<int>(get_int(member(t, ft, "dimension"), ft + ".dimension", 1, 1 << 20));
+  taper.smoothness = static_cast<int>(get_int(member(t, ft, "smoothness"), ft + ".smoothness", 0, 2));
+  return SparseLowRankPart{Kernel(kernel_from_json(member(p, f, "kernel"), N, f + ".kernel")),
+                           get_ints(member(p, f, "joints"), f + ".joints", 0, N - 1),
+                           get_numbers(member(p, f, "lambda"), f + ".lambda"),
+                           taper,
+                           arrays.read(member(p, f, "centres"), f + ".centres"),
+                           arrays.read(member(p, f, "centre_weights"), f + ".centre_weights"),
+                           arrays.read(member(p, f, "train"), f + ".train"),
+                           arrays.read(member(p, f, "alpha"), f + ".alpha"),
+                           arrays.read(member(p, f, "residual_basis"), f + ".residual_basis"),
+                           {},
+                           {},
+                           {}};
+}
+
+}  // namespace dynkern::detail

@@ -1,0 +1,29 @@
+// What the solver strategies share (src/model/solvers/solvers.hpp).
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "model/solvers/solvers.hpp"
+
+namespace dynkern::detail {
+
+Matrix centred_targets(const MatrixCRef& Y, bool center) {
+  Matrix targets = Y;
+  if (center) targets.rowwise() -= Y.colwise().mean();
+  return targets;
+}
+
+CvErrors lowrank_cv_errors(Status status, const std::string& message, Matrix mean_mse) {
+  CvErrors e;
+  e.status = status;
+  e.message = message;
+  if (status == Status::Successful) {
+    for (Index i = 0; i < mean_mse.size(); ++i) {
+      if (!std::isfinite(mean_mse.data()[i])) mean_mse.data()[i] = std::numeric_limits<double>::infinity();
+    }
+    e.mse.push_back(std::move(mean_mse));
+  }
+  return e;
+}
+
+}  // namespace dynkern::detail

@@ -1,0 +1,53 @@
+// The Nyström solver strategy (solvers/nystrom.hpp): a one-pass fit and
+// one-pass, fold-subtraction cross-validation.
+#include <string>
+
+#include "dynkern/core/error.hpp"
+#include "model/solvers/solvers.hpp"
+
+namespace dynkern::detail {
+
+namespace {
+
+class NystromSolver final : public Solver {
+ public:
+  explicit NystromSolver(const NystromOptions& options) : options_(options) { options_.validate(); }
+  SolverKind kind() const override { return SolverKind::Nystrom; }
+
+  PartFit fit(const PartProblem& p) const override {
+    NystromFit f = fit_nystrom(p.kernel, p.points, p.Y, p.lambda, options_);
+    PartFit out;
+    out.status = f.status;
+    out.message = f.message;
+    if (f.status != Status::Successful) return out;
+    out.summary = PartSummary{p.joints, p.kernel.describe(),
+                              NystromSummary{f.rank(), f.jitter, f.formulation, f.condition_estimate}};
+    out.part = ExpansionPart{p.kernel, p.joints, p.lambda, p.X(f.centres, Eigen::all), std::move(f.alpha), {}};
+    return out;
+  }
+
+  std::unique_ptr<CvSession> cross_validation(const CvData& data) const override {
+    return make_one_pass_cv(data, [options = options_](const Kernel& kernel, const PointSet& points, const CvData& d,
+                                                       const Matrix& targets) {
+      return nystrom_cv_errors(kernel, points, targets, d.folds, d.lambdas, options);
+    });
+  }
+  std::string failure_hint() const override {
+    return "the Nystrom systems were not positive definite: include larger lambda values";
+  }
+  double kernel_error(const ModelPart& part, const MatrixCRef& sample) const override {
+    const ExpansionPart& p = std::get<ExpansionPart>(part);
+    return nystrom_kernel_error(p.kernel, p.prepared, p.kernel.prepare(sample), options_.tiles);
+  }
+
+ private:
+  NystromOptions options_;
+};
+
+}  // namespace
+
+std::unique_ptr<Solver> make_nystrom_solver(const SolverOptions& options) {
+  return std::make_unique<NystromSolver>(options.nystrom);
+}
+
+}  // namespace dynkern::detail

@@ -1,0 +1,51 @@
+// The random-feature solver strategy (solvers/random_features.hpp): a
+// one-pass fit and one-pass, fold-subtraction cross-validation.
+#include <string>
+
+#include "dynkern/core/error.hpp"
+#include "model/solvers/solvers.hpp"
+
+namespace dynkern::detail {
+
+namespace {
+
+class RandomFeatureSolver final : public Solver {
+ public:
+  explicit RandomFeatureSolver(const RandomFeatureOptions& options) : options_(options) { options_.validate(); }
+  SolverKind kind() const override { return SolverKind::RandomFeatures; }
+
+  PartFit fit(const PartProblem& p) const override {
+    RandomFeatureFit f = fit_random_features(p.kernel, p.X, p.Y, p.lambda, options_);
+    PartFit out;
+    out.status = f.status;
+    out.message = f.message;
+    if (f.status != Status::Successful) return out;
+    out.summary = PartSummary{p.joints, p.kernel.describe(), FeatureSummary{f.map.dimension()}};
+    out.part = FeaturePart{std::move(f.map), p.joints, p.lambda, std::move(f.weights)};
+    return out;
+  }
+
+  std::unique_ptr<CvSession> cross_validation(const CvData& data) const override {
+    return make_one_pass_cv(data, [options = options_](const Kernel& kernel, const PointSet&, const CvData& d,
+                                                       const Matrix& targets) {
+      return random_feature_cv_errors(kernel, d.X, targets, d.folds, d.lambdas, options);
+    });
+  }
+  std::string failure_hint() const override {
+    return "the feature systems Z^T Z + lambda*I were not positive definite: include larger lambda values";
+  }
+  double kernel_error(const ModelPart& part, const MatrixCRef& sample) const override {
+    return feature_kernel_error(std::get<FeaturePart>(part).map, sample);
+  }
+
+ private:
+  RandomFeatureOptions options_;
+};
+
+}  // namespace
+
+std::unique_ptr<Solver> make_random_feature_solver(const SolverOptions& options) {
+  return std::make_unique<RandomFeatureSolver>(options.features);
+}
+
+}  // namespace dynkern::detail
