@@ -18,9 +18,9 @@ except ImportError:  # Debian 12's 1.2
         return estimator._validate_data(X, **kwargs)
 
 _GRIDS = ("sigma_grid", "sigma_rbfs_grid", "delta_grid", "lambda_grid", "sigma_grid_median", "taper_radius_grid")
-_STRINGS = ("kernel", "solver", "centres", "nystrom_formulation", "pol_features", "sparse_factorization",
+_STRINGS = ("kernel", "solver", "cv_split", "centres", "nystrom_formulation", "pol_features", "sparse_factorization",
             "cholesky", "lambda_path")
-_INTS = ("rank", "pivot_pool", "taper_smoothness", "tile_size")
+_INTS = ("pivot_pool", "taper_smoothness", "tile_size")
 _OPTIONAL_NUMBERS = ("sigma", "sigma_rbfs", "delta", "taper_radius")
 
 
@@ -98,6 +98,9 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         with and without joint 1's.
     cv : int, default 3
         Folds of cross-validation (0: none; each joint picks its own parameters).
+    cv_split : {'auto', 'random', 'contiguous'}, default 'auto'
+        How the rows are dealt into folds (``--cv-split``): contiguous blocks
+        when consecutive rows look like a time series, random folds otherwise.
     sigma_grid, sigma_rbfs_grid, delta_grid, lambda_grid, sigma_grid_median : sequence of float, optional
         The CV grids (``--sigma-grid`` ...; ``sigma_grid_median``: the rbf/rbfs
         sigma grid as multiples of the median heuristic). None: the defaults.
@@ -106,7 +109,10 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         cv, off otherwise (the CLI's default; False under cv is ``--raw``).
     standardize_targets : bool, default False
         Learn (tau - mean) / std per joint.
-    rank, centres, pivot_pool, nystrom_formulation, pol_features :
+    rank : int, optional
+        Centres m (Nystrom, sparse + low-rank) or features D (rff); None: 1000.
+        Refused with the exact solver, as ``--rank`` is.
+    centres, pivot_pool, nystrom_formulation, pol_features :
         Nystrom / random-feature / sparse + low-rank options (docs/solvers.md).
     taper_radius, taper_radius_grid, taper_smoothness, sparse_factorization, max_factor_mib :
         Sparse + low-rank options (docs/sparse-lowrank.md).
@@ -140,13 +146,16 @@ class KernelRidge(RegressorMixin, BaseEstimator):
     best_index_ : ndarray of shape (N,) or None
         Per joint, the chosen row of ``cv_results_``.
     fit_info_ : dict
-        What the fit did: the scalings applied, Nystrom jitter, formulation,
-        condition estimate, rank.
+        What the fit did: the scalings applied (``scale_inputs``,
+        ``standardize_targets``), one dict per fitted part (``parts``: its
+        1-based joints, kernel, rank, jitter and the solver's description, the
+        lines ``dynkern fit`` prints) and, under cv, the split used and why
+        (``cv_split``, ``cv_split_reason``).
     """
 
     def __init__(self, kernel="rbf", *, solver="exact", sigma=None, sigma_rbfs=None, delta=None, lam=None,
-                 ignore_q=None, cv=3, sigma_grid=None, sigma_rbfs_grid=None, delta_grid=None, lambda_grid=None,
-                 sigma_grid_median=None, scale_inputs=None, standardize_targets=False, rank=1000,
+                 ignore_q=None, cv=3, cv_split="auto", sigma_grid=None, sigma_rbfs_grid=None, delta_grid=None,
+                 lambda_grid=None, sigma_grid_median=None, scale_inputs=None, standardize_targets=False, rank=None,
                  centres="uniform", pivot_pool=20000, nystrom_formulation="auto", pol_features="auto",
                  taper_radius=None, taper_radius_grid=None, taper_smoothness=1, sparse_factorization="auto",
                  max_factor_mib=8192.0, tile_size=128, cholesky="tiled", lambda_path="pcg", seed=0, n_threads=None,
@@ -159,6 +168,7 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         self.lam = lam
         self.ignore_q = ignore_q
         self.cv = cv
+        self.cv_split = cv_split
         self.sigma_grid = sigma_grid
         self.sigma_rbfs_grid = sigma_rbfs_grid
         self.delta_grid = delta_grid
@@ -201,6 +211,9 @@ class KernelRidge(RegressorMixin, BaseEstimator):
             if not _is_int(value) or (name in ("cv", "seed") and value < 0):
                 raise ValueError(f"{name}: expected an integer{' >= 0' if name in ('cv', 'seed') else ''}, got {value!r}")
             setattr(s, name, int(value))
+        if self.rank is not None and not _is_int(self.rank):
+            raise ValueError(f"rank: expected None or an integer, got {self.rank!r}")
+        s.rank = None if self.rank is None else int(self.rank)
         for name in _OPTIONAL_NUMBERS:
             value = getattr(self, name)
             setattr(s, name, None if value is None else _number(name, value))
@@ -223,8 +236,9 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         """Fits the model to X (n x 3N) and Y (n x N, or n for N = 1); returns self.
 
         The GIL is released during the fit. ``progress(done, total)`` is called
-        after each cross-validation unit; Ctrl-C (KeyboardInterrupt) stops a
-        cross-validated fit at the next unit, leaving the estimator as it was.
+        after each kernel configuration of the cross-validation (done counts
+        folds); Ctrl-C (KeyboardInterrupt) stops a cross-validated fit at the
+        next configuration, leaving the estimator as it was.
         float64 arrays are used as they are (copied once into the library's
         data set), float32 and integer arrays converted once. ValueError for
         invalid settings or data (shapes, NaN/Inf), dynkern.NumericalError when
@@ -250,6 +264,8 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         self._y_1d = Y.ndim == 1
         self.model_ = model
         self.n_outputs_ = model.dof
+        if cv is not None:
+            info["cv_split"], info["cv_split_reason"] = cv["split"], cv["split_reason"]
         self.fit_info_ = info
         joints = model.joints
         for key in ("sigma", "sigma_rbfs", "delta", "lambda", "taper_radius"):

@@ -28,8 +28,8 @@ py::dict to_dict(const JointChoice& c) {
 
 namespace {
 
-// The library's progress hook, called on the fitting thread between
-// cross-validation units: takes the GIL, lets Python handle signals
+// The library's progress hook, called on the fitting thread between the
+// cross-validation's kernel configurations: takes the GIL, lets Python handle signals
 // (Ctrl-C: KeyboardInterrupt) and calls the user's callback; a Python
 // exception from either stops the fit (`PythonErrorPending`).
 ProgressCallback python_progress(const py::object& callback) {
@@ -56,6 +56,21 @@ py::dict cv_dict(const CvRecord& r) {
   d["mse"] = to_numpy(std::move(mse));
   d["best"] = py::cast(r.best);
   d["folds"] = py::cast(r.folds);
+  d["split"] = r.split;
+  d["split_reason"] = r.split_reason;
+  return d;
+}
+
+// One fitted part, as `dynkern fit` prints it: 1-based joints, kernel, what its solver did.
+py::dict part_dict(const PartSummary& p) {
+  py::list joints;
+  for (int j : p.joints) joints.append(j + 1);
+  py::dict d;
+  d["joints"] = joints;
+  d["kernel"] = p.kernel;
+  d["rank"] = p.rank();
+  d["jitter"] = p.jitter();
+  d["description"] = py::cast(p.describe());
   return d;
 }
 
@@ -67,10 +82,9 @@ py::tuple fit_entry(const FitSettings& settings, py::handle X, py::handle Y, con
   py::dict info;
   info["scale_inputs"] = out.scale_inputs;
   info["standardize_targets"] = out.standardize_targets;
-  info["jitter"] = out.jitter;
-  info["formulation"] = out.formulation;
-  info["condition_estimate"] = out.condition_estimate;
-  info["rank"] = out.rank;
+  py::list parts;
+  for (const PartSummary& p : out.parts) parts.append(part_dict(p));
+  info["parts"] = parts;
   py::object cv = out.cv ? py::object(cv_dict(*out.cv)) : py::none();
   return py::make_tuple(std::make_shared<Model>(std::move(out.model)), cv, info);
 }
@@ -82,7 +96,7 @@ void bind_fit(py::module_& m) {
       .def(py::init<>())
 #define DYNKERN_FIELD(name) .def_readwrite(#name, &FitSettings::name)
       DYNKERN_FIELD(kernel) DYNKERN_FIELD(solver) DYNKERN_FIELD(sigma) DYNKERN_FIELD(sigma_rbfs) DYNKERN_FIELD(delta)
-      DYNKERN_FIELD(lam) DYNKERN_FIELD(ignore_q_auto) DYNKERN_FIELD(ignore_q) DYNKERN_FIELD(cv)
+      DYNKERN_FIELD(lam) DYNKERN_FIELD(ignore_q_auto) DYNKERN_FIELD(ignore_q) DYNKERN_FIELD(cv) DYNKERN_FIELD(cv_split)
       DYNKERN_FIELD(sigma_grid) DYNKERN_FIELD(sigma_rbfs_grid) DYNKERN_FIELD(delta_grid) DYNKERN_FIELD(lambda_grid)
       DYNKERN_FIELD(sigma_grid_median) DYNKERN_FIELD(scale_inputs) DYNKERN_FIELD(standardize_targets)
       DYNKERN_FIELD(seed) DYNKERN_FIELD(rank) DYNKERN_FIELD(centres) DYNKERN_FIELD(pivot_pool)

@@ -3,9 +3,9 @@
 // `dynkern.KernelRidge`'s settings (the flags of `dynkern fit`, under their
 // Python names) in, a fitted `Model` plus what cross-validation chose out.
 // It is the only code of the module that knows `FitOptions`, `CvOptions`,
-// `fit_model`, `fit_model_cv`, `fit_model_sparse_lowrank_cv` and the part
-// types of `Model`, so a change of the library's model / fit / CV layer
-// changes this file pair and nothing else. No pybind11 here.
+// `fit_model`, `fit_model_cv`, `PartSummary` and the part kinds of `Model`,
+// so a change of the library's model / fit / CV layer changes this file pair
+// and nothing else. No pybind11 here.
 
 #include <cstdint>
 #include <functional>
@@ -16,6 +16,7 @@
 #include "dynkern/core/types.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/model/model.hpp"
+#include "dynkern/model/solver.hpp"
 #include "views.hpp"
 
 namespace dynkern::python {
@@ -33,11 +34,12 @@ struct FitSettings {
   bool ignore_q_auto = false;         ///< --ignore-q auto
   std::vector<int> ignore_q;          ///< --ignore-q LIST (1-based)
   int cv = 0;                         ///< --cv K (0: no cross-validation)
+  std::string cv_split = "auto";      ///< --cv-split
   std::vector<double> sigma_grid, sigma_rbfs_grid, delta_grid, lambda_grid, sigma_grid_median;
   std::optional<bool> scale_inputs;   ///< not given: on under cv (the CLI's default), off otherwise
   bool standardize_targets = false;
   std::uint64_t seed = 0;
-  long rank = 1000;
+  std::optional<long> rank;           ///< --rank (not given: 1000; refused with the exact solver)
   std::string centres = "uniform";
   long pivot_pool = 20000;
   std::string nystrom_formulation = "auto";
@@ -68,8 +70,10 @@ struct CandidateRecord {
 /// What cross-validation searched and chose.
 struct CvRecord {
   std::vector<CandidateRecord> candidates;
-  std::vector<int> best;   ///< per output: index into `candidates`
-  std::vector<int> folds;  ///< fold of each training sample
+  std::vector<int> best;    ///< per output: index into `candidates`
+  std::vector<int> folds;   ///< fold of each training sample
+  std::string split;        ///< "random" or "contiguous" (auto resolved)
+  std::string split_reason; ///< why (auto: the sequence test's numbers)
 };
 
 /// A fitted model and how it was obtained.
@@ -78,13 +82,10 @@ struct FitOutcome {
   std::optional<CvRecord> cv;  ///< when cross-validated
   bool scale_inputs = false;   ///< what was applied
   bool standardize_targets = false;
-  double jitter = 0.0;         ///< Nyström: the largest jitter added to K_mm
-  std::string formulation;     ///< Nyström: "whitened" or "normal"
-  double condition_estimate = 0.0;
-  Index rank = 0;              ///< centres (Nyström, sparse) or features (rff) of the first part
+  std::vector<PartSummary> parts;  ///< what each part's solver did, in model order
 };
 
-/// Called after each cross-validation unit with (units done, units in all).
+/// Called after each cross-validation kernel configuration with (folds done, folds in all).
 /// It may throw to stop the fit (the exception leaves the library unwinding
 /// cleanly: no state is kept between calls).
 using ProgressCallback = std::function<void(int done, int total)>;

@@ -52,6 +52,8 @@ FITS = {
          "--lambda-grid", "1e-4,1e-2", "--raw"]),
     "pol-cv-fixed-sigma-ignore": (dict(kernel="pol", cv=3, sigma=1.0, ignore_q=1, lam=[1e-5, 1e-3]),
                                   ["--kernel", "pol", "--cv", 3, "--sigma", 1, "--ignore-q", 1, "--lambda", "1e-5,1e-3"]),
+    "rbfs-cv-contiguous": (dict(kernel="rbfs", cv=3, cv_split="contiguous", sigma_grid_median=[2, 8]),
+                           ["--kernel", "rbfs", "--cv", 3, "--cv-split", "contiguous", "--sigma-grid-median", "2,8"]),
     "nystrom-pivoted": (dict(kernel="rbfs", solver="nystrom", rank=60, centres="pivoted", sigma=4.0, lam=1e-4, cv=0,
                              seed=2),
                         ["--kernel", "rbfs", "--solver", "nystrom", "--rank", 60, "--centres", "pivoted", "--sigma", 4,
@@ -77,9 +79,12 @@ def test_fit_equals_cli(name, cli, data3, tmp_path):
     train, test = data3
     write_dataset(tmp_path / "train.csv", train.X, train.tau)
     write_dataset(tmp_path / "test.csv", test.X, test.tau)
-    cli("fit", "--data", tmp_path / "train.csv", "--model", tmp_path / "cli.dkm", *flags)
+    out = cli("fit", "--data", tmp_path / "train.csv", "--model", tmp_path / "cli.dkm", *flags)
 
     est = dynkern.KernelRidge(**kwargs).fit(train.X, train.tau)
+    for p, part in enumerate(est.fit_info_["parts"], start=1):  # what each part's solver did, as the CLI says
+        joints = ",".join(map(str, part["joints"]))
+        assert f"part {p} (joints {joints}): {part['kernel']}, {part['description'][0]}" in out
     # The same model, byte for byte (CV record included): everything below follows, checked anyway.
     assert est.model_.to_bytes() == (tmp_path / "cli.dkm").read_bytes()
     cli_model = dynkern.load_model(str(tmp_path / "cli.dkm"))
@@ -87,6 +92,19 @@ def test_fit_equals_cli(name, cli, data3, tmp_path):
     cli("predict", "--model", tmp_path / "cli.dkm", "--data", tmp_path / "test.csv", "--out", tmp_path / "p.csv")
     predicted = read_csv(tmp_path / "p.csv")[1]
     np.testing.assert_allclose(est.predict(test.X), predicted, rtol=1e-12, atol=0)
+
+
+def test_time_series_are_split_contiguously_as_by_the_cli(cli, tmp_path):
+    robot = dynkern.Robot.random(2, seed=3)
+    sim = dynkern.simulate(robot, 200, seed=4, trajectory=True, normalize=True)
+    write_dataset(tmp_path / "traj.csv", sim.X, sim.tau)
+    out = cli("fit", "--data", tmp_path / "traj.csv", "--model", tmp_path / "cli.dkm", "--kernel", "rbfs", "--cv", 3)
+    est = dynkern.KernelRidge(kernel="rbfs", cv=3).fit(sim.X, sim.tau)
+    assert est.fit_info_["cv_split"] == "contiguous"
+    assert f"folds: contiguous ({est.fit_info_['cv_split_reason']})" in out
+    assert est.model_.to_bytes() == (tmp_path / "cli.dkm").read_bytes()
+    folds = est.cv_results_["folds"]
+    assert list(folds) == sorted(folds)  # blocks of consecutive rows
 
 
 def test_cv_choices_match_the_cli_record(data3):

@@ -51,24 +51,25 @@ def test_python_runs_while_a_fit_is_in_progress():
     assert blocked > 0.8 * held
 
 
-def test_progress_callback_sees_every_unit(data3):
+def test_progress_callback_sees_every_configuration(data3):
     train, _ = data3
     calls = []
     est = dynkern.KernelRidge(kernel="rbfs", cv=3, ignore_q="auto", sigma_grid=[1.0, 4.0])
     est.fit(train.X, train.tau, progress=lambda done, total: calls.append((done, total)))
-    units = 2 * 2 * 3  # sigma values x joint selections x folds: one call per (parameters, fold)
-    assert calls == [(i, units) for i in range(1, units + 1)]
+    # one call per kernel configuration (sigma values x joint selections), counting its folds
+    configurations, folds = 2 * 2, 3
+    assert calls == [(folds * i, configurations * folds) for i in range(1, configurations + 1)]
 
 
 def test_an_exception_in_the_callback_stops_the_fit(data3):
     train, _ = data3
 
     def stop(done, total):
-        if done == 2:
-            raise LookupError("stop at unit 2")
+        if done == 6:  # the second kernel configuration's folds are done
+            raise LookupError("stop at unit 6")
 
     est = dynkern.KernelRidge(kernel="rbfs", cv=3)
-    with pytest.raises(LookupError, match="^stop at unit 2$"):
+    with pytest.raises(LookupError, match="^stop at unit 6$"):
         est.fit(train.X, train.tau, progress=stop)
     assert not hasattr(est, "model_")
     est.fit(train.X, train.tau)  # and the library is fine afterwards
@@ -97,9 +98,9 @@ def test_ctrl_c_stops_a_fit_within_a_second(tmp_path):
                              stderr=subprocess.PIPE, text=True, env=os.environ.copy())
     first = [child.stdout.readline() for _ in range(3)]  # the fit is under way
     assert all(line.startswith("unit ") for line in first), "".join(first) + child.stderr.read()
-    total = int(first[0].split()[2])
-    unit = (float(first[2].split()[3]) - float(first[0].split()[3])) / 2  # seconds per unit here and now
-    time.sleep(unit / 2)  # into the next unit's C++ work, not the callback's Python code
+    configurations = int(first[0].split()[2]) // 3  # progress counts folds: cv=3
+    unit = (float(first[2].split()[3]) - float(first[0].split()[3])) / 2  # seconds per configuration here and now
+    time.sleep(unit / 2)  # into the next configuration's C++ work, not the callback's Python code
     sent = time.monotonic()
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=60)
@@ -107,10 +108,10 @@ def test_ctrl_c_stops_a_fit_within_a_second(tmp_path):
     lines = out.splitlines()
     assert lines[-1].startswith("interrupted ")
     latency = float(lines[-1].split()[1]) - sent  # until the exception, not the interpreter's exit
-    # At the next unit boundary: within a second, unless a loaded machine makes one unit itself longer.
+    # At the next configuration: within a second, unless a loaded machine makes one configuration longer.
     assert latency < max(1.0, 2 * unit + 0.2), (latency, unit)
     assert sum(float(line.split()[3]) > sent for line in lines[:-1]) <= 1
-    assert 3 + len(lines) - 1 < total  # it did stop early
+    assert 3 + len(lines) - 1 < configurations  # it did stop early
     assert not model.exists() and not list(tmp_path.iterdir())  # nothing written, nothing half-written
 
 
