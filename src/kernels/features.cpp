@@ -9,13 +9,8 @@ namespace {
 void resize_features(PointSet& out, Index n, Index d) {
   if (out.features.rows() != n || out.features.cols() != d) out.features.resize(n, d);
 }
-}  // namespace
 
-void check_inputs(const MatrixCRef& X, int dof, const char* who) {
-  if (X.cols() != 3 * dof) {
-    throw_invalid(std::string(who) + " input columns", "3N = " + std::to_string(3 * dof),
-                  std::to_string(X.cols()));
-  }
+void check_finite(const MatrixCRef& X, const char* who) {
   if (!X.allFinite()) {
     for (Index c = 0; c < X.cols(); ++c) {
       for (Index r = 0; r < X.rows(); ++r) {
@@ -26,6 +21,23 @@ void check_inputs(const MatrixCRef& X, int dof, const char* who) {
       }
     }
   }
+}
+
+}  // namespace
+
+void check_inputs(const MatrixCRef& X, int dof, const char* who) {
+  if (X.cols() != 3 * dof) {
+    throw_invalid(std::string(who) + " input columns", "3N = " + std::to_string(3 * dof),
+                  std::to_string(X.cols()));
+  }
+  check_finite(X, who);
+}
+
+void check_general_inputs(const MatrixCRef& X, Index inputs, const char* who) {
+  if (X.cols() != inputs) {
+    throw_invalid(std::string(who) + " input columns", std::to_string(inputs), std::to_string(X.cols()));
+  }
+  check_finite(X, who);
 }
 
 void check_sigma(double sigma, const char* name) {

@@ -10,6 +10,8 @@ namespace dynkern::detail {
 /// entries (a NaN sample would otherwise poison a whole row and column of
 /// every kernel matrix and, through the solve, the whole model).
 void check_inputs(const MatrixCRef& X, int dof, const char* who);
+/// The same for general inputs of width d (SPEC §9).
+void check_general_inputs(const MatrixCRef& X, Index inputs, const char* who);
 
 /// Throws `InvalidArgument` unless σ is finite and > 0.
 void check_sigma(double sigma, const char* name);

@@ -15,6 +15,18 @@ template <class... F>
 Overloaded(F...) -> Overloaded<F...>;
 
 Kernel::Variant make_variant(const KernelParams& p) {
+  if (p.inputs != 0) {
+    if (p.type != KernelType::Rbf) {
+      throw_invalid("kernel", std::string("rbf on general inputs (") + to_string(p.type) +
+                                  " needs the robot layout: columns q, qd, qdd of N joints)",
+                    to_string(p.type));
+    }
+    if (p.dof != 0 || !p.ignore_q.empty()) {
+      throw_invalid("general inputs", "no dof and no ignore_q (rbf on " + std::to_string(p.inputs) + " columns)",
+                    "dof " + std::to_string(p.dof) + ", " + std::to_string(p.ignore_q.size()) + " ignored joints");
+    }
+    return RbfKernel::general(p.inputs, p.sigma);
+  }
   JointSelection joints(p.dof, p.ignore_q);
   switch (p.type) {
     case KernelType::Pol: return PolKernel(p.dof, p.sigma, joints);
@@ -50,6 +62,7 @@ KernelParams Kernel::params() const {
   p.type = type();
   p.dof = dof();
   p.ignore_q = joints().ignored();
+  if (const auto* rbf = std::get_if<RbfKernel>(&kernel_)) p.inputs = rbf->general_inputs();
   visit(Overloaded{
       [&](const MklKernel& k) {
         p.sigma = k.sigma_pol();
@@ -64,6 +77,11 @@ KernelParams Kernel::params() const {
 
 int Kernel::dof() const {
   return visit([](const auto& k) { return k.dof(); });
+}
+
+Index Kernel::input_count() const {
+  if (const auto* rbf = std::get_if<RbfKernel>(&kernel_)) return rbf->input_count();
+  return 3 * static_cast<Index>(dof());
 }
 
 const JointSelection& Kernel::joints() const {

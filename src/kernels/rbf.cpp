@@ -10,6 +10,12 @@ RbfKernel::RbfKernel(int dof, double sigma, JointSelection joints) : joints_(std
   detail::check_sigma(sigma, "sigma");
 }
 
+RbfKernel RbfKernel::general(int inputs, double sigma) {
+  if (inputs < 1) throw_invalid("inputs", ">= 1 column", std::to_string(inputs));
+  detail::check_sigma(sigma, "sigma");
+  return RbfKernel(GeneralTag{}, inputs, sigma);
+}
+
 PointSet RbfKernel::prepare(const MatrixCRef& X) const {
   PointSet p;
   prepare_into(X, p);
@@ -17,6 +23,11 @@ PointSet RbfKernel::prepare(const MatrixCRef& X) const {
 }
 
 void RbfKernel::prepare_into(const MatrixCRef& X, PointSet& out) const {
+  if (inputs_ > 0) {
+    detail::check_general_inputs(X, inputs_, "rbf");
+    out.features = X;  // Eigen reallocates only when the size differs
+    return;
+  }
   detail::check_inputs(X, dof(), "rbf");
   detail::raw_features(X, joints_, out);
 }
@@ -27,7 +38,7 @@ void RbfKernel::tile(const PointSet& a, Index i0, Index i1, const PointSet& b, I
   detail::run_tile(a, i0, i1, b, j0, j1, out, ld, body);
 }
 
-Index RbfKernel::feature_count() const { return joints_.active_count() + 2 * dof(); }
+Index RbfKernel::feature_count() const { return inputs_ > 0 ? inputs_ : joints_.active_count() + 2 * dof(); }
 
 double RbfKernel::flops_per_entry() const { return detail::gaussian_flops(feature_count()); }
 

@@ -18,7 +18,7 @@ bool same_kernel(const KernelParams& a, const KernelParams& b) {
 // A spec's kernel parameters, checked before the data are seen (dof 0 = from
 // the data: checked with the smallest N its ignore_q list allows).
 void check_kernel(KernelParams p) {
-  if (p.dof == 0) {
+  if (p.dof == 0 && p.inputs == 0) {
     p.dof = 1;
     for (int j : p.ignore_q) p.dof = std::max(p.dof, j + 1);
   }
@@ -43,6 +43,38 @@ std::vector<std::vector<int>> group_joints(const std::vector<JointSpec>& specs, 
     groups.push_back(std::move(group));
   }
   return groups;
+}
+
+// The training set's layout: a robot's 3N inputs, or general data (rbf only).
+void check_training_data(const Dataset& train) {
+  if (!train.general() && (train.dof < 1 || train.X.cols() != 3 * train.dof)) {
+    throw_invalid("training inputs", "3N columns with N >= 1", std::to_string(train.X.cols()) + " columns");
+  }
+  if (train.general() && train.X.cols() < 1) throw_invalid("training inputs", ">= 1 column x1..xd", "none");
+  if (!train.has_tau()) {
+    throw_invalid("training data", train.general() ? "output columns y1..yk" : "torque columns tau1..tauN", "none");
+  }
+  if (train.size() < 1) throw_invalid("training data", ">= 1 sample", "0");
+}
+
+// A spec's kernel on this training set: the robot's N, or rbf on its d general inputs.
+void fit_kernel_to_data(KernelParams& k, const Dataset& train) {
+  if (train.general()) {
+    if (k.type != KernelType::Rbf) {
+      throw_invalid("kernel", std::string("rbf on general data (x1..xd, y1..yk); ") + to_string(k.type) +
+                                  " needs the robot layout (q, qd, qdd of N joints)",
+                    to_string(k.type));
+    }
+    if (k.inputs == 0) k.inputs = static_cast<int>(train.X.cols());
+    if (k.inputs != train.X.cols() || k.dof != 0) {
+      throw_invalid("kernel inputs", std::to_string(train.X.cols()) + " (from the data)", std::to_string(k.inputs));
+    }
+    return;
+  }
+  if (k.dof == 0) k.dof = train.dof;
+  if (k.dof != train.dof || k.inputs != 0) {
+    throw_invalid("kernel dof", std::to_string(train.dof) + " (from the data)", std::to_string(k.dof));
+  }
 }
 
 }  // namespace
@@ -87,6 +119,7 @@ FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& spec
   FitResult result;
   Model& model = result.model;
   model.dof = N;
+  model.inputs = data.inputs;
   model.solver = to_string(solver.kind());
   model.input = data.input;
   model.target = data.target;
@@ -116,25 +149,18 @@ FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& spec
 }
 
 FitResult fit_model(const Dataset& train, const FitOptions& options) {
-  const int N = train.dof;
-  if (N < 1 || train.X.cols() != 3 * N) {
-    throw_invalid("training inputs", "3N columns with N >= 1", std::to_string(train.X.cols()) + " columns");
-  }
-  if (!train.has_tau()) throw_invalid("training data", "torque columns tau1..tauN", "none");
-  if (train.size() < 1) throw_invalid("training data", ">= 1 sample", "0");
+  check_training_data(train);
+  const int N = train.outputs();
   if (options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(N)) {
     throw_invalid("joint specs", "1 or " + std::to_string(N), std::to_string(options.joints.size()));
   }
   options.validate();
   std::vector<JointSpec> specs(static_cast<std::size_t>(N), options.joints.front());
   if (options.joints.size() == static_cast<std::size_t>(N)) specs = options.joints;
-  for (JointSpec& s : specs) {
-    if (s.kernel.dof == 0) s.kernel.dof = N;
-    if (s.kernel.dof != N) throw_invalid("kernel dof", std::to_string(N) + " (from the data)", std::to_string(s.kernel.dof));
-  }
+  for (JointSpec& s : specs) fit_kernel_to_data(s.kernel, train);
   const std::unique_ptr<Solver> solver = make_solver(options);
-  const TrainingData data = preprocess(N, train.X, train.tau, options.scale_inputs, options.standardize_targets,
-                                       specs.front().kernel.type);
+  const TrainingData data =
+      preprocess(train, options.scale_inputs, options.standardize_targets, specs.front().kernel.type);
   return fit_parts(data, specs, *solver);
 }
 

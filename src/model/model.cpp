@@ -21,6 +21,15 @@ void check_part_joints(const std::string& where, const std::vector<int>& joints,
   }
 }
 
+void check_part_kernel(const std::string& where, const Kernel& kernel, PartShape shape) {
+  const bool general = kernel.params().inputs > 0;
+  if (general != (shape.general_inputs > 0) || kernel.input_count() != shape.inputs() ||
+      (!general && kernel.dof() != shape.dof)) {
+    throw_invalid(where + " kernel", "inputs of " + std::to_string(shape.inputs()) + " columns (N = " + std::to_string(shape.dof) + ")",
+                  std::to_string(kernel.input_count()) + " columns (N = " + std::to_string(kernel.dof()) + ")");
+  }
+}
+
 void scatter_joints(const Matrix& f, const std::vector<int>& joints, MatrixRef out) {
   for (std::size_t c = 0; c < joints.size(); ++c) out.col(joints[c]) = f.col(static_cast<Index>(c));
 }
@@ -53,9 +62,11 @@ const char* part_kind(const ModelPart& part) {
 
 void Model::finalize() {
   if (dof < 1) throw_invalid("model dof", ">= 1", std::to_string(dof));
-  if (!input.empty() && (input.divisor.size() != 3 * dof || !(input.divisor.array() > 0.0).all() ||
+  if (inputs < 0) throw_invalid("model inputs", ">= 0 (0: the robot layout)", std::to_string(inputs));
+  const Index d = input_count();
+  if (!input.empty() && (input.divisor.size() != d || !(input.divisor.array() > 0.0).all() ||
                          !input.divisor.allFinite())) {
-    throw_invalid("model input scaling", std::to_string(3 * dof) + " finite divisors > 0",
+    throw_invalid("model input scaling", std::to_string(d) + " finite divisors > 0",
                   std::to_string(input.divisor.size()) + " values");
   }
   if (!target.empty() && (target.offset.size() != dof || target.scale.size() != dof ||
@@ -68,7 +79,7 @@ void Model::finalize() {
   std::vector<int> covered(static_cast<std::size_t>(dof), 0);
   for (std::size_t p = 0; p < parts.size(); ++p) {
     const std::string where = "model part " + std::to_string(p + 1);
-    detail::visit_part(parts[p], [&](auto& part, auto traits) { decltype(traits)::finalize(part, dof, where); });
+    detail::visit_part(parts[p], [&](auto& part, auto traits) { decltype(traits)::finalize(part, {dof, inputs}, where); });
     for (int j : part_joints(parts[p])) ++covered[static_cast<std::size_t>(j)];
   }
   for (int j = 0; j < dof; ++j) {
@@ -80,8 +91,10 @@ void Model::finalize() {
 }
 
 Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
-  if (X.cols() != 3 * dof) {
-    throw_invalid("input columns", "3N = " + std::to_string(3 * dof) + " (the model's N = " + std::to_string(dof) + ")",
+  if (X.cols() != input_count()) {
+    throw_invalid("input columns",
+                  inputs > 0 ? std::to_string(inputs) + " (the model's inputs)"
+                             : "3N = " + std::to_string(3 * dof) + " (the model's N = " + std::to_string(dof) + ")",
                   std::to_string(X.cols()));
   }
   if (!X.allFinite()) {

@@ -103,7 +103,7 @@ Model model_from_payload_v1(const char* payload, std::size_t size) {
   arrays_at = (arrays_at + 7) / 8 * 8;
   if (arrays_at > size) throw DataError("array section missing");
   only_keys(doc, "description",
-            {"format", "dof", "solver", "input_scaling", "target_scaling", PartTraits<ExpansionPart>::file_key,
+            {"format", "dof", "inputs", "solver", "input_scaling", "target_scaling", PartTraits<ExpansionPart>::file_key,
              PartTraits<FeaturePart>::file_key, PartTraits<SparseLowRankPart>::file_key, "arrays", "info"});
   if (get_string(member(doc, "description", "format"), "format") != "dynkern-model") {
     throw DataError("format: expected \"dynkern-model\"");
@@ -115,10 +115,13 @@ Model model_from_payload_v1(const char* payload, std::size_t size) {
   Model model;
   model.dof = static_cast<int>(get_int(member(doc, "description", "dof"), "dof", 1, kMaxModelDof));
   const int N = model.dof;
+  // General data (SPEC §9): "inputs" = d; absent in robot models (3N inputs).
+  if (doc.contains("inputs")) model.inputs = static_cast<int>(get_int(doc["inputs"], "inputs", 1, kMaxModelInputs));
+  const PartShape shape{N, model.inputs};
   model.solver = get_string(member(doc, "description", "solver"), "solver");
   if (const json& in = member(doc, "description", "input_scaling"); !in.is_null()) {
     only_keys(in, "input_scaling", {"divisor"});
-    model.input.divisor = arrays.read_vector(member(in, "input_scaling", "divisor"), "input_scaling.divisor", 3 * N);
+    model.input.divisor = arrays.read_vector(member(in, "input_scaling", "divisor"), "input_scaling.divisor", model.input_count());
   }
   if (const json& t = member(doc, "description", "target_scaling"); !t.is_null()) {
     only_keys(t, "target_scaling", {"offset", "scale"});
@@ -131,7 +134,7 @@ Model model_from_payload_v1(const char* payload, std::size_t size) {
   for_each_part_kind([&](auto kind) {
     using Kind = typename decltype(kind)::type;
     for_each_listed(doc, PartTraits<Kind>::file_key, [&](const json& p, const std::string& f) {
-      model.parts.emplace_back(PartTraits<Kind>::read(p, f, N, arrays));
+      model.parts.emplace_back(PartTraits<Kind>::read(p, f, shape, arrays));
     });
   });
   model.info_json = doc.contains("info") ? doc["info"].dump() : "{}";
@@ -146,6 +149,7 @@ void save_model(const std::string& path, const Model& model) {
   json doc;
   doc["format"] = "dynkern-model";
   doc["dof"] = model.dof;
+  if (model.inputs > 0) doc["inputs"] = model.inputs;
   doc["solver"] = model.solver;
   doc["input_scaling"] = model.input.empty() ? json(nullptr) : json{{"divisor", arrays.add(model.input.divisor)}};
   doc["target_scaling"] = model.target.empty() ? json(nullptr)

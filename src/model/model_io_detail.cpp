@@ -76,16 +76,17 @@ void only_keys(const json& obj, const std::string& field, std::initializer_list<
   }
 }
 
-KernelParams kernel_from_json(const json& j, int dof, const std::string& field) {
+KernelParams kernel_from_json(const json& j, int dof, int inputs, const std::string& field) {
   only_keys(j, field, {"type", "sigma", "sigma_rbfs", "delta", "trace_scale", "ignore_q"});
   KernelParams p;
   p.type = parse_kernel_type(get_string(member(j, field, "type"), field + ".type"));
-  p.dof = dof;
+  p.dof = inputs > 0 ? 0 : dof;
+  p.inputs = inputs;
   p.sigma = get_number(member(j, field, "sigma"), field + ".sigma");
   p.sigma_rbfs = get_number(member(j, field, "sigma_rbfs"), field + ".sigma_rbfs");
   p.delta = get_number(member(j, field, "delta"), field + ".delta");
   p.trace_scale = get_number(member(j, field, "trace_scale"), field + ".trace_scale");
-  p.ignore_q = get_ints(member(j, field, "ignore_q"), field + ".ignore_q", 1, dof);
+  p.ignore_q = get_ints(member(j, field, "ignore_q"), field + ".ignore_q", 1, p.dof);
   return p;
 }
 

@@ -21,6 +21,8 @@ using json = nlohmann::json;
 
 /// Largest N a model file may declare (the same limit as the data readers).
 inline constexpr int kMaxModelDof = 1000;
+/// Largest input width d a model of general data may declare.
+inline constexpr int kMaxModelInputs = 100000;
 
 /// Arrays are appended to `blob` (8-byte aligned) and referenced by index.
 struct ArrayWriter {
@@ -65,6 +67,7 @@ std::vector<double> get_numbers(const json& v, const std::string& field);
 void only_keys(const json& obj, const std::string& field, std::initializer_list<const char*> keys);
 /// A kernel's parameters as the description stores them (dof is the model's).
 json kernel_to_json(const KernelParams& p);
-KernelParams kernel_from_json(const json& j, int dof, const std::string& field);
+/// `inputs` > 0: rbf on general inputs of that width (the kernel's dof is then 0).
+KernelParams kernel_from_json(const json& j, int dof, int inputs, const std::string& field);
 
 }  // namespace dynkern::detail

@@ -10,9 +10,10 @@
 // A specialisation provides:
 //   static constexpr const char* kind;      // "expansion", "features", "sparse-lowrank"
 //   static constexpr const char* file_key;  // the description's list key ("parts", ...)
-//   static void finalize(Kind&, int dof, const std::string& where);
+//   static void finalize(Kind&, PartShape shape, const std::string& where);
 //       validates sizes and values (throws InvalidArgument naming `where`:
 //       joints in [0, dof), one λ each, matrix shapes, finite values)
+//       against the model's shape (outputs and input columns)
 //       and rebuilds the derived members (prepared points, indices)
 //   static void predict(const Kind&, const MatrixCRef& scaled, const TileOptions&, MatrixRef out);
 //       writes the part's standardised predictions into its joints' columns
@@ -20,7 +21,7 @@
 //   static std::unique_ptr<PredictorPart> predictor(const Kind&);
 //       the real-time evaluator (src/model/predictor_parts.hpp)
 //   static json write(const Kind&, ArrayWriter&);
-//   static Kind read(const json&, const std::string& field, int dof, const ArrayReader&);
+//   static Kind read(const json&, const std::string& field, PartShape shape, const ArrayReader&);
 // 
 #include <memory>
 #include <string>
@@ -38,37 +39,45 @@ namespace dynkern::detail {
 template <class Kind>
 struct PartTraits;
 
+/// The model's shape a part must fit: `dof` outputs (joints), rows of `inputs` columns.
+struct PartShape {
+  int dof = 0;             ///< outputs
+  int general_inputs = 0;  ///< `Model::inputs`: d on general data, 0 for the robot layout
+  /// Columns of an input row.
+  Index inputs() const { return general_inputs > 0 ? general_inputs : 3 * static_cast<Index>(dof); }
+};
+
 template <>
 struct PartTraits<ExpansionPart> {
   static constexpr const char* kind = "expansion";
   static constexpr const char* file_key = "parts";
-  static void finalize(ExpansionPart& part, int dof, const std::string& where);
+  static void finalize(ExpansionPart& part, PartShape shape, const std::string& where);
   static void predict(const ExpansionPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
   static std::unique_ptr<PredictorPart> predictor(const ExpansionPart& part);
   static json write(const ExpansionPart& part, ArrayWriter& arrays);
-  static ExpansionPart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+  static ExpansionPart read(const json& p, const std::string& field, PartShape shape, const ArrayReader& arrays);
 };
 
 template <>
 struct PartTraits<FeaturePart> {
   static constexpr const char* kind = "features";
   static constexpr const char* file_key = "feature_parts";
-  static void finalize(FeaturePart& part, int dof, const std::string& where);
+  static void finalize(FeaturePart& part, PartShape shape, const std::string& where);
   static void predict(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
   static std::unique_ptr<PredictorPart> predictor(const FeaturePart& part);
   static json write(const FeaturePart& part, ArrayWriter& arrays);
-  static FeaturePart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+  static FeaturePart read(const json& p, const std::string& field, PartShape shape, const ArrayReader& arrays);
 };
 
 template <>
 struct PartTraits<SparseLowRankPart> {
   static constexpr const char* kind = "sparse-lowrank";
   static constexpr const char* file_key = "sparse_parts";
-  static void finalize(SparseLowRankPart& part, int dof, const std::string& where);
+  static void finalize(SparseLowRankPart& part, PartShape shape, const std::string& where);
   static void predict(const SparseLowRankPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
   static std::unique_ptr<PredictorPart> predictor(const SparseLowRankPart& part);
   static json write(const SparseLowRankPart& part, ArrayWriter& arrays);
-  static SparseLowRankPart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+  static SparseLowRankPart read(const json& p, const std::string& field, PartShape shape, const ArrayReader& arrays);
 };
 
 /// Calls f(part, traits) with the concrete part and its `PartTraits` (no catch-all).
@@ -94,6 +103,8 @@ void for_each_part_kind(F&& f) {
 /// ascending in [0, dof), at least one, one λ per joint.
 void check_part_joints(const std::string& where, const std::vector<int>& joints, const std::vector<double>& lambda,
                        int dof);
+/// A part's kernel takes the model's inputs (and, in the robot layout, its N).
+void check_part_kernel(const std::string& where, const Kernel& kernel, PartShape shape);
 
 /// Scatters the columns of f (n × joints.size()) into out's joint columns.
 void scatter_joints(const Matrix& f, const std::vector<int>& joints, MatrixRef out);

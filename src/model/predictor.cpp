@@ -15,7 +15,8 @@ Predictor::Predictor(const Model& model) {
   divisor_ = checked.input.divisor;
   offset_ = checked.target.offset;
   scale_ = checked.target.scale;
-  x_ = Vector::Zero(3 * dof_);
+  inputs_ = checked.input_count();
+  x_ = Vector::Zero(inputs_);
   f_ = Vector::Zero(dof_);
   for (const ModelPart& part : checked.parts) {
     parts_.push_back(detail::visit_part(part, [](const auto& p, auto traits) { return decltype(traits)::predictor(p); }));
@@ -36,7 +37,7 @@ Predictor& Predictor::operator=(Predictor&&) noexcept = default;
 
 Status Predictor::predict(const double* x, double* tau) noexcept {
   if (x == nullptr || tau == nullptr || parts_.empty()) return Status::InvalidInput;
-  const Index n = 3 * static_cast<Index>(dof_);
+  const Index n = inputs_;
   for (Index c = 0; c < n; ++c) {
     if (!std::isfinite(x[c])) return Status::InvalidInput;
   }

@@ -60,14 +60,14 @@ TargetScaling TargetScaling::fit(const MatrixCRef& tau) {
   return s;
 }
 
-TrainingData preprocess(int dof, const MatrixCRef& X, const MatrixCRef& tau, bool scale_inputs, bool standardize_targets,
-                        KernelType kernel) {
+TrainingData preprocess(const Dataset& train, bool scale_inputs, bool standardize_targets, KernelType kernel) {
   TrainingData data;
-  data.dof = dof;
-  if (scale_inputs) data.input = InputScaling::fit(X, kernel);
-  if (standardize_targets) data.target = TargetScaling::fit(tau);
-  data.X = data.input.apply(X);
-  data.Y = data.target.standardise(tau);
+  data.dof = train.outputs();
+  data.inputs = train.general() ? static_cast<int>(train.X.cols()) : 0;
+  if (scale_inputs) data.input = InputScaling::fit(train.X, kernel);
+  if (standardize_targets) data.target = TargetScaling::fit(train.tau);
+  data.X = data.input.apply(train.X);
+  data.Y = data.target.standardise(train.tau);
   return data;
 }
 

@@ -22,9 +22,21 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The data checks of every solver's CV; returns N.
+// The data checks of every solver's CV; returns N (0 on general inputs).
 int check_cv_data(const MatrixCRef& X, const MatrixCRef& Y, const CvOptions& o) {
-  if (X.cols() < 3 || X.cols() % 3 != 0) throw_invalid("inputs", "3N columns", std::to_string(X.cols()));
+  if (o.general_inputs) {
+    if (o.kernel != KernelType::Rbf) {
+      throw_invalid("kernel", std::string("rbf on general inputs; ") + to_string(o.kernel) + " needs the robot layout",
+                    to_string(o.kernel));
+    }
+    if (o.ignore_q_options.size() != 1 || !o.ignore_q_options.front().empty()) {
+      throw_invalid("ignore_q options", "none on general inputs (no joint angles)",
+                    std::to_string(o.ignore_q_options.size()) + " selections");
+    }
+    if (X.cols() < 1) throw_invalid("inputs", ">= 1 column", "0");
+  } else if (X.cols() < 3 || X.cols() % 3 != 0) {
+    throw_invalid("inputs", "3N columns", std::to_string(X.cols()));
+  }
   if (Y.rows() != X.rows()) throw_invalid("targets rows", std::to_string(X.rows()), std::to_string(Y.rows()));
   if (Y.cols() < 1) throw_invalid("targets", ">= 1 column", "0");
   if (!X.allFinite() || !Y.allFinite()) throw_invalid("training data", "finite values", "NaN or Inf");
@@ -33,7 +45,7 @@ int check_cv_data(const MatrixCRef& X, const MatrixCRef& Y, const CvOptions& o) 
                   format_value(Y.cwiseAbs().maxCoeff()));
   }
   if (o.ignore_q_options.empty()) throw_invalid("ignore_q options", "at least one joint selection", "none");
-  return static_cast<int>(X.cols() / 3);
+  return o.general_inputs ? 0 : static_cast<int>(X.cols() / 3);
 }
 
 double median(std::vector<double> v) {
@@ -53,10 +65,12 @@ struct Configs {
   }
 };
 
-Configs enumerate_configs(const CvGrid& grid, const CvOptions& o, int N) {
+Configs enumerate_configs(const CvGrid& grid, const CvOptions& o, int N, int inputs) {
   Configs c;
   for (const auto& ignored : o.ignore_q_options) c.selections.emplace_back(N, ignored);
-  for (const JointSelection& joints : c.selections) c.per_selection.push_back(grid.kernel_configs(o.kernel, N, joints));
+  for (const JointSelection& joints : c.selections) {
+    c.per_selection.push_back(grid.kernel_configs(o.kernel, N, joints, inputs));
+  }
   return c;
 }
 
@@ -239,7 +253,7 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
     // The grids come from the first selection (for rbf/rbfs the median
     // heuristic of its features) and serve every selection.
     result.grid = o.grid.with_defaults(o.kernel, X, JointSelection(N, o.ignore_q_options.front()));
-    return enumerate_configs(result.grid, o, N);
+    return enumerate_configs(result.grid, o, N, o.general_inputs ? static_cast<int>(X.cols()) : 0);
   }();
   if (solver.uses_taper_radius() && result.grid.taper_radius.empty()) {
     result.grid.taper_radius = solver.default_taper_radii(Kernel(configs.per_selection.front().front()).prepare(X));
@@ -275,16 +289,19 @@ FitResult fit_model_cv(const Dataset& train, const CvOptions& cv, const FitOptio
   }
   fit.validate();
   const std::unique_ptr<Solver> solver = make_solver(fit);
-  const TrainingData data =
-      preprocess(train.dof, train.X, train.tau, fit.scale_inputs, fit.standardize_targets, cv.kernel);
+  const TrainingData data = preprocess(train, fit.scale_inputs, fit.standardize_targets, cv.kernel);
+  if (cv.general_inputs && !train.general()) {
+    throw InvalidArgument("cv.general_inputs on a robot data set: fit_model_cv takes the layout from the data");
+  }
   CvOptions o = cv;
   o.center_targets = fit.standardize_targets;
+  o.general_inputs = train.general();
   // Raw targets, centred per fold: standardising by the scale would not change the choice.
   CvResult r = cross_validate(data.X, train.tau, o, *solver);
   FitResult model = fit_parts(data, r.chosen(), *solver);
   if (model.status == Status::Successful) {
     nlohmann::json info;
-    info["cv"] = cv_record(r, o, train.dof);
+    info["cv"] = cv_record(r, o, train.outputs());
     model.model.info_json = info.dump();
   }
   if (out != nullptr) *out = std::move(r);

@@ -39,6 +39,7 @@ double median_half_sq_distance(const PointSet& p) {
 // The median heuristic s of a kernel family: rbf on the raw map, rbfs (and
 // mkl's rbfs part) on (cos q, sin q, q̇, q̈).
 double median_heuristic(KernelType type, const MatrixCRef& X, const JointSelection& joints) {
+  if (joints.dof() == 0) return median_half_sq_distance(RbfKernel::general(static_cast<int>(X.cols()), 1.0).prepare(X));
   if (type == KernelType::Rbf) return median_half_sq_distance(RbfKernel(joints.dof(), 1.0, joints).prepare(X));
   return median_half_sq_distance(RbfsKernel(joints.dof(), 1.0, joints).prepare(X));
 }
@@ -134,10 +135,12 @@ std::vector<std::pair<double, double>> CvGrid::mkl_pairs() const {
   return pairs;
 }
 
-std::vector<KernelParams> CvGrid::kernel_configs(KernelType type, int dof, const JointSelection& joints) const {
+std::vector<KernelParams> CvGrid::kernel_configs(KernelType type, int dof, const JointSelection& joints,
+                                                 int inputs) const {
   KernelParams base;
   base.type = type;
-  base.dof = dof;
+  base.dof = inputs > 0 ? 0 : dof;
+  base.inputs = inputs;
   base.ignore_q = joints.ignored();
   std::vector<KernelParams> configs;
   if (type == KernelType::Mkl) {

@@ -46,6 +46,7 @@ Index ipow(Index b, int e) {
 FeatureRow::FeatureRow(const FeatureMap& map) {
   const KernelParams& p = map.kernel;
   dof_ = p.dof;
+  general_inputs_ = p.inputs;
   dimension_ = map.dimension();
   active_ = JointSelection(p.dof, p.ignore_q).active();
   const int na = static_cast<int>(active_.size());
@@ -127,7 +128,9 @@ void FeatureRow::evaluate(const double* x, double* z) noexcept {
 
   if (gaussian_pairs_ > 0) {
     Index f = 0;
-    if (gaussian_trig_) {
+    if (general_inputs_ > 0) {
+      for (int k = 0; k < general_inputs_; ++k) phi_[k] = x[k];  // rbf on general inputs: φ = x
+    } else if (gaussian_trig_) {
       for (int a = 0; a < na; ++a) phi_[f + a] = std::cos(q[active_[static_cast<std::size_t>(a)]]);
       for (int a = 0; a < na; ++a) phi_[f + na + a] = std::sin(q[active_[static_cast<std::size_t>(a)]]);
       f += 2 * na;
@@ -135,7 +138,9 @@ void FeatureRow::evaluate(const double* x, double* z) noexcept {
       for (int a = 0; a < na; ++a) phi_[f + a] = q[active_[static_cast<std::size_t>(a)]];
       f += na;
     }
-    for (int k = 0; k < 2 * N; ++k) phi_[f + k] = qd[k];
+    if (general_inputs_ == 0) {
+      for (int k = 0; k < 2 * N; ++k) phi_[f + k] = qd[k];
+    }
     const Index P = gaussian_pairs_;
     project(gaussian_t_, phi_.data(), arg_.data());
     sincos_scaled(arg_.data(), P, gaussian_scale_, cos_.data(), sin_.data());

@@ -26,13 +26,14 @@ class FeatureRow {
   /// Bytes held.
   std::size_t memory_bytes() const;
 
-  /// z (D values) = the map's features of the sample x (3N raw, finite
-  /// values; the caller checks). No allocation, no exception, no OpenMP.
+  /// z (D values) = the map's features of the sample x (3N raw values, or d
+  /// on general inputs; finite: the caller checks). No allocation, no exception, no OpenMP.
   /// O(D·d).
   void evaluate(const double* x, double* z) noexcept;
 
  private:
   int dof_ = 0;
+  int general_inputs_ = 0;  // rbf on general inputs: d (φ = x); 0 for the robot layout
   Index dimension_ = 0;
   std::vector<int> active_;  // 0-based used joints
   // Gaussian block: φ (raw [q_a, q̇, q̈] for rbf, [cos q_a, sin q_a, q̇, q̈] otherwise).

@@ -211,7 +211,7 @@ void make_pol_block(FeatureMap& map, const KernelParams& p, const MatrixCRef& tr
 
 void make_gaussian_block(FeatureMap& map, const Kernel& gaussian, double sigma, Index pairs, double weight,
                          std::uint64_t seed) {
-  const Index d = gaussian.prepare(Matrix::Zero(1, 3 * gaussian.dof())).features.cols();
+  const Index d = gaussian.feature_count();
   Rng rng(seed, kGaussianStream);
   map.gaussian_frequencies.resize(d, pairs);
   const double s = 1.0 / std::sqrt(sigma);
@@ -223,6 +223,7 @@ void make_gaussian_block(FeatureMap& map, const Kernel& gaussian, double sigma, 
 
 // The kernel whose features feed the Gaussian block.
 Kernel gaussian_kernel(const KernelParams& p) {
+  if (p.inputs > 0) return RbfKernel::general(p.inputs, p.sigma);  // rbf on general inputs
   JointSelection joints(p.dof, p.ignore_q);
   if (p.type == KernelType::Rbf) return RbfKernel(p.dof, p.sigma, joints);
   if (p.type == KernelType::Rbfs) return RbfsKernel(p.dof, p.sigma, joints);
@@ -233,9 +234,19 @@ Index block_rows_for(Index rows_option, Index dim) {
   return rows_option > 0 ? rows_option : detail::default_block_rows(dim);
 }
 
-void check_fit_data(const MatrixCRef& X, const MatrixCRef& targets, int dof) {
+// The raw input columns of a kernel's rows: 3N, or d on general inputs.
+Index input_columns(const KernelParams& p) { return p.inputs > 0 ? p.inputs : 3 * static_cast<Index>(p.dof); }
+
+void check_input_columns(const MatrixCRef& X, const KernelParams& p) {
+  if (X.cols() != input_columns(p)) {
+    throw_invalid("input columns", p.inputs > 0 ? std::to_string(p.inputs) : "3N = " + std::to_string(3 * p.dof),
+                  std::to_string(X.cols()));
+  }
+}
+
+void check_fit_data(const MatrixCRef& X, const MatrixCRef& targets, const KernelParams& p) {
   if (X.rows() < 1) throw_invalid("training set", ">= 1 sample", "0");
-  if (X.cols() != 3 * dof) throw_invalid("input columns", "3N = " + std::to_string(3 * dof), std::to_string(X.cols()));
+  check_input_columns(X, p);
   if (targets.rows() != X.rows()) throw_invalid("targets rows", std::to_string(X.rows()), std::to_string(targets.rows()));
   if (targets.cols() < 1) throw_invalid("targets columns", ">= 1", "0");
   if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
@@ -297,7 +308,7 @@ void FeatureMap::validate() const {
   };
   if (gaussian_frequencies.cols() > 0) {
     if (!has_gauss) bad("Gaussian block", "none for pol", std::to_string(gaussian_frequencies.cols()) + " pairs");
-    const Index d = gaussian_kernel(kernel).prepare(Matrix::Zero(1, 3 * kernel.dof)).features.cols();
+    const Index d = gaussian_kernel(kernel).feature_count();
     if (gaussian_frequencies.rows() != d) bad("Gaussian frequencies rows", std::to_string(d), std::to_string(gaussian_frequencies.rows()));
   }
   if ((pol_exact || pol_product_frequencies.cols() > 0 || pol_angle_frequencies.cols() > 0) && !has_pol) {
@@ -333,8 +344,8 @@ void FeatureMap::validate() const {
 FeatureMap make_feature_map(const Kernel& kernel, const MatrixCRef& train, const RandomFeatureOptions& options) {
   options.validate();
   const KernelParams p = kernel.params();
-  if (train.rows() < 1 || train.cols() != 3 * p.dof) {
-    throw_invalid("training inputs", "n >= 1 rows of 3N = " + std::to_string(3 * p.dof) + " columns",
+  if (train.rows() < 1 || train.cols() != input_columns(p)) {
+    throw_invalid("training inputs", "n >= 1 rows of " + std::to_string(input_columns(p)) + " columns",
                   std::to_string(train.rows()) + " x " + std::to_string(train.cols()));
   }
   FeatureMap map;
@@ -373,7 +384,7 @@ void evaluate_features(const FeatureMap& map, const MatrixCRef& X, MatrixRef Z) 
   const KernelParams& p = map.kernel;
   const Index n = X.rows();
   const Index D = map.dimension();
-  if (X.cols() != 3 * p.dof) throw_invalid("input columns", "3N = " + std::to_string(3 * p.dof), std::to_string(X.cols()));
+  check_input_columns(X, p);
   if (Z.rows() != n || Z.cols() != D) {
     throw_invalid("feature matrix", std::to_string(n) + " x " + std::to_string(D),
                   std::to_string(Z.rows()) + " x " + std::to_string(Z.cols()));
@@ -384,7 +395,7 @@ void evaluate_features(const FeatureMap& map, const MatrixCRef& X, MatrixRef Z) 
   const Index r1 = map.pol_product_frequencies.cols();
   const Index r2 = map.pol_angle_frequencies.cols();
   const Index dexact = map.pol_exact ? pol_exact_dimension(p.dof, static_cast<int>(act.size())) : 0;
-  const Kernel gk = gaussian_kernel(p.type == KernelType::Pol ? KernelParams{KernelType::Rbfs, p.dof, 1.0, 1.0, 0.5, 1.0, p.ignore_q} : p);
+  const Kernel gk = gaussian_kernel(p.type == KernelType::Pol ? KernelParams{KernelType::Rbfs, p.dof, 1.0, 1.0, 0.5, 1.0, p.ignore_q, 0} : p);
   const Index tasks = (n + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(dynamic, 1) if (tasks > 1)
   for (Index t = 0; t < tasks; ++t) {
@@ -436,7 +447,7 @@ Matrix evaluate_features(const FeatureMap& map, const MatrixCRef& X) {
 RandomFeatureFit fit_random_features(const Kernel& kernel, const MatrixCRef& X, const MatrixCRef& targets,
                                      const std::vector<double>& lambda, const RandomFeatureOptions& options) {
   options.validate();
-  check_fit_data(X, targets, kernel.dof());
+  check_fit_data(X, targets, kernel.params());
   const std::vector<double> lam = expand_lambda(lambda, targets.cols());
   RandomFeatureFit fit;
   fit.map = make_feature_map(kernel, X, options);
@@ -461,7 +472,7 @@ RandomFeatureCvErrors random_feature_cv_errors(const Kernel& kernel, const Matri
                                                const std::vector<int>& folds, const std::vector<double>& lambdas,
                                                const RandomFeatureOptions& options) {
   options.validate();
-  check_fit_data(X, targets, kernel.dof());
+  check_fit_data(X, targets, kernel.params());
   if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
   expand_lambda(lambdas, static_cast<Index>(lambdas.size()));
   const int F = detail::check_folds(folds, X.rows());

@@ -15,14 +15,20 @@
 
 namespace dynkern {
 
-/// Samples of an N-joint robot: inputs x = (q, q̇, q̈) and, optionally, torques.
+/// Samples of an N-joint robot: inputs x = (q, q̇, q̈) and, optionally,
+/// torques — or, on general data (SPEC §9; `dof` = 0), n rows of d inputs
+/// x1..xd and k outputs y1..yk, for the rbf kernel.
 struct Dataset {
-  int dof = 0;  ///< N, the number of joints
-  Matrix X;     ///< n × 3N: columns q1..qN, qd1..qdN, qdd1..qddN (rad, rad/s, rad/s²)
-  Matrix tau;   ///< n × N joint torques, or 0 × 0 when the file has none
+  int dof = 0;  ///< N, the number of joints; 0 on general data
+  Matrix X;     ///< n × 3N: columns q1..qN, qd1..qdN, qdd1..qddN (rad, rad/s, rad/s²); general: n × d
+  Matrix tau;   ///< n × N joint torques, or 0 × 0 when the file has none; general: n × k outputs
 
   Index size() const { return X.rows(); }
   bool has_tau() const { return tau.cols() > 0; }
+  /// Whether the rows are general data (x1..xd, y1..yk) rather than a robot's.
+  bool general() const { return dof == 0; }
+  /// The number of outputs: N, or k on general data.
+  int outputs() const { return general() ? static_cast<int>(tau.cols()) : dof; }
 };
 
 /// Whether `read_dataset_csv` requires, accepts or rejects the tau columns.

@@ -32,6 +32,9 @@ struct KernelParams {
   double delta = 0.5;        ///< mkl's δ
   double trace_scale = 1.0;  ///< mkl's n / tr K_pol
   std::vector<int> ignore_q; ///< 1-based joints whose angle is ignored
+  /// rbf on general data (SPEC §9): the input width d of rows x1..xd, with
+  /// dof = 0 and no ignore_q; 0 = the robot layout (3N columns q, q̇, q̈).
+  int inputs = 0;
 };
 
 /// Any of the four kernels (a value type). Code that touches kernel matrices
@@ -50,15 +53,18 @@ class Kernel {
   /// Implicit from any concrete kernel.
   Kernel(MklKernel k) : kernel_(std::move(k)) {}    // NOLINT(google-explicit-constructor)
   /// Builds and validates the kernel described by `params` (throws
-  /// `InvalidArgument` as the concrete constructors do).
+  /// `InvalidArgument` as the concrete constructors do, and for general
+  /// inputs with any kernel but rbf: pol, rbfs and mkl need the robot layout).
   explicit Kernel(const KernelParams& params);
 
   /// Which of the four kernels this is.
   KernelType type() const { return static_cast<KernelType>(kernel_.index()); }
   /// The flat parameter record (round-trips through `Kernel(const KernelParams&)`).
   KernelParams params() const;
-  /// Robot degrees of freedom N.
+  /// Robot degrees of freedom N (0 for rbf on general inputs).
   int dof() const;
+  /// Columns of the raw inputs the kernel takes: 3N, or d on general inputs.
+  Index input_count() const;
   /// The joints whose angles the kernel uses.
   const JointSelection& joints() const;
   /// A one-line description, e.g. "rbfs(sigma=2)".

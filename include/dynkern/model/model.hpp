@@ -17,9 +17,14 @@ namespace dynkern {
 ///
 /// The prediction of joint j is offset_j + scale_j·f_j(x / divisor), f_j the
 /// output of the part that covers j (model/parts.hpp for the kinds).
+///
+/// A robot model maps rows (q, q̇, q̈) of 3N values to N torques. On general
+/// data (SPEC §9: rbf on any n × d inputs and k outputs), `inputs` = d and
+/// `dof` = k, the number of outputs ("joints" then means outputs).
 class Model {
  public:
-  int dof = 0;
+  int dof = 0;     ///< N joints (general data: k outputs)
+  int inputs = 0;  ///< general data: the input width d; 0 = the robot layout (3N)
   std::string solver = "exact";  ///< how the model was fitted ("exact", ...; a record)
   InputScaling input;
   TargetScaling target;
@@ -34,7 +39,10 @@ class Model {
   /// `InvalidArgument` naming the first problem ("model part 2 …").
   void finalize();
 
-  /// Predicted torques (n × N) for the rows of X (n × 3N raw inputs).
+  /// Columns of one input row: 3N, or d on general data.
+  Index input_count() const { return inputs > 0 ? inputs : 3 * static_cast<Index>(dof); }
+
+  /// Predicted torques (n × N) for the rows of X (n × `input_count()` raw inputs).
   /// Throws `InvalidArgument` for a wrong column count or a non-finite input
   /// value (naming the row). O(n·m·N + n·D·N), parallel over tiles.
   Matrix predict(const MatrixCRef& X, const TileOptions& tiles = {}) const;

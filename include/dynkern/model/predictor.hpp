@@ -72,8 +72,8 @@ class Predictor {
 
   /// N, the robot's degrees of freedom.
   int dof() const noexcept { return dof_; }
-  /// 3N, the number of input values of one sample.
-  Index input_size() const noexcept { return 3 * static_cast<Index>(dof_); }
+  /// 3N, the number of input values of one sample (d on general data).
+  Index input_size() const noexcept { return inputs_; }
 
   /// Predicts the N joint torques of one sample. `x` points to 3N values
   /// (q₁…q_N in rad, q̇₁…q̇_N in rad/s, q̈₁…q̈_N in rad/s², the column order of
@@ -102,6 +102,7 @@ class Predictor {
 
  private:
   int dof_ = 0;
+  Index inputs_ = 0;
   Index centres_ = 0;
   Index features_ = 0;
   Index samples_ = 0;

@@ -4,6 +4,7 @@
 /// the model so prediction applies exactly what training did.
 
 #include "dynkern/core/types.hpp"
+#include "dynkern/io/csv.hpp"
 #include "dynkern/kernels/kernel.hpp"
 
 namespace dynkern {
@@ -42,16 +43,17 @@ struct TargetScaling {
 /// standardisation, each fitted once on the training set and recorded in the
 /// model — as the solvers see it.
 struct TrainingData {
-  int dof = 0;
+  int dof = 0;          ///< N joints (general data: k outputs)
+  int inputs = 0;       ///< general data: the input width d; 0 = the robot layout
   InputScaling input;   ///< empty unless requested
   TargetScaling target; ///< empty unless requested
-  Matrix X;             ///< n × 3N: input.apply(raw inputs)
-  Matrix Y;             ///< n × N: target.standardise(raw torques)
+  Matrix X;             ///< n × 3N (or n × d): input.apply(raw inputs)
+  Matrix Y;             ///< n × N (or n × k): target.standardise(raw torques)
 };
 
-/// Fits the requested scalings on (X, tau) — the input scaling for the
-/// kernel family `kernel` (rbf also scales q) — and applies them. O(n·N).
-TrainingData preprocess(int dof, const MatrixCRef& X, const MatrixCRef& tau, bool scale_inputs, bool standardize_targets,
-                        KernelType kernel);
+/// Fits the requested scalings on the training set — the input scaling for
+/// the kernel family `kernel` (rbf also scales q; on general data, every
+/// column) — and applies them. O(n·N).
+TrainingData preprocess(const Dataset& train, bool scale_inputs, bool standardize_targets, KernelType kernel);
 
 }  // namespace dynkern

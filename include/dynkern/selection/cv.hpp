@@ -64,7 +64,8 @@ struct CvGrid {
   std::vector<std::pair<double, double>> mkl_pairs() const;
   /// The kernel configurations (everything but λ) of the grid for one joint
   /// selection, in a fixed order: mkl's `mkl_pairs` × δ, else σ.
-  std::vector<KernelParams> kernel_configs(KernelType type, int dof, const JointSelection& joints) const;
+  /// `inputs` > 0: rbf on general inputs of that width (dof 0, no joints).
+  std::vector<KernelParams> kernel_configs(KernelType type, int dof, const JointSelection& joints, int inputs = 0) const;
 
   /// Multiples of the median heuristic s that make the rbf/rbfs σ grid (mkl:
   /// the σ_rbfs grid) when that grid is empty, instead of the default
@@ -75,7 +76,8 @@ struct CvGrid {
   /// The default grids for `type` on the (prepared, scaled) training inputs
   /// X: see docs/guide.md "Cross-validation". The rbf/rbfs σ grid is a set
   /// of multiples of the median heuristic s = median ‖φ(x) − φ(x')‖²/2 over
-  /// a fixed, seeded subsample of pairs.
+  /// a fixed, seeded subsample of pairs. A selection with dof 0 means general
+  /// inputs (rbf on all columns of X).
   static CvGrid defaults(KernelType type, const MatrixCRef& X, const JointSelection& joints);
   /// Fills the empty grids of `*this` from `defaults` (the rbf/rbfs σ or mkl
   /// σ_rbfs grid from `median_multiples` when that is given).
@@ -130,6 +132,10 @@ SequenceTest detect_sequential_rows(const MatrixCRef& X);
 /// options come separately, as a `Solver`).
 struct CvOptions {
   KernelType kernel = KernelType::Rbfs;
+  /// General data (SPEC §9): X is n × d of any meaning and the kernel rbf on
+  /// all its columns (no joint selections); false: the robot layout (3N).
+  /// `fit_model_cv` sets it from the data set.
+  bool general_inputs = false;
   /// The joint selections tried, each a list of 1-based joints whose angle
   /// the kernel ignores; every output picks the best over all of them.
   /// Default: one selection, all angles used. `--ignore-q auto` is {{}, {1}}.

@@ -33,11 +33,10 @@ class ExpansionPredictor final : public PredictorPart {
   }
 
   void evaluate(const double* x, double* f) noexcept override {
-    const Index N = kernel_.dof();
     // Features of the sample into its preallocated 1 × d point set (the
-    // input is finite and has 3N columns: prepare_into neither throws nor
-    // allocates).
-    kernel_.prepare_into(Eigen::Map<const Matrix>(x, 1, 3 * N), sample_);
+    // input is finite and has the kernel's columns: prepare_into neither
+    // throws nor allocates).
+    kernel_.prepare_into(Eigen::Map<const Matrix>(x, 1, kernel_.input_count()), sample_);
     const Index mp = centres_.size();
     const Index k = alpha_.cols();
     acc_.setZero();
@@ -68,11 +67,11 @@ class ExpansionPredictor final : public PredictorPart {
 
 }  // namespace
 
-void PartTraits<ExpansionPart>::finalize(ExpansionPart& part, int dof, const std::string& where) {
-  if (part.kernel.dof() != dof) throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.kernel.dof()));
-  check_part_joints(where, part.joints, part.lambda, dof);
-  if (part.centres.cols() != 3 * dof || part.centres.rows() < 1) {
-    throw_invalid(where + " centres", "m >= 1 rows of " + std::to_string(3 * dof) + " columns",
+void PartTraits<ExpansionPart>::finalize(ExpansionPart& part, PartShape shape, const std::string& where) {
+  check_part_kernel(where, part.kernel, shape);
+  check_part_joints(where, part.joints, part.lambda, shape.dof);
+  if (part.centres.cols() != shape.inputs() || part.centres.rows() < 1) {
+    throw_invalid(where + " centres", "m >= 1 rows of " + std::to_string(shape.inputs()) + " columns",
                   std::to_string(part.centres.rows()) + " x " + std::to_string(part.centres.cols()));
   }
   if (part.alpha.rows() != part.centres.rows() || part.alpha.cols() != static_cast<Index>(part.joints.size())) {
@@ -101,10 +100,10 @@ json PartTraits<ExpansionPart>::write(const ExpansionPart& part, ArrayWriter& ar
           {"alpha", arrays.add(part.alpha)}};
 }
 
-ExpansionPart PartTraits<ExpansionPart>::read(const json& p, const std::string& f, int N, const ArrayReader& arrays) {
+ExpansionPart PartTraits<ExpansionPart>::read(const json& p, const std::string& f, PartShape shape, const ArrayReader& arrays) {
   only_keys(p, f, {"kernel", "joints", "lambda", "centres", "alpha"});
-  return ExpansionPart{Kernel(kernel_from_json(member(p, f, "kernel"), N, f + ".kernel")),
-                       get_ints(member(p, f, "joints"), f + ".joints", 0, N - 1),
+  return ExpansionPart{Kernel(kernel_from_json(member(p, f, "kernel"), shape.dof, shape.general_inputs, f + ".kernel")),
+                       get_ints(member(p, f, "joints"), f + ".joints", 0, shape.dof - 1),
                        get_numbers(member(p, f, "lambda"), f + ".lambda"),
                        arrays.read(member(p, f, "centres"), f + ".centres"),
                        arrays.read(member(p, f, "alpha"), f + ".alpha"),

@@ -45,10 +45,10 @@ class FeaturePredictor final : public PredictorPart {
 
 }  // namespace
 
-void PartTraits<FeaturePart>::finalize(FeaturePart& part, int dof, const std::string& where) {
-  if (part.map.kernel.dof != dof) throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.map.kernel.dof));
+void PartTraits<FeaturePart>::finalize(FeaturePart& part, PartShape shape, const std::string& where) {
   part.map.validate();
-  check_part_joints(where, part.joints, part.lambda, dof);
+  check_part_kernel(where, Kernel(part.map.kernel), shape);
+  check_part_joints(where, part.joints, part.lambda, shape.dof);
   if (part.weights.rows() != part.map.dimension() || part.weights.cols() != static_cast<Index>(part.joints.size())) {
     throw_invalid(where + " weights", std::to_string(part.map.dimension()) + " x " + std::to_string(part.joints.size()),
                   std::to_string(part.weights.rows()) + " x " + std::to_string(part.weights.cols()));
@@ -94,10 +94,10 @@ json PartTraits<FeaturePart>::write(const FeaturePart& part, ArrayWriter& arrays
           {"weights", arrays.add(part.weights)}};
 }
 
-FeaturePart PartTraits<FeaturePart>::read(const json& p, const std::string& f, int N, const ArrayReader& arrays) {
+FeaturePart PartTraits<FeaturePart>::read(const json& p, const std::string& f, PartShape shape, const ArrayReader& arrays) {
   only_keys(p, f, {"kernel", "joints", "lambda", "map", "weights"});
   FeaturePart part;
-  part.map.kernel = kernel_from_json(member(p, f, "kernel"), N, f + ".kernel");
+  part.map.kernel = kernel_from_json(member(p, f, "kernel"), shape.dof, shape.general_inputs, f + ".kernel");
   const json& m = member(p, f, "map");
   const std::string fm = f + ".map";
   only_keys(m, fm,
@@ -113,7 +113,7 @@ FeaturePart PartTraits<FeaturePart>::read(const json& p, const std::string& f, i
   part.map.pol_product_scale = get_number(member(m, fm, "pol_product_scale"), fm + ".pol_product_scale");
   part.map.pol_angle_frequencies = arrays.read(member(m, fm, "pol_angle_frequencies"), fm + ".pol_angle_frequencies");
   part.map.pol_angle_scale = get_number(member(m, fm, "pol_angle_scale"), fm + ".pol_angle_scale");
-  part.joints = get_ints(member(p, f, "joints"), f + ".joints", 0, N - 1);
+  part.joints = get_ints(member(p, f, "joints"), f + ".joints", 0, shape.dof - 1);
   part.lambda = get_numbers(member(p, f, "lambda"), f + ".lambda");
   part.weights = arrays.read(member(p, f, "weights"), f + ".weights");
   return part;

@@ -56,8 +56,7 @@ class SparseLowRankPredictor final : public PredictorPart {
   }
 
   void evaluate(const double* x, double* f) noexcept override {
-    const Index N = kernel_.dof();
-    kernel_.prepare_into(Eigen::Map<const Matrix>(x, 1, 3 * N), sample_);
+    kernel_.prepare_into(Eigen::Map<const Matrix>(x, 1, kernel_.input_count()), sample_);
     const Index k = weights_.cols();
     for (Index i0 = 0; i0 < mp_; i0 += kPredictorBlock) {
       const Index len = std::min(kPredictorBlock, mp_ - i0);
@@ -141,9 +140,9 @@ class SparseLowRankPredictor final : public PredictorPart {
 
 }  // namespace
 
-void PartTraits<SparseLowRankPart>::finalize(SparseLowRankPart& part, int dof, const std::string& where) {
-  if (part.kernel.dof() != dof) throw_invalid(where + " kernel dof", std::to_string(dof), std::to_string(part.kernel.dof()));
-  check_part_joints(where, part.joints, part.lambda, dof);
+void PartTraits<SparseLowRankPart>::finalize(SparseLowRankPart& part, PartShape shape, const std::string& where) {
+  check_part_kernel(where, part.kernel, shape);
+  check_part_joints(where, part.joints, part.lambda, shape.dof);
   part.taper.validate();
   if (part.taper.dimension != static_cast<int>(part.kernel.feature_count())) {
     throw_invalid(where + " taper dimension", std::to_string(part.kernel.feature_count()) + " (the kernel's feature width)",
@@ -152,10 +151,10 @@ void PartTraits<SparseLowRankPart>::finalize(SparseLowRankPart& part, int dof, c
   const auto k = static_cast<Index>(part.joints.size());
   const Index m = part.centres.rows();
   const Index n = part.train.rows();
-  const auto shape = [](const Matrix& a) { return std::to_string(a.rows()) + " x " + std::to_string(a.cols()); };
-  if (part.centres.cols() != 3 * dof || m < 1 || part.train.cols() != 3 * dof || n < 1) {
-    throw_invalid(where + " points", "m >= 1 centres and n >= 1 training rows of " + std::to_string(3 * dof) + " columns",
-                  shape(part.centres) + " and " + shape(part.train));
+  const auto size = [](const Matrix& a) { return std::to_string(a.rows()) + " x " + std::to_string(a.cols()); };
+  if (part.centres.cols() != shape.inputs() || m < 1 || part.train.cols() != shape.inputs() || n < 1) {
+    throw_invalid(where + " points", "m >= 1 centres and n >= 1 training rows of " + std::to_string(shape.inputs()) + " columns",
+                  size(part.centres) + " and " + size(part.train));
   }
   if (part.centre_weights.rows() != m || part.centre_weights.cols() != k || part.alpha.rows() != n ||
       part.alpha.cols() != k || part.residual_basis.rows() != m || part.residual_basis.cols() != n) {
@@ -163,8 +162,8 @@ void PartTraits<SparseLowRankPart>::finalize(SparseLowRankPart& part, int dof, c
     throw_invalid(where + " coefficients",
                   "weights " + mk + ", alpha " + std::to_string(n) + " x " + std::to_string(k) + ", residual basis " +
                       std::to_string(m) + " x " + std::to_string(n),
-                  "weights " + shape(part.centre_weights) + ", alpha " + shape(part.alpha) + ", residual basis " +
-                      shape(part.residual_basis));
+                  "weights " + size(part.centre_weights) + ", alpha " + size(part.alpha) + ", residual basis " +
+                      size(part.residual_basis));
   }
   if (!part.centres.allFinite() || !part.train.allFinite() || !part.centre_weights.allFinite() ||
       !part.alpha.allFinite() || !part.residual_basis.allFinite()) {
@@ -203,7 +202,7 @@ json PartTraits<SparseLowRankPart>::write(const SparseLowRankPart& part, ArrayWr
           {"residual_basis", arrays.add(part.residual_basis)}};
 }
 
-SparseLowRankPart PartTraits<SparseLowRankPart>::read(const json& p, const std::string& f, int N,
+SparseLowRankPart PartTraits<SparseLowRankPart>::read(const json& p, const std::string& f, PartShape shape,
                                                       const ArrayReader& arrays) {
   only_keys(p, f, {"kernel", "joints", "lambda", "taper", "centres", "centre_weights", "train", "alpha", "residual_basis"});
   const json& t = member(p, f, "taper");
@@ -215,8 +214,8 @@ SparseLowRankPart PartTraits<SparseLowRankPart>::read(const json& p, const std::
   taper.radius = get_number(member(t, ft, "radius"), ft + ".radius");
   taper.dimension = static_cast<int>(get_int(member(t, ft, "dimension"), ft + ".dimension", 1, 1 << 20));
   taper.smoothness = static_cast<int>(get_int(member(t, ft, "smoothness"), ft + ".smoothness", 0, 2));
-  return SparseLowRankPart{Kernel(kernel_from_json(member(p, f, "kernel"), N, f + ".kernel")),
-                           get_ints(member(p, f, "joints"), f + ".joints", 0, N - 1),
+  return SparseLowRankPart{Kernel(kernel_from_json(member(p, f, "kernel"), shape.dof, shape.general_inputs, f + ".kernel")),
+                           get_ints(member(p, f, "joints"), f + ".joints", 0, shape.dof - 1),
                            get_numbers(member(p, f, "lambda"), f + ".lambda"),
                            taper,
                            arrays.read(member(p, f, "centres"), f + ".centres"),
