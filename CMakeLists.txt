@@ -51,31 +51,10 @@ if(DYNKERN_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "DYNKERN_FUZZ needs Clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
 endif()
 
-# ---- the library ----
-add_library(dynkern)
-add_library(dynkern::dynkern ALIAS dynkern)
-target_compile_features(dynkern PUBLIC cxx_std_20)
+# ---- the library: layered targets dynkern::core, ::robot, ::experiment and
+# the aggregate dynkern::dynkern (src/CMakeLists.txt; docs/design.md, "Targets") ----
 # <dynkern/version.hpp> is generated from the project version.
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/dynkern/version.hpp @ONLY)
-target_include_directories(dynkern
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-         $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
-         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# The library may be compiled with wider vectors than its users: one Eigen
-# allocation alignment on both sides keeps heap blocks interchangeable
-# (docs/design.md, "Eigen alignment").
-target_compile_definitions(dynkern PUBLIC EIGEN_MAX_ALIGN_BYTES=64)
-target_link_libraries(dynkern
-  PUBLIC Eigen3::Eigen
-  PRIVATE OpenMP::OpenMP_CXX BLAS::BLAS LAPACK::LAPACK CHOLMOD::CHOLMOD
-          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:nanoflann::nanoflann>
-          $<BUILD_INTERFACE:dynkern_warnings> $<BUILD_INTERFACE:dynkern_arch>
-          $<BUILD_INTERFACE:dynkern_sanitize>)
-set_target_properties(dynkern PROPERTIES POSITION_INDEPENDENT_CODE ON)
-if(DYNKERN_FUZZ)
-  target_compile_options(dynkern PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzers
-endif()
 add_subdirectory(src)
 
 if(DYNKERN_BUILD_CLI)
@@ -103,10 +82,7 @@ if(DYNKERN_BUILD_BENCH)
 endif()
 
 # ---- install and export: find_package(dynkern) from an install prefix ----
-install(TARGETS dynkern EXPORT dynkernTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# (the targets are installed where they are made: cmake/DynkernLayer.cmake, src/CMakeLists.txt)
 install(DIRECTORY include/dynkern DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/dynkern/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dynkern)
 install(EXPORT dynkernTargets NAMESPACE dynkern:: FILE dynkernTargets.cmake

@@ -1,1 +1,2 @@
-target_sources(dynkern PRIVATE experiment.cpp)
+target_sources(dynkern_experiment PRIVATE experiment.cpp)
+target_link_libraries(dynkern_experiment PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

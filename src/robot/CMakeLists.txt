@@ -1,5 +1,5 @@
 set(_robot_sources dataset.cpp random_robot.cpp range.cpp rnea.cpp robot.cpp robot_json.cpp sampling.cpp)
-target_sources(dynkern PRIVATE ${_robot_sources})
+target_sources(dynkern_robot PRIVATE ${_robot_sources})
+target_link_libraries(dynkern_robot PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # Simulated data must not depend on FMA availability (docs/design.md, Determinism).
-list(TRANSFORM _robot_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
-set_source_files_properties(${_robot_sources} TARGET_DIRECTORY dynkern PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+target_compile_options(dynkern_robot PRIVATE -ffp-contract=off)

@@ -1,3 +1,3 @@
-target_sources(dynkern PRIVATE cv.cpp folds.cpp invariance.cpp)
+target_sources(dynkern_core PRIVATE cv.cpp folds.cpp invariance.cpp)
 # Sparse + low-rank cross-validation (docs/sparse-lowrank.md).
-target_sources(dynkern PRIVATE sparse_lowrank_cv.cpp)
+target_sources(dynkern_core PRIVATE sparse_lowrank_cv.cpp)

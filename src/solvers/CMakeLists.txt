@@ -1,7 +1,7 @@
-target_sources(dynkern PRIVATE cholesky.cpp cholesky_tiled.cpp exact.cpp lambda_path.cpp products.cpp)
+target_sources(dynkern_core PRIVATE cholesky.cpp cholesky_tiled.cpp exact.cpp lambda_path.cpp products.cpp)
 # Low-rank solvers (Nyström, random features, centre selection).
-target_sources(dynkern PRIVATE lowrank_detail.cpp centres.cpp nystrom.cpp)
-target_sources(dynkern PRIVATE random_features.cpp feature_row.cpp)
+target_sources(dynkern_core PRIVATE lowrank_detail.cpp centres.cpp nystrom.cpp)
+target_sources(dynkern_core PRIVATE random_features.cpp feature_row.cpp)
 # The random features' cos/sin use xsimd, found in src/kernels/CMakeLists.txt.
 # Sparse + low-rank solver (CHOLMOD, nanoflann; docs/sparse-lowrank.md).
-target_sources(dynkern PRIVATE neighbours.cpp sparse_cholesky.cpp sparse_lowrank.cpp)
+target_sources(dynkern_core PRIVATE neighbours.cpp sparse_cholesky.cpp sparse_lowrank.cpp)

@@ -1,1 +1,1 @@
-target_sources(dynkern PRIVATE gram.cpp)
+target_sources(dynkern_core PRIVATE gram.cpp)

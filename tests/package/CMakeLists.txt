@@ -17,3 +17,9 @@ set_tests_properties(Package.InstallAndConsume PROPERTIES TIMEOUT 300 ENVIRONMEN
 add_test(NAME Package.UmbrellaHeaderIsComplete
   COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_umbrella.cmake)
+
+# Public headers include only their own and lower layers (docs/design.md, "Targets").
+get_property(_layer_areas GLOBAL PROPERTY DYNKERN_LAYER_AREAS)
+add_test(NAME Package.LayersIncludeOnlyLowerLayers
+  COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include "-DLAYERS=${_layer_areas}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)

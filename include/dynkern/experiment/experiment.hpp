@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "dynkern/core/types.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/selection/cv.hpp"
 

@@ -6,7 +6,6 @@
 /// a λ whose iterations would cost more than a new factorization is
 /// factorized instead (and becomes the preconditioner for the following ones).
 
-#include <functional>
 #include <vector>
 
 #include "dynkern/core/error.hpp"

@@ -18,7 +18,6 @@
 /// engine and dynkern's own products, triangular solves and Cholesky on
 /// fixed partitions).
 
-#include <cstdint>
 #include <string>
 #include <vector>
 

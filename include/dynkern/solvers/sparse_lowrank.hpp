@@ -28,7 +28,6 @@
 /// OpenBLAS at one thread; its multi-column solves are split into fixed
 /// blocks of columns solved in parallel).
 
-#include <cstdint>
 #include <string>
 #include <vector>
 
