@@ -7,7 +7,7 @@ target_include_directories(dynkern_cli PRIVATE ${PROJECT_SOURCE_DIR}/cli ${CMAKE
 
 # Plotting scripts run by the commands are embedded in the binary, so the tool
 # works from any directory and after installation.
-foreach(script plot_experiment)
+foreach(script plot_experiment plot_rank_study)
   set(_out ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_${script}.hpp)
   add_custom_command(OUTPUT ${_out}
     COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/scripts/${script}.py -DOUTPUT=${_out} -DNAME=${script}

@@ -9,7 +9,7 @@
 #include "dynkern/experiment/experiment.hpp"
 #include "embedded_plot_experiment.hpp"
 #include "progress.hpp"
-#include "python.hpp"
+#include "process.hpp"
 
 namespace dynkern::cli {
 
@@ -25,6 +25,7 @@ struct ExperimentArgs {
   bool has_seed = false;
   std::string out;
   bool no_plots = false;
+  std::string python = default_python();
 };
 
 // "1-7" or "1,3,5".
@@ -79,11 +80,12 @@ void run_experiment_command(const ExperimentArgs& a) {
     progress.update(done, total, what);
   });
   progress.finish();
-  if (!a.no_plots) run_python(embedded::plot_experiment, {a.out}, "plotting");
+  const bool plotted = !a.no_plots && run_plot("experiment", embedded::plot_experiment, {a.out},
+                                               a.out + "/fig1_ideal.png, fig2_friction_noise.png", a.python);
   std::printf("experiment: %zu result rows in %.1f s\n", rows.size(), clock.seconds());
   std::printf("tables: %s/summary.md (per-robot rows: %s/results.csv, aggregates: %s/summary.csv)\n", a.out.c_str(),
               a.out.c_str(), a.out.c_str());
-  if (!a.no_plots) std::printf("plots:  %s/fig1_ideal.png, %s/fig2_friction_noise.png\n", a.out.c_str(), a.out.c_str());
+  if (plotted) std::printf("plots:  %s/fig1_ideal.png, %s/fig2_friction_noise.png\n", a.out.c_str(), a.out.c_str());
 }
 
 }  // namespace
@@ -104,6 +106,7 @@ void add_experiment_command(CLI::App& app) {
   auto* seed = cmd->add_option("--seed", args->seed, "seed of robots, states, noise and folds (default 1)");
   cmd->add_option("--out", args->out, "output directory (resumed when it holds an interrupted run)")->required();
   cmd->add_flag("--no-plots", args->no_plots, "skip the PNG plots (no Python needed)");
+  cmd->add_option("--python", args->python, "python interpreter with matplotlib for the plots")->capture_default_str();
   cmd->callback([args, seed] {
     args->has_seed = seed->count() > 0;
     run_experiment_command(*args);

@@ -1,15 +1,8 @@
 // dynkern rank-study: accuracy, kernel approximation error, time and memory of
 // the low-rank solvers against their rank, one child process per configuration.
-#include <fcntl.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -25,6 +18,8 @@
 #include "dynkern/io/csv.hpp"
 #include "dynkern/model/fit.hpp"
 #include "dynkern/solvers/centres.hpp"
+#include "embedded_plot_rank_study.hpp"
+#include "process.hpp"
 
 namespace dynkern::cli {
 
@@ -55,7 +50,8 @@ struct StudyArgs {
   int repeats = 1;
   long exact_max = 20000;
   std::string out;
-  std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::string python = default_python();
+  bool no_plots = false;
   // worker only
   std::string solver;
   std::string centre;
@@ -164,112 +160,43 @@ struct Row {
   long peak_rss_kib = 0;
 };
 
-// Runs the worker for one configuration in a child process and reads its
-// peak resident set size from wait4's rusage.
-Row run_child(const std::vector<std::string>& common, const std::string& solver,
-              const std::string& centre, long rank, int repeat, const std::string& radius = "") {
-  std::vector<std::string> args = {"dynkern", "rank-study-run"};
+// One configuration, run by the worker in its own process (process.hpp), so
+// that the peak resident set is that configuration's alone.
+Row run_configuration(const std::vector<std::string>& common, const std::string& solver, const std::string& centre,
+                      long rank, int repeat, const std::string& radius = "") {
+  std::vector<std::string> args = {"rank-study-run"};
   args.insert(args.end(), common.begin(), common.end());
   if (!radius.empty()) args.insert(args.end(), {"--taper-radius", radius});
-  for (const std::string& s : {std::string("--solver"), solver, std::string("--centre"), centre, std::string("--rank"),
-                               std::to_string(rank), std::string("--repeat"), std::to_string(repeat)}) {
-    args.push_back(s);
-  }
-  std::vector<char*> argv;
-  for (std::string& s : args) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  int out_pipe[2];
-  if (::pipe(out_pipe) != 0) throw IoError(std::string("pipe: ") + std::strerror(errno));
+  args.insert(args.end(), {"--solver", solver, "--centre", centre, "--rank", std::to_string(rank), "--repeat",
+                           std::to_string(repeat)});
+  WorkerResult w = run_self(args, "configuration " + solver + "/" + centre + " rank " + std::to_string(rank));
+  Row row{solver, centre, rank, radius, repeat, std::move(w.output), w.peak_rss_kib};
+  std::printf("%-8s %-9s rank %6ld%s repeat %d: %s, peak %ld KiB\n", row.solver.c_str(), row.centres.c_str(), row.rank,
+              row.radius.empty() ? "" : (" r " + row.radius).c_str(), row.repeat, row.values.c_str(), row.peak_rss_kib);
   std::fflush(stdout);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw IoError(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    ::dup2(out_pipe[1], STDOUT_FILENO);
-    ::close(out_pipe[0]);
-    ::close(out_pipe[1]);
-    ::execv("/proc/self/exe", argv.data());
-    std::perror("dynkern rank-study: exec");
-    ::_exit(127);
-  }
-  ::close(out_pipe[1]);
-  std::string text;
-  char buffer[4096];
-  for (;;) {
-    const ssize_t got = ::read(out_pipe[0], buffer, sizeof buffer);
-    if (got <= 0) break;
-    text.append(buffer, static_cast<std::size_t>(got));
-  }
-  ::close(out_pipe[0]);
-  int status = 0;
-  struct rusage usage {};
-  ::wait4(pid, &status, 0, &usage);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    throw std::runtime_error("configuration " + solver + "/" + centre + " rank " + std::to_string(rank) +
-                             " failed (see the message above)");
-  }
-  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
-  Row row{solver, centre, rank, radius, repeat, text, usage.ru_maxrss};
   return row;
 }
 
-// Plots rank_study.csv with matplotlib (log–log, one line per solver/centres).
-const char* kPlotScript = R"PY(
-import csv, sys
-from collections import defaultdict
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-rows = list(csv.DictReader(open(sys.argv[1])))
-groups = defaultdict(lambda: defaultdict(list))
-exact = None
-for r in rows:
-    if r["solver"] == "exact":
-        exact = float(r["test_rms"])
-        continue
-    key = r["solver"] if r["centres"] == "none" else r["solver"] + " / " + r["centres"]
-    if r.get("taper_radius"):
-        key += " r=" + r["taper_radius"]
-    groups[key][int(r["rank"])].append((float(r["test_rms"]), float(r["kernel_rel_error"])))
-fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-for key in sorted(groups):
-    ranks = sorted(groups[key])
-    for ax, k in zip(axes, (0, 1)):
-        mean = [sum(v[k] for v in groups[key][m]) / len(groups[key][m]) for m in ranks]
-        lo = [min(v[k] for v in groups[key][m]) for m in ranks]
-        hi = [max(v[k] for v in groups[key][m]) for m in ranks]
-        line, = ax.plot(ranks, mean, marker="o", label=key)
-        ax.fill_between(ranks, lo, hi, color=line.get_color(), alpha=0.15)
-if exact is not None:
-    axes[0].axhline(exact, color="k", linestyle="--", label="exact KRR")
-for ax, title in zip(axes, ("test RMS error", "kernel error ||K - K~||_F / ||K||_F")):
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("rank (centres m / features D)")
-    ax.set_title(title)
-    ax.grid(True, which="both", alpha=0.3)
-axes[0].legend()
-fig.tight_layout()
-fig.savefig(sys.argv[2], dpi=110)
-)PY";
-
-bool plot(const std::string& python, const std::string& csv, const std::string& png) {
-  const std::string tmp = png + ".tmp.png";
-  const std::string command = "'" + python + "' - '" + csv + "' '" + tmp + "'";
-  FILE* p = ::popen(command.c_str(), "w");
-  if (p == nullptr) return false;
-  std::fputs(kPlotScript, p);
-  const int status = ::pclose(p);
-  if (status != 0) {
-    std::remove(tmp.c_str());
-    return false;
+// "a,b,c" into its names, each checked by `check`.
+template <class Check>
+std::vector<std::string> split_names(const std::string& text, Check&& check) {
+  std::vector<std::string> names;
+  for (std::stringstream ss(text); ss.good();) {
+    std::string s;
+    std::getline(ss, s, ',');
+    check(s);
+    names.push_back(s);
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, png, ec);
-  return !ec;
+  return names;
 }
 
-void run_study(const StudyArgs& a) {
-  // Check every parameter before any work.
+// The study's axes, checked before any work.
+struct StudyPlan {
+  std::vector<int> ranks;
+  std::vector<std::string> solvers, centres, radii;
+};
+
+StudyPlan check_study(const StudyArgs& a) {
   parse_kernel_type(a.kernel);
   require_positive("--sigma", a.sigma);
   require_positive("--sigma-rbfs", a.sigma_rbfs);
@@ -278,43 +205,32 @@ void run_study(const StudyArgs& a) {
   parse_pol_features(a.pol_features);
   if (a.repeats < 1) throw_invalid("--repeats", ">= 1", std::to_string(a.repeats));
   if (a.error_sample < 1) throw_invalid("--error-sample", ">= 1", std::to_string(a.error_sample));
-  const std::vector<int> ranks = parse_int_list("--ranks", a.ranks);
-  for (int r : ranks) {
+  StudyPlan plan;
+  plan.ranks = parse_int_list("--ranks", a.ranks);
+  for (int r : plan.ranks) {
     if (r < 1) throw_invalid("--ranks", "ranks >= 1", std::to_string(r));
   }
-  std::vector<std::string> solvers, centres;
-  for (std::stringstream ss(a.solvers); ss.good();) {
-    std::string s;
-    std::getline(ss, s, ',');
+  plan.solvers = split_names(a.solvers, [&](const std::string& s) {
     if (s != "nystrom" && s != "rff" && s != "sparse-lowrank") {
       throw_invalid("--solvers", "a list of nystrom, rff, sparse-lowrank", "'" + a.solvers + "'");
     }
-    solvers.push_back(s);
-  }
-  for (std::stringstream ss(a.centres); ss.good();) {
-    std::string s;
-    std::getline(ss, s, ',');
-    parse_centre_selection(s);
-    centres.push_back(s);
-  }
-  std::vector<std::string> radii;
-  if (std::find(solvers.begin(), solvers.end(), "sparse-lowrank") != solvers.end()) {
+  });
+  plan.centres = split_names(a.centres, [](const std::string& s) { parse_centre_selection(s); });
+  if (std::find(plan.solvers.begin(), plan.solvers.end(), "sparse-lowrank") != plan.solvers.end()) {
     if (a.taper_radius.empty()) throw InvalidArgument("--solvers sparse-lowrank needs --taper-radius r (or a list a,b,...)");
     for (double r : parse_number_list("--taper-radius", a.taper_radius)) {
       require_positive("--taper-radius", r);
-      radii.push_back(format_value(r));
+      plan.radii.push_back(format_value(r));
     }
   }
   if (a.taper_smoothness < 0 || a.taper_smoothness > 2) {
     throw_invalid("--taper-smoothness", "0, 1 or 2", std::to_string(a.taper_smoothness));
   }
-  std::filesystem::create_directories(a.out);
-  const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
-  for (int r : ranks) {
-    if (r > train.size()) {
-      throw_invalid("--ranks", "ranks <= n = " + std::to_string(train.size()), std::to_string(r));
-    }
-  }
+  return plan;
+}
+
+// The options every worker gets (the kernel, data and seeds of the study).
+std::vector<std::string> worker_options(const StudyArgs& a) {
   std::vector<std::string> common = {"--data", a.data, "--test", a.test, "--kernel", a.kernel,
                                      "--sigma", format_value(a.sigma), "--sigma-rbfs", format_value(a.sigma_rbfs),
                                      "--delta", format_value(a.delta), "--lambda", a.lambda,
@@ -325,51 +241,53 @@ void run_study(const StudyArgs& a) {
   if (!a.ignore_q.empty()) common.insert(common.end(), {"--ignore-q", a.ignore_q});
   if (a.scale_inputs) common.push_back("--scale-inputs");
   if (a.standardize_targets) common.push_back("--standardize-targets");
+  return common;
+}
 
-  std::vector<Row> rows;
-  auto report = [](const Row& r) {
-    std::printf("%-8s %-9s rank %6ld%s repeat %d: %s, peak %ld KiB\n", r.solver.c_str(), r.centres.c_str(), r.rank,
-                r.radius.empty() ? "" : (" r " + r.radius).c_str(), r.repeat, r.values.c_str(), r.peak_rss_kib);
-    std::fflush(stdout);
-  };
-  if (train.size() <= a.exact_max) {
-    rows.push_back(run_child(common, "exact", "none", static_cast<long>(train.size()), 0));
-    report(rows.back());
+void write_study_csv(const std::vector<Row>& rows, const std::string& path) {
+  AtomicOutputFile file(path);
+  file.stream() << "solver,centres,rank,repeat,test_rms,kernel_rel_error,fit_seconds,predict_us_per_sample,peak_rss_kib,"
+                   "taper_radius\n";
+  for (const Row& r : rows) {
+    file.stream() << r.solver << ',' << r.centres << ',' << r.rank << ',' << r.repeat << ',' << r.values << ','
+                  << r.peak_rss_kib << ',' << r.radius << '\n';
   }
-  for (const std::string& solver : solvers) {
-    const std::vector<std::string> cs = solver == "rff" ? std::vector<std::string>{"none"} : centres;
-    const std::vector<std::string> rs = solver == "sparse-lowrank" ? radii : std::vector<std::string>{""};
+  file.commit();
+}
+
+void run_study(const StudyArgs& a) {
+  const StudyPlan plan = check_study(a);
+  std::filesystem::create_directories(a.out);
+  const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
+  for (int r : plan.ranks) {
+    if (r > train.size()) {
+      throw_invalid("--ranks", "ranks <= n = " + std::to_string(train.size()), std::to_string(r));
+    }
+  }
+  const std::vector<std::string> common = worker_options(a);
+  std::vector<Row> rows;
+  if (train.size() <= a.exact_max) rows.push_back(run_configuration(common, "exact", "none", static_cast<long>(train.size()), 0));
+  for (const std::string& solver : plan.solvers) {
+    const std::vector<std::string> cs = solver == "rff" ? std::vector<std::string>{"none"} : plan.centres;
+    const std::vector<std::string> rs = solver == "sparse-lowrank" ? plan.radii : std::vector<std::string>{""};
     for (const std::string& c : cs) {
       for (const std::string& radius : rs) {
-        for (int rank : ranks) {
+        for (int rank : plan.ranks) {
           for (int rep = 0; rep < a.repeats; ++rep) {
             long rk = rank;
             if (solver == "rff" && rk % 2 != 0) ++rk;  // cos/sin pairs
-            rows.push_back(run_child(common, solver, c, rk, rep, radius));
-            report(rows.back());
+            rows.push_back(run_configuration(common, solver, c, rk, rep, radius));
           }
         }
       }
     }
   }
   const std::string csv = (std::filesystem::path(a.out) / "rank_study.csv").string();
-  {
-    AtomicOutputFile file(csv);
-    file.stream() << "solver,centres,rank,repeat,test_rms,kernel_rel_error,fit_seconds,predict_us_per_sample,peak_rss_kib,"
-                     "taper_radius\n";
-    for (const Row& r : rows) {
-      file.stream() << r.solver << ',' << r.centres << ',' << r.rank << ',' << r.repeat << ',' << r.values << ','
-                    << r.peak_rss_kib << ',' << r.radius << '\n';
-    }
-    file.commit();
-  }
-  const std::string png = (std::filesystem::path(a.out) / "rank_study.png").string();
+  write_study_csv(rows, csv);
   std::printf("rank study written to %s\n", csv.c_str());
-  if (plot(a.python, csv, png)) {
+  const std::string png = (std::filesystem::path(a.out) / "rank_study.png").string();
+  if (!a.no_plots && run_plot("rank-study", embedded::plot_rank_study, {csv, png}, png, a.python)) {
     std::printf("plot written to %s\n", png.c_str());
-  } else {
-    std::fprintf(stderr, "dynkern rank-study: warning: %s not written (needs %s with matplotlib; --python)\n",
-                 png.c_str(), a.python.c_str());
   }
 }
 
@@ -390,6 +308,7 @@ void add_rank_study_command(CLI::App& app) {
   cmd->add_option("--exact-max", args->exact_max, "add the exact solver as a reference row when n <= this")
       ->capture_default_str();
   cmd->add_option("--python", args->python, "python interpreter with matplotlib for the plot")->capture_default_str();
+  cmd->add_flag("--no-plots", args->no_plots, "skip the PNG plot (no Python needed)");
   cmd->add_option("--out", args->out, "output directory (rank_study.csv, rank_study.png)")->required();
   cmd->callback([args] { run_study(*args); });
 

@@ -5,4 +5,7 @@ if(TARGET dynkern_cli)
   target_compile_definitions(test_cli PRIVATE DYNKERN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   dynkern_test(test_cli_simulate test_simulate.cpp)
   add_dependencies(test_cli_simulate dynkern_cli)
+  # The CLI's child-process helper, compiled into the test (white box).
+  dynkern_test(test_cli_process test_process.cpp ${PROJECT_SOURCE_DIR}/cli/process.cpp)
+  target_include_directories(test_cli_process PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 endif()

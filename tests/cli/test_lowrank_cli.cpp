@@ -96,6 +96,8 @@ TEST(LowrankCli, RankStudyWritesOneRowPerConfiguration) {
     rows.push_back(f);
   }
   ASSERT_EQ(rows.size(), 1u + (2 + 1) * 3 * 2);  // exact + (2 centre rules + rff) × 3 ranks × 2 repeats
+  EXPECT_TRUE(std::filesystem::exists(dir.file("study/rank_study.png")));
+  EXPECT_NE(r.out.find("plot written to"), std::string::npos);
   EXPECT_EQ(rows[0][0], "exact");
   EXPECT_EQ(rows[0][2], "600");
   EXPECT_EQ(std::stod(rows[0][5]), 0.0);
@@ -112,6 +114,28 @@ TEST(LowrankCli, RankStudyWritesOneRowPerConfiguration) {
                                      "--ranks 10,700 --out s2");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find("--ranks"), std::string::npos) << bad.err;
+}
+
+TEST(LowrankCli, RankStudyWithoutAPlotterWarnsAndKeepsItsTable) {
+  // docs/guide.md "Plots and child processes": a plot that cannot be made is
+  // a one-line warning, the data file is written, the exit code is 0.
+  TempDir dir;
+  write_dataset_csv(dir.file("train.csv"), wave_dataset(120, 2, 0.0));
+  write_dataset_csv(dir.file("test.csv"), wave_dataset(30, 2, 1.0));
+  const std::string study = "rank-study --data train.csv --test test.csv --kernel rbfs --sigma 2 --lambda 1e-3 "
+                            "--ranks 10 --solvers nystrom --exact-max 0 ";
+  const CliResult r = run_cli(dir, study + "--python /nonexistent/python3 --out a");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("a/rank_study.csv")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("a/rank_study.png")));
+  EXPECT_NE(r.err.find("dynkern rank-study: warning: a/rank_study.png not written: cannot run '/nonexistent/python3'"),
+            std::string::npos)
+      << r.err;
+  const CliResult quiet = run_cli(dir, study + "--no-plots --out b");
+  ASSERT_EQ(quiet.code, 0) << quiet.err;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("b/rank_study.csv")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("b/rank_study.png")));
+  EXPECT_EQ(quiet.err.find("warning"), std::string::npos) << quiet.err;
 }
 
 }  // namespace

@@ -231,6 +231,20 @@ TEST(Experiment, CommandWritesTablesAndPlots) {
       << cell << "\n" << row;
   EXPECT_TRUE(std::filesystem::exists(dir.file("docs/img/run_fig1_ideal.png")));
 
+  // Without a plotter: the tables are written, one warning line, exit code 0
+  // (docs/guide.md, "Plots and child processes").
+  const auto unplotted = testing::run_cli(
+      dir, "experiment --dof 1 --robots 1 --train 30 --test 10 --kernels pol --variants paper --conditions ideal "
+           "--python /nonexistent/python3 --out run3");
+  ASSERT_EQ(unplotted.code, 0) << unplotted.err;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("run3/summary.md")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("run3/fig1_ideal.png")));
+  EXPECT_NE(unplotted.err.find("dynkern experiment: warning: run3/fig1_ideal.png, fig2_friction_noise.png not written: "
+                               "cannot run '/nonexistent/python3'"),
+            std::string::npos)
+      << unplotted.err;
+  EXPECT_EQ(unplotted.out.find("plots:"), std::string::npos);
+
   const auto bad = testing::run_cli(dir, "experiment --preset huge --out run2");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find("preset: expected quick or paper, got 'huge'"), std::string::npos) << bad.err;
