@@ -130,120 +130,179 @@ Dataset read_dataset_csv(const std::string& path, TauColumns tau_mode) {
   return parse_dataset_csv(file.view(), path, tau_mode);
 }
 
-Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauColumns tau_mode) {
-  const std::string path(source);
-  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte-order mark
-  if (is_blank(text)) throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN])");
+namespace {
 
-  // Line starts (file offsets); the header is line 1.
-  std::vector<std::size_t> starts;
-  starts.reserve(text.size() / 64 + 2);
-  starts.push_back(0);
-  for (std::size_t pos = 0;;) {
-    const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
-    if (nl == nullptr) break;
-    pos = static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) + 1;
-    if (pos < text.size()) starts.push_back(pos);
+// The lines of a text, by their start offsets; line 0 is the header.
+// Trailing blank lines are not counted.
+class Lines {
+ public:
+  explicit Lines(std::string_view text) : text_(text) {
+    starts_.reserve(text.size() / 64 + 2);
+    starts_.push_back(0);
+    for (std::size_t pos = 0;;) {
+      const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
+      if (nl == nullptr) break;
+      pos = static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) + 1;
+      if (pos < text.size()) starts_.push_back(pos);
+    }
+    count_ = starts_.size();
+    while (count_ > 1 && is_blank((*this)[count_ - 1])) --count_;
   }
-  auto line_at = [&](std::size_t i) {
-    const std::size_t begin = starts[i];
-    std::size_t end = i + 1 < starts.size() ? starts[i + 1] - 1 : text.size();
-    if (end > begin && text[end - 1] == '\n') --end;  // the last line's newline
-    return text.substr(begin, end - begin);
-  };
-  std::size_t line_count = starts.size();
-  while (line_count > 1 && is_blank(line_at(line_count - 1))) --line_count;  // trailing blank lines
+  std::size_t count() const { return count_; }
+  std::string_view operator[](std::size_t i) const {
+    const std::size_t begin = starts_[i];
+    std::size_t end = i + 1 < starts_.size() ? starts_[i + 1] - 1 : text_.size();
+    if (end > begin && text_[end - 1] == '\n') --end;  // the last line's newline
+    return text_.substr(begin, end - begin);
+  }
 
-  // Header.
-  const std::string_view header_line = line_at(0);
+ private:
+  std::string_view text_;
+  std::vector<std::size_t> starts_;
+  std::size_t count_ = 0;
+};
+
+// The header row: its columns in file order, N, and whether it has torques.
+struct Header {
   std::vector<std::pair<Kind, int>> columns;
   std::vector<std::string> names;
+  int dof = 0;
+  bool any_tau = false;
+};
+
+// Every q, qd and qdd column must be present, so a q index beyond a third of
+// the columns means some are missing: names the first missing one without
+// sizing anything by N (the index may be huge).
+void check_q_index_plausible(const Header& h, const std::string& path) {
+  if (static_cast<std::size_t>(h.dof) <= h.columns.size() / 3) return;
+  for (const Kind k : {Kind::Q, Kind::Qd, Kind::Qdd}) {
+    std::vector<int> present;
+    for (const auto& [kind, index] : h.columns) {
+      if (kind == k) present.push_back(index);
+    }
+    std::sort(present.begin(), present.end());
+    int expected = 1;
+    for (const int index : present) {
+      if (index == expected) ++expected;
+      if (index > expected) break;
+    }
+    if (expected <= h.dof) {
+      throw DataError(path + ":1: missing column '" + kind_prefix(k) + std::to_string(expected) +
+                      "' (N = " + std::to_string(h.dof) + " from the q columns)");
+    }
+  }
+}
+
+// Each of q1..qN, qd1..qdN, qdd1..qddN (and tau1..tauN if any) exactly once,
+// no index beyond N; sets `any_tau`.
+void check_columns_complete(Header& h, const std::string& path) {
+  // slot[kind][index-1] = column number
+  std::vector<std::vector<int>> slot(4, std::vector<int>(static_cast<std::size_t>(h.dof), -1));
+  for (std::size_t c = 0; c < h.columns.size(); ++c) {
+    const auto [kind, index] = h.columns[c];
+    if (index > h.dof) {
+      throw DataError(path + ":1: column '" + h.names[c] + "' has no matching 'q" + std::to_string(index) +
+                      "' (the header has q1..q" + std::to_string(h.dof) + ")");
+    }
+    int& s = slot[static_cast<int>(kind)][static_cast<std::size_t>(index - 1)];
+    if (s >= 0) throw DataError(path + ":1: duplicate column '" + h.names[c] + "'");
+    s = static_cast<int>(c);
+  }
+  for (int i = 0; i < h.dof; ++i) h.any_tau = h.any_tau || slot[3][static_cast<std::size_t>(i)] >= 0;
+  for (int k = 0; k < 4; ++k) {
+    if (k == 3 && !h.any_tau) continue;
+    for (int i = 0; i < h.dof; ++i) {
+      if (slot[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] < 0) {
+        throw DataError(path + ":1: missing column '" + kind_prefix(static_cast<Kind>(k)) + std::to_string(i + 1) +
+                        "' (N = " + std::to_string(h.dof) + " from the q columns)");
+      }
+    }
+  }
+}
+
+Header parse_header(std::string_view line, const std::string& path) {
+  Header h;
   for (std::size_t pos = 0;;) {
-    const std::size_t comma = header_line.find(',', pos);
-    std::string_view field =
-        trim(header_line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos));
+    const std::size_t comma = line.find(',', pos);
+    std::string_view field = trim(line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos));
     if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
     const auto parsed = parse_column_name(field);
     if (!parsed) {
       throw DataError(path + ":1: unknown column '" + std::string(field) +
                       "' (expected q1..qN, qd1..qdN, qdd1..qddN and optionally tau1..tauN)");
     }
-    columns.push_back(*parsed);
-    names.emplace_back(field);
+    h.columns.push_back(*parsed);
+    h.names.emplace_back(field);
     if (comma == std::string_view::npos) break;
     pos = comma + 1;
   }
-  int dof = 0;
-  for (const auto& [kind, index] : columns) {
-    if (kind == Kind::Q) dof = std::max(dof, index);
+  for (const auto& [kind, index] : h.columns) {
+    if (kind == Kind::Q) h.dof = std::max(h.dof, index);
   }
-  if (dof == 0) throw DataError(path + ":1: no joint-position columns q1..qN in the header");
-  // Every q, qd and qdd column must be present, so a q index beyond a third
-  // of the columns means some are missing: name the first missing one
-  // without sizing anything by N (the index may be huge).
-  if (static_cast<std::size_t>(dof) > columns.size() / 3) {
-    for (const Kind k : {Kind::Q, Kind::Qd, Kind::Qdd}) {
-      std::vector<int> present;
-      for (const auto& [kind, index] : columns) {
-        if (kind == k) present.push_back(index);
-      }
-      std::sort(present.begin(), present.end());
-      int expected = 1;
-      for (const int index : present) {
-        if (index == expected) ++expected;
-        if (index > expected) break;
-      }
-      if (expected <= dof) {
-        throw DataError(path + ":1: missing column '" + kind_prefix(k) + std::to_string(expected) +
-                        "' (N = " + std::to_string(dof) + " from the q columns)");
-      }
-    }
-  }
-  // slot[kind][index-1] = column number
-  std::vector<std::vector<int>> slot(4, std::vector<int>(static_cast<std::size_t>(dof), -1));
-  for (std::size_t c = 0; c < columns.size(); ++c) {
-    const auto [kind, index] = columns[c];
-    if (index > dof) {
-      throw DataError(path + ":1: column '" + names[c] + "' has no matching 'q" + std::to_string(index) +
-                      "' (the header has q1..q" + std::to_string(dof) + ")");
-    }
-    int& s = slot[static_cast<int>(kind)][static_cast<std::size_t>(index - 1)];
-    if (s >= 0) throw DataError(path + ":1: duplicate column '" + names[c] + "'");
-    s = static_cast<int>(c);
-  }
-  bool any_tau = false;
-  for (int i = 0; i < dof; ++i) any_tau = any_tau || slot[3][static_cast<std::size_t>(i)] >= 0;
-  for (int k = 0; k < 4; ++k) {
-    if (k == 3 && !any_tau) continue;
-    for (int i = 0; i < dof; ++i) {
-      if (slot[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] < 0) {
-        throw DataError(path + ":1: missing column '" + kind_prefix(static_cast<Kind>(k)) + std::to_string(i + 1) +
-                        "' (N = " + std::to_string(dof) + " from the q columns)");
-      }
-    }
-  }
-  if (tau_mode == TauColumns::Required && !any_tau) {
-    throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(dof) + " (needed to fit)");
-  }
-  if (line_count < 2) throw DataError(path + ": no data rows after the header");
+  if (h.dof == 0) throw DataError(path + ":1: no joint-position columns q1..qN in the header");
+  check_q_index_plausible(h, path);
+  check_columns_complete(h, path);
+  return h;
+}
 
-  const Index n = static_cast<Index>(line_count - 1);
-  const std::size_t ncols = columns.size();
-  Dataset data;
-  data.dof = dof;
-  data.X.resize(n, 3 * dof);
-  if (any_tau) data.tau.resize(n, dof);
-  // Destination of each column: (matrix, column) with tau → matrix 1.
-  std::vector<std::pair<int, Index>> dest(ncols);
-  for (std::size_t c = 0; c < ncols; ++c) {
-    const auto [kind, index] = columns[c];
-    if (kind == Kind::Tau) {
-      dest[c] = {1, index - 1};
-    } else {
-      dest[c] = {0, static_cast<Index>(kind) * dof + index - 1};
-    }
+// Where each column's values go: (matrix, column), X = 0 and tau = 1.
+std::vector<std::pair<int, Index>> column_destinations(const Header& h) {
+  std::vector<std::pair<int, Index>> dest(h.columns.size());
+  for (std::size_t c = 0; c < h.columns.size(); ++c) {
+    const auto [kind, index] = h.columns[c];
+    dest[c] = kind == Kind::Tau ? std::pair<int, Index>{1, index - 1}
+                                : std::pair<int, Index>{0, static_cast<Index>(kind) * h.dof + index - 1};
   }
+  return dest;
+}
 
+// The data rows being parsed into a data set, with what every row needs.
+struct RowSink {
+  const Header& header;
+  const std::vector<std::pair<int, Index>>& dest;
+  const std::string& path;
+  Dataset& data;
+};
+
+// Parses file line `line_no` (1-based) into row r; the row's first error, if any.
+std::optional<ParseError> parse_row(std::string_view line, std::size_t line_no, Index r, const RowSink& sink) {
+  const std::size_t ncols = sink.header.columns.size();
+  const auto error = [&](const std::string& what) {  // built on failure only: this is the hot loop
+    return ParseError{line_no, sink.path + ":" + std::to_string(line_no) + ": " + what};
+  };
+  std::size_t pos = 0;
+  std::size_t c = 0;
+  for (;; ++c) {
+    const std::size_t comma = line.find(',', pos);
+    const std::string_view raw = line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
+    if (c >= ncols) return error("too many fields (expected " + std::to_string(ncols) + ")");
+    std::string_view field = trim(raw);
+    if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+    double value = 0.0;
+    const auto res = std::from_chars(field.data(), field.data() + field.size(), value);
+    if (field.empty() || res.ec != std::errc() || res.ptr != field.data() + field.size()) {
+      return error("column '" + sink.header.names[c] + "': " +
+                   (field.empty() ? std::string("empty field") : "not a number ('" + std::string(trim(raw)) + "')"));
+    }
+    if (!std::isfinite(value)) {
+      return error("column '" + sink.header.names[c] + "': " + (std::isnan(value) ? "NaN" : "infinite value") +
+                   " is not allowed");
+    }
+    const auto [m, col] = sink.dest[c];
+    (m == 0 ? sink.data.X : sink.data.tau)(r, col) = value;
+    if (comma == std::string_view::npos) break;
+    pos = comma + 1;
+  }
+  if (c + 1 < ncols) {
+    return error("short row: " + std::to_string(c + 1) + " fields, expected " + std::to_string(ncols));
+  }
+  return std::nullopt;
+}
+
+// Parses lines 1 … into rows 0 … of `sink.data` in parallel; throws the
+// error of the first bad line (in file order, whatever the schedule).
+void parse_rows(const Lines& lines, const RowSink& sink) {
+  const auto n = static_cast<Index>(lines.count() - 1);
   ParseError first_error;
 #pragma omp parallel
   {
@@ -252,48 +311,32 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
     for (Index r = 0; r < n; ++r) {
       const std::size_t line_no = static_cast<std::size_t>(r) + 2;
       if (line_no >= local.line) continue;  // this thread already failed earlier
-      const std::string_view line = line_at(static_cast<std::size_t>(r) + 1);
-      std::size_t pos = 0;
-      std::size_t c = 0;
-      for (;; ++c) {
-        const std::size_t comma = line.find(',', pos);
-        const std::string_view raw =
-            line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
-        if (c >= ncols) {
-          local = {line_no, path + ":" + std::to_string(line_no) + ": too many fields (expected " +
-                                std::to_string(ncols) + ")"};
-          break;
-        }
-        std::string_view field = trim(raw);
-        if (!field.empty() && field.front() == '+') field.remove_prefix(1);
-        double value = 0.0;
-        const auto res = std::from_chars(field.data(), field.data() + field.size(), value);
-        if (field.empty() || res.ec != std::errc() || res.ptr != field.data() + field.size()) {
-          local = {line_no, path + ":" + std::to_string(line_no) + ": column '" + names[c] + "': " +
-                                (field.empty() ? std::string("empty field")
-                                               : "not a number ('" + std::string(trim(raw)) + "')")};
-          break;
-        }
-        if (!std::isfinite(value)) {
-          local = {line_no, path + ":" + std::to_string(line_no) + ": column '" + names[c] + "': " +
-                                (std::isnan(value) ? "NaN" : "infinite value") + " is not allowed"};
-          break;
-        }
-        const auto [m, col] = dest[c];
-        (m == 0 ? data.X : data.tau)(r, col) = value;
-        if (comma == std::string_view::npos) break;
-        pos = comma + 1;
-      }
-      if (local.line == line_no) continue;
-      if (c + 1 < ncols) {
-        local = {line_no, path + ":" + std::to_string(line_no) + ": short row: " + std::to_string(c + 1) +
-                              " fields, expected " + std::to_string(ncols)};
-      }
+      if (auto e = parse_row(lines[static_cast<std::size_t>(r) + 1], line_no, r, sink)) local = std::move(*e);
     }
 #pragma omp critical(dynkern_csv_error)
     if (local.line < first_error.line) first_error = std::move(local);
   }
   if (first_error.line != SIZE_MAX) throw DataError(first_error.message);
+}
+
+}  // namespace
+
+Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauColumns tau_mode) {
+  const std::string path(source);
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte-order mark
+  if (is_blank(text)) throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN])");
+  const Lines lines(text);
+  const Header header = parse_header(lines[0], path);
+  if (tau_mode == TauColumns::Required && !header.any_tau) {
+    throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(header.dof) + " (needed to fit)");
+  }
+  if (lines.count() < 2) throw DataError(path + ": no data rows after the header");
+  Dataset data;
+  data.dof = header.dof;
+  data.X.resize(static_cast<Index>(lines.count() - 1), 3 * header.dof);
+  if (header.any_tau) data.tau.resize(data.X.rows(), header.dof);
+  const std::vector<std::pair<int, Index>> dest = column_destinations(header);
+  parse_rows(lines, {header, dest, path, data});
   return data;
 }
 

@@ -363,6 +363,64 @@ void SparseLowRankOptions::validate() const {
 
 // ---- the fit ----
 
+namespace {
+
+// The fit's solves: one factorization of S + λI per distinct λ (the joints
+// sharing a λ solved together), α into `fit.alpha` and Uᵀα into `ut_alpha`;
+// times and counts into `fit.stats`. A failure's message is in `fit.message`.
+Status solve_per_lambda(detail::SparseCholesky& chol, const SparseSymmetric& s, const Matrix& ut,
+                        const MatrixCRef& targets, const std::vector<double>& lam, SparseLowRankFit& fit,
+                        Matrix& ut_alpha) {
+  SparseLowRankStats& st = fit.stats;
+  const Index k = targets.cols();
+  fit.alpha.resize(s.n, k);
+  ut_alpha.resize(ut.rows(), k);
+  std::vector<bool> done(lam.size(), false);
+  for (std::size_t j = 0; j < lam.size(); ++j) {
+    if (done[j]) continue;
+    std::vector<Index> cols;
+    for (std::size_t c = j; c < lam.size(); ++c) {
+      if (!done[c] && lam[c] == lam[j]) cols.push_back(static_cast<Index>(c));
+    }
+    auto t = Clock::now();
+    const Status status = chol.factorize(s, lam[j], &fit.message);
+    st.factor_seconds += seconds_since(t);
+    ++st.factorizations;
+    if (status != Status::Successful) return status;
+    t = Clock::now();
+    const Woodbury w = woodbury_solve(chol, ut, targets(Eigen::all, cols));
+    st.solve_seconds += seconds_since(t);
+    if (w.status != Status::Successful) {
+      fit.message = w.message + " (lambda = " + format_value(lam[j]) + ")";
+      return w.status;
+    }
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      fit.alpha.col(cols[c]) = w.alpha.col(static_cast<Index>(c));
+      ut_alpha.col(cols[c]) = w.ut_alpha.col(static_cast<Index>(c));
+      done[static_cast<std::size_t>(cols[c])] = true;
+    }
+  }
+  return Status::Successful;
+}
+
+// The prediction's weights, in place: w = L⁻ᵀ Uᵀα and the residual basis
+// g_j = L⁻ᵀ b_j, solved over fixed chunks of columns (Eigen's
+// single-threaded triangular solve). False when either is not finite.
+bool prediction_weights(const Matrix& l, Matrix& ut_alpha, Matrix& ut) {
+  const auto lt = l.triangularView<Eigen::Lower>().transpose();
+  lt.solveInPlace(ut_alpha);
+  const Index n = ut.cols();
+  const Index chunks = (n + 511) / 512;
+#pragma omp parallel for schedule(dynamic, 1) if (chunks > 1)
+  for (Index c = 0; c < chunks; ++c) {
+    auto cols = ut.middleCols(c * 512, std::min<Index>(512, n - c * 512));
+    lt.solveInPlace(cols);
+  }
+  return ut_alpha.allFinite() && ut.allFinite();
+}
+
+}  // namespace
+
 SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
                                                  const std::vector<double>& lambda, const std::vector<Index>& centres,
                                                  const SparseLowRankOptions& options) {
@@ -410,54 +468,15 @@ SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const Poi
     return fit;
   }
 
-  const Index k = targets.cols();
-  fit.alpha.resize(train.size(), k);
-  Matrix ut_alpha(m, k);
-  std::vector<bool> done(lam.size(), false);
-  for (std::size_t j = 0; j < lam.size(); ++j) {
-    if (done[j]) continue;
-    std::vector<Index> cols;
-    for (std::size_t c = j; c < lam.size(); ++c) {
-      if (!done[c] && lam[c] == lam[j]) cols.push_back(static_cast<Index>(c));
-    }
-    t = Clock::now();
-    status = chol.factorize(s, lam[j], &fit.message);
-    st.factor_seconds += seconds_since(t);
-    ++st.factorizations;
-    if (status != Status::Successful) {
-      fit.status = status;
-      fit.alpha.resize(0, 0);
-      return fit;
-    }
-    t = Clock::now();
-    const Woodbury w = woodbury_solve(chol, lr.ut, targets(Eigen::all, cols));
-    st.solve_seconds += seconds_since(t);
-    if (w.status != Status::Successful) {
-      fit.status = w.status;
-      fit.message = w.message + " (lambda = " + format_value(lam[j]) + ")";
-      fit.alpha.resize(0, 0);
-      return fit;
-    }
-    for (std::size_t c = 0; c < cols.size(); ++c) {
-      fit.alpha.col(cols[c]) = w.alpha.col(static_cast<Index>(c));
-      ut_alpha.col(cols[c]) = w.ut_alpha.col(static_cast<Index>(c));
-      done[static_cast<std::size_t>(cols[c])] = true;
-    }
+  Matrix ut_alpha;
+  status = solve_per_lambda(chol, s, lr.ut, targets, lam, fit, ut_alpha);
+  if (status != Status::Successful) {
+    fit.status = status;
+    fit.alpha.resize(0, 0);
+    return fit;
   }
   st.factor_bytes = chol.peak_bytes();
-
-  // w = L⁻ᵀ Uᵀα; the residual basis g_j = L⁻ᵀ b_j, solved in place over
-  // fixed chunks of columns (Eigen's single-threaded triangular solve).
-  const auto lt = lr.chol.l.triangularView<Eigen::Lower>().transpose();
-  lt.solveInPlace(ut_alpha);
-  const Index n = train.size();
-  const Index chunks = (n + 511) / 512;
-#pragma omp parallel for schedule(dynamic, 1) if (chunks > 1)
-  for (Index c = 0; c < chunks; ++c) {
-    auto cols = lr.ut.middleCols(c * 512, std::min<Index>(512, n - c * 512));
-    lt.solveInPlace(cols);
-  }
-  if (!ut_alpha.allFinite() || !lr.ut.allFinite()) {
+  if (!prediction_weights(lr.chol.l, ut_alpha, lr.ut)) {
     fit.status = Status::NumericalIssue;
     fit.message = "non-finite low-rank weights: increase lambda or use fewer centres";
     fit.alpha.resize(0, 0);
@@ -564,6 +583,137 @@ Matrix predict_sparse_lowrank(const Kernel& kernel, const WendlandTaper& taper, 
 
 // ---- cross-validation ----
 
+namespace {
+
+// Which samples each fold trains and validates on, in index order, and each
+// sample's row among its own fold's validation samples.
+struct FoldLayout {
+  std::vector<std::vector<Index>> train, valid;
+  std::vector<Index> valid_row;
+};
+
+FoldLayout fold_layout(const std::vector<int>& folds, int F) {
+  const auto n = static_cast<Index>(folds.size());
+  FoldLayout layout;
+  layout.train.resize(static_cast<std::size_t>(F));
+  layout.valid.resize(static_cast<std::size_t>(F));
+  layout.valid_row.resize(static_cast<std::size_t>(n));
+  for (int f = 0; f < F; ++f) {
+    for (Index i = 0; i < n; ++i) {
+      (folds[static_cast<std::size_t>(i)] == f ? layout.valid : layout.train)[static_cast<std::size_t>(f)].push_back(i);
+    }
+  }
+  std::vector<Index> count(static_cast<std::size_t>(F), 0);
+  for (Index i = 0; i < n; ++i) {
+    layout.valid_row[static_cast<std::size_t>(i)] = count[static_cast<std::size_t>(folds[static_cast<std::size_t>(i)])]++;
+  }
+  return layout;
+}
+
+// Each sample's position among the training samples `train` (−1 for the others).
+std::vector<Index> train_positions(const std::vector<Index>& train, Index n) {
+  std::vector<Index> position(static_cast<std::size_t>(n), -1);
+  for (std::size_t t = 0; t < train.size(); ++t) position[static_cast<std::size_t>(train[t])] = static_cast<Index>(t);
+  return position;
+}
+
+// The whole pattern's fill-reducing ordering restricted to fold f's training
+// samples and renumbered among them: a principal submatrix inherits the
+// ordering with no more fill, so the fold needs no ordering of its own.
+std::vector<std::int64_t> restricted_ordering(const std::vector<std::int64_t>& perm, const std::vector<int>& folds, int f,
+                                              const std::vector<Index>& train_position) {
+  std::vector<std::int64_t> perm_f;
+  perm_f.reserve(perm.size());
+  for (std::int64_t p : perm) {
+    if (folds[static_cast<std::size_t>(p)] != f) perm_f.push_back(train_position[static_cast<std::size_t>(p)]);
+  }
+  return perm_f;
+}
+
+// Fold f's validation predictions from its solve `w`: the low-rank part
+// b_vᵀ(U_Rᵀα) plus the off-diagonal block S(V, R)·α of the same sparse
+// residual, plus the training targets' offset.
+Matrix validation_prediction(const SparseSymmetric& s, const std::vector<int>& folds, int f, const FoldLayout& layout,
+                             const std::vector<Index>& train_position, const Matrix& ut_v, const Woodbury& w,
+                             const Vector& offset) {
+  Matrix pred = Matrix::Zero(static_cast<Index>(layout.valid[static_cast<std::size_t>(f)].size()), w.alpha.cols());
+  detail::add_product_tn(pred, ut_v, w.ut_alpha);
+  for (Index j = 0; j < s.n; ++j) {
+    const bool j_valid = folds[static_cast<std::size_t>(j)] == f;
+    for (auto p = static_cast<std::size_t>(s.col_ptr[static_cast<std::size_t>(j)]);
+         p < static_cast<std::size_t>(s.col_ptr[static_cast<std::size_t>(j) + 1]); ++p) {
+      const Index i = s.row[p];
+      const bool i_valid = folds[static_cast<std::size_t>(i)] == f;
+      if (i_valid == j_valid) continue;  // both in the system, or both validated
+      const Index v = i_valid ? i : j;
+      const Index r = i_valid ? j : i;
+      pred.row(layout.valid_row[static_cast<std::size_t>(v)]) +=
+          s.value[p] * w.alpha.row(train_position[static_cast<std::size_t>(r)]);
+    }
+  }
+  pred.rowwise() += offset.transpose();
+  return pred;
+}
+
+// What one (radius, fold) needs besides the fold: the data, the low-rank
+// basis, the tapered residual of the whole set and its ordering.
+struct RadiusSystem {
+  const MatrixCRef& targets;
+  const Matrix& ut;
+  const SparseSymmetric& s;
+  const std::vector<std::int64_t>& perm;
+  const std::vector<int>& folds;
+  const FoldLayout& layout;
+  const SparseLowRankOptions& options;
+  bool center_targets;
+};
+
+// Fold f's validation errors for every λ into `mse` (λ × outputs; +inf where
+// a system fails), fitted on its training samples' principal submatrix.
+void fold_errors(const RadiusSystem& sys, int f, const std::vector<double>& lambdas, Matrix& mse,
+                 SparseLowRankCvErrors& out) {
+  const auto& R = sys.layout.train[static_cast<std::size_t>(f)];
+  const auto& V = sys.layout.valid[static_cast<std::size_t>(f)];
+  const SparseSymmetric sf = detail::principal_submatrix(sys.s, R);
+  const std::vector<Index> train_position = train_positions(R, sys.s.n);
+  const std::vector<std::int64_t> perm_f = restricted_ordering(sys.perm, sys.folds, f, train_position);
+  detail::SparseCholesky chol;
+  std::string message;
+  Status st = analyse(chol, sf, sys.options, &perm_f, &message);
+  ++out.analyses;
+  if (st != Status::Successful) {
+    mse.setConstant(kInf);
+    out.failures += static_cast<int>(lambdas.size());
+    out.message = message;
+    return;
+  }
+  const Matrix ut_r = sys.ut(Eigen::all, R);
+  const Matrix ut_v = sys.ut(Eigen::all, V);
+  Matrix y_r = sys.targets(R, Eigen::all);
+  const Matrix y_v = sys.targets(V, Eigen::all);
+  Vector offset = Vector::Zero(sys.targets.cols());
+  if (sys.center_targets) {
+    offset = y_r.colwise().mean().transpose();
+    y_r.rowwise() -= offset.transpose();
+  }
+  for (std::size_t l = 0; l < lambdas.size(); ++l) {
+    st = chol.factorize(sf, lambdas[l], &message);
+    ++out.factorizations;
+    Woodbury w;
+    if (st == Status::Successful) w = woodbury_solve(chol, ut_r, y_r);
+    if (st != Status::Successful || w.status != Status::Successful) {
+      mse.row(static_cast<Index>(l)).setConstant(kInf);
+      ++out.failures;
+      out.message = st != Status::Successful ? message : w.message;
+      continue;
+    }
+    const Matrix pred = validation_prediction(sys.s, sys.folds, f, sys.layout, train_position, ut_v, w, offset);
+    mse.row(static_cast<Index>(l)) = (y_v - pred).array().square().colwise().mean();
+  }
+}
+
+}  // namespace
+
 SparseLowRankCvErrors sparse_lowrank_cv_errors_with_centres(const Kernel& kernel, const PointSet& train,
                                                             const MatrixCRef& targets, const std::vector<int>& folds,
                                                             const std::vector<double>& lambdas,
@@ -604,27 +754,17 @@ SparseLowRankCvErrors sparse_lowrank_cv_errors_with_centres(const Kernel& kernel
   std::vector<double> squared;
   fill_residuals(kernel, train, lr.ut, residual, nullptr, &squared);
 
-  // Per fold: its members, each sample's position in its own list, Uᵀ of the
-  // training samples and of the validation samples.
-  std::vector<std::vector<Index>> tr(static_cast<std::size_t>(F)), va(static_cast<std::size_t>(F));
-  std::vector<Index> position(static_cast<std::size_t>(n));
-  for (int f = 0; f < F; ++f) {
-    for (Index i = 0; i < n; ++i) (folds[static_cast<std::size_t>(i)] == f ? va : tr)[static_cast<std::size_t>(f)].push_back(i);
-  }
-  {
-    std::vector<Index> count(static_cast<std::size_t>(F), 0);
-    for (Index i = 0; i < n; ++i) position[static_cast<std::size_t>(i)] = count[static_cast<std::size_t>(folds[static_cast<std::size_t>(i)])]++;
-  }
-
+  const FoldLayout layout = fold_layout(folds, F);
   out.mse.assign(radii.size(), std::vector<Matrix>(static_cast<std::size_t>(F), Matrix::Zero(static_cast<Index>(lambdas.size()), k)));
   out.mean_mse.assign(radii.size(), Matrix::Zero(static_cast<Index>(lambdas.size()), k));
   out.stats.resize(radii.size());
   for (std::size_t ri = 0; ri < radii.size(); ++ri) {
+    // The radius's tapered residual and its ordering, once for all folds.
     const WendlandTaper taper{radii[ri], std::max(1, static_cast<int>(train.features.cols())), options.taper_smoothness};
     const SparseSymmetric s = taper_residuals(residual, squared, taper);
     detail::SparseCholesky full;
     std::string message;
-    Status st = analyse(full, s, options, nullptr, &message);
+    const Status st = analyse(full, s, options, nullptr, &message);
     ++out.analyses;
     fill_stats(out.stats[ri], s, full, m);
     if (st != Status::Successful) {
@@ -635,71 +775,10 @@ SparseLowRankCvErrors sparse_lowrank_cv_errors_with_centres(const Kernel& kernel
       continue;
     }
     const std::vector<std::int64_t> perm = full.permutation();
+    const RadiusSystem sys{targets, lr.ut, s, perm, folds, layout, options, center_targets};
+    for (int f = 0; f < F; ++f) fold_errors(sys, f, lambdas, out.mse[ri][static_cast<std::size_t>(f)], out);
     for (int f = 0; f < F; ++f) {
-      const auto& R = tr[static_cast<std::size_t>(f)];
-      const auto& V = va[static_cast<std::size_t>(f)];
-      Matrix& mse = out.mse[ri][static_cast<std::size_t>(f)];
-      const SparseSymmetric sf = detail::principal_submatrix(s, R);
-      // Each training sample's position among the fold's training samples.
-      std::vector<Index> train_position(static_cast<std::size_t>(n), -1);
-      for (std::size_t t = 0; t < R.size(); ++t) train_position[static_cast<std::size_t>(R[t])] = static_cast<Index>(t);
-      // The whole pattern's ordering restricted to the fold's training samples.
-      std::vector<std::int64_t> perm_f;
-      perm_f.reserve(R.size());
-      for (std::int64_t p : perm) {
-        if (folds[static_cast<std::size_t>(p)] != f) perm_f.push_back(train_position[static_cast<std::size_t>(p)]);
-      }
-      detail::SparseCholesky chol;
-      st = analyse(chol, sf, options, &perm_f, &message);
-      ++out.analyses;
-      if (st != Status::Successful) {
-        mse.setConstant(kInf);
-        out.failures += static_cast<int>(lambdas.size());
-        out.message = message;
-        continue;
-      }
-      const Matrix ut_r = lr.ut(Eigen::all, R);
-      const Matrix ut_v = lr.ut(Eigen::all, V);
-      Matrix y_r = targets(R, Eigen::all);
-      const Matrix y_v = targets(V, Eigen::all);
-      Vector offset = Vector::Zero(k);
-      if (center_targets) {
-        offset = y_r.colwise().mean().transpose();
-        y_r.rowwise() -= offset.transpose();
-      }
-      for (std::size_t l = 0; l < lambdas.size(); ++l) {
-        st = chol.factorize(sf, lambdas[l], &message);
-        ++out.factorizations;
-        Woodbury w;
-        if (st == Status::Successful) w = woodbury_solve(chol, ut_r, y_r);
-        if (st != Status::Successful || w.status != Status::Successful) {
-          mse.row(static_cast<Index>(l)).setConstant(kInf);
-          ++out.failures;
-          out.message = st != Status::Successful ? message : w.message;
-          continue;
-        }
-        // Validation predictions: the low-rank part b_vᵀ(U_Rᵀα) plus the
-        // off-diagonal block S(V, R)·α of the same sparse residual.
-        Matrix pred = Matrix::Zero(static_cast<Index>(V.size()), k);
-        detail::add_product_tn(pred, ut_v, w.ut_alpha);
-        for (Index j = 0; j < n; ++j) {
-          const bool j_valid = folds[static_cast<std::size_t>(j)] == f;
-          for (auto p = static_cast<std::size_t>(s.col_ptr[static_cast<std::size_t>(j)]);
-               p < static_cast<std::size_t>(s.col_ptr[static_cast<std::size_t>(j) + 1]); ++p) {
-            const Index i = s.row[p];
-            const bool i_valid = folds[static_cast<std::size_t>(i)] == f;
-            if (i_valid == j_valid) continue;
-            const Index v = i_valid ? i : j;
-            const Index r = i_valid ? j : i;
-            pred.row(position[static_cast<std::size_t>(v)]) += s.value[p] * w.alpha.row(train_position[static_cast<std::size_t>(r)]);
-          }
-        }
-        pred.rowwise() += offset.transpose();
-        mse.row(static_cast<Index>(l)) = (y_v - pred).array().square().colwise().mean();
-      }
-    }
-    for (int f = 0; f < F; ++f) {
-      out.mean_mse[ri] += static_cast<double>(va[static_cast<std::size_t>(f)].size()) * out.mse[ri][static_cast<std::size_t>(f)];
+      out.mean_mse[ri] += static_cast<double>(layout.valid[static_cast<std::size_t>(f)].size()) * out.mse[ri][static_cast<std::size_t>(f)];
     }
     out.mean_mse[ri] /= static_cast<double>(n);
   }
