@@ -247,24 +247,25 @@ const std::vector<std::int64_t> kThreads = {1, 2};
 // iterations of the next one.
 constexpr double kWarmUp = 0.3;
 
+// The settings of every factorization and solve benchmark: each iteration
+// times the call alone, without the copy of its input (manual time, above),
+// after a warm-up, in milliseconds.
+void factorization_settings(benchmark::internal::Benchmark* b) {
+  b->UseManualTime()->MinWarmUpTime(kWarmUp)->Unit(benchmark::kMillisecond);
+}
+
 BENCHMARK_CAPTURE(BM_Solvers_Cholesky, tiled, dynkern::CholeskyBackend::Tiled)
     ->ArgsProduct({kSizes, kThreads})
     ->ArgNames({"n", "threads"})
-    ->UseManualTime()
-    ->MinWarmUpTime(kWarmUp)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(factorization_settings);
 BENCHMARK_CAPTURE(BM_Solvers_Cholesky, lapack, dynkern::CholeskyBackend::Lapack)
     ->ArgsProduct({kSizes, kThreads})
     ->ArgNames({"n", "threads"})
-    ->UseManualTime()
-    ->MinWarmUpTime(kWarmUp)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(factorization_settings);
 BENCHMARK_CAPTURE(BM_Solvers_Cholesky, eigen, dynkern::CholeskyBackend::Eigen)
     ->ArgsProduct({kSizes, {1}})
     ->ArgNames({"n", "threads"})
-    ->UseManualTime()
-    ->MinWarmUpTime(kWarmUp)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(factorization_settings);
 BENCHMARK(BM_Solvers_Dgemm)
     ->ArgsProduct({kSizes, kThreads})
     ->ArgNames({"n", "threads"})
@@ -276,35 +277,25 @@ BENCHMARK(BM_Solvers_CopyMatrix)->ArgsProduct({kSizes})->ArgNames({"n"})->UseRea
 BENCHMARK(BM_Solvers_CholeskyTile)
     ->ArgsProduct({{1000, 2000, 5000}, {128, 192, 256, 320, 384, 512}, {2}})
     ->ArgNames({"n", "tile", "threads"})
-    ->UseManualTime()
-    ->MinWarmUpTime(kWarmUp)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(factorization_settings);
 
 BENCHMARK_CAPTURE(BM_Solvers_CholeskySolve, dynkern, SolveImpl::Dynkern)
     ->ArgsProduct({{5000}, {1, 7, 64, 1667}, kThreads})
     ->ArgNames({"n", "k", "threads"})
-    ->UseManualTime()
-    ->MinWarmUpTime(kWarmUp)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(factorization_settings);
 BENCHMARK_CAPTURE(BM_Solvers_CholeskySolve, eigen, SolveImpl::Eigen)
     ->ArgsProduct({{5000}, {1, 7, 64, 1667}, {1}})
     ->ArgNames({"n", "k", "threads"})
-    ->UseManualTime()
-    ->MinWarmUpTime(kWarmUp)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(factorization_settings);
 BENCHMARK_CAPTURE(BM_Solvers_CholeskySolve, lapack, SolveImpl::Lapack)
     ->ArgsProduct({{5000}, {1, 7, 64, 1667}, kThreads})
     ->ArgNames({"n", "k", "threads"})
-    ->UseManualTime()
-    ->MinWarmUpTime(kWarmUp)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(factorization_settings);
 BENCHMARK(BM_Solvers_CholeskySolveBlocks)
     ->ArgsProduct({{5000}, {1, 7}, {128, 256, 512}, {8}, {2}})
     ->ArgsProduct({{5000}, {64, 1667}, {256, 512}, {64, 128, 256}, {2}})
     ->ArgNames({"n", "k", "rows", "cols", "threads"})
-    ->UseManualTime()
-    ->MinWarmUpTime(kWarmUp)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(factorization_settings);
 BENCHMARK(BM_Solvers_RestoreLower)
     ->ArgsProduct({{5000}, kThreads})
     ->ArgNames({"n", "threads"})

@@ -309,54 +309,52 @@ void substitute(Index n, Index k, double* b, Index ldb, SolveBlocking blocking, 
   trap.rethrow();
 }
 
-}  // namespace
-
-void solve_lower(const double* l, Index n, Index ldl, double* b, Index k, Index ldb, SolveBlocking blocking) {
+// L·X = B (Transposed = false, forward) or Lᵀ·X = B (true, backward) in place
+// of B: one diagonal solve and one update shape, the transposed one reading
+// (Lᵀ)_ij = (L_ji)ᵀ, i.e. row block j, column block i of L.
+template <bool Transposed>
+void solve_triangular(const double* l, Index n, Index ldl, double* b, Index k, Index ldb, SolveBlocking blocking) {
   if (n <= 0 || k <= 0) return;
   using Range = std::pair<Index, Index>;
   substitute(
-      n, k, b, ldb, blocking, true,
+      n, k, b, ldb, blocking, !Transposed,
       [&](Range r, Range c) {
         const ConstBlock ljj(l + r.first + r.first * ldl, r.second, r.second, Eigen::OuterStride<>(ldl));
         Block bj(b + r.first + c.first * ldb, r.second, c.second, Eigen::OuterStride<>(ldb));
-        ljj.triangularView<Eigen::Lower>().solveInPlace(bj);
+        if constexpr (Transposed) {
+          ljj.triangularView<Eigen::Lower>().transpose().solveInPlace(bj);
+        } else {
+          ljj.triangularView<Eigen::Lower>().solveInPlace(bj);
+        }
       },
       [&](Range ri, Range rj, Range c) {
-        const ConstBlock lij(l + ri.first + rj.first * ldl, ri.second, rj.second, Eigen::OuterStride<>(ldl));
+        const Range rows = Transposed ? rj : ri;  // the block of L read: L_ij, or L_ji for Lᵀ
+        const Range cols = Transposed ? ri : rj;
+        const ConstBlock lb(l + rows.first + cols.first * ldl, rows.second, cols.second, Eigen::OuterStride<>(ldl));
         const ConstBlock bj(b + rj.first + c.first * ldb, rj.second, c.second, Eigen::OuterStride<>(ldb));
         if (c.second <= kSmallK) {
-          small_kernel(c.second, false)(ri.second, rj.second, lij.data(), ldl, bj.data(), ldb,
-                                        b + ri.first + c.first * ldb, ldb);
+          small_kernel(c.second, Transposed)(ri.second, rj.second, lb.data(), ldl, bj.data(), ldb,
+                                             b + ri.first + c.first * ldb, ldb);
           return;
         }
         Block bi(b + ri.first + c.first * ldb, ri.second, c.second, Eigen::OuterStride<>(ldb));
-        bi.noalias() -= lij * bj;
+        if constexpr (Transposed) {
+          bi.noalias() -= lb.transpose() * bj;
+        } else {
+          bi.noalias() -= lb * bj;
+        }
       });
+}
+
+}  // namespace
+
+void solve_lower(const double* l, Index n, Index ldl, double* b, Index k, Index ldb, SolveBlocking blocking) {
+  solve_triangular<false>(l, n, ldl, b, k, ldb, blocking);
 }
 
 void solve_lower_transpose(const double* l, Index n, Index ldl, double* b, Index k, Index ldb,
                            SolveBlocking blocking) {
-  if (n <= 0 || k <= 0) return;
-  using Range = std::pair<Index, Index>;
-  substitute(
-      n, k, b, ldb, blocking, false,
-      [&](Range r, Range c) {
-        const ConstBlock ljj(l + r.first + r.first * ldl, r.second, r.second, Eigen::OuterStride<>(ldl));
-        Block bj(b + r.first + c.first * ldb, r.second, c.second, Eigen::OuterStride<>(ldb));
-        ljj.triangularView<Eigen::Lower>().transpose().solveInPlace(bj);
-      },
-      [&](Range ri, Range rj, Range c) {
-        // (Lᵀ)_ij = (L_ji)ᵀ: row block j, column block i of L.
-        const ConstBlock lji(l + rj.first + ri.first * ldl, rj.second, ri.second, Eigen::OuterStride<>(ldl));
-        const ConstBlock bj(b + rj.first + c.first * ldb, rj.second, c.second, Eigen::OuterStride<>(ldb));
-        if (c.second <= kSmallK) {
-          small_kernel(c.second, true)(ri.second, rj.second, lji.data(), ldl, bj.data(), ldb,
-                                       b + ri.first + c.first * ldb, ldb);
-          return;
-        }
-        Block bi(b + ri.first + c.first * ldb, ri.second, c.second, Eigen::OuterStride<>(ldb));
-        bi.noalias() -= lji.transpose() * bj;
-      });
+  solve_triangular<true>(l, n, ldl, b, k, ldb, blocking);
 }
 
 }  // namespace dynkern::cholesky_detail

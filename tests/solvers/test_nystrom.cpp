@@ -16,12 +16,7 @@
 namespace dynkern {
 namespace {
 
-using testing::naive_gram;
-using testing::naive_pol;
-using testing::naive_rbf;
-using testing::naive_rbfs;
-using testing::random_inputs;
-using testing::smooth_targets;
+using namespace testing;  // support/random_data.hpp: naive kernels, random inputs, smooth targets
 
 std::vector<Index> all_indices(Index n) {
   std::vector<Index> v(static_cast<std::size_t>(n));

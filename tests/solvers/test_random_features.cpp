@@ -14,13 +14,7 @@
 namespace dynkern {
 namespace {
 
-using testing::naive_gram;
-using testing::naive_pol;
-using testing::naive_rbf;
-using testing::naive_rbfs;
-using testing::random_inputs;
-using testing::smooth_targets;
-using testing::trig_phi;
+using namespace testing;  // support/random_data.hpp: naive kernels, random inputs, smooth targets
 
 double estimate_error(const Kernel& kernel, const Matrix& X, const Matrix& K, Index D, std::uint64_t seed,
                       PolFeatures pol = PolFeatures::Auto) {

@@ -22,12 +22,7 @@
 namespace dynkern {
 namespace {
 
-using testing::naive_gram;
-using testing::naive_pol;
-using testing::naive_rbf;
-using testing::naive_rbfs;
-using testing::random_inputs;
-using testing::smooth_targets;
+using namespace testing;  // support/random_data.hpp: naive kernels, random inputs, smooth targets
 using KernelFn = std::function<double(const Vector&, const Vector&)>;
 
 double rel(const Matrix& a, const Matrix& b) { return (a - b).norm() / b.norm(); }
