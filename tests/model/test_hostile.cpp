@@ -1,11 +1,13 @@
 // Numerically hostile input (issue 6 "Hardening"): duplicate samples,
 // constant columns, a single sample, λ = 0, huge and tiny magnitudes. Each
-// case ends in a usable model checked against an independent reference, a
-// non-successful Status, or an InvalidArgument — never a NaN or a crash.
+// case is pinned to the outcome docs/api.md "Numerically hostile input"
+// documents for it: a usable model (checked against an independent reference
+// where there is one), that Status with that message, or that exception.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/predictor.hpp"
@@ -78,14 +80,20 @@ void expect_usable(const FitResult& r, const Matrix& Xt) {
   }
 }
 
-// The result must be a clear outcome: success with finite predictions, or a
-// non-successful status with a message.
-void expect_clear_outcome(const FitResult& r, const Matrix& Xt) {
-  if (r.status == Status::Successful) {
-    expect_usable(r, Xt);
-  } else {
-    EXPECT_FALSE(r.message.empty()) << to_string(r.status);
+// A documented non-successful outcome: exactly this status, and a message
+// containing `says`.
+void expect_status(const FitResult& r, Status status, const std::string& says) {
+  EXPECT_EQ(r.status, status) << r.message;
+  EXPECT_NE(r.message.find(says), std::string::npos) << r.message;
+}
+
+// The number of pairs of equal rows of `m`.
+int equal_row_pairs(const Matrix& m) {
+  int pairs = 0;
+  for (Index a = 0; a < m.rows(); ++a) {
+    for (Index b = 0; b < a; ++b) pairs += m.row(a) == m.row(b) ? 1 : 0;
   }
+  return pairs;
 }
 
 TEST(Hostile, DuplicatedSamplesEqualHalfTheRidge) {
@@ -108,7 +116,9 @@ TEST(Hostile, DuplicatedSamplesEqualHalfTheRidge) {
   }
 }
 
-TEST(Hostile, DuplicatedSamplesWithoutRidgeAreAStatusNotNaN) {
+TEST(Hostile, DuplicatedSamplesWithoutRidge) {
+  // docs/api.md: exact and random features: NotPositiveDefinite with
+  // "increase lambda"; Nyström: fits, the jitter added to K_mm reported.
   const Dataset once = smooth_data(30);
   Dataset twice = once;
   twice.X.resize(60, 6);
@@ -118,27 +128,34 @@ TEST(Hostile, DuplicatedSamplesWithoutRidgeAreAStatusNotNaN) {
   const Matrix Xt = smooth_data(10, 0.5).X;
   for (KernelType t : {KernelType::Rbf, KernelType::Rbfs, KernelType::Pol, KernelType::Mkl}) {
     SCOPED_TRACE(to_string(t));
-    const FitResult r = fit_model(twice, options(t, 2.0, 0.0));
-    EXPECT_NE(r.status, Status::Successful);  // K is exactly singular
-    EXPECT_FALSE(r.message.empty());
+    expect_status(fit_model(twice, options(t, 2.0, 0.0)), Status::NotPositiveDefinite, "increase lambda");  // K singular
     FitOptions ny = options(t, 2.0, 0.0);
     ny.solver = SolverKind::Nystrom;
     ny.nystrom.rank = 20;
     {
       SCOPED_TRACE("nystrom");
-      expect_clear_outcome(fit_model(twice, ny), Xt);
+      const FitResult r = fit_model(twice, ny);
+      expect_usable(r, Xt);
+      // The 20 uniform centres include both copies of some samples, so K_mm
+      // is exactly singular: its factorization needed the jitter it reports.
+      ASSERT_EQ(r.model.parts.size(), 1u);
+      ASSERT_GT(equal_row_pairs(r.model.parts.front().prepared.features), 0);
+      EXPECT_GT(r.jitter, 0.0);
+      EXPECT_TRUE(std::isfinite(r.jitter));
     }
     FitOptions rf = options(t, 2.0, 0.0);
     rf.solver = SolverKind::RandomFeatures;
-    rf.features.features = 40;
+    rf.features.features = 40;  // more features than the 30 distinct samples: ZᵀZ singular
     {
       SCOPED_TRACE("rff");
-      expect_clear_outcome(fit_model(twice, rf), Xt);
+      expect_status(fit_model(twice, rf), Status::NotPositiveDefinite, "increase lambda");
     }
   }
 }
 
 TEST(Hostile, ZeroRidgeOnDistinctSamplesInterpolatesOrReports) {
+  // docs/api.md: interpolates the targets, or a non-successful status (the
+  // Cholesky's: K numerically singular).
   const Dataset d = smooth_data(25);
   const FitResult r = fit_model(d, options(KernelType::Rbf, 3.0, 0.0));
   if (r.status == Status::Successful) {
@@ -147,7 +164,7 @@ TEST(Hostile, ZeroRidgeOnDistinctSamplesInterpolatesOrReports) {
     ASSERT_TRUE(P.allFinite());
     EXPECT_LE((P - d.tau).cwiseAbs().maxCoeff(), 1e-3);
   } else {
-    EXPECT_FALSE(r.message.empty());
+    expect_status(r, Status::NotPositiveDefinite, "increase lambda");
   }
   EXPECT_THROW(fit_model(d, options(KernelType::Rbf, 3.0, -1e-3)), InvalidArgument);
   EXPECT_THROW(fit_model(d, options(KernelType::Rbf, 3.0, std::numeric_limits<double>::quiet_NaN())), InvalidArgument);
@@ -207,14 +224,22 @@ TEST(Hostile, SingleSample) {
   cv.kernel = KernelType::Rbf;
   cv.folds = 3;
   EXPECT_THROW(fit_model_cv(d, cv, FitOptions{}), InvalidArgument);
-  // Nyström with more centres than samples, random features: clear outcomes.
+  // Nyström with more centres than samples is refused, naming the rank; with
+  // the one sample as its centre K̃ = K, so it is exact KRR: y/(1 + λ).
   FitOptions ny = options(KernelType::Rbf, 2.0, lambda);
   ny.solver = SolverKind::Nystrom;
   ny.nystrom.rank = 5;
   try {
-    expect_clear_outcome(fit_model(d, ny), d.X);
-  } catch (const InvalidArgument&) {
+    fit_model(d, ny);
+    ADD_FAILURE() << "rank 5 > n = 1 was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("rank: expected <= n = 1"), std::string::npos) << e.what();
   }
+  ny.nystrom.rank = 1;
+  const FitResult n1 = fit_model(d, ny);
+  expect_usable(n1, d.X);
+  const Matrix Pn = n1.model.predict(d.X);
+  for (int j = 0; j < 2; ++j) EXPECT_NEAR(Pn(0, j), d.tau(0, j) / (1.0 + lambda), 1e-14);
 }
 
 TEST(Hostile, NonFiniteTrainingDataIsRefused) {
@@ -229,6 +254,15 @@ TEST(Hostile, NonFiniteTrainingDataIsRefused) {
 }
 
 TEST(Hostile, HugeMagnitudesAreAStatusOrFinite) {
+  // docs/api.md: Status::NumericalIssue ("the kernel matrix has non-finite
+  // entries") or a fit with finite predictions — nothing else.
+  const auto expect_documented = [](const FitResult& r, const Matrix& Xt) {
+    if (r.status == Status::Successful) {
+      expect_usable(r, Xt);
+    } else {
+      expect_status(r, Status::NumericalIssue, "the kernel matrix has non-finite entries");
+    }
+  };
   const Matrix Xt = smooth_data(10, 0.5).X;
   for (double mag : {1e100, 1e150, 1e200, 1e300}) {
     for (KernelType t : {KernelType::Pol, KernelType::Rbf, KernelType::Rbfs, KernelType::Mkl}) {
@@ -241,20 +275,21 @@ TEST(Hostile, HugeMagnitudesAreAStatusOrFinite) {
         o.standardize_targets = scaled;
         Matrix Xh = Xt;
         Xh.rightCols(4) *= mag;
-        expect_clear_outcome(fit_model(d, o), Xh);
+        expect_documented(fit_model(d, o), Xh);
       }
       Dataset big = smooth_data(20);
       big.tau *= mag;  // huge torques
       for (bool scaled : {false, true}) {
         FitOptions o = options(t, 2.0, 1e-3);
         o.standardize_targets = scaled;
-        expect_clear_outcome(fit_model(big, o), Xt);
+        expect_documented(fit_model(big, o), Xt);
       }
     }
   }
 }
 
 TEST(Hostile, TinyMagnitudesFit) {
+  // docs/api.md: inputs and targets of magnitude 1e-300 fit, with and without the scalings.
   const Matrix Xt = smooth_data(10, 0.5).X * 1e-300;
   for (KernelType t : {KernelType::Pol, KernelType::Rbf, KernelType::Rbfs, KernelType::Mkl}) {
     SCOPED_TRACE(to_string(t));
@@ -264,8 +299,8 @@ TEST(Hostile, TinyMagnitudesFit) {
     FitOptions o = options(t, 2.0, 1e-3);
     o.scale_inputs = true;
     o.standardize_targets = true;
-    expect_clear_outcome(fit_model(d, o), Xt);
-    expect_clear_outcome(fit_model(d, options(t, 2.0, 1e-3)), Xt);
+    expect_usable(fit_model(d, o), Xt);
+    expect_usable(fit_model(d, options(t, 2.0, 1e-3)), Xt);
   }
 }
 
