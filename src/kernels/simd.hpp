@@ -69,22 +69,33 @@ inline void store_rows(const Vec& v, Index pr, double* oc) {
 /// transposed, vectorised over its columns.
 template <class Body>
 void run_tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out, Index ld,
+              const Body& body);
+
+/// `run_tile` of a tile with fewer rows than lanes (one test sample against
+/// many training samples): vectorised over the columns instead, through a
+/// transposed chunk on the stack (the body is symmetric entry by entry).
+template <class Body>
+void run_tile_transposed(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out,
+                         Index ld, const Body& body) {
+  const Index rows = i1 - i0;
+  alignas(64) double t[kTransposeChunk * kLanes];
+  for (Index c0 = j0; c0 < j1; c0 += kTransposeChunk) {
+    const Index len = std::min(kTransposeChunk, j1 - c0);
+    run_tile(b, c0, c0 + len, a, i0, i1, t, len, body);
+    for (Index i = 0; i < rows; ++i) {
+      for (Index c = 0; c < len; ++c) out[i + (c0 - j0 + c) * ld] = t[c + i * len];
+    }
+  }
+}
+
+template <class Body>
+void run_tile(const PointSet& a, Index i0, Index i1, const PointSet& b, Index j0, Index j1, double* out, Index ld,
               const Body& body) {
   const Index rows = i1 - i0;
   const Index cols = j1 - j0;
   if (rows <= 0 || cols <= 0) return;
-
   if (rows < kLanes && cols > rows) {
-    // Few rows (one test sample against many training samples): vectorise
-    // over the columns instead, through a transposed chunk on the stack.
-    alignas(64) double t[kTransposeChunk * kLanes];
-    for (Index c0 = j0; c0 < j1; c0 += kTransposeChunk) {
-      const Index len = std::min(kTransposeChunk, j1 - c0);
-      run_tile(b, c0, c0 + len, a, i0, i1, t, len, body);
-      for (Index i = 0; i < rows; ++i) {
-        for (Index c = 0; c < len; ++c) out[i + (c0 - j0 + c) * ld] = t[c + i * len];
-      }
-    }
+    run_tile_transposed(a, i0, i1, b, j0, j1, out, ld, body);
     return;
   }
 

@@ -138,6 +138,122 @@ std::vector<Index> leverage_score_centres(const Kernel& kernel, const PointSet& 
   return order;
 }
 
+namespace {
+
+constexpr double kChosen = -std::numeric_limits<double>::infinity();  // residual of a chosen pivot
+
+// The blocked pivoted Cholesky over the pool's points: the residual
+// diagonal, the columns of L found so far and their pivots (pool positions).
+struct PivotedCholesky {
+  Vector d;
+  Matrix L;
+  std::vector<Index> pivots;
+  Index k = 0;              // columns of L found
+  double tol = 0.0;         // residuals at or below it are exhausted
+  bool exhausted = false;
+};
+
+// A panel's candidates: the T largest residuals (ties → lowest index), and
+// `bound`, the largest residual outside them at the start of the panel.
+struct Candidates {
+  std::vector<Index> cand;
+  double bound = kChosen;
+};
+
+Candidates panel_candidates(const Vector& d, std::vector<Index>& order) {
+  const auto s = static_cast<Index>(order.size());
+  const Index T = std::min(s, kCandidates);
+  std::iota(order.begin(), order.end(), Index{0});
+  auto by_residual = [&](Index a, Index c) { return d[a] > d[c] || (d[a] == d[c] && a < c); };
+  const Index sorted = std::min(s, T + 1);
+  std::partial_sort(order.begin(), order.begin() + sorted, order.end(), by_residual);
+  Candidates c;
+  c.bound = T < s ? d[order[static_cast<std::size_t>(T)]] : kChosen;
+  c.cand.assign(order.begin(), order.begin() + T);
+  return c;
+}
+
+// Up to b pivots among the candidates (their positions in `c.cand`, in pivot
+// order), by pivoted Cholesky on the candidates' own kernel block updated by
+// the columns found so far. A pivot is taken only while it is certified (its
+// residual above every residual outside the candidates); the first residual
+// at or below the tolerance exhausts the factorization.
+std::vector<Index> panel_pivots(const Kernel& kernel, const PointSet& pts, const Candidates& c, Index b,
+                                PivotedCholesky& st, const TileOptions& tiles) {
+  const auto T = static_cast<Index>(c.cand.size());
+  const Index k = st.k;
+  const PointSet cpts = detail::select_rows(pts, c.cand);
+  Matrix kcc(T, T);
+  gram_symmetric_into(kernel, cpts, kcc, true, tiles);
+  Matrix lc(T, k);
+  if (k > 0) {  // (row() of a T x 0 matrix offsets a null pointer: UB)
+    for (Index t = 0; t < T; ++t) lc.row(t) = st.L.row(c.cand[static_cast<std::size_t>(t)]).head(k);
+  }
+  Vector dc(T);
+  for (Index t = 0; t < T; ++t) dc[t] = st.d[c.cand[static_cast<std::size_t>(t)]];
+  Matrix pc(T, b);
+  std::vector<Index> chosen;
+  for (Index j = 0; j < b; ++j) {
+    Index best = -1;
+    for (Index t = 0; t < T; ++t) {
+      if (dc[t] == kChosen) continue;
+      if (best < 0 || dc[t] > dc[best] ||
+          (dc[t] == dc[best] && c.cand[static_cast<std::size_t>(t)] < c.cand[static_cast<std::size_t>(best)])) {
+        best = t;
+      }
+    }
+    if (best < 0) break;
+    if (!(dc[best] > st.tol)) {
+      if (j == 0) st.exhausted = true;
+      break;
+    }
+    if (j > 0 && !(dc[best] > c.bound)) break;  // cannot certify: end the panel
+    Vector col = kcc.col(best);
+    if (k > 0) col.noalias() -= lc * lc.row(best).transpose();
+    if (j > 0) col.noalias() -= pc.leftCols(j) * pc.row(best).head(j).transpose();
+    pc.col(j) = col / std::sqrt(dc[best]);
+    dc -= pc.col(j).cwiseAbs2();
+    dc[best] = kChosen;
+    chosen.push_back(best);
+  }
+  return chosen;
+}
+
+// Adds the panel's pivots (pool positions) to the factorization: their full
+// columns over the pool — kernel columns from the tile engine, minus the
+// earlier panels' contribution by one product — then one column at a time.
+void accept_panel(const Kernel& kernel, const PointSet& pts, const std::vector<Index>& panel, PivotedCholesky& st,
+                  const TileOptions& tiles) {
+  const auto bp = static_cast<Index>(panel.size());
+  const Index k = st.k;
+  const PointSet ppts = detail::select_rows(pts, panel);
+  Matrix c(pts.size(), bp);
+  gram_cross_into(kernel, pts, ppts, c, tiles);
+  if (k > 0) {
+    Matrix lp(bp, k);
+    for (Index j = 0; j < bp; ++j) lp.row(j) = st.L.row(panel[static_cast<std::size_t>(j)]).head(k);
+    detail::add_product_nt(c, st.L.leftCols(k), lp, -1.0);
+  }
+  Index accepted = 0;
+  for (Index j = 0; j < bp; ++j) {
+    const Index p = panel[static_cast<std::size_t>(j)];
+    if (j > 0) c.col(j).noalias() -= st.L.middleCols(k, j) * st.L.row(p).segment(k, j).transpose();
+    const double piv = c(p, j);
+    if (!(piv > st.tol)) {
+      st.exhausted = true;
+      break;
+    }
+    st.L.col(k + j) = c.col(j) / std::sqrt(piv);
+    st.d -= st.L.col(k + j).cwiseAbs2();
+    st.d[p] = kChosen;
+    st.pivots.push_back(p);
+    ++accepted;
+  }
+  st.k += accepted;
+}
+
+}  // namespace
+
 std::vector<Index> pivoted_cholesky_centres(const Kernel& kernel, const PointSet& points, Index m, Index pool,
                                             std::uint64_t seed, const TileOptions& tiles) {
   const Index n = points.size();
@@ -154,98 +270,25 @@ std::vector<Index> pivoted_cholesky_centres(const Kernel& kernel, const PointSet
   }
   const PointSet pts = detail::select_rows(points, members);
   const Index s = pts.size();
-  constexpr double kChosen = -std::numeric_limits<double>::infinity();
 
-  Vector d(s);
-  for (Index i = 0; i < s; ++i) d[i] = kernel.diagonal(pts, i);
-  const double max_diag = d.maxCoeff();
-  const double tol = 1e-14 * max_diag;
-  Matrix L(s, m);
-  std::vector<Index> pivots;  // pool positions
-  pivots.reserve(static_cast<std::size_t>(m));
+  PivotedCholesky st;
+  st.d.resize(s);
+  for (Index i = 0; i < s; ++i) st.d[i] = kernel.diagonal(pts, i);
+  st.tol = 1e-14 * st.d.maxCoeff();
+  st.L.resize(s, m);
+  st.pivots.reserve(static_cast<std::size_t>(m));
   std::vector<Index> order(static_cast<std::size_t>(s));
-  bool exhausted = false;
-  Index k = 0;
-  while (k < m && !exhausted) {
-    const Index b = std::min(kPanel, m - k);
-    // Candidates: the T largest residuals (ties → lowest index); `bound` is
-    // the largest residual outside them at the start of the panel.
-    const Index T = std::min(s, kCandidates);
-    std::iota(order.begin(), order.end(), Index{0});
-    auto by_residual = [&](Index a, Index c) { return d[a] > d[c] || (d[a] == d[c] && a < c); };
-    const Index sorted = std::min(s, T + 1);
-    std::partial_sort(order.begin(), order.begin() + sorted, order.end(), by_residual);
-    const double bound = T < s ? d[order[static_cast<std::size_t>(T)]] : kChosen;
-    std::vector<Index> cand(order.begin(), order.begin() + T);
-    if (!(d[cand[0]] > tol)) break;
-
-    const PointSet cpts = detail::select_rows(pts, cand);
-    Matrix kcc(T, T);
-    gram_symmetric_into(kernel, cpts, kcc, true, tiles);
-    Matrix lc(T, k);
-    if (k > 0) {  // (row() of a T x 0 matrix offsets a null pointer: UB)
-      for (Index t = 0; t < T; ++t) lc.row(t) = L.row(cand[static_cast<std::size_t>(t)]).head(k);
-    }
-    Vector dc(T);
-    for (Index t = 0; t < T; ++t) dc[t] = d[cand[static_cast<std::size_t>(t)]];
-    Matrix pc(T, b);
-    std::vector<Index> chosen;  // candidate positions, in pivot order
-    for (Index j = 0; j < b; ++j) {
-      Index best = -1;
-      for (Index t = 0; t < T; ++t) {
-        if (dc[t] == kChosen) continue;
-        if (best < 0 || dc[t] > dc[best] ||
-            (dc[t] == dc[best] && cand[static_cast<std::size_t>(t)] < cand[static_cast<std::size_t>(best)])) {
-          best = t;
-        }
-      }
-      if (best < 0) break;
-      if (!(dc[best] > tol)) {
-        if (j == 0) exhausted = true;
-        break;
-      }
-      if (j > 0 && !(dc[best] > bound)) break;  // cannot certify: end the panel
-      Vector col = kcc.col(best);
-      if (k > 0) col.noalias() -= lc * lc.row(best).transpose();
-      if (j > 0) col.noalias() -= pc.leftCols(j) * pc.row(best).head(j).transpose();
-      pc.col(j) = col / std::sqrt(dc[best]);
-      dc -= pc.col(j).cwiseAbs2();
-      dc[best] = kChosen;
-      chosen.push_back(best);
-    }
-    const auto bp = static_cast<Index>(chosen.size());
-    if (bp == 0) break;
-    // The panel's full columns over the pool: kernel columns from the tile
-    // engine, minus the earlier panels' contribution by one dgemm.
-    std::vector<Index> panel(static_cast<std::size_t>(bp));
-    for (Index j = 0; j < bp; ++j) panel[static_cast<std::size_t>(j)] = cand[static_cast<std::size_t>(chosen[static_cast<std::size_t>(j)])];
-    const PointSet ppts = detail::select_rows(pts, panel);
-    Matrix c(s, bp);
-    gram_cross_into(kernel, pts, ppts, c, tiles);
-    if (k > 0) {
-      Matrix lp(bp, k);
-      for (Index j = 0; j < bp; ++j) lp.row(j) = L.row(panel[static_cast<std::size_t>(j)]).head(k);
-      detail::add_product_nt(c, L.leftCols(k), lp, -1.0);
-    }
-    Index accepted = 0;
-    for (Index j = 0; j < bp; ++j) {
-      const Index p = panel[static_cast<std::size_t>(j)];
-      if (j > 0) c.col(j).noalias() -= L.middleCols(k, j) * L.row(p).segment(k, j).transpose();
-      const double piv = c(p, j);
-      if (!(piv > tol)) {
-        exhausted = true;
-        break;
-      }
-      L.col(k + j) = c.col(j) / std::sqrt(piv);
-      d -= L.col(k + j).cwiseAbs2();
-      d[p] = kChosen;
-      pivots.push_back(p);
-      ++accepted;
-    }
-    k += accepted;
+  while (st.k < m && !st.exhausted) {
+    const Candidates c = panel_candidates(st.d, order);
+    if (!(st.d[c.cand[0]] > st.tol)) break;
+    const std::vector<Index> chosen = panel_pivots(kernel, pts, c, std::min(kPanel, m - st.k), st, tiles);
+    if (chosen.empty()) break;
+    std::vector<Index> panel(chosen.size());
+    for (std::size_t j = 0; j < chosen.size(); ++j) panel[j] = c.cand[static_cast<std::size_t>(chosen[j])];
+    accept_panel(kernel, pts, panel, st, tiles);
   }
-  std::vector<Index> out(pivots.size());
-  for (std::size_t i = 0; i < pivots.size(); ++i) out[i] = members[static_cast<std::size_t>(pivots[i])];
+  std::vector<Index> out(st.pivots.size());
+  for (std::size_t i = 0; i < st.pivots.size(); ++i) out[i] = members[static_cast<std::size_t>(st.pivots[i])];
   return out;
 }
 

@@ -32,6 +32,13 @@ class FeatureRow {
   void evaluate(const double* x, double* z) noexcept;
 
  private:
+  // The steps of `evaluate`: the pol blocks' a-vector into av_, then each
+  // block of z (the Gaussian and exact pol ones return the columns written).
+  void fill_av(const double* qd, const double* qdd) noexcept;
+  Index gaussian_block(const double* q, const double* qd, double* z) noexcept;
+  Index pol_exact_block(const double* q, double* z) noexcept;
+  void random_pol_blocks(const double* q, double* z) noexcept;
+
   int dof_ = 0;
   Index dimension_ = 0;
   std::vector<int> active_;  // 0-based used joints
