@@ -14,7 +14,7 @@ jobs=$(nproc)
 fuzz_seconds=${DYNKERN_FUZZ_SECONDS:-20}
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
-step() { echo "== run-tests: $* ($(date -u +%T))"; }
+step() { echo "== run-tests: $* ($(date -u +%T), ${SECONDS} s in)"; }
 
 step "Release build and tests"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${launcher[@]}"
@@ -22,9 +22,13 @@ cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
 # Hardening: one Clang build with AddressSanitizer + UndefinedBehaviorSanitizer
-# (and libFuzzer coverage) of the library, the test binaries of the areas
-# that parse files and compute (io, kernels, tiles, solvers, model) and the
-# fuzz targets. -O1 keeps the build and the run short; the CLI, experiment,
+# (and libFuzzer coverage) of the core layer (dynkern::core: the robot and
+# experiment layers are not built), the test binaries of the areas that parse
+# files and compute — io (test_csv, test_duplicates), kernels (test_kernels),
+# tiles (test_gram), solvers (test_solvers_cholesky: the tiled Cholesky;
+# test_lowrank; test_sparse_lowrank: the CHOLMOD wrapper and the sparse +
+# low-rank solver), model (test_model, test_predictor) — and the fuzz
+# targets. -O1 keeps the build and the run short; the CLI, experiment,
 # selection and robot test binaries, the benchmarks and the package test are
 # left to the Release run above (build time). LowrankMemory measures peak RSS,
 # meaningless under ASan.
@@ -34,8 +38,8 @@ if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ] || [ "$fuzz_seconds" != 0 ]; then
   cmake -S . -B "$hard" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDYNKERN_FUZZ=ON \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
     -DDYNKERN_BUILD_CLI=OFF -DDYNKERN_BUILD_BENCH=OFF -DDYNKERN_BUILD_EXAMPLES=OFF "${launcher[@]}"
-  cmake --build "$hard" -j"$jobs" --target test_csv test_kernels test_gram test_lowrank test_model test_predictor \
-    fuzz_model fuzz_csv
+  cmake --build "$hard" -j"$jobs" --target test_csv test_duplicates test_kernels test_gram test_solvers_cholesky \
+    test_lowrank test_sparse_lowrank test_model test_predictor fuzz_model fuzz_csv
 fi
 export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 

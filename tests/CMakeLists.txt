@@ -1,10 +1,31 @@
 include(GoogleTest)
 
+# The library target the tests of tests/<area>/ link: the layer of src/<area>/
+# (cmake/DynkernLayer.cmake), so that a build of core tests (the sanitizer
+# step of scripts/run-tests.sh) compiles no other layer; directories that are
+# no library area (cli, experiment's command test, package) link everything.
+function(dynkern_test_layer area out)
+  set(layer dynkern::dynkern)
+  get_property(entries GLOBAL PROPERTY DYNKERN_LAYER_AREAS)
+  foreach(entry ${entries})
+    string(REPLACE "=" ";" parts "${entry}")
+    list(GET parts 0 name)
+    list(GET parts 1 areas)
+    string(REPLACE "," ";" areas "${areas}")
+    if(area IN_LIST areas)
+      set(layer dynkern::${name})
+    endif()
+  endforeach()
+  set(${out} ${layer} PARENT_SCOPE)
+endfunction()
+
 # dynkern_test(<name> <sources>...): one GoogleTest binary, registered with
 # ctest test by test. Tests see the private src/ headers too (white-box checks).
 function(dynkern_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE dynkern::dynkern GTest::gtest GTest::gtest_main
+  get_filename_component(area ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  dynkern_test_layer(${area} layer)
+  target_link_libraries(${name} PRIVATE ${layer} GTest::gtest GTest::gtest_main
                         dynkern_warnings dynkern_arch dynkern_sanitize)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
   # The test code itself (naive references, fixtures, assertions) is compiled

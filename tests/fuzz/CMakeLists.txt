@@ -4,7 +4,7 @@
 #   build-fuzz/tests/fuzz/fuzz_model -max_total_time=25 new/ tests/fuzz/corpus/model
 foreach(target fuzz_model fuzz_csv)
   add_executable(${target} ${target}.cpp)
-  target_link_libraries(${target} PRIVATE dynkern::dynkern dynkern_warnings dynkern_sanitize)
+  target_link_libraries(${target} PRIVATE dynkern::core dynkern_warnings dynkern_sanitize)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
