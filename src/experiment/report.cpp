@@ -10,16 +10,13 @@
 #include "dynkern/core/metrics.hpp"
 #include "dynkern/experiment/experiment.hpp"
 #include "dynkern/io/atomic_file.hpp"
+#include "experiment/results_store.hpp"
 
 namespace dynkern {
 
 namespace {
 
-std::string num(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", v);
-  return buffer;
-}
+using experiment_detail::exact_number;
 
 struct Stats {
   double mean = 0, sd = 0, min = 0, max = 0;
@@ -73,14 +70,14 @@ void write_summary_csv(const Groups& groups, const std::string& path) {
         << ',' << to_string(static_cast<KernelType>(std::get<2>(g))) << ',' << std::get<3>(g) << ',' << rs.size();
     for (int m = 0; m < kMeasures; ++m) {
       const Stats s = stats_of(values_of(rs, m));
-      out << ',' << num(s.mean) << ',' << num(s.sd) << ',' << num(s.min) << ',' << num(s.max) << ',' << num(to_db(s.mean));
+      for (double v : {s.mean, s.sd, s.min, s.max, to_db(s.mean)}) out << ',' << exact_number(v);
     }
     std::vector<double> fit, pred;
     for (const ResultRow* r : rs) {
       fit.push_back(r->fit_seconds);
       pred.push_back(r->predict_us_per_sample);
     }
-    out << ',' << num(stats_of(fit).mean) << ',' << num(stats_of(pred).mean) << '\n';
+    out << ',' << exact_number(stats_of(fit).mean) << ',' << exact_number(stats_of(pred).mean) << '\n';
   }
   file.commit();
 }

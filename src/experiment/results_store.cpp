@@ -15,15 +15,12 @@ namespace dynkern {
 
 namespace {
 
-std::string num(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", v);
-  return buffer;
-}
+using experiment_detail::exact_number;
 
 std::string join(const std::vector<double>& v) {
   std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ";" : "") + num(v[i]);  // exact: a resumed run inherits σ from these
+  // Exact: a resumed run inherits σ from these.
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ";" : "") + exact_number(v[i]);
   return s;
 }
 
@@ -97,6 +94,12 @@ std::vector<ResultRow> read_results(const std::string& path) {
 
 namespace experiment_detail {
 
+std::string exact_number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", v);
+  return buffer;
+}
+
 RowKey row_key(Condition condition, int dof, int robot, KernelType kernel, KernelVariant variant) {
   return {static_cast<int>(condition), dof, robot, static_cast<int>(kernel), static_cast<int>(variant)};
 }
@@ -109,9 +112,10 @@ void write_results(const std::vector<ResultRow>& rows, const std::string& path) 
   out << header_line() << '\n';
   for (const ResultRow& r : rows) {
     out << to_string(r.condition) << ',' << r.dof << ',' << r.robot << ',' << to_string(r.kernel) << ','
-        << to_string(r.variant) << ',' << num(r.rms) << ',' << num(r.pe) << ',' << num(r.rms_clean) << ','
-        << num(r.pe_clean) << ',' << join(r.sigma) << ',' << join(r.sigma_rbfs) << ',' << join(r.delta) << ','
-        << join(r.lambda) << ',' << num(r.fit_seconds) << ',' << num(r.predict_us_per_sample) << '\n';
+        << to_string(r.variant);
+    for (double v : {r.rms, r.pe, r.rms_clean, r.pe_clean}) out << ',' << exact_number(v);
+    for (const auto* list : {&r.sigma, &r.sigma_rbfs, &r.delta, &r.lambda}) out << ',' << join(*list);
+    out << ',' << exact_number(r.fit_seconds) << ',' << exact_number(r.predict_us_per_sample) << '\n';
   }
   file.commit();
 }

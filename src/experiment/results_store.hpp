@@ -19,6 +19,9 @@ using RowKey = std::tuple<int, int, int, int, int>;
 RowKey row_key(Condition condition, int dof, int robot, KernelType kernel, KernelVariant variant);
 RowKey key_of(const ResultRow& row);
 
+/// `v` at %.17g: the exact bits read back (results.csv, summary.csv).
+std::string exact_number(double v);
+
 /// Writes `rows` as results.csv (`result_columns`; σ, λ … lists `;`-separated,
 /// every number at %.17g so a resumed run reads back the same bits), atomically.
 void write_results(const std::vector<ResultRow>& rows, const std::string& path);
