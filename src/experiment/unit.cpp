@@ -106,11 +106,7 @@ UnitFit fit_unit(const ExperimentConfig& config, const RobotData& data, KernelTy
   o.kernel = kernel;
   if (variant == KernelVariant::Invariant) o.ignore_q_options = {{1}};
   o.grid = config.grids[static_cast<std::size_t>(kernel)];
-  if (kernel == KernelType::Mkl && o.grid.sigma.empty() && o.grid.sigma_rbfs.empty() && !inherited_pairs.empty()) {
-    o.grid.sigma_pairs = inherited_pairs;
-    o.grid.sigma = {inherited_pairs.front().first};  // placeholders for validation; the pairs decide
-    o.grid.sigma_rbfs = {inherited_pairs.front().second};
-  }
+  if (kernel == KernelType::Mkl && o.grid.sigma.empty() && o.grid.sigma_rbfs.empty()) o.grid.sigma_pairs = inherited_pairs;
   o.folds = config.folds;
   o.seed = data.fold_seed;
   UnitFit out;

@@ -48,12 +48,14 @@ FitOptions options(KernelType type, double sigma, double lambda) {
 Matrix absolute_terms(const Model& m, const Matrix& Xt) {
   const Matrix X = m.input.apply(Xt);
   Matrix S = Matrix::Zero(Xt.rows(), m.dof);
-  for (const ExpansionPart& part : m.parts) {
+  for (const ExpansionPart* expansion : m.parts_of<ExpansionPart>()) {
+    const ExpansionPart& part = *expansion;
     const Matrix K = gram_cross(part.kernel, part.kernel.prepare(X), part.prepared);
     const Matrix T = K.cwiseAbs() * part.alpha.cwiseAbs();
     for (std::size_t c = 0; c < part.joints.size(); ++c) S.col(part.joints[c]) += T.col(static_cast<Index>(c));
   }
-  for (const FeaturePart& part : m.feature_parts) {
+  for (const FeaturePart* features : m.parts_of<FeaturePart>()) {
+    const FeaturePart& part = *features;
     const Matrix T = evaluate_features(part.map, X).cwiseAbs() * part.weights.cwiseAbs();
     for (std::size_t c = 0; c < part.joints.size(); ++c) S.col(part.joints[c]) += T.col(static_cast<Index>(c));
   }
@@ -138,8 +140,9 @@ TEST(Hostile, DuplicatedSamplesWithoutRidge) {
       expect_usable(r, Xt);
       // The 20 uniform centres include both copies of some samples, so K_mm
       // is exactly singular: its factorization needed the jitter it reports.
-      ASSERT_EQ(r.model.parts.size(), 1u);
-      ASSERT_GT(equal_row_pairs(r.model.parts.front().prepared.features), 0);
+      const auto expansions = r.model.parts_of<ExpansionPart>();
+      ASSERT_EQ(expansions.size(), 1u);
+      ASSERT_GT(equal_row_pairs(expansions.front()->centres), 0);
       EXPECT_GT(r.jitter, 0.0);
       EXPECT_TRUE(std::isfinite(r.jitter));
     }
