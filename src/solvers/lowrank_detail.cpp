@@ -74,6 +74,18 @@ JitteredCholesky factor_with_jitter(const MatrixCRef& k) {
   return out;
 }
 
+CentreFactor factor_centre_gram(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
+                                const TileOptions& tiles) {
+  if (centres.empty()) throw_invalid("centres", ">= 1", "0");
+  CentreFactor f;
+  f.centres = select_rows(train, centres);
+  const auto m = static_cast<Index>(centres.size());
+  Matrix kmm(m, m);
+  gram_symmetric_into(kernel, f.centres, kmm, false, tiles);
+  f.chol = factor_with_jitter(kmm);
+  return f;
+}
+
 double condition_estimate(const MatrixCRef& l) {
   const Index m = l.rows();
   const auto lower = l.triangularView<Eigen::Lower>();

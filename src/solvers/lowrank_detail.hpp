@@ -38,6 +38,17 @@ struct JitteredCholesky {
 /// ladder above, at most up to ε = 1e-2·mean diag. O(m³/3) per attempt.
 JitteredCholesky factor_with_jitter(const MatrixCRef& k);
 
+/// The start of every Nyström-type solver: the centres' features (rows
+/// `centres` of `train`) and the jittered factor of their kernel matrix
+/// K_mm (`factor_with_jitter`). Throws `InvalidArgument` for no centres.
+/// O(m²·d) kernel work and O(m³/3) per jitter attempt.
+struct CentreFactor {
+  PointSet centres;
+  JitteredCholesky chol;
+};
+CentreFactor factor_centre_gram(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
+                                const TileOptions& tiles);
+
 /// Estimated 2-norm condition number of A = L·Lᵀ (L: the lower triangle of
 /// the m × m `l`, nonsingular): trace(A) (≥ λ_max, ≤ m·λ_max) times a
 /// power-iteration estimate of λ_max(A⁻¹) from a fixed start vector (two

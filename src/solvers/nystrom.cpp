@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "dynkern/solvers/exact.hpp"
 #include "solvers/lowrank_detail.hpp"
@@ -24,13 +25,10 @@ struct Factored {
 
 Factored factor_centres(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
                         const NystromOptions& options) {
-  if (centres.empty()) throw_invalid("centres", ">= 1", "0");
+  detail::CentreFactor c = detail::factor_centre_gram(kernel, train, centres, options.tiles);
   Factored f;
-  f.centres = detail::select_rows(train, centres);
-  const auto m = static_cast<Index>(centres.size());
-  Matrix kmm(m, m);
-  gram_symmetric_into(kernel, f.centres, kmm, false, options.tiles);
-  f.chol = detail::factor_with_jitter(kmm);
+  f.centres = std::move(c.centres);
+  f.chol = std::move(c.chol);
   if (f.chol.status != Status::Successful) return f;
   f.formulation = options.formulation;
   if (f.formulation == NystromFormulation::Auto) f.condition = detail::condition_estimate(f.chol.l);

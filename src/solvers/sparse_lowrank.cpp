@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "dynkern/core/random.hpp"
 #include "dynkern/solvers/cholesky.hpp"
@@ -86,14 +87,12 @@ struct LowRank {
 
 LowRank low_rank_basis(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
                        const SparseLowRankOptions& options) {
-  if (centres.empty()) throw_invalid("centres", ">= 1", "0");
+  detail::CentreFactor c = detail::factor_centre_gram(kernel, train, centres, options.tiles);
   LowRank lr;
-  lr.centres = detail::select_rows(train, centres);
-  const auto m = static_cast<Index>(centres.size());
-  Matrix kmm(m, m);
-  gram_symmetric_into(kernel, lr.centres, kmm, false, options.tiles);
-  lr.chol = detail::factor_with_jitter(kmm);
+  lr.centres = std::move(c.centres);
+  lr.chol = std::move(c.chol);
   if (lr.chol.status != Status::Successful) return lr;
+  const auto m = static_cast<Index>(centres.size());
   lr.ut.resize(m, train.size());
   detail::for_each_whitened_block(
       kernel, train, lr.centres, lr.chol.l, block_rows_for(options, m),

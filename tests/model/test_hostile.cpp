@@ -98,14 +98,20 @@ int equal_row_pairs(const Matrix& m) {
   return pairs;
 }
 
+// `d` with every sample (row) given twice, in two blocks.
+Dataset every_sample_twice(const Dataset& d) {
+  Dataset twice = d;
+  twice.X.resize(2 * d.X.rows(), d.X.cols());
+  twice.tau.resize(2 * d.tau.rows(), d.tau.cols());
+  twice.X << d.X, d.X;
+  twice.tau << d.tau, d.tau;
+  return twice;
+}
+
 TEST(Hostile, DuplicatedSamplesEqualHalfTheRidge) {
   // Minimising Σ 2(y_i − f(x_i))² + λ‖f‖² is the unique-sample problem at λ/2.
   const Dataset once = smooth_data(40);
-  Dataset twice = once;
-  twice.X.resize(80, 6);
-  twice.tau.resize(80, 2);
-  twice.X << once.X, once.X;
-  twice.tau << once.tau, once.tau;
+  const Dataset twice = every_sample_twice(once);
   const Matrix Xt = smooth_data(15, 0.5).X;
   for (KernelType t : {KernelType::Rbf, KernelType::Rbfs, KernelType::Pol}) {
     SCOPED_TRACE(to_string(t));
@@ -122,11 +128,7 @@ TEST(Hostile, DuplicatedSamplesWithoutRidge) {
   // docs/api.md: exact and random features: NotPositiveDefinite with
   // "increase lambda"; Nyström: fits, the jitter added to K_mm reported.
   const Dataset once = smooth_data(30);
-  Dataset twice = once;
-  twice.X.resize(60, 6);
-  twice.tau.resize(60, 2);
-  twice.X << once.X, once.X;
-  twice.tau << once.tau, once.tau;
+  const Dataset twice = every_sample_twice(once);
   const Matrix Xt = smooth_data(10, 0.5).X;
   for (KernelType t : {KernelType::Rbf, KernelType::Rbfs, KernelType::Pol, KernelType::Mkl}) {
     SCOPED_TRACE(to_string(t));
