@@ -64,9 +64,11 @@ std::string_view trim(std::string_view s) {
 
 bool is_blank(std::string_view text) { return text.find_first_not_of(" \t\r\n") == std::string_view::npos; }
 
-enum class Kind { Q = 0, Qd = 1, Qdd = 2, Tau = 3 };
+enum class Kind { Q = 0, Qd = 1, Qdd = 2, Tau = 3, X = 4, Y = 5 };  // X, Y: general data (SPEC §9)
 
-// Parses "q12" / "qd3" / "qdd1" / "tau7" into (kind, 1-based index).
+bool is_general(Kind k) { return k == Kind::X || k == Kind::Y; }
+
+// Parses "q12" / "qd3" / "qdd1" / "tau7" / "x4" / "y2" into (kind, 1-based index).
 std::optional<std::pair<Kind, int>> parse_column_name(std::string_view name) {
   Kind kind;
   if (name.starts_with("qdd")) {
@@ -81,6 +83,9 @@ std::optional<std::pair<Kind, int>> parse_column_name(std::string_view name) {
   } else if (name.starts_with("tau")) {
     kind = Kind::Tau;
     name.remove_prefix(3);
+  } else if (name.starts_with("x") || name.starts_with("y")) {
+    kind = name.front() == 'x' ? Kind::X : Kind::Y;
+    name.remove_prefix(1);
   } else {
     return std::nullopt;
   }
@@ -97,6 +102,8 @@ const char* kind_prefix(Kind k) {
     case Kind::Qd: return "qd";
     case Kind::Qdd: return "qdd";
     case Kind::Tau: return "tau";
+    case Kind::X: return "x";
+    case Kind::Y: return "y";
   }
   return "?";
 }
@@ -113,6 +120,13 @@ void append_number(std::string& out, double v) {
 }
 
 }  // namespace
+
+std::vector<std::string> general_header(int inputs, int outputs) {
+  std::vector<std::string> header;
+  for (int i = 1; i <= inputs; ++i) header.push_back("x" + std::to_string(i));
+  for (int i = 1; i <= outputs; ++i) header.push_back("y" + std::to_string(i));
+  return header;
+}
 
 std::vector<std::string> dataset_header(int dof, bool with_tau) {
   std::vector<std::string> header;
@@ -162,35 +176,83 @@ class Lines {
   std::size_t count_ = 0;
 };
 
-// The header row: its columns in file order, N, and whether it has torques.
+// The header row: its columns in file order, N (or, on general data, d and
+// k), and whether it has torques (outputs).
 struct Header {
   std::vector<std::pair<Kind, int>> columns;
   std::vector<std::string> names;
-  int dof = 0;
-  bool any_tau = false;
+  int dof = 0;          // robot layout: N; 0 on general data
+  int inputs = 0;       // general data: d, the largest x index
+  bool any_tau = false; // tau (general: y) columns present
+  int outputs = 0;      // general data: k, the largest y index
+  bool general() const { return inputs > 0; }
 };
 
+// The smallest index in 1..count that no column of kind `k` has, or 0 when
+// all are present; sizes nothing by `count` (a header index may be huge).
+int first_missing(const Header& h, Kind k, int count) {
+  std::vector<int> present;
+  for (const auto& [kind, index] : h.columns) {
+    if (kind == k) present.push_back(index);
+  }
+  std::sort(present.begin(), present.end());
+  int expected = 1;
+  for (const int index : present) {
+    if (index == expected) ++expected;
+    if (index > expected) break;
+  }
+  return expected <= count ? expected : 0;
+}
+
 // Every q, qd and qdd column must be present, so a q index beyond a third of
-// the columns means some are missing: names the first missing one without
-// sizing anything by N (the index may be huge).
+// the columns means some are missing: names the first missing one.
 void check_q_index_plausible(const Header& h, const std::string& path) {
   if (static_cast<std::size_t>(h.dof) <= h.columns.size() / 3) return;
   for (const Kind k : {Kind::Q, Kind::Qd, Kind::Qdd}) {
-    std::vector<int> present;
-    for (const auto& [kind, index] : h.columns) {
-      if (kind == k) present.push_back(index);
-    }
-    std::sort(present.begin(), present.end());
-    int expected = 1;
-    for (const int index : present) {
-      if (index == expected) ++expected;
-      if (index > expected) break;
-    }
-    if (expected <= h.dof) {
-      throw DataError(path + ":1: missing column '" + kind_prefix(k) + std::to_string(expected) +
+    if (const int missing = first_missing(h, k, h.dof)) {
+      throw DataError(path + ":1: missing column '" + kind_prefix(k) + std::to_string(missing) +
                       "' (N = " + std::to_string(h.dof) + " from the q columns)");
     }
   }
+}
+
+// General data (SPEC §9): x1..xd each exactly once and, when any y column is
+// there, y1..yk each exactly once (d and k the largest indices).
+void check_general_columns(Header& h, const std::string& path) {
+  for (const auto& [kind, index] : h.columns) {
+    int& largest = kind == Kind::X ? h.inputs : h.outputs;
+    largest = std::max(largest, index);
+  }
+  h.any_tau = h.outputs > 0;
+  if (h.inputs == 0) throw DataError(path + ":1: no input columns x1..xd in the header (general data: x1..xd,y1..yk)");
+  for (const Kind k : {Kind::X, Kind::Y}) {
+    const int count = k == Kind::X ? h.inputs : h.outputs;
+    if (const int missing = first_missing(h, k, count)) {
+      throw DataError(path + ":1: missing column '" + kind_prefix(k) + std::to_string(missing) + "' (" +
+                      (k == Kind::X ? "d" : "k") + " = " + std::to_string(count) + " from the " + kind_prefix(k) +
+                      " columns)");
+    }
+  }
+  // Every index is now at most the column count: one slot per column name.
+  std::vector<bool> seen(2 * h.columns.size() + 2, false);
+  for (std::size_t c = 0; c < h.columns.size(); ++c) {
+    const auto [kind, index] = h.columns[c];
+    const std::size_t slot = 2 * static_cast<std::size_t>(index) + (kind == Kind::Y ? 1 : 0);
+    if (seen[slot]) throw DataError(path + ":1: duplicate column '" + h.names[c] + "'");
+    seen[slot] = true;
+  }
+}
+
+// Robot and general columns in one header: names the first column of the minority layout.
+void check_one_layout(const Header& h, const std::string& path) {
+  const auto general = std::count_if(h.columns.begin(), h.columns.end(), [](const auto& c) { return is_general(c.first); });
+  if (general == 0 || general == static_cast<std::ptrdiff_t>(h.columns.size())) return;
+  const bool odd_general = 2 * general <= static_cast<std::ptrdiff_t>(h.columns.size());
+  std::size_t c = 0;
+  while (is_general(h.columns[c].first) != odd_general) ++c;
+  throw DataError(path + ":1: column '" + h.names[c] +
+                  "' mixes the two layouts: robot data have q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN], general data "
+                  "x1..xd[,y1..yk]");
 }
 
 // Each of q1..qN, qd1..qdN, qdd1..qddN (and tau1..tauN if any) exactly once,
@@ -229,12 +291,18 @@ Header parse_header(std::string_view line, const std::string& path) {
     const auto parsed = parse_column_name(field);
     if (!parsed) {
       throw DataError(path + ":1: unknown column '" + std::string(field) +
-                      "' (expected q1..qN, qd1..qdN, qdd1..qddN and optionally tau1..tauN)");
+                      "' (expected q1..qN, qd1..qdN, qdd1..qddN and optionally tau1..tauN; general data: x1..xd and "
+                      "optionally y1..yk)");
     }
     h.columns.push_back(*parsed);
     h.names.emplace_back(field);
     if (comma == std::string_view::npos) break;
     pos = comma + 1;
+  }
+  check_one_layout(h, path);
+  if (is_general(h.columns.front().first)) {
+    check_general_columns(h, path);
+    return h;
   }
   for (const auto& [kind, index] : h.columns) {
     if (kind == Kind::Q) h.dof = std::max(h.dof, index);
@@ -250,8 +318,12 @@ std::vector<std::pair<int, Index>> column_destinations(const Header& h) {
   std::vector<std::pair<int, Index>> dest(h.columns.size());
   for (std::size_t c = 0; c < h.columns.size(); ++c) {
     const auto [kind, index] = h.columns[c];
-    dest[c] = kind == Kind::Tau ? std::pair<int, Index>{1, index - 1}
-                                : std::pair<int, Index>{0, static_cast<Index>(kind) * h.dof + index - 1};
+    if (h.general()) {
+      dest[c] = {kind == Kind::Y ? 1 : 0, index - 1};
+    } else {
+      dest[c] = kind == Kind::Tau ? std::pair<int, Index>{1, index - 1}
+                                  : std::pair<int, Index>{0, static_cast<Index>(kind) * h.dof + index - 1};
+    }
   }
   return dest;
 }
@@ -324,17 +396,24 @@ void parse_rows(const Lines& lines, const RowSink& sink) {
 Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauColumns tau_mode) {
   const std::string path(source);
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte-order mark
-  if (is_blank(text)) throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN])");
+  if (is_blank(text)) {
+    throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN] or, general "
+                           "data, x1..xd[,y1..yk])");
+  }
   const Lines lines(text);
   const Header header = parse_header(lines[0], path);
   if (tau_mode == TauColumns::Required && !header.any_tau) {
-    throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(header.dof) + " (needed to fit)");
+    throw DataError(path + ":1: " +
+                    (header.general() ? std::string("no output columns y1..yk")
+                                      : "no torque columns tau1..tau" + std::to_string(header.dof)) +
+                    " (needed to fit)");
   }
   if (lines.count() < 2) throw DataError(path + ": no data rows after the header");
   Dataset data;
   data.dof = header.dof;
-  data.X.resize(static_cast<Index>(lines.count() - 1), 3 * header.dof);
-  if (header.any_tau) data.tau.resize(data.X.rows(), header.dof);
+  const Index rows = static_cast<Index>(lines.count() - 1);
+  data.X.resize(rows, header.general() ? header.inputs : 3 * header.dof);
+  if (header.any_tau) data.tau.resize(rows, header.general() ? header.outputs : header.dof);
   const std::vector<std::pair<int, Index>> dest = column_destinations(header);
   parse_rows(lines, {header, dest, path, data});
   return data;
@@ -378,6 +457,20 @@ void write_csv(const std::string& path, const std::vector<std::string>& header, 
 }
 
 void write_dataset_csv(const std::string& path, const Dataset& data) {
+  if (data.general()) {
+    if (data.has_tau() && data.tau.rows() != data.X.rows()) {
+      throw_invalid("Dataset::tau rows", std::to_string(data.X.rows()), std::to_string(data.tau.rows()));
+    }
+    const auto header = general_header(static_cast<int>(data.X.cols()), static_cast<int>(data.tau.cols()));
+    if (!data.has_tau()) {
+      write_csv(path, header, data.X);
+      return;
+    }
+    Matrix all(data.X.rows(), data.X.cols() + data.tau.cols());
+    all << data.X, data.tau;
+    write_csv(path, header, all);
+    return;
+  }
   if (data.X.cols() != 3 * data.dof) {
     throw_invalid("Dataset::X columns", std::to_string(3 * data.dof), std::to_string(data.X.cols()));
   }

@@ -164,6 +164,74 @@ TEST(Csv, FirstErrorIsReportedWhateverTheThreads) {
   set_num_threads(0);
 }
 
+TEST(Csv, ReadsGeneralData) {
+  TempDir dir;
+  const auto path = dir.file("g.csv");
+  // any order, d = 3 inputs and k = 2 outputs
+  write_text(path, "y2,x3,x1,y1,x2\n5,3,1,4,2\n-5,-3,-1,-4,-2\n");
+  const Dataset d = read_dataset_csv(path, TauColumns::Required);
+  ASSERT_TRUE(d.general());
+  EXPECT_EQ(d.dof, 0);
+  ASSERT_EQ(d.X.rows(), 2);
+  ASSERT_EQ(d.X.cols(), 3);
+  ASSERT_EQ(d.tau.cols(), 2);
+  EXPECT_EQ(d.outputs(), 2);
+  for (Index r = 0; r < 2; ++r) {
+    const double s = r == 0 ? 1.0 : -1.0;
+    for (Index c = 0; c < 3; ++c) EXPECT_EQ(d.X(r, c), s * static_cast<double>(c + 1));
+    for (Index c = 0; c < 2; ++c) EXPECT_EQ(d.tau(r, c), s * static_cast<double>(c + 4));
+  }
+  // inputs only (for predict); outputs required for fitting
+  write_text(path, "x1,x2\n1,2\n");
+  const Dataset x = read_dataset_csv(path);
+  EXPECT_TRUE(x.general());
+  EXPECT_FALSE(x.has_tau());
+  EXPECT_EQ(x.X.cols(), 2);
+  expect_data_error(path, {"g.csv:1:", "no output columns y1..yk"}, TauColumns::Required);
+}
+
+TEST(Csv, GeneralDataRoundTrip) {
+  TempDir dir;
+  Dataset d;
+  d.X = Matrix::NullaryExpr(50, 11, [](Index i, Index j) { return std::sin(1.3 * static_cast<double>(i * 11 + j)) / 3.0; });
+  d.tau = Matrix::NullaryExpr(50, 2, [](Index i, Index j) { return std::cos(0.7 * static_cast<double>(i + 5 * j)); });
+  const auto path = dir.file("g.csv");
+  write_dataset_csv(path, d);
+  const std::string text = testing::read_text(path);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "x1,x2,x3,x4,x5,x6,x7,x8,x9,x10,x11,y1,y2");
+  const Dataset r = read_dataset_csv(path, TauColumns::Required);
+  ASSERT_TRUE(r.general());
+  EXPECT_TRUE((r.X.array() == d.X.array()).all());
+  EXPECT_TRUE((r.tau.array() == d.tau.array()).all());
+}
+
+TEST(Csv, GeneralHeaderAndValueErrors) {
+  TempDir dir;
+  struct Case {
+    const char* text;
+    std::initializer_list<const char*> expect;
+  };
+  const Case cases[] = {
+      {"x1,x3,y1\n1,2,3\n", {"h.csv:1:", "missing column 'x2'", "d = 3"}},
+      {"x1,y2\n1,2\n", {"h.csv:1:", "missing column 'y1'", "k = 2"}},
+      {"x1,x99999999,y1\n1,2,3\n", {"h.csv:1:", "missing column 'x2'"}},
+      {"x1,x2,x1,y1\n1,2,3,4\n", {"h.csv:1:", "duplicate column 'x1'"}},
+      {"y1,y2\n1,2\n", {"h.csv:1:", "no input columns x1..xd"}},
+      {"x0,y1\n1,2\n", {"h.csv:1:", "unknown column 'x0'"}},
+      {"X1,y1\n1,2\n", {"h.csv:1:", "unknown column 'X1'", "x1..xd"}},
+      {"x1,x2,tau1\n1,2,3\n", {"h.csv:1:", "column 'tau1'", "mixes the two layouts"}},
+      {"q1,qd1,qdd1,y1\n1,2,3,4\n", {"h.csv:1:", "column 'y1'", "mixes the two layouts"}},
+      {"x1,x2,y1\n1,2,3\n4,oops,6\n", {"h.csv:3:", "column 'x2'", "not a number ('oops')"}},
+      {"x1,x2,y1\n1,2,nan\n", {"h.csv:2:", "column 'y1'", "NaN"}},
+      {"x1,x2,y1\n1,2\n", {"h.csv:2:", "short row"}},
+  };
+  for (const auto& c : cases) {
+    const auto path = dir.file("h.csv");
+    write_text(path, c.text);
+    expect_data_error(path, c.expect);
+  }
+}
+
 TEST(Csv, EmptyAndHeaderOnlyAndMissingFiles) {
   TempDir dir;
   write_text(dir.file("empty.csv"), "");

@@ -4,6 +4,9 @@
 ///
 /// A header row names the columns `q1..qN`, `qd1..qdN`, `qdd1..qddN` and,
 /// for training or evaluation data, `tau1..tauN`; N is read from the header.
+/// General data (SPEC §9, for the rbf kernel) have the header `x1..xd` and,
+/// for training or evaluation data, `y1..yk` instead; d and k are read from
+/// the header, and the two layouts cannot be mixed in one file.
 /// Columns may come in any order; missing, extra, duplicated or misnamed
 /// columns are errors. Every value must be a finite number.
 
@@ -47,8 +50,11 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
 /// The canonical header of a data set with `dof` joints.
 std::vector<std::string> dataset_header(int dof, bool with_tau);
 
-/// Writes a data set (with tau when present) in the canonical column order,
-/// 17 significant digits, atomically.
+/// The header of general data: x1..x`inputs`, then y1..y`outputs`.
+std::vector<std::string> general_header(int inputs, int outputs);
+
+/// Writes a data set (with tau when present) in the canonical column order
+/// (general data: x1..xd, y1..yk), 17 significant digits, atomically.
 void write_dataset_csv(const std::string& path, const Dataset& data);
 
 /// Writes a matrix under the given header, 17 significant digits, atomically.
