@@ -17,6 +17,7 @@
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
 #include "dynkern/selection/cv.hpp"
+#include "layout.hpp"
 #include "progress.hpp"
 
 namespace dynkern::cli {
@@ -178,7 +179,7 @@ CvOptions cv_options(const FitArgs& a, const KernelParams& kp, const std::vector
 // The CV table: one line per joint with its choice (the columns of the
 // kernel and the solver: sigma [sigma_rbfs delta] lambda [taper_radius]
 // validation_mse [ignore_q]).
-void print_cv(const CvResult& r, int dof, bool show_ignore) {
+void print_cv(const CvResult& r, int dof, bool general, bool show_ignore) {
   const int folds = 1 + *std::max_element(r.folds.begin(), r.folds.end());
   std::string stats;
   const CvStats& s = r.stats;
@@ -204,7 +205,7 @@ void print_cv(const CvResult& r, int dof, bool show_ignore) {
   std::printf(" %16s%s\n", "validation_mse", show_ignore ? "  ignore_q" : "");
   for (int j = 0; j < dof; ++j) {
     const CvCandidate& c = r.candidates[static_cast<std::size_t>(r.best[static_cast<std::size_t>(j)])];
-    std::printf("%-6s %12.5g", ("tau" + std::to_string(j + 1)).c_str(), c.kernel.sigma);
+    std::printf("%-6s %12.5g", output_column(general, j).c_str(), c.kernel.sigma);
     if (mkl) std::printf(" %12.5g %12.5g", c.kernel.sigma_rbfs, c.kernel.delta);
     std::printf(" %12.5g", c.lambda);
     if (radius) std::printf(" %12.5g", c.taper_radius);
@@ -214,7 +215,10 @@ void print_cv(const CvResult& r, int dof, bool show_ignore) {
 
 // One line per part (what its solver did), then the preprocessing.
 void print_fit(const FitResult& r, const Dataset& train, const FitOptions& o, bool cv, const std::string& seeds) {
-  std::printf("fit: %ld samples, N = %d, %s solver%s%s%s%s\n", static_cast<long>(train.size()), train.dof,
+  const std::string shape = train.general() ? "d = " + std::to_string(train.X.cols()) + ", k = " +
+                                                  std::to_string(train.outputs())
+                                            : "N = " + std::to_string(train.dof);
+  std::printf("fit: %ld samples, %s, %s solver%s%s%s%s\n", static_cast<long>(train.size()), shape.c_str(),
               to_string(o.solver), cv ? ", refit with the chosen parameters per joint" : "", seeds.c_str(),
               o.scale_inputs ? ", inputs scaled" : ", raw inputs",
               o.standardize_targets ? ", targets standardised" : ", raw targets");
@@ -248,8 +252,11 @@ void run_fit(const FitArgs& a) {
   Stopwatch total;
   const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
   const double read_seconds = total.seconds();
-  if (a.cv == 0 && lambdas.size() != 1 && lambdas.size() != static_cast<std::size_t>(train.dof)) {
-    throw_invalid("--lambda", "1 value or N = " + std::to_string(train.dof) + " values (one per joint)",
+  check_kernel_fits_layout(train, a.kernel, !a.ignore_q.empty(), a.data);
+  if (a.cv == 0 && lambdas.size() != 1 && lambdas.size() != static_cast<std::size_t>(train.outputs())) {
+    throw_invalid("--lambda",
+                  "1 value or " + std::string(train.general() ? "k = " : "N = ") + std::to_string(train.outputs()) +
+                      " values (one per " + (train.general() ? "output)" : "joint)"),
                   std::to_string(lambdas.size()) + " values");
   }
   if (a.cv > train.size()) throw_invalid("--cv", "at most n = " + std::to_string(train.size()) + " folds", std::to_string(a.cv));
@@ -269,7 +276,7 @@ void run_fit(const FitArgs& a) {
   const double fit_seconds = fit_clock.seconds();
   save_model(a.model, result.model);
 
-  if (a.cv > 0) print_cv(cv_result, train.dof, a.ignore_q == "auto");
+  if (a.cv > 0) print_cv(cv_result, train.outputs(), train.general(), a.ignore_q == "auto");
   const std::string seeds = options.solver == SolverKind::Exact ? "" : ", " + a.centres + " centres, seed " + std::to_string(a.seed);
   print_fit(result, train, options, a.cv > 0, options.solver == SolverKind::RandomFeatures ? ", seed " + std::to_string(a.seed) : seeds);
   if (a.cv == 0) std::printf("lambda %s\n", a.lambda.c_str());
@@ -282,7 +289,9 @@ void run_fit(const FitArgs& a) {
 void add_fit_command(CLI::App& app) {
   auto args = std::make_shared<FitArgs>();
   CLI::App* cmd = app.add_subcommand("fit", "Fit kernel ridge regression models (one per joint) to a data-set CSV");
-  cmd->add_option("--data", args->data, "training CSV: q1..qN, qd1..qdN, qdd1..qddN, tau1..tauN")->required();
+  cmd->add_option("--data", args->data,
+                  "training CSV: q1..qN, qd1..qdN, qdd1..qddN, tau1..tauN; or general data x1..xd, y1..yk (rbf only)")
+      ->required();
   cmd->add_option("--kernel", args->kernel, "pol | rbf | rbfs | mkl")->required();
   auto* sigma = cmd->add_option("--sigma", args->sigma, "sigma of pol, rbf or rbfs; mkl's pol sigma")->capture_default_str();
   auto* sigma_rbfs = cmd->add_option("--sigma-rbfs", args->sigma_rbfs, "mkl's rbfs sigma")->capture_default_str();

@@ -11,6 +11,7 @@
 #include "dynkern/io/csv.hpp"
 #include "dynkern/io/duplicates.hpp"
 #include "dynkern/model/model_io.hpp"
+#include "layout.hpp"
 
 namespace dynkern::cli {
 
@@ -25,10 +26,10 @@ struct PredictArgs {
   int threads = 0;
 };
 
-void print_errors(const ErrorSummary& e, int dof) {
+void print_errors(const ErrorSummary& e, int dof, bool general) {
   std::printf("%-6s %14s %14s %14s\n", "joint", "rms", "pe", "nmse");
   for (int j = 0; j < dof; ++j) {
-    std::printf("%-6s %14.6e %14.6e %14.6e\n", ("tau" + std::to_string(j + 1)).c_str(), e.rms[j], e.peak[j], e.nmse[j]);
+    std::printf("%-6s %14.6e %14.6e %14.6e\n", output_column(general, j).c_str(), e.rms[j], e.peak[j], e.nmse[j]);
   }
   std::printf("%-6s %14.6e %14.6e %14.6e\n", "all", e.rms_all, e.peak_all, e.nmse_mean);
 }
@@ -50,16 +51,11 @@ void run_predict(const PredictArgs& a) {
   apply_threads(a.threads);
   const Model model = load_model(a.model);
   const Dataset data = read_dataset_csv(a.data, TauColumns::Optional);
-  if (data.dof != model.dof) {
-    throw DataError(a.data + ": N = " + std::to_string(data.dof) + " joints, but the model " + a.model + " has N = " +
-                    std::to_string(model.dof));
-  }
+  check_data_fits_model(model, data, a.data, a.model);
   Stopwatch clock;
   const Matrix predicted = model.predict(data.X);
   const double seconds = clock.seconds();
-  std::vector<std::string> header;
-  for (int j = 1; j <= model.dof; ++j) header.push_back("tau" + std::to_string(j));
-  write_csv(a.out, header, predicted);
+  write_csv(a.out, output_header(model), predicted);
   std::printf("predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions written to %s\n",
               static_cast<long>(data.size()), model.dof, seconds, 1e6 * seconds / static_cast<double>(data.size()),
               a.out.c_str());
@@ -69,7 +65,7 @@ void run_predict(const PredictArgs& a) {
   if (data.has_tau()) {
     std::string csv = "subset,joint,n,mse,nmse,rms,pe\n";
     const ErrorSummary e = prediction_errors(predicted, data.tau);
-    print_errors(e, model.dof);
+    print_errors(e, model.dof, data.general());
     append_metrics(csv, "all", static_cast<long>(data.size()), e);
     if (!a.exclude_rows_of.empty()) {
       const Dataset other = read_dataset_csv(a.exclude_rows_of, TauColumns::Required);
@@ -84,7 +80,7 @@ void run_predict(const PredictArgs& a) {
         std::printf("(no rows left: no errors to report)\n");
       } else {
         const ErrorSummary u = prediction_errors(predicted(keep, Eigen::all), data.tau(keep, Eigen::all));
-        print_errors(u, model.dof);
+        print_errors(u, model.dof, data.general());
         append_metrics(csv, "not-in-reference", static_cast<long>(keep.size()), u);
       }
     }
@@ -102,9 +98,10 @@ void add_predict_command(CLI::App& app) {
   auto args = std::make_shared<PredictArgs>();
   CLI::App* cmd = app.add_subcommand("predict", "Predict joint torques with a fitted model");
   cmd->add_option("--model", args->model, "model file written by dynkern fit")->required();
-  cmd->add_option("--data", args->data, "CSV with q1..qN, qd1..qdN, qdd1..qddN (tau1..tauN optional: errors are printed)")
+  cmd->add_option("--data", args->data, "CSV with q1..qN, qd1..qdN, qdd1..qddN (tau1..tauN optional: errors are printed); "
+                  "for a model of general data x1..xd (y1..yk optional)")
       ->required();
-  cmd->add_option("--out", args->out, "output CSV of predicted tau1..tauN")->required();
+  cmd->add_option("--out", args->out, "output CSV of predicted tau1..tauN (general data: y1..yk)")->required();
   cmd->add_option("--exclude-rows-of", args->exclude_rows_of,
                   "also report errors on the rows of --data that do not occur (inputs and torques identical) in this CSV, "
                   "e.g. the training set")

@@ -30,13 +30,16 @@ Matrix InputScaling::apply(const MatrixCRef& X) const {
 }
 
 InputScaling InputScaling::fit(const MatrixCRef& X, KernelType kernel) {
-  if (X.rows() < 1 || X.cols() % 3 != 0) {
-    throw_invalid("inputs", "n >= 1 rows of 3N columns", std::to_string(X.rows()) + " x " + std::to_string(X.cols()));
+  // rbf scales every column, so it takes general data (SPEC §9) of any width.
+  const bool rbf = kernel == KernelType::Rbf;
+  if (X.rows() < 1 || X.cols() < 1 || (!rbf && X.cols() % 3 != 0)) {
+    throw_invalid("inputs", rbf ? "n >= 1 rows of d >= 1 columns" : "n >= 1 rows of 3N columns",
+                  std::to_string(X.rows()) + " x " + std::to_string(X.cols()));
   }
   const Index N = X.cols() / 3;
   InputScaling s;
   s.divisor = column_std_or_one(X);
-  if (kernel != KernelType::Rbf) s.divisor.head(N).setOnes();  // q stays in radians
+  if (!rbf) s.divisor.head(N).setOnes();  // q stays in radians
   return s;
 }
 
