@@ -62,13 +62,15 @@ def _check_dense(a, name, dims):
     if scipy.sparse.issparse(a):
         raise TypeError(f"{name}: expected a dense array, got a sparse matrix (dynkern takes no sparse input; "
                         f"use {name}.toarray())")
-    if np.iscomplexobj(a):
+    # Sequences and array-likes without dtype and shape (some refuse numpy's array functions) are
+    # looked at through np.asarray.
+    arr = a if all(hasattr(a, k) for k in ("dtype", "ndim", "shape")) else np.asarray(a)
+    if arr.dtype.kind == "c":
         raise ValueError(f"{name}: Complex data not supported (expected real numbers, got complex values)")
-    ndim = np.ndim(a)
-    if ndim not in dims:
+    if arr.ndim not in dims:
         expected = "a 2-D array (rows = samples)" if dims == (2,) else "a 1-D or 2-D array (rows = samples)"
-        hint = "; a single sample is X.reshape(1, -1)" if ndim == 1 else ""
-        raise ValueError(f"{name}: expected {expected}, got a {ndim}-D array of shape {np.shape(a)}{hint}")
+        hint = "; Reshape your data: a single sample is X.reshape(1, -1)" if arr.ndim == 1 else ""
+        raise ValueError(f"{name}: expected {expected}, got a {arr.ndim}-D array of shape {arr.shape}{hint}")
 
 
 class KernelRidge(RegressorMixin, BaseEstimator):
@@ -256,6 +258,8 @@ class KernelRidge(RegressorMixin, BaseEstimator):
 
     def _fit(self, settings, X, Y, progress):
         _check_dense(X, "X", (2,))
+        if Y is None:  # scikit-learn's wording
+            raise ValueError("KernelRidge requires y to be passed, but the target y is None (Y: expected n x k targets)")
         _check_dense(Y, "Y", (1, 2))
         X = _validate_data(self, X, reset=True, dtype=None, force_all_finite=False)
         Y = check_array(Y, ensure_2d=False, dtype=None, force_all_finite=False, input_name="Y")

@@ -146,19 +146,23 @@ CvOptions cv_options(const FitSettings& s, const KernelParams& kp) {
   return cv;
 }
 
-// The robot layout: X n × 3N, Y n × N. General data (SPEC §9) arrive with the library's support.
-int check_layout(const StridedView& X, const StridedView& Y) {
+// The training set: the robot layout (X n × 3N: q, qd, qdd; Y n × N) when
+// the shapes allow it, as a CSV with q.., qd.., qdd.., tau.. columns is read;
+// otherwise general data (SPEC §9: X n × d, Y n × k), which only rbf fits.
+Dataset training_set(const FitSettings& s, KernelType type, const StridedView& X, const StridedView& Y) {
   if (X.rows < 1) throw_invalid("X", ">= 1 sample", "0");
   if (Y.rows != X.rows) {
     throw_invalid("Y", std::to_string(X.rows) + " rows (one per row of X)", std::to_string(Y.rows));
   }
-  if (Y.cols < 1) throw_invalid("Y", ">= 1 column (one per joint)", "0");
-  if (X.cols != 3 * Y.cols) {
-    throw_invalid("X", "3N = " + std::to_string(3 * Y.cols) + " columns (q, qd, qdd of the N = " +
-                           std::to_string(Y.cols) + " joints of Y; this build fits the robot layout only)",
-                  std::to_string(X.cols) + " columns");
-  }
-  return static_cast<int>(Y.cols);
+  if (Y.cols < 1) throw_invalid("Y", ">= 1 column (one per output)", "0");
+  if (X.cols < 1) throw_invalid("X", ">= 1 column (one per input)", "0");
+  if (X.cols == 3 * Y.cols) return Dataset{static_cast<int>(Y.cols), to_matrix(X), to_matrix(Y)};
+  const std::string robot = "the robot layout: X of 3N = " + std::to_string(3 * Y.cols) + " columns (q, qd, qdd of the N = " +
+                            std::to_string(Y.cols) + " joints of Y; got " + std::to_string(X.cols) +
+                            " columns, general data, which only kernel='rbf' fits)";
+  if (type != KernelType::Rbf) throw InvalidArgument("kernel='" + s.kernel + "' needs " + robot);
+  if (!s.ignore_q.empty() || s.ignore_q_auto) throw InvalidArgument("ignore_q needs " + robot);
+  return Dataset{0, to_matrix(X), to_matrix(Y)};
 }
 
 CvRecord record_of(const CvResult& r) {
@@ -191,16 +195,18 @@ FitOutcome fit(const FitSettings& s, const StridedView& X, const StridedView& Y,
   FitOptions options = fit_options(s);
   CvOptions cv;
   prepare(s, kp, options, cv);
-  const int dof = check_layout(X, Y);
-  if (s.cv == 0 && options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(dof)) {
-    throw_invalid("lam", "1 value or N = " + std::to_string(dof) + " values (one per joint)",
+  const Dataset train = training_set(s, kp.type, X, Y);
+  const int outputs = train.outputs();
+  if (s.cv == 0 && options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(outputs)) {
+    throw_invalid("lam",
+                  "1 value or " + std::string(train.general() ? "k = " : "N = ") + std::to_string(outputs) +
+                      " values (one per " + (train.general() ? "output)" : "joint)"),
                   std::to_string(options.joints.size()) + " values");
   }
   if (s.cv > X.rows) {
     throw_invalid("cv", "at most n_samples = " + std::to_string(X.rows) + " folds (at least one sample per fold)",
                   std::to_string(s.cv));
   }
-  const Dataset train{dof, to_matrix(X), to_matrix(Y)};
   FitOutcome out;
   FitResult result;
   try {

@@ -99,7 +99,8 @@ class NumericalFailure : public std::runtime_error {
 
 /// Fits `settings` to inputs X (n × 3N: q, q̇, q̈) and targets Y (n × N),
 /// exactly as `dynkern fit` does with the corresponding flags on the same
-/// data. Throws `InvalidArgument` for invalid settings or data (the messages
+/// data; when X does not have 3N columns, to general data (SPEC §9: X n × d,
+/// Y n × k; kernel rbf only, as `dynkern fit` on an x1..xd,y1..yk file). Throws `InvalidArgument` for invalid settings or data (the messages
 /// name the Python keywords), `NumericalFailure` for a numerical failure, and
 /// whatever `progress` throws. X and Y are copied once into the library's
 /// data set (any layout; float32 widened). Long: call without the GIL.

@@ -14,14 +14,22 @@ std::string shape_text(const py::array& a) {
 
 namespace {
 
+// numpy could not convert `obj` to float64 (pybind11's `ensure` clears the
+// error): numpy.asarray raises numpy's own TypeError or ValueError for it
+// ("float() argument must be a string or a real number, not 'dict'").
+[[noreturn]] void raise_conversion_error(py::handle obj, const char* name) {
+  py::module_::import("numpy").attr("asarray")(obj, py::arg("dtype") = "float64");
+  throw_invalid(name, "an array of real numbers", "values numpy cannot convert to float64");
+}
+
 // The array itself when it is float64/float32 with usable strides, else its float64 conversion.
 py::array viewable(py::handle obj, const char* name) {
   if (!py::isinstance<py::array>(obj)) testing::count_conversion();  // a list or other sequence: numpy builds an array
   py::array a = py::array::ensure(obj);
   if (!a) {
     PyErr_Clear();
-    a = py::array_t<double, py::array::forcecast>::ensure(obj);  // sets numpy's own error on failure
-    if (!a) throw py::error_already_set();
+    a = py::array_t<double, py::array::forcecast>::ensure(obj);
+    if (!a) raise_conversion_error(obj, name);
   }
   const char kind = a.dtype().kind();
   if (kind == 'c') throw_invalid(name, "real numbers", "complex values (dtype " + std::string(py::str(a.dtype())) + ")");
@@ -33,7 +41,7 @@ py::array viewable(py::handle obj, const char* name) {
   testing::count_conversion();
   // numpy converts (ints, bools, objects holding numbers; negative strides): one float64 copy, F order.
   py::array converted = py::array_t<double, py::array::f_style | py::array::forcecast>::ensure(a);
-  if (!converted) throw py::error_already_set();
+  if (!converted) raise_conversion_error(a, name);
   return converted;
 }
 

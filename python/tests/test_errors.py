@@ -69,13 +69,19 @@ def test_invalid_settings(kwargs, message, xy):
 
 def test_invalid_data(xy):
     X, Y = xy
-    est = KR(cv=0, lam=1e-3)
-    with raises(ValueError, "X: expected 3N = 9 columns (q, qd, qdd of the N = 3 joints of Y; this build fits "
-                            "the robot layout only), got 8 columns"):
-        est.fit(X[:, :8], Y)
+    est = KR(cv=0, lam=1e-3, kernel="rbfs")
+    for kernel in ("pol", "rbfs", "mkl"):
+        with raises(ValueError, f"kernel='{kernel}' needs the robot layout: X of 3N = 9 columns (q, qd, qdd of the "
+                                "N = 3 joints of Y; got 8 columns, general data, which only kernel='rbf' fits)"):
+            KR(cv=0, lam=1e-3, kernel=kernel).fit(X[:, :8], Y)
+    with raises(ValueError, "ignore_q needs the robot layout: X of 3N = 9 columns (q, qd, qdd of the N = 3 joints "
+                            "of Y; got 8 columns, general data, which only kernel='rbf' fits)"):
+        KR(cv=0, lam=1e-3, ignore_q=1).fit(X[:, :8], Y)
+    with raises(ValueError, "lam: expected 1 value or k = 3 values (one per output), got 2 values"):
+        KR(cv=0, lam=[1e-3, 1e-2]).fit(X[:, :8], Y)
     with raises(ValueError, "Y: expected 60 rows (one per row of X), got 59"):
         est.fit(X, Y[:-1])
-    with raises(ValueError, "X: expected a 2-D array (rows = samples), got a 1-D array of shape (9,); a single "
+    with raises(ValueError, "X: expected a 2-D array (rows = samples), got a 1-D array of shape (9,); Reshape your data: a single "
                             "sample is X.reshape(1, -1)"):
         est.fit(X[0], Y)
     with raises(ValueError, "X: Complex data not supported (expected real numbers, got complex values)"):

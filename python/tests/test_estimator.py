@@ -16,9 +16,9 @@ import dynkern
 KR = dynkern.KernelRidge
 
 
-@pytest.mark.xfail(strict=True, reason="general (non-robot) data for kernel='rbf' (SPEC 9) need the library's "
-                   "support, which arrives with the model/fit/CV refactor; the checks fit 1..10-column data")
 def test_scikit_learn_estimator_checks():
+    # every check (general data of 1..10 columns and 1..5 outputs); the pandas one is skipped when
+    # pandas is not installed (check_estimator turns its SkipTest into a warning)
     check_estimator(KR(kernel="rbf"))
 
 
