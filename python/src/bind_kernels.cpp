@@ -27,16 +27,22 @@ struct GramParams {
   Index tile_size = 128;
 };
 
-// The robot layout: 3N columns. General data for rbf (SPEC §9) arrive with the refactor.
-int dof_of(const StridedView& X, const char* name) {
-  if (X.cols < 3 || X.cols % 3 != 0) throw_invalid(name, "3N columns (q, qd, qdd of N joints)", std::to_string(X.cols) + " columns");
-  return static_cast<int>(X.cols / 3);
+// The robot layout (3N columns), or for rbf general data of any width d (SPEC §9).
+void set_layout(KernelParams& kp, const StridedView& X) {
+  if (X.cols >= 3 && X.cols % 3 == 0) {
+    kp.dof = static_cast<int>(X.cols / 3);
+  } else if (kp.type == KernelType::Rbf && X.cols >= 1) {
+    kp.inputs = static_cast<int>(X.cols);
+  } else {
+    throw_invalid("X", "3N columns (q, qd, qdd of N joints; kernel='rbf' takes any number)",
+                  std::to_string(X.cols) + " columns");
+  }
 }
 
 Matrix gram_of(const GramParams& p, const StridedView& X, const StridedView* Y) {
   KernelParams kp;
   kp.type = parse_kernel_type(p.kernel);
-  kp.dof = dof_of(X, "X");
+  set_layout(kp, X);
   if (Y != nullptr && Y->cols != X.cols) throw_invalid("Y", std::to_string(X.cols) + " columns (as X)", std::to_string(Y->cols));
   kp.sigma = p.sigma;
   kp.sigma_rbfs = p.sigma_rbfs;
@@ -72,7 +78,8 @@ void bind_kernels(py::module_& m) {
         py::arg("ignore_q") = std::vector<int>{}, py::arg("trace_scale") = py::none(), py::arg("tile_size") = 128,
         "The kernel matrix K(X, X) (n x n, exactly symmetric) or K(X, Y) (n x m) of one of the paper's kernels "
         "(SPEC 2: 'pol', 'rbf', 'rbfs', 'mkl'), computed by the tile engine in parallel without the GIL; bitwise the "
-        "same at any thread count. X, Y: rows of 3N inputs (q, qd, qdd). sigma: pol's, rbf's or rbfs's sigma (mkl: "
+        "same at any thread count. X, Y: rows of 3N inputs (q, qd, qdd); for 'rbf', rows of any d values (general "
+        "data). sigma: pol's, rbf's or rbfs's sigma (mkl: "
         "pol's); sigma_rbfs, delta: mkl's; ignore_q: 1-based joints whose angle is ignored; trace_scale: mkl's "
         "n / tr K_pol (default: computed on X, as fitting does). ValueError for invalid parameters or shapes.");
   m.def("set_num_threads", &set_num_threads, py::arg("threads"),

@@ -41,8 +41,11 @@ void bind_model_class(py::module_& m) {
                               "A fitted inverse-dynamics model (C++ dynkern::Model): input scaling, parts covering every "
                               "joint once, target scaling. Immutable. The same files as the dynkern CLI (.dkm, "
                               "docs/model-format.md); pickles through those bytes.")
-      .def_property_readonly("dof", [](const Model& md) { return md.dof; }, "N, the number of joints (outputs).")
-      .def_property_readonly("n_features_in", [](const Model& md) { return 3 * md.dof; }, "3N, the input columns.")
+      .def_property_readonly("dof", [](const Model& md) { return md.dof; },
+                             "N, the number of joints (outputs); general data: k, the number of outputs.")
+      .def_property_readonly("inputs", [](const Model& md) { return md.inputs; },
+                             "General data (SPEC 9, rbf): d, the input columns; 0 for a robot model (3N inputs).")
+      .def_property_readonly("n_features_in", &Model::input_count, "The input columns: 3N, or d on general data.")
       .def_property_readonly("solver", [](const Model& md) { return md.solver; },
                              "How the model was fitted: 'exact', 'nystrom', 'rff' or 'sparse-lowrank'.")
       .def_property_readonly("info_json", [](const Model& md) { return md.info_json; },
@@ -62,7 +65,8 @@ void bind_model_class(py::module_& m) {
                              "Target scaling tau = offset + scale * f(x), or None.")
       .def("predict", [](const Model& md, py::handle X, Index tile_size) { return to_numpy(predict(md, view_2d(X, "X"), tile_size)); },
            py::arg("X"), py::arg("tile_size") = 128,
-           "Predicted torques (n x N) for the rows of X (n x 3N raw inputs q, qd, qdd). Parallel over tiles, "
+           "Predicted torques (n x N) for the rows of X (n x 3N raw inputs q, qd, qdd; general data: n x k outputs for "
+           "n x d inputs). Parallel over tiles, "
            "without the GIL. ValueError for a wrong column count or a non-finite input (naming the row). "
            "X is read in place when it is float64 in Fortran order.")
       .def("save", [](const Model& md, const std::filesystem::path& path) { save_model(path.string(), md); }, py::arg("path"),
@@ -75,7 +79,9 @@ void bind_model_class(py::module_& m) {
       .def(py::pickle([](const Model& md) { return py::bytes(model_bytes(md)); },
                       [](const py::bytes& b) { return from_bytes(b, "pickled model"); }))
       .def("__repr__", [](const Model& md) {
-        return "<dynkern.Model N=" + std::to_string(md.dof) + " solver='" + md.solver + "' centres=" +
+        const std::string shape = md.inputs > 0 ? "d=" + std::to_string(md.inputs) + " k=" + std::to_string(md.dof)
+                                                : "N=" + std::to_string(md.dof);
+        return "<dynkern.Model " + shape + " solver='" + md.solver + "' centres=" +
                std::to_string(md.centre_count()) + ">";
       });
   m.def("load_model", [](const std::filesystem::path& path) { return std::make_shared<Model>(load_model(path.string())); },
@@ -107,7 +113,8 @@ const double* sample_values(py::handle x, Index n, py::object& converted) {
   const SampleArray c = SampleArray::ensure(x);
   if (!c) throw py::error_already_set();
   if (c.ndim() != 1 || c.shape(0) != n) {
-    throw_invalid("x", "a 1-D array of " + std::to_string(n) + " values (q, qd, qdd)", "shape " + shape_text(c));
+    throw_invalid("x", "a 1-D array of " + std::to_string(n) + " values" + (n % 3 == 0 ? " (q, qd, qdd)" : ""),
+                  "shape " + shape_text(c));
   }
   converted = c;
   return c.data();
@@ -142,7 +149,7 @@ void bind_predictor(py::module_& m) {
       .def(py::init([](const ModelPtr& model) { return std::make_unique<Predictor>(*model); }), py::arg("model"),
            "Prepares a predictor for `model` (copies what prediction needs).")
       .def_property_readonly("dof", &Predictor::dof, "N, the number of joints.")
-      .def_property_readonly("input_size", &Predictor::input_size, "3N, the values of one sample.")
+      .def_property_readonly("input_size", &Predictor::input_size, "3N (general data: d), the values of one sample.")
       .def_property_readonly("centre_count", &Predictor::centre_count, "Expansion centres (padded to SIMD blocks).")
       .def_property_readonly("feature_count", &Predictor::feature_count, "Random/explicit features.")
       .def_property_readonly("memory_bytes", &Predictor::memory_bytes, "Bytes the predictor holds.")

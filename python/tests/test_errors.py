@@ -150,8 +150,9 @@ def test_file_errors(tmp_path, fitted):
 
 def test_other_entry_points(robot3, xy):
     X, _ = xy
-    with raises(ValueError, "X: expected 3N columns (q, qd, qdd of N joints), got 4 columns"):
-        dynkern.gram("rbf", X[:, :4])
+    with raises(ValueError, "X: expected 3N columns (q, qd, qdd of N joints; kernel='rbf' takes any number), "
+                            "got 4 columns"):
+        dynkern.gram("pol", X[:, :4])
     with raises(ValueError, "sigma: expected a finite value > 0, got 0"):
         dynkern.gram("rbfs", X, sigma=0)
     with raises(ValueError, "kernel: expected one of pol, rbf, rbfs, mkl, got 'gauss'"):
