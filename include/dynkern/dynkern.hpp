@@ -10,17 +10,20 @@
 
 #include "dynkern/version.hpp"
 
-// core: errors and Status, Eigen aliases, random numbers, threads, metrics
+// core: errors and Status, limits, Eigen aliases, random numbers, memory, threads, metrics
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/limits.hpp"
 #include "dynkern/core/metrics.hpp"
 #include "dynkern/core/random.hpp"
+#include "dynkern/core/resources.hpp"
 #include "dynkern/core/threads.hpp"
 #include "dynkern/core/types.hpp"
 
-// io: data-set CSV files, atomic file output
+// io: data-set CSV files, atomic file output, output paths and file identities
 #include "dynkern/io/atomic_file.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/io/duplicates.hpp"
+#include "dynkern/io/paths.hpp"
 
 // kernels and the tile engine
 #include "dynkern/kernels/kernel.hpp"

@@ -1,5 +1,6 @@
 #include "dynkern/core/metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -8,6 +9,39 @@
 
 namespace dynkern {
 
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// sqrt(mean(v²)) without overflow or underflow in the squares: scaled by the
+// largest |v| (the classic two-pass norm). +inf when some v is not finite.
+double root_mean_square(const Eigen::ArrayXd& v, double peak) {
+  if (!std::isfinite(peak)) return std::numeric_limits<double>::infinity();
+  if (peak == 0.0) return 0.0;
+  return peak * std::sqrt((v / peak).square().mean());
+}
+
+// Population standard deviation of a column, computed on the column scaled
+// by its largest magnitude (targets near 1e308 neither overflow nor lose the
+// mean). NaN for a constant column: its variance is exactly 0, which rounding
+// in the mean would otherwise turn into a tiny positive number (40 identical
+// rows gave nMSE 5.4e13).
+double standard_deviation(const Eigen::ArrayXd& t) {
+  if (t.maxCoeff() == t.minCoeff()) return kNaN;
+  const double scale = t.abs().maxCoeff();
+  const Eigen::ArrayXd s = t / scale;
+  const Eigen::ArrayXd d = s - s.mean();
+  return scale * root_mean_square(d, d.abs().maxCoeff());
+}
+
+}  // namespace
+
+bool ErrorSummary::finite() const {
+  auto ok = [](const Vector& v) { return v.allFinite(); };
+  return ok(rms) && ok(peak) && ok(mse) && std::isfinite(rms_all) && std::isfinite(peak_all) &&
+         (nmse.array().isFinite() || nmse.array().isNaN()).all() && (std::isfinite(nmse_mean) || std::isnan(nmse_mean));
+}
+
 ErrorSummary prediction_errors(const MatrixCRef& predicted, const MatrixCRef& target) {
   if (predicted.rows() != target.rows() || predicted.cols() != target.cols()) {
     throw_invalid("prediction shape", std::to_string(target.rows()) + " x " + std::to_string(target.cols()),
@@ -15,20 +49,30 @@ ErrorSummary prediction_errors(const MatrixCRef& predicted, const MatrixCRef& ta
   }
   if (target.rows() == 0) throw_invalid("prediction rows", ">= 1", "0");
   const Matrix e = predicted - target;
+  const Index N = target.cols();
   ErrorSummary s;
-  s.mse = e.array().square().colwise().mean().transpose();
-  s.rms = s.mse.array().sqrt();
+  s.rms.resize(N);
+  s.mse.resize(N);
+  s.nmse.resize(N);
   s.peak = e.array().abs().colwise().maxCoeff().transpose();
-  s.nmse.resize(s.mse.size());
-  for (Index j = 0; j < target.cols(); ++j) {
-    const double mean = target.col(j).mean();
-    const double var = (target.col(j).array() - mean).square().mean();
-    const double m = s.mse[j];
-    s.nmse[j] = var > 0.0 ? m / var : (m > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+  double defined = 0.0, nmse_sum = 0.0;
+  for (Index j = 0; j < N; ++j) {
+    s.rms[j] = root_mean_square(e.col(j).array(), s.peak[j]);
+    s.mse[j] = s.rms[j] * s.rms[j];
+    const double sd = standard_deviation(target.col(j).array());
+    // (rms/sd)² rather than mse/var: finite whenever the ratio is, even when
+    // mse or var alone would overflow.
+    s.nmse[j] = std::isnan(sd) ? kNaN : (s.rms[j] / sd) * (s.rms[j] / sd);
+    if (!std::isnan(s.nmse[j])) {
+      nmse_sum += s.nmse[j];
+      defined += 1.0;
+    }
   }
-  s.nmse_mean = s.nmse.mean();
-  s.rms_all = std::sqrt(s.mse.mean());
+  s.nmse_mean = defined > 0.0 ? nmse_sum / defined : kNaN;
   s.peak_all = s.peak.maxCoeff();
+  // Over all joints: the per-joint RMS combined on the scale of the largest.
+  const double largest = s.rms.maxCoeff();
+  s.rms_all = root_mean_square(s.rms.array(), largest);
   return s;
 }
 

@@ -48,22 +48,67 @@ TEST(Metrics, NormalisedMseMatchesNaiveLoop) {
   for (int j = 0; j < N; ++j) EXPECT_NEAR(m.nmse[j], 1.0, 1e-12);
 }
 
-TEST(Metrics, ConstantTargetAndSingleRow) {
+TEST(Metrics, ConstantTargetHasNoNmse) {
   Matrix target(4, 2), predicted(4, 2);
   target << 1, 2, 1, 3, 1, 4, 1, 5;  // column 0 constant
   predicted = target;
+  predicted(0, 1) += 1.0;
   ErrorSummary s = prediction_errors(predicted, target);
-  EXPECT_EQ(s.nmse[0], 0.0);
-  EXPECT_EQ(s.nmse[1], 0.0);
+  EXPECT_TRUE(std::isnan(s.nmse[0]));  // no variance to normalise by
+  EXPECT_DOUBLE_EQ(s.nmse[1], (1.0 / 4.0) / 1.25);  // var(2, 3, 4, 5) = 1.25
+  EXPECT_EQ(s.nmse_mean, s.nmse[1]);  // the mean over the joints where nMSE exists
+  EXPECT_TRUE(s.finite());
   predicted(0, 0) += 1;
   s = prediction_errors(predicted, target);
-  EXPECT_EQ(s.nmse[0], std::numeric_limits<double>::infinity());
-  EXPECT_FALSE(std::isnan(s.nmse_mean));
-  // n = 1: variance 0, exact prediction -> 0, not NaN.
+  EXPECT_TRUE(std::isnan(s.nmse[0]));
+  EXPECT_EQ(s.rms[0], 0.5);  // sqrt(1/4)
+  // 40 identical rows: the variance is exactly 0, not the rounding error of a
+  // mean of 40 copies (which gave nMSE 5.4e13).
+  Matrix same = Matrix::Constant(40, 1, 0.1);
+  const ErrorSummary c = prediction_errors(Matrix(same.array() + 1e-3), same);
+  EXPECT_TRUE(std::isnan(c.nmse[0]));
+  EXPECT_TRUE(std::isnan(c.nmse_mean));  // no joint has one
+  // n = 1: variance 0.
   const ErrorSummary one = prediction_errors(target.topRows(1), target.topRows(1));
-  EXPECT_EQ(one.nmse[0], 0.0);
+  EXPECT_TRUE(std::isnan(one.nmse[0]));
+  EXPECT_EQ(one.rms[0], 0.0);
   EXPECT_THROW(prediction_errors(target.topRows(2), target), InvalidArgument);
   EXPECT_THROW(prediction_errors(target.topRows(0), target.topRows(0)), InvalidArgument);
+}
+
+// RMS and peak scale with the data and nMSE does not: at 1e300 (and 1e-300)
+// the measures must be those of the unscaled data times the scale, where the
+// naive sums of squares would overflow (underflow).
+TEST(Metrics, HugeAndTinyMagnitudesMatchScaledReference) {
+  Rng rng(5);
+  const Index n = 33;
+  Matrix target(n, 2), predicted(n, 2);
+  for (Index i = 0; i < n; ++i) {
+    for (int j = 0; j < 2; ++j) {
+      target(i, j) = rng.uniform() - 0.3 * j;
+      predicted(i, j) = target(i, j) + 0.1 * (rng.uniform() - 0.5);
+    }
+  }
+  const ErrorSummary ref = prediction_errors(predicted, target);
+  for (double scale : {1e300, 1e-300}) {
+    SCOPED_TRACE(scale);
+    const ErrorSummary s = prediction_errors(predicted * scale, target * scale);
+    for (int j = 0; j < 2; ++j) {
+      EXPECT_NEAR(s.rms[j] / scale, ref.rms[j], 1e-13 * ref.rms[j]);
+      EXPECT_NEAR(s.peak[j] / scale, ref.peak[j], 1e-13 * ref.peak[j]);
+      EXPECT_NEAR(s.nmse[j], ref.nmse[j], 1e-12 * ref.nmse[j]);
+    }
+    EXPECT_NEAR(s.rms_all / scale, ref.rms_all, 1e-13 * ref.rms_all);
+    EXPECT_NEAR(s.nmse_mean, ref.nmse_mean, 1e-12 * ref.nmse_mean);
+    EXPECT_EQ(std::isinf(s.mse[0]), scale > 1.0);  // (1e299)² does not fit a double
+  }
+  // An error that overflows itself (inf - finite) is +inf, never NaN.
+  Matrix p = predicted;
+  p(3, 1) = std::numeric_limits<double>::infinity();
+  const ErrorSummary bad = prediction_errors(p, target);
+  EXPECT_FALSE(bad.finite());
+  EXPECT_TRUE(std::isinf(bad.rms[1]));
+  EXPECT_EQ(bad.rms[0], ref.rms[0]);
 }
 
 }  // namespace

@@ -35,6 +35,16 @@ class IoError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A resource the computation needs (memory, address space, threads) is not
+/// available. The message says what was asked for, how much it needs and what
+/// is available ("the kernel matrix of n = 30000 samples needs 6.7 GiB;
+/// available: 3.1 GiB (MemAvailable)"). Thrown before the allocation, so the
+/// process has not run out of memory yet.
+class ResourceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Throws `InvalidArgument` with the message
 /// "<parameter>: expected <expected>, got <got>".
 [[noreturn]] void throw_invalid(std::string_view parameter, std::string_view expected,
@@ -42,6 +52,32 @@ class IoError : public std::runtime_error {
 
 /// Formats a double for an error message (shortest round-trip form).
 std::string format_value(double value);
+
+/// A piece of input as an error message may echo it: NUL and the other
+/// control characters escaped (`\0`, `\x1b`, `\n`), so that the message stays
+/// one line and is not cut at a NUL byte, and at most `kMaxEchoedChars` (80)
+/// characters of it, followed by "…" when it was longer. O(min(size, 80)).
+std::string echo_input(std::string_view text);
+
+/// Outcome of `parse_number`.
+enum class NumberParse {
+  Ok,          ///< a number (possibly NaN or ±inf when the text spells one)
+  NotANumber,  ///< not a decimal number
+  Underflow,   ///< a nonzero number smaller in magnitude than the smallest double (1e-400)
+  Overflow,    ///< a number larger in magnitude than the largest double (1e400)
+};
+
+/// Parses the whole of `text` as a decimal number (an optional leading '+';
+/// no spaces) with `std::from_chars`. `value` is written only on `Ok`.
+/// Underflow is an error, not a silent 0: dynkern refuses it everywhere
+/// (CSV fields and options alike).
+NumberParse parse_number(std::string_view text, double& value);
+
+/// The reason for a failed `parse_number`, for an error message:
+/// "not a number ('abc')", "'1e-400' underflows (smaller in magnitude than
+/// 4.9e-324; write 0)", "'1e400' overflows (larger in magnitude than
+/// 1.8e308)"; the text is echoed through `echo_input`.
+std::string number_error(NumberParse outcome, std::string_view text);
 
 /// Outcome of a numerical computation (the Eigen/Spectra convention).
 enum class Status {

@@ -8,20 +8,29 @@
 
 namespace dynkern {
 
-/// Errors of predictions against targets (both n × N).
+/// Errors of predictions against targets (both n × N). Computed on scaled
+/// values, so that every measure is finite whenever it is representable:
+/// targets and errors near 1e308 give finite RMS, peak and nMSE (only `mse`,
+/// the square of the RMS, can overflow). An error that itself overflows
+/// (a prediction of +inf, or 1e308 − (−1e308)) makes the measures of its
+/// joint +inf; `finite()` tells.
 struct ErrorSummary {
   Vector rms;            ///< per joint: sqrt(mean over samples of e²)
   Vector peak;           ///< per joint: max over samples of |e|
-  Vector mse;            ///< per joint: mean of e²
+  Vector mse;            ///< per joint: mean of e² (= rms²)
   /// per joint: normalised MSE = mse / (population variance of the target
-  /// column); +inf when that variance is 0 and mse > 0, 0 when both are 0
+  /// column); NaN ("n/a") when that column is constant (variance 0): no
+  /// normalisation exists then
   Vector nmse;
-  double nmse_mean = 0.0; ///< mean of `nmse` over the joints
+  double nmse_mean = 0.0; ///< mean of `nmse` over the joints where it is defined; NaN when none is
   double rms_all = 0.0;  ///< sqrt(mean over samples and joints of e²)
   double peak_all = 0.0; ///< max over samples and joints of |e|
+
+  /// Every measure finite, `nmse` aside where it is NaN (undefined).
+  bool finite() const;
 };
 
-/// Throws `InvalidArgument` when the shapes differ or there are no rows.
+/// Throws `InvalidArgument` when the shapes differ or there are no rows. O(n·N).
 ErrorSummary prediction_errors(const MatrixCRef& predicted, const MatrixCRef& target);
 
 /// 20·log10(value) (−inf for 0).
