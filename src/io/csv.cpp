@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/limits.hpp"
 #include "dynkern/io/atomic_file.hpp"
 
 namespace dynkern {
@@ -165,7 +166,7 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
     if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
     const auto parsed = parse_column_name(field);
     if (!parsed) {
-      throw DataError(path + ":1: unknown column '" + std::string(field) +
+      throw DataError(path + ":1: unknown column '" + echo_input(field) +
                       "' (expected q1..qN, qd1..qdN, qdd1..qddN and optionally tau1..tauN)");
     }
     columns.push_back(*parsed);
@@ -178,6 +179,9 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
     if (kind == Kind::Q) dof = std::max(dof, index);
   }
   if (dof == 0) throw DataError(path + ":1: no joint-position columns q1..qN in the header");
+  if (dof > kMaxJoints) {
+    throw DataError(path + ":1: column 'q" + std::to_string(dof) + "': at most N = " + std::to_string(kMaxJoints) + " joints are supported");
+  }
   // Every q, qd and qdd column must be present, so a q index beyond a third
   // of the columns means some are missing: name the first missing one
   // without sizing anything by N (the index may be huge).
@@ -223,7 +227,7 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
     }
   }
   if (tau_mode == TauColumns::Required && !any_tau) {
-    throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(dof) + " (needed to fit)");
+    throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(dof) + " (this command needs them)");
   }
   if (line_count < 2) throw DataError(path + ": no data rows after the header");
 
@@ -271,7 +275,7 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
         if (field.empty() || res.ec != std::errc() || res.ptr != field.data() + field.size()) {
           local = {line_no, path + ":" + std::to_string(line_no) + ": column '" + names[c] + "': " +
                                 (field.empty() ? std::string("empty field")
-                                               : "not a number ('" + std::string(trim(raw)) + "')")};
+                                               : number_error(parse_number(trim(raw), value), trim(raw)))};
           break;
         }
         if (!std::isfinite(value)) {
@@ -298,11 +302,15 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
 }
 
 void write_csv(const std::string& path, const std::vector<std::string>& header, const MatrixCRef& values) {
+  AtomicOutputFile file(path);
+  write_csv(file.stream(), header, values);
+  file.commit();
+}
+
+void write_csv(std::ostream& out, const std::vector<std::string>& header, const MatrixCRef& values) {
   if (static_cast<Index>(header.size()) != values.cols()) {
     throw_invalid("header", std::to_string(values.cols()) + " names", std::to_string(header.size()));
   }
-  AtomicOutputFile file(path);
-  std::ofstream& out = file.stream();
   for (std::size_t c = 0; c < header.size(); ++c) {
     if (c > 0) out << ',';
     out << header[c];
@@ -331,10 +339,15 @@ void write_csv(const std::string& path, const std::vector<std::string>& header, 
     }
     for (Index b = b0; b < b1; ++b) out << text[static_cast<std::size_t>(b - b0)];
   }
-  file.commit();
 }
 
 void write_dataset_csv(const std::string& path, const Dataset& data) {
+  AtomicOutputFile file(path);
+  write_dataset_csv(file.stream(), data);
+  file.commit();
+}
+
+void write_dataset_csv(std::ostream& out, const Dataset& data) {
   if (data.X.cols() != 3 * data.dof) {
     throw_invalid("Dataset::X columns", std::to_string(3 * data.dof), std::to_string(data.X.cols()));
   }
@@ -343,12 +356,12 @@ void write_dataset_csv(const std::string& path, const Dataset& data) {
                   std::to_string(data.tau.rows()) + " x " + std::to_string(data.tau.cols()));
   }
   if (!data.has_tau()) {
-    write_csv(path, dataset_header(data.dof, false), data.X);
+    write_csv(out, dataset_header(data.dof, false), data.X);
     return;
   }
   Matrix all(data.X.rows(), 4 * data.dof);
   all << data.X, data.tau;
-  write_csv(path, dataset_header(data.dof, true), all);
+  write_csv(out, dataset_header(data.dof, true), all);
 }
 
 }  // namespace dynkern

@@ -12,7 +12,10 @@
 #include <vector>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/limits.hpp"
 #include "dynkern/io/atomic_file.hpp"
+#include "dynkern/io/paths.hpp"
+#include "io/json_depth.hpp"
 
 namespace dynkern {
 
@@ -76,8 +79,7 @@ json kernel_to_json(const KernelParams& p) {
 // behaviour) and name the field in the error: "parts[0].kernel.sigma:
 // expected a number, got string".
 
-constexpr int kMaxDof = 1000;
-constexpr int kMaxJsonDepth = 64;
+constexpr int kMaxDof = kMaxJoints;
 
 [[noreturn]] void bad_field(const std::string& field, const std::string& expected, const json& got) {
   std::string g = got.type_name();
@@ -272,37 +274,11 @@ SparseLowRankPart read_sparse_lowrank_part(const json& p, const std::string& f, 
                            {}};
 }
 
-// Nesting depth of JSON text (brackets outside strings), so that deeply
-// nested input is refused before nlohmann's recursive parts (dump, the
-// destructor) could exhaust the stack.
-int json_depth(const char* text, std::size_t size) {
-  int depth = 0;
-  int max_depth = 0;
-  bool in_string = false;
-  for (std::size_t i = 0; i < size; ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\') {
-        ++i;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      max_depth = std::max(max_depth, ++depth);
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return max_depth;
-}
-
 Model model_from_payload_v1(const char* payload, std::size_t size) {
   if (size < 8) throw DataError("payload too short (" + std::to_string(size) + " bytes)");
   const auto json_size = get<std::uint64_t>(payload);
   if (json_size > size - 8) throw DataError("description larger than the payload");
-  if (json_depth(payload + 8, json_size) > kMaxJsonDepth) {
+  if (detail::json_depth(std::string_view(payload + 8, json_size)) > kMaxJsonDepth) {
     throw DataError("description nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   }
   const json doc = json::parse(payload + 8, payload + 8 + json_size);
@@ -485,6 +461,7 @@ Model parse_model_payload(unsigned version, std::string_view payload, std::strin
 }
 
 Model load_model(const std::string& path) {
+  require_regular_file(path);  // not a directory, not /dev/zero
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -6,7 +6,10 @@
 #include <sstream>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/limits.hpp"
 #include "dynkern/io/atomic_file.hpp"
+#include "dynkern/io/paths.hpp"
+#include "io/json_depth.hpp"
 
 namespace dynkern {
 
@@ -98,6 +101,9 @@ LinkParameters read_link(const Reader& r, const Json& j, int index) {
 
 RobotModel parse_robot_json(std::string_view text, std::string_view source) {
   const Reader r(source);
+  if (detail::json_depth(text) > kMaxJsonDepth) {
+    r.fail("", "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (not a robot file)");
+  }
   Json j;
   try {
     j = Json::parse(text.begin(), text.end());
@@ -117,6 +123,9 @@ RobotModel parse_robot_json(std::string_view text, std::string_view source) {
   if (links_it == j.end()) r.fail("", "missing field 'links'");
   if (!links_it->is_array() || links_it->empty()) {
     r.fail("links", "expected a non-empty array of link objects, got " + Reader::describe(*links_it));
+  }
+  if (links_it->size() > static_cast<std::size_t>(kMaxJoints)) {
+    r.fail("links", "at most " + std::to_string(kMaxJoints) + " links are supported, got " + std::to_string(links_it->size()));
   }
   std::vector<LinkParameters> links;
   for (std::size_t i = 0; i < links_it->size(); ++i) links.push_back(read_link(r, (*links_it)[i], static_cast<int>(i) + 1));
@@ -150,6 +159,7 @@ RobotModel parse_robot_json(std::string_view text, std::string_view source) {
 }
 
 RobotModel load_robot_json(const std::string& path) {
+  require_regular_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("cannot read '" + path + "'");
   std::ostringstream text;

@@ -143,11 +143,45 @@ TEST(Csv, ValueErrorsNameLineAndColumn) {
       {"", {"v.csv:3:", "column 'q1'", "empty field"}},
       {"1,2,3,4x", {"v.csv:3:", "column 'tau1'", "not a number"}},
       {"0x10,2,3,4", {"v.csv:3:", "column 'q1'"}},
+      {"1e-400,2,3,4", {"v.csv:3:", "column 'q1'", "'1e-400' underflows"}},
+      {"1,-1e999,3,4", {"v.csv:3:", "column 'qd1'", "'-1e999' overflows"}},
+      {"1,2,3,4\x01", {"v.csv:3:", "column 'tau1'", "not a number ('4\\x01')"}},
   };
   for (const auto& c : cases) {
     const auto path = dir.file("v.csv");
     write_text(path, std::string("q1,qd1,qdd1,tau1\n1,2,3,4\n") + c.row + "\n5,6,7,8\n");
     expect_data_error(path, c.expect);
+  }
+}
+
+TEST(Csv, LongFieldsAndNulBytesAreEchoedShortAndWhole) {
+  TempDir dir;
+  const auto path = dir.file("v.csv");
+  write_text(path, "q1,qd1,qdd1\n1,2," + std::string(1'000'000, '7') + "x\n");
+  expect_data_error(path, {"v.csv:2:", "column 'qdd1'", ("not a number ('" + std::string(80, '7') + "\xE2\x80\xA6')").c_str()});
+  write_text(path, std::string("q1,qd1,qdd1\n1,2\0,3\n", 18));
+  expect_data_error(path, {"v.csv:2:", "column 'qd1'", "not a number ('2\\0')"});
+  write_text(path, std::string(500, 'z') + ",q1,qd1,qdd1\n1,2,3\n");
+  expect_data_error(path, {"v.csv:1:", ("unknown column '" + std::string(80, 'z') + "\xE2\x80\xA6'").c_str()});
+}
+
+TEST(Csv, AtMost1000Joints) {
+  TempDir dir;
+  for (int N : {1000, 1001}) {
+    std::string header, row;
+    for (const char* k : {"q", "qd", "qdd"}) {
+      for (int i = 1; i <= N; ++i) {
+        header += (header.empty() ? "" : ",") + std::string(k) + std::to_string(i);
+        row += row.empty() ? "0.5" : ",0.5";
+      }
+    }
+    const auto path = dir.file("w.csv");
+    write_text(path, header + "\n" + row + "\n");
+    if (N == 1000) {
+      EXPECT_EQ(read_dataset_csv(path).dof, 1000);
+    } else {
+      expect_data_error(path, {"w.csv:1:", "column 'q1001'", "at most N = 1000 joints"});
+    }
   }
 }
 

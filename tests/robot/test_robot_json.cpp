@@ -211,6 +211,22 @@ TEST(RobotJson, RejectsMalformedAndNonFiniteText) {
   std::string text = valid_robot().dump();
   text.replace(text.find("\"a\":0.3"), 7, "\"a\":1e999");
   EXPECT_EQ(error(text), "r.json: not valid JSON: number overflow parsing '1e999'");
+  // Deep nesting is refused before parsing (it crashed the reader: issue 18).
+  EXPECT_EQ(error(std::string(60000, '[') + std::string(60000, ']')), "r.json: nested deeper than 64 levels (not a robot file)");
+  EXPECT_EQ(error("{\"links\": [" + std::string(65, '[') + std::string(65, ']') + "]}"),
+            "r.json: nested deeper than 64 levels (not a robot file)");
+  // Brackets inside strings do not count.
+  EXPECT_EQ(error("{\"links\": [], \"x\": \"" + std::string(100, '[') + "\"}").substr(0, 28), "r.json: unknown field 'x' (e");
+}
+
+TEST(RobotJson, AtMost1000Links) {
+  Json j = valid_robot();
+  const Json link = j["links"][0];
+  j["links"] = Json::array();
+  for (int i = 0; i < 1000; ++i) j["links"].push_back(link);
+  EXPECT_EQ(dynkern::parse_robot_json(j.dump(), "r.json").dof(), 1000);
+  j["links"].push_back(link);
+  EXPECT_EQ(error_of(j), "robot.json: links: at most 1000 links are supported, got 1001");
 }
 
 }  // namespace

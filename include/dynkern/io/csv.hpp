@@ -7,6 +7,7 @@
 /// Columns may come in any order; missing, extra, duplicated or misnamed
 /// columns are errors. Every value must be a finite number.
 
+#include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -42,12 +43,19 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
 std::vector<std::string> dataset_header(int dof, bool with_tau);
 
 /// Writes a data set (with tau when present) in the canonical column order,
-/// 17 significant digits, atomically.
+/// 17 significant digits, atomically (`AtomicOutputFile`).
 void write_dataset_csv(const std::string& path, const Dataset& data);
+
+/// As above, to a stream: e.g. an `AtomicOutputFile` that the caller commits
+/// together with its other outputs (`commit_all`).
+void write_dataset_csv(std::ostream& out, const Dataset& data);
 
 /// Writes a matrix under the given header, 17 significant digits, atomically.
 /// Throws `InvalidArgument` when the header size differs from the column count.
 void write_csv(const std::string& path, const std::vector<std::string>& header,
                const MatrixCRef& values);
+
+/// As above, to a stream (the caller checks the stream and commits).
+void write_csv(std::ostream& out, const std::vector<std::string>& header, const MatrixCRef& values);
 
 }  // namespace dynkern
