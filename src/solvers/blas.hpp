@@ -13,11 +13,41 @@ void dsyrk_(const char* uplo, const char* trans, const int* n, const int* k, con
 void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info, std::size_t);
 void dpotrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda, double* b,
              const int* ldb, int* info, std::size_t);
+int openblas_get_num_threads(void);
+void openblas_set_num_threads(int);
 }
 
 namespace dynkern::blas {
 
 inline int to_int(long v) { return static_cast<int>(v); }
+
+/// Address space OpenBLAS maps per thread, on the thread's first BLAS call,
+/// for its work buffer. Measured with Debian 12's OpenBLAS 0.3.21 (gdb on a
+/// blocked process: blas_memory_alloc → mmap of 134217728 bytes). When that
+/// mapping fails OpenBLAS retries it forever, so a process under a tight
+/// `ulimit -v` would hang instead of failing: `BlasThreads` checks first.
+inline constexpr double kOpenBlasBufferBytes = 128.0 * 1024.0 * 1024.0;
+
+/// Runs a scope with OpenBLAS at `threads` threads — fewer when the
+/// address-space limit leaves room for fewer work buffers — and restores the
+/// previous count on exit. Throws `ResourceError` when not even the calling
+/// thread's buffer fits. Create it on the calling thread, outside parallel
+/// regions. dynkern runs OpenBLAS multi-threaded only in the `lapack`
+/// Cholesky backend; CHOLMOD runs it at one thread (`SingleThreadedBlas`).
+class BlasThreads {
+ public:
+  explicit BlasThreads(int threads);
+  ~BlasThreads();
+  BlasThreads(const BlasThreads&) = delete;
+  BlasThreads& operator=(const BlasThreads&) = delete;
+
+  /// The thread count OpenBLAS runs with in this scope.
+  int threads() const { return threads_; }
+
+ private:
+  int previous_;
+  int threads_;
+};
 
 /// C ← α·op(A)·op(B) + β·C (column-major).
 inline void gemm(char ta, char tb, long m, long n, long k, double alpha, const double* a, long lda, const double* b,

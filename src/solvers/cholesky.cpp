@@ -5,6 +5,7 @@
 #include <cstring>
 #include <string>
 
+#include "dynkern/core/threads.hpp"
 #include "solvers/blas.hpp"
 #include "solvers/cholesky_tiled.hpp"
 
@@ -76,6 +77,7 @@ CholeskyInfo cholesky_in_place(MatrixRef a, CholeskyBackend backend) {
     case CholeskyBackend::Lapack: {
       if (n > 0) {
         // dpotrf stops at a pivot <= 0 but carries a NaN pivot on.
+        const blas::BlasThreads threads(num_threads());
         const int r = blas::potrf_lower(n, a.data(), lda);
         const Index stop = r > 0 ? r - 1 : n;
         failed = r > 0 ? r - 1 : -1;

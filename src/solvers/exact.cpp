@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "dynkern/core/resources.hpp"
 #include "solvers/pivot_check.hpp"
 
 namespace dynkern {
@@ -26,6 +27,8 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
   const std::vector<double> lam = expand_lambda(lambda, targets.cols());
   if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
 
+  require_memory("exact KRR on n = " + std::to_string(n) + " samples (the n x n kernel matrix)",
+                 8.0 * static_cast<double>(n) * static_cast<double>(n + 2 * targets.cols()));
   ExactFit fit;
   // K is kept in the strict upper triangle and `diag`; each λ rebuilds the
   // lower triangle from it, so one n × n buffer serves every λ.

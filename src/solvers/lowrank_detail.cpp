@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "dynkern/core/resources.hpp"
 #include "dynkern/solvers/cholesky.hpp"
 
 namespace dynkern::detail {
@@ -171,6 +172,9 @@ FeatureRidge::FeatureRidge(Index dim, Index outputs, int folds) : dim_(dim), out
   if (outputs < 1) throw_invalid("outputs", ">= 1", std::to_string(outputs));
   if (folds < 0) throw_invalid("folds", ">= 0", std::to_string(folds));
   const std::size_t parts = folds == 0 ? 1 : static_cast<std::size_t>(folds);
+  require_memory("the feature-space normal equations (D = " + std::to_string(dim) + " features" +
+                     (folds > 0 ? ", " + std::to_string(folds) + " folds" : std::string()) + ")",
+                 8.0 * static_cast<double>(parts) * static_cast<double>(dim) * static_cast<double>(dim + outputs));
   g_.assign(parts, Matrix::Zero(dim, dim));
   c_.assign(parts, Matrix::Zero(dim, outputs));
   yy_.assign(parts, Vector::Zero(outputs));

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dynkern/core/random.hpp"
+#include "dynkern/core/resources.hpp"
 #include "dynkern/solvers/exact.hpp"
 #include "dynkern/tiles/gram.hpp"
 #include "solvers/lowrank_detail.hpp"
@@ -340,6 +341,9 @@ FeatureMap make_feature_map(const Kernel& kernel, const MatrixCRef& train, const
     throw_invalid("training inputs", "n >= 1 rows of 3N = " + std::to_string(3 * p.dof) + " columns",
                   std::to_string(train.rows()) + " x " + std::to_string(train.cols()));
   }
+  // The frequency matrices hold at most 4N + 2 rows per feature pair.
+  require_memory("random features (D = " + std::to_string(options.features) + ")",
+                 8.0 * static_cast<double>(4 * p.dof + 2) * static_cast<double>(options.features));
   FeatureMap map;
   map.kernel = p;
   const Index pairs = pairs_of(options.features);

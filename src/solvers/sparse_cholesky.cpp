@@ -6,12 +6,6 @@
 #include <limits>
 #include <string>
 
-// OpenBLAS's thread control (no OpenBLAS header anywhere in dynkern).
-extern "C" {
-int openblas_get_num_threads(void);
-void openblas_set_num_threads(int);
-}
-
 namespace dynkern::detail {
 
 namespace {
@@ -45,14 +39,6 @@ cholmod_sparse view(const SparseSymmetric& a) {
 }
 
 }  // namespace
-
-SingleThreadedBlas::SingleThreadedBlas() : previous_(openblas_get_num_threads()) {
-  if (previous_ != 1) openblas_set_num_threads(1);
-}
-
-SingleThreadedBlas::~SingleThreadedBlas() {
-  if (previous_ != 1) openblas_set_num_threads(previous_);
-}
 
 struct SparseCholesky::Impl {
   cholmod_common common{};

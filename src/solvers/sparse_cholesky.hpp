@@ -21,6 +21,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/types.hpp"
 #include "dynkern/solvers/sparse_lowrank.hpp"
+#include "solvers/blas.hpp"
 
 namespace dynkern::detail {
 
@@ -52,15 +53,9 @@ SparseSymmetric principal_submatrix(const SparseSymmetric& a, const std::vector<
 /// Runs a scope with OpenBLAS at one thread (CHOLMOD's dpotrf/dtrsm calls
 /// are then reproducible) and restores the previous setting on exit. Create
 /// it on the calling thread, outside parallel regions.
-class SingleThreadedBlas {
+class SingleThreadedBlas : public blas::BlasThreads {
  public:
-  SingleThreadedBlas();
-  ~SingleThreadedBlas();
-  SingleThreadedBlas(const SingleThreadedBlas&) = delete;
-  SingleThreadedBlas& operator=(const SingleThreadedBlas&) = delete;
-
- private:
-  int previous_;
+  SingleThreadedBlas() : BlasThreads(1) {}
 };
 
 /// Cholesky factorization P(A + shift·I)Pᵀ = L·Lᵀ by CHOLMOD.

@@ -8,6 +8,7 @@
 #endif
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/resources.hpp"
 #include "tiles/engine.hpp"
 
 namespace dynkern {
@@ -24,6 +25,8 @@ void check_shape(const char* what, Index rows, Index cols, Index want_rows, Inde
 // Debian default), which turns the first-touch cost of a 200 MB Gram matrix
 // from ~50 000 page faults into ~100. A hint only: ignored where unsupported.
 Matrix untouched_matrix(Index rows, Index cols) {
+  require_memory("a " + shape(rows, cols) + " kernel matrix",
+                 8.0 * static_cast<double>(rows) * static_cast<double>(cols));
   Matrix m(rows, cols);
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
