@@ -2,9 +2,11 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "files.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/selection/invariance.hpp"
 
@@ -20,14 +22,29 @@ struct CheckArgs {
   int threads = 0;
 };
 
+// "+12.3%", or why there is no relative change: both RMS 0 (an all-zero
+// joint, fitted exactly) or only the reference 0.
+std::string change_text(double ignoring, double using_q) {
+  if (using_q == 0.0) return ignoring == 0.0 ? "n/a (both 0)" : "n/a (0 using q)";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%+9.1f%%", 100.0 * (ignoring / using_q - 1.0));
+  return buffer;
+}
+
 void run_check(CheckArgs a) {
   a.options.kernel = parse_kernel_type(a.kernel);
   a.options.scale_inputs = a.options.standardize_targets = !a.raw;
+  CommandFiles().input("--data", a.data).check();
   apply_threads(a.threads);
   const Dataset data = read_dataset_csv(a.data, TauColumns::Required);
   a.options.validate(data.dof);
   Stopwatch clock;
   const InvarianceReport r = check_invariance(data, a.options);
+  std::vector<std::string> joints;
+  for (int k = 1; k <= data.dof; ++k) joints.push_back("tau" + std::to_string(k));
+  const char* overflow = "the torques or the inputs are too large in magnitude for the fit";
+  require_finite(Matrix(r.rms_using.transpose()), joints, "the held-out RMS values using q", overflow);
+  require_finite(Matrix(r.rms_ignoring.transpose()), joints, "the held-out RMS values ignoring q", overflow);
   const int j = a.options.joint;
   std::printf("check-invariance: joint %d, kernel %s, %ld samples fitted (%d-fold CV), %ld held out; %.1f s\n", j,
               a.kernel.c_str(), static_cast<long>(r.fit_samples), a.options.folds, static_cast<long>(r.check_samples),
@@ -35,11 +52,11 @@ void run_check(CheckArgs a) {
   std::printf("%-6s %16s %16s %10s\n", "joint", ("rms_using_q" + std::to_string(j)).c_str(),
               ("rms_ignoring_q" + std::to_string(j)).c_str(), "change");
   for (int k = 0; k < data.dof; ++k) {
-    std::printf("%-6s %16.6e %16.6e %+9.1f%%\n", ("tau" + std::to_string(k + 1)).c_str(), r.rms_using[k],
-                r.rms_ignoring[k], 100.0 * (r.rms_ignoring[k] / r.rms_using[k] - 1.0));
+    std::printf("%-6s %16.6e %16.6e %10s\n", ("tau" + std::to_string(k + 1)).c_str(), r.rms_using[k],
+                r.rms_ignoring[k], change_text(r.rms_ignoring[k], r.rms_using[k]).c_str());
   }
-  std::printf("%-6s %16.6e %16.6e %+9.1f%%\n", "all", r.rms_using_all, r.rms_ignoring_all,
-              100.0 * (r.rms_ignoring_all / r.rms_using_all - 1.0));
+  std::printf("%-6s %16.6e %16.6e %10s\n", "all", r.rms_using_all, r.rms_ignoring_all,
+              change_text(r.rms_ignoring_all, r.rms_using_all).c_str());
   if (r.invariant) {
     std::printf("verdict: ignoring q%d costs no accuracy (no joint's held-out RMS grows by more than %.0f%%): "
                 "the torques look invariant to q%d; --ignore-q %d is safe here\n",

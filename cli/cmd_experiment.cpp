@@ -1,11 +1,15 @@
 // dynkern experiment: the paper's simulation study (SPEC §5), written to a directory.
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <system_error>
 
 #include "commands.hpp"
 #include "common.hpp"
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/resources.hpp"
 #include "dynkern/experiment/experiment.hpp"
 #include "embedded_plot_experiment.hpp"
 #include "progress.hpp"
@@ -22,9 +26,10 @@ struct ExperimentArgs {
   long train = 0, test = 0;
   int threads = 0;
   std::uint64_t seed = 0;
-  bool has_seed = false;
   std::string out;
   bool no_plots = false;
+  // Which options were given (0 is a value to refuse, not "not given").
+  CLI::Option *robots_opt = nullptr, *train_opt = nullptr, *test_opt = nullptr, *seed_opt = nullptr;
 };
 
 // "1-7" or "1,3,5".
@@ -55,10 +60,16 @@ std::vector<std::string> split_names(const std::string& text) {
 void run_experiment_command(const ExperimentArgs& a) {
   ExperimentConfig c = ExperimentConfig::preset(a.preset);
   if (!a.dof.empty()) c.dofs = parse_dofs(a.dof);
-  if (a.robots != 0) c.robots = a.robots;
-  if (a.train != 0) c.train = a.train;
-  if (a.test != 0) c.test = a.test;
-  if (a.has_seed) c.seed = a.seed;
+  // A value given is used as given: 0 is refused, never read as "the preset's".
+  if (a.robots_opt->count() > 0 && a.robots < 1) throw_invalid("--robots", "an integer >= 1", std::to_string(a.robots));
+  if (a.train_opt->count() > 0 && a.train < c.folds) {
+    throw_invalid("--train", "an integer >= the number of folds (" + std::to_string(c.folds) + ")", std::to_string(a.train));
+  }
+  if (a.test_opt->count() > 0 && a.test < 1) throw_invalid("--test", "an integer >= 1", std::to_string(a.test));
+  if (a.robots_opt->count() > 0) c.robots = a.robots;
+  if (a.train_opt->count() > 0) c.train = a.train;
+  if (a.test_opt->count() > 0) c.test = a.test;
+  if (a.seed_opt->count() > 0) c.seed = a.seed;
   if (!a.conditions.empty()) {
     c.conditions.clear();
     for (const auto& n : split_names(a.conditions)) c.conditions.push_back(parse_condition(n));
@@ -72,6 +83,16 @@ void run_experiment_command(const ExperimentArgs& a) {
     for (const auto& n : split_names(a.variants)) c.variants.push_back(parse_variant(n));
   }
   c.validate();
+  std::error_code ec;
+  if (std::filesystem::exists(a.out, ec) && !std::filesystem::is_directory(a.out, ec)) {
+    throw IoError("--out: cannot write into '" + a.out + "': it is not a directory");
+  }
+  // The largest allocations, before any robot is simulated: the n x n kernel
+  // matrix of the cross-validation and the simulated sets (5N columns per sample).
+  const double n = static_cast<double>(c.train);
+  const double N = static_cast<double>(*std::max_element(c.dofs.begin(), c.dofs.end()));
+  require_memory("experiment --train " + std::to_string(c.train) + " (the n x n kernel matrix of the cross-validation)",
+                 8.0 * n * n + 8.0 * 5.0 * N * (n + static_cast<double>(c.test)));
   apply_threads(a.threads);
   Stopwatch clock;
   Progress progress("experiment");
@@ -94,20 +115,17 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_option("--preset", args->preset, "quick (N=1..5, 3 robots, 2000/2000) | paper (N=1..7, 5 robots, 5000/5000)")
       ->capture_default_str();
   cmd->add_option("--dof", args->dof, "DOFs, a range lo-hi or a list (overrides the preset)");
-  cmd->add_option("--robots", args->robots, "random robots per DOF (overrides the preset)");
-  cmd->add_option("--train", args->train, "training samples per robot (overrides the preset)");
-  cmd->add_option("--test", args->test, "test samples per robot (overrides the preset)");
+  args->robots_opt = cmd->add_option("--robots", args->robots, "random robots per DOF (overrides the preset)");
+  args->train_opt = cmd->add_option("--train", args->train, "training samples per robot (overrides the preset)");
+  args->test_opt = cmd->add_option("--test", args->test, "test samples per robot (overrides the preset)");
   cmd->add_option("--conditions", args->conditions, "ideal,friction-noise (default both)");
   cmd->add_option("--kernels", args->kernels, "pol,rbf,rbfs,mkl (default all)");
   cmd->add_option("--variants", args->variants, "paper,invariant (default both; invariant: the kernels ignoring q1)");
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
-  auto* seed = cmd->add_option("--seed", args->seed, "seed of robots, states, noise and folds (default 1)");
+  args->seed_opt = cmd->add_option("--seed", args->seed, "seed of robots, states, noise and folds (default 1)");
   cmd->add_option("--out", args->out, "output directory (resumed when it holds an interrupted run)")->required();
   cmd->add_flag("--no-plots", args->no_plots, "skip the PNG plots (no Python needed)");
-  cmd->callback([args, seed] {
-    args->has_seed = seed->count() > 0;
-    run_experiment_command(*args);
-  });
+  cmd->callback([args] { run_experiment_command(*args); });
 }
 
 }  // namespace dynkern::cli

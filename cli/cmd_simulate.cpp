@@ -9,23 +9,32 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/limits.hpp"
+#include "dynkern/core/resources.hpp"
 #include "dynkern/core/threads.hpp"
+#include "dynkern/io/atomic_file.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/robot_json.hpp"
+#include "files.hpp"
 
 namespace dynkern::cli {
 
 namespace {
 
+// Sinusoids per joint and trajectory: beyond this a trajectory costs more
+// than a millisecond per sample and sample and says nothing new.
+constexpr int kMaxHarmonics = 10000;
+
 struct SimulateArgs {
   int dof = 0;
   long long samples = 0;
-  std::string seed;
+  std::uint64_t seed = 0;
   std::string robot;
-  std::string robot_seed;
+  std::uint64_t robot_seed = 0;
   std::string robot_out;
   bool friction = false;
   bool normalize = false;
@@ -49,27 +58,17 @@ Range parse_range(const std::string& text, const std::string& option) {
   auto number = [&](std::string_view s, double& v) {
     while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
     while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
-    if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    return !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size();
+    const NumberParse r = parse_number(s, v);
+    if (r == NumberParse::Underflow || r == NumberParse::Overflow) throw InvalidArgument(option + ": " + number_error(r, s));
+    return r == NumberParse::Ok;
   };
   Range range;
   if (comma == std::string::npos ||
       !number(std::string_view(text).substr(0, comma), range.lo) ||
       !number(std::string_view(text).substr(comma + 1), range.hi)) {
-    throw_invalid(option, "lo,hi (two numbers separated by a comma)", "'" + text + "'");
+    throw_invalid(option, "lo,hi (two numbers separated by a comma)", "'" + echo_input(text) + "'");
   }
   return range;
-}
-
-// A seed: a decimal integer in [0, 2^64).
-std::uint64_t parse_seed(const std::string& text, const char* option) {
-  std::uint64_t v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size()) {
-    throw_invalid(option, "an integer in [0, 2^64)", "'" + text + "'");
-  }
-  return v;
 }
 
 void set_range(const std::string& text, const char* option, Range& range) {
@@ -78,39 +77,26 @@ void set_range(const std::string& text, const char* option, Range& range) {
   range.validate(option, false);
 }
 
-void run_simulate(const SimulateArgs& a) {
-  if (a.threads < 0) throw_invalid("--threads", "an integer >= 0 (0 = all cores)", std::to_string(a.threads));
-  if (a.threads > 0) set_num_threads(a.threads);
-
+// The options, checked before any file is touched; returns the sampling.
+StateSampling check_options(const SimulateArgs& a) {
   if (a.out_opt->count() == 0) throw_invalid("--out", "the output data file (required)", "nothing");
   if (a.samples_opt->count() == 0) throw_invalid("--samples", "the number of samples (required)", "nothing");
   if (a.seed_opt->count() == 0) throw_invalid("--seed", "the seed of the states and the noise (required)", "nothing");
   const bool from_file = a.robot_opt->count() > 0;
   const bool from_seed = a.robot_seed_opt->count() > 0;
   if (from_file && from_seed) {
-    throw_invalid("--robot", "either --robot or --robot-seed", "both ('" + a.robot + "' and seed " + a.robot_seed + ")");
+    throw_invalid("--robot", "either --robot or --robot-seed",
+                  "both ('" + a.robot + "' and seed " + std::to_string(a.robot_seed) + ")");
   }
   if (!from_file && !from_seed) throw_invalid("--robot-seed", "--robot-seed R or --robot FILE", "neither");
-  const std::uint64_t seed = parse_seed(a.seed, "--seed");
-  const std::uint64_t robot_seed = from_seed ? parse_seed(a.robot_seed, "--robot-seed") : 0;
   if (a.samples < 1) throw_invalid("--samples", "an integer >= 1", std::to_string(a.samples));
-  if (a.dof_opt->count() > 0 && a.dof < 1) throw_invalid("--dof", "an integer >= 1", std::to_string(a.dof));
+  if (a.dof_opt->count() > 0 && (a.dof < 1 || a.dof > kMaxJoints)) {
+    throw_invalid("--dof", "an integer in [1, " + std::to_string(kMaxJoints) + "]", std::to_string(a.dof));
+  }
   if (from_seed && a.dof_opt->count() == 0) throw_invalid("--dof", "the number of joints (required with --robot-seed)", "nothing");
   if (!std::isfinite(a.noise) || a.noise < 0.0) {
     throw_invalid("--noise", "a finite standard deviation >= 0", format_value(a.noise));
   }
-  std::vector<std::string> outputs = {a.out};
-  if (!a.clean_out.empty()) outputs.push_back(a.clean_out);
-  if (!a.robot_out.empty()) outputs.push_back(a.robot_out);
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    for (std::size_t j = i + 1; j < outputs.size(); ++j) {
-      std::error_code ec;
-      if (outputs[i] == outputs[j] || std::filesystem::equivalent(outputs[i], outputs[j], ec)) {
-        throw_invalid("output files", "distinct paths for --out, --clean-out and --robot-out", "'" + outputs[i] + "' twice");
-      }
-    }
-  }
-
   StateSampling sampling;
   set_range(a.q_range, "--q-range", sampling.q);
   set_range(a.qd_range, "--qd-range", sampling.qd);
@@ -121,50 +107,87 @@ void run_simulate(const SimulateArgs& a) {
   if (a.trajectory) {
     sampling.mode = SamplingMode::Trajectory;
     TrajectoryOptions& t = sampling.trajectory;
-    if (a.harmonics_opt->count() > 0) t.harmonics = a.harmonics;
+    if (a.harmonics_opt->count() > 0) {
+      if (a.harmonics < 1 || a.harmonics > kMaxHarmonics) {
+        throw_invalid("--trajectory-harmonics", "an integer in [1, " + std::to_string(kMaxHarmonics) + "]",
+                      std::to_string(a.harmonics));
+      }
+      t.harmonics = a.harmonics;
+    }
     if (!a.band.empty()) t.band = parse_range(a.band, "--trajectory-band");
     if (a.rate_opt->count() > 0) t.rate = a.rate;
     if (a.count_opt->count() > 0) t.count = a.count;
   }
+  return sampling;
+}
+
+// Memory of the run, checked before it starts: the simulated states and
+// torques (3N + N + N clean per sample), the 4N-column copy each data file
+// is written from, the formatted text of one batch of rows, and each
+// thread's trajectory terms.
+void check_memory(const SimulateArgs& a, int dof, const StateSampling& sampling) {
+  const double n = static_cast<double>(a.samples);
+  const double N = static_cast<double>(dof);
+  double bytes = 8.0 * n * 9.0 * N + 64.0 * 2048.0 * 100.0 * N;
+  if (sampling.mode == SamplingMode::Trajectory) {
+    bytes += 24.0 * N * static_cast<double>(sampling.trajectory.harmonics) * static_cast<double>(num_threads() + 1);
+  }
+  require_memory("simulate --samples " + std::to_string(a.samples) + " with N = " + std::to_string(dof) + " joints",
+                 bytes);
+}
+
+void run_simulate(const SimulateArgs& a) {
+  const StateSampling sampling = check_options(a);
+  CommandFiles()
+      .input("--robot", a.robot)
+      .output("--out", a.out)
+      .output("--clean-out", a.clean_out)
+      .output("--robot-out", a.robot_out)
+      .check();
+  apply_threads(a.threads);
 
   RobotModel robot;
-  if (from_file) {
+  if (a.robot_opt->count() > 0) {
     robot = load_robot_json(a.robot);
     if (a.dof_opt->count() > 0 && a.dof != robot.dof()) {
       throw_invalid("--dof", std::to_string(robot.dof()) + " (the joints of '" + a.robot + "')", std::to_string(a.dof));
     }
   } else {
-    robot = random_robot(a.dof, robot_seed);
+    robot = random_robot(a.dof, a.robot_seed);
   }
+  check_memory(a, robot.dof(), sampling);
 
   SimulationOptions options;
   options.friction = a.friction;
   options.normalize = a.normalize;
   options.noise = a.noise;
-  SimulatedData sim = simulate(robot, static_cast<Index>(a.samples), seed, sampling, options);
+  SimulatedData sim = simulate(robot, static_cast<Index>(a.samples), a.seed, sampling, options);
+  const std::string overflow =
+      "the magnitudes of the robot's parameters, the gravity, the state ranges or --noise overflow a double";
+  const std::vector<std::string> columns = dataset_header(robot.dof(), true);
+  const std::vector<std::string> taus(columns.end() - robot.dof(), columns.end());
+  require_finite(sim.data.X, columns, "the simulated states", overflow);
+  require_finite(sim.clean_tau, taus, "the simulated torques", overflow);
+  require_finite(sim.data.tau, taus, "the simulated torques with noise", overflow);
   if (a.normalize && !sim.scale_from_robot) robot.set_torque_scale(sim.torque_scale, a.friction);
 
-  // All files or none: remove what this run wrote if a later file fails.
-  std::vector<std::string> written;
-  try {
-    write_dataset_csv(a.out, sim.data);
-    written.push_back(a.out);
-    if (!a.clean_out.empty()) {
-      Dataset clean;
-      clean.dof = sim.data.dof;
-      clean.X = std::move(sim.data.X);
-      clean.tau = std::move(sim.clean_tau);
-      write_dataset_csv(a.clean_out, clean);
-      written.push_back(a.clean_out);
-    }
-    if (!a.robot_out.empty()) save_robot_json(a.robot_out, robot);
-  } catch (...) {
-    for (const std::string& p : written) {
-      std::error_code ec;
-      std::filesystem::remove(p, ec);
-    }
-    throw;
+  // All files or none: each is written to its temporary file, then all are renamed.
+  AtomicOutputFile out(a.out);
+  write_dataset_csv(out.stream(), sim.data);
+  std::optional<AtomicOutputFile> clean_out, robot_out;
+  if (!a.clean_out.empty()) {
+    Dataset clean;
+    clean.dof = sim.data.dof;
+    clean.X = std::move(sim.data.X);
+    clean.tau = std::move(sim.clean_tau);
+    clean_out.emplace(a.clean_out);
+    write_dataset_csv(clean_out->stream(), clean);
   }
+  if (!a.robot_out.empty()) {
+    robot_out.emplace(a.robot_out);
+    robot_out->stream() << robot_to_json(robot);
+  }
+  commit_all({&out, clean_out ? &*clean_out : nullptr, robot_out ? &*robot_out : nullptr});
 }
 
 }  // namespace
@@ -197,7 +220,7 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--q-range", a.q_range, "Joint positions lo,hi in rad (default -3.141592653589793,3.141592653589793)");
   cmd->add_option("--qd-range", a.qd_range, "Joint velocities lo,hi in rad/s (default -2,2)");
   cmd->add_option("--qdd-range", a.qdd_range, "Joint accelerations lo,hi in rad/s^2 (default -4,4)");
-  a.out_opt = cmd->add_option("--out", a.out, "Output data set CSV: q1..qN,qd1..qdN,qdd1..qddN,tau1..tauN (required)");
+  a.out_opt = cmd->add_option("--out", a.out, "Output data set CSV: q1..qN,qd1..qdN,qdd1..qddN,tau1..tauN (required; '-': standard output)");
   cmd->add_option("--clean-out", a.clean_out, "Also write the same states with the noise-free torques to this CSV");
   cmd->add_option("--threads", a.threads, "Threads (default: all cores; results do not depend on it)");
   cmd->footer(

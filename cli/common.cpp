@@ -2,9 +2,13 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <stdexcept>
+#include <type_traits>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/limits.hpp"
 #include "dynkern/core/threads.hpp"
 
 namespace dynkern::cli {
@@ -20,12 +24,18 @@ std::vector<T> parse_list(const std::string& option, const std::string& text, co
     while (!item.empty() && item.front() == ' ') item.erase(item.begin());
     while (!item.empty() && item.back() == ' ') item.pop_back();
     T value{};
-    const char* first = item.data();
-    if (!item.empty() && item.front() == '+') ++first;
-    const auto r = std::from_chars(first, item.data() + item.size(), value);
-    if (item.empty() || r.ec != std::errc() || r.ptr != item.data() + item.size()) {
-      throw_invalid(option, std::string("a comma-separated list of ") + what, "'" + text + "'");
+    bool ok = false;
+    if constexpr (std::is_floating_point_v<T>) {
+      const NumberParse r = parse_number(item, value);
+      if (r == NumberParse::Underflow || r == NumberParse::Overflow) throw InvalidArgument(option + ": " + number_error(r, item));
+      ok = r == NumberParse::Ok;
+    } else {
+      const char* first = item.data();
+      if (!item.empty() && item.front() == '+') ++first;
+      const auto r = std::from_chars(first, item.data() + item.size(), value);
+      ok = !item.empty() && r.ec == std::errc() && r.ptr == item.data() + item.size();
     }
+    if (!ok) throw_invalid(option, std::string("a comma-separated list of ") + what, "'" + echo_input(text) + "'");
     values.push_back(value);
     if (comma == std::string::npos) break;
     pos = comma + 1;
@@ -61,8 +71,84 @@ void require_in_range(const std::string& option, double value, double lo, double
 }
 
 void apply_threads(int threads) {
-  if (threads < 0) throw_invalid("--threads", ">= 0 (0 = all cores)", std::to_string(threads));
-  set_num_threads(threads);
+  if (threads < 0 || threads > kMaxThreads) {
+    throw_invalid("--threads", "an integer in [0, " + std::to_string(kMaxThreads) + "] (0 = all cores)",
+                  std::to_string(threads));
+  }
+  start_threads(threads);
+}
+
+namespace {
+
+std::string check_nonempty(const std::string& value) { return value.empty() ? "expected a value, got ''" : ""; }
+
+std::string check_number(const std::string& value) {
+  double v = 0.0;
+  const NumberParse r = parse_number(value, v);
+  if (r == NumberParse::Ok) return "";
+  return number_error(r, value);
+}
+
+std::string check_unsigned(const std::string& value) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(value.data(), value.data() + value.size(), v);
+  if (value.empty() || r.ec != std::errc() || r.ptr != value.data() + value.size()) {
+    return "expected an integer in [0, 2^64), got '" + echo_input(value) + "'";
+  }
+  return "";
+}
+
+}  // namespace
+
+void check_option_values(CLI::App& app) {
+  for (CLI::Option* option : app.get_options()) {
+    if (option->get_type_size() == 0) continue;  // a flag
+    const std::string type = option->get_type_name();
+    option->check(CLI::Validator(check_nonempty, ""));
+    if (type.starts_with("FLOAT")) option->check(CLI::Validator(check_number, ""));
+    if (type.starts_with("UINT")) option->check(CLI::Validator(check_unsigned, ""));
+  }
+  for (CLI::App* sub : app.get_subcommands({})) check_option_values(*sub);
+}
+
+void reject_unused(const CLI::Option* option, bool applies, const std::string& when) {
+  if (option != nullptr && option->count() > 0 && !applies) {
+    throw InvalidArgument(option->get_name() + " applies only to " + when + " (it would be ignored here)");
+  }
+}
+
+void require_finite(const MatrixCRef& values, const std::vector<std::string>& columns, const std::string& what,
+                    const std::string& cause) {
+  for (Index j = 0; j < values.cols(); ++j) {
+    for (Index i = 0; i < values.rows(); ++i) {
+      if (std::isfinite(values(i, j))) continue;
+      const std::string name = j < static_cast<Index>(columns.size()) ? columns[static_cast<std::size_t>(j)]
+                                                                      : "column " + std::to_string(j + 1);
+      throw std::runtime_error(what + " are not finite (" + name + " in row " + std::to_string(i + 1) + " is " +
+                               format_value(values(i, j)) + "): " + cause);
+    }
+  }
+}
+
+void require_finite_errors(const ErrorSummary& e, bool with_mse) {
+  for (Index j = 0; j < e.rms.size(); ++j) {
+    const char* bad = !std::isfinite(e.peak[j])          ? "the peak error"
+                      : !std::isfinite(e.rms[j])         ? "the RMS"
+                      : with_mse && !std::isfinite(e.mse[j]) ? "the MSE"
+                      : std::isinf(e.nmse[j])            ? "the nMSE"
+                                                         : nullptr;
+    if (bad == nullptr) continue;
+    throw std::runtime_error(std::string(bad) + " of tau" + std::to_string(j + 1) +
+                             " overflows a double (errors of magnitude " + format_value(e.peak[j]) +
+                             "): the predictions or the torques are too large in magnitude");
+  }
+}
+
+std::string nmse_text(double nmse) {
+  if (std::isnan(nmse)) return "n/a (constant target)";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6e", nmse);
+  return buffer;
 }
 
 std::string short_number(double value) {

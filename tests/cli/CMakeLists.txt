@@ -5,4 +5,7 @@ if(TARGET dynkern_cli)
   target_compile_definitions(test_cli PRIVATE DYNKERN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   dynkern_test(test_cli_simulate test_simulate.cpp)
   add_dependencies(test_cli_simulate dynkern_cli)
+  # The hostile-input suite (issue 18): one ctest test per table row.
+  dynkern_test(test_cli_hostile test_hostile_cli.cpp)
+  add_dependencies(test_cli_hostile dynkern_cli)
 endif()

@@ -144,7 +144,7 @@ TEST_F(SimulateCli, BadInputGivesOneLineErrorAndNoFile) {
   dynkern::testing::write_text(path("bad.json"), R"({"links": [{"a": 0.1, "alpha": 0, "d": 0, "mass": 1,
       "com": [0, 0, 0], "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, 3]]}]})");
   const std::pair<std::string, std::string> cases[] = {
-      {"--dof 0 --robot-seed 1 " + ok, "--dof: expected an integer >= 1, got 0"},
+      {"--dof 0 --robot-seed 1 " + ok, "--dof: expected an integer in [1, 1000], got 0"},
       {"--dof 2 --robot-seed 1 --samples 0 --seed 1", "--samples: expected an integer >= 1, got 0"},
       {"--dof 2 --robot-seed 1 " + ok + "--q-range 2,1", "--q-range: expected lo < hi, got 2,1"},
       {"--dof 2 --robot-seed 1 " + ok + "--qd-range 1,1", "--qd-range: expected lo < hi, got 1,1"},
@@ -153,13 +153,12 @@ TEST_F(SimulateCli, BadInputGivesOneLineErrorAndNoFile) {
       {"--dof 2 --robot bad.json --robot-seed 1 " + ok, "--robot: expected either --robot or --robot-seed"},
       {"--dof 2 " + ok, "--robot-seed: expected --robot-seed R or --robot FILE, got neither"},
       {"--robot-seed 1 " + ok, "--dof: expected the number of joints"},
-      {"--robot missing.json " + ok, "cannot read 'missing.json'"},
+      {"--robot missing.json " + ok, "--robot: cannot read 'missing.json'"},
       {"--robot bad.json " + ok, "bad.json: link 1: inertia: expected principal moments satisfying the triangle inequality"},
-      {"--dof 2 --robot-seed 1 --samples 10 --seed x1", "--seed: expected an integer in [0, 2^64), got 'x1'"},
       {"--dof 2 --robot-seed 1 " + ok + "--trajectory-rate 10", "--trajectory-rate: expected --trajectory as well"},
       {"--dof 2 --robot-seed 1 " + ok + "--trajectory --trajectory-band 0,1", "trajectory-band: expected frequencies > 0"},
-      {"--dof 2 --robot-seed 1 " + ok + "--clean-out out.csv", "output files: expected distinct paths"},
-      {"--dof 2 --robot-seed 1 " + ok + "--robot-out no_dir/r.json", "cannot write"},
+      {"--dof 2 --robot-seed 1 " + ok + "--clean-out out.csv", "--clean-out 'out.csv' is the same file as --out 'out.csv'"},
+      {"--dof 2 --robot-seed 1 " + ok + "--robot-out no_dir/r.json", "--robot-out: cannot write 'no_dir/r.json'"},
   };
   for (const auto& [args, message] : cases) {
     const std::string full = args.find("--out") == std::string::npos ? args + " --out out.csv" : args;
@@ -168,6 +167,9 @@ TEST_F(SimulateCli, BadInputGivesOneLineErrorAndNoFile) {
     EXPECT_EQ(std::count(stderr_.begin(), stderr_.end(), '\n'), 1) << stderr_;
     EXPECT_FALSE(fs::exists(path("out.csv"))) << full;
   }
+  // A malformed value is a command-line error (exit code 2), as for every command's seeds.
+  EXPECT_EQ(run("--dof 2 --robot-seed 1 --samples 10 --seed x1 --out out.csv"), 2);
+  EXPECT_EQ(stderr_.rfind("dynkern simulate: error: --seed: expected an integer in [0, 2^64), got 'x1'", 0), 0u) << stderr_;
   // Nothing but the input file is left in the directory.
   EXPECT_EQ(dir_.entries(), 1u);
 }
