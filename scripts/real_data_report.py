@@ -72,6 +72,11 @@ def fmt(x, digits=3):
     return f"{x:.{digits - 1}e}"
 
 
+def value(text):
+    """A metrics-file number; None for an empty field (an nMSE without a target variance)."""
+    return None if text == "" else float(text)
+
+
 def pct(x):
     """x in %, 3 significant digits (tiny values in e-notation)."""
     if x is None:
@@ -108,11 +113,11 @@ def dataset_tables(folder, ds):
     for k, s in order:
         r = runs[(k, s)]
         a = r["metrics"]["all"]
-        cells = [k, solver_label(s)] + [pct(float(a[str(j)]["nmse"])) for j in range(1, dof + 1)]
-        cells.append("**" + pct(float(a["mean"]["nmse"])) + "**")
+        cells = [k, solver_label(s)] + [pct(value(a[str(j)]["nmse"])) for j in range(1, dof + 1)]
+        cells.append("**" + pct(value(a["mean"]["nmse"])) + "**")
         if has_unique:
             u = r["metrics"].get("not-in-reference")
-            cells.append(pct(float(u["mean"]["nmse"])) if u else "—")
+            cells.append(pct(value(u["mean"]["nmse"])) if u else "—")
         cells += [fmt(r["fit_s"]), fmt(r["predict_us"])]
         out.append("| " + " | ".join(cells) + " |")
     out.append("")
@@ -124,12 +129,12 @@ def dataset_tables(folder, ds):
             u = runs[(k, s)]["metrics"].get("not-in-reference")
             if not u:
                 continue
-            cells = [k, solver_label(s)] + [pct(float(u[str(j)]["nmse"])) for j in range(1, dof + 1)]
-            cells.append(pct(float(u["mean"]["nmse"])))
+            cells = [k, solver_label(s)] + [pct(value(u[str(j)]["nmse"])) for j in range(1, dof + 1)]
+            cells.append(pct(value(u["mean"]["nmse"])))
             out.append("| " + " | ".join(cells) + " |")
         out.append("")
     # Raw-unit MSE of the best run (for the literature that quotes MSE, not nMSE).
-    best = min([ks for ks in order if ks[0] != "linear"] or order, key=lambda ks: float(runs[ks]["metrics"]["all"]["mean"]["nmse"]))
+    best = min([ks for ks in order if ks[0] != "linear"] or order, key=lambda ks: float(runs[ks]["metrics"]["all"]["mean"]["nmse"] or "inf"))
     a = runs[best]["metrics"]["all"]
     out += [f"Raw test MSE per joint (torque units²) of the run with the lowest mean nMSE ({best[0]}, {solver_label(best[1])}): "
             + ", ".join(fmt(float(a[str(j)]["mse"])) for j in range(1, dof + 1))
@@ -175,7 +180,7 @@ def scaling_table(folder, ds):
             if os.path.exists(path):
                 with open(path, newline="") as f:
                     rows = [r for r in csv.DictReader(f) if r["subset"] == "all" and r["joint"] == "mean"]
-                cells.append(pct(float(rows[0]["nmse"])))
+                cells.append(pct(value(rows[0]["nmse"])))
             else:
                 cells.append("—")
         out.append(f"| {k} | " + " | ".join(cells) + " |")

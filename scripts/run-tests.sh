@@ -34,8 +34,8 @@ if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ] || [ "$fuzz_seconds" != 0 ]; then
   cmake -S . -B "$hard" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDYNKERN_FUZZ=ON \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
     -DDYNKERN_BUILD_CLI=OFF -DDYNKERN_BUILD_BENCH=OFF -DDYNKERN_BUILD_EXAMPLES=OFF "${launcher[@]}"
-  cmake --build "$hard" -j"$jobs" --target test_csv test_kernels test_gram test_lowrank test_model test_predictor \
-    fuzz_model fuzz_csv
+  cmake --build "$hard" -j"$jobs" --target test_csv test_atomic_file test_kernels test_gram test_lowrank test_model test_predictor \
+    fuzz_model fuzz_csv fuzz_robot
 fi
 export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
@@ -46,7 +46,7 @@ fi
 
 if [ "$fuzz_seconds" != 0 ]; then
   step "libFuzzer targets, ${fuzz_seconds} s each"
-  for target in model csv; do
+  for target in model csv robot; do
     # New inputs go to a scratch directory; the kept corpus is only read.
     work=$hard/corpus-$target
     mkdir -p "$work"

@@ -2,7 +2,7 @@
 # is then built with coverage, AddressSanitizer and UBSan). Run by
 # scripts/run-tests.sh for a bounded time on the kept seed corpora:
 #   build-fuzz/tests/fuzz/fuzz_model -max_total_time=25 new/ tests/fuzz/corpus/model
-foreach(target fuzz_model fuzz_csv)
+foreach(target fuzz_model fuzz_csv fuzz_robot)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE dynkern::dynkern dynkern_warnings dynkern_sanitize)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
