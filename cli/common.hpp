@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,12 @@ void require_positive(const std::string& option, double value);
 void require_non_negative(const std::string& option, double value);
 /// Throws unless lo <= v <= hi.
 void require_in_range(const std::string& option, double value, double lo, double hi);
+
+/// Runs the library's validation `check` (before any data are read) and
+/// rethrows its `InvalidArgument` with the library's parameter name replaced
+/// by the command's flag ("sigma: expected ..." → "--sigma: expected ...")
+/// for the parameters that are flags of every command with the same name.
+void validate_flags(const std::function<void()>& check);
 
 /// Applies --threads (0 = all cores): checks 0 <= threads <= kMaxThreads and
 /// starts the threads now (`start_threads`), so that a count the system

@@ -79,6 +79,14 @@ NumberParse parse_number(std::string_view text, double& value);
 /// 1.8e308)"; the text is echoed through `echo_input`.
 std::string number_error(NumberParse outcome, std::string_view text);
 
+/// The `validate()` of an options type with `bool is_valid(std::string* why)`:
+/// throws `InvalidArgument` with the reason unless the options are valid.
+template <class Options>
+void throw_unless_valid(const Options& options) {
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidArgument(why);
+}
+
 /// Outcome of a numerical computation (the Eigen/Spectra convention).
 enum class Status {
   Successful,           ///< the computation finished and its result is usable
