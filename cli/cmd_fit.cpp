@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "files.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/model/fit.hpp"
@@ -243,6 +244,7 @@ void run_fit(const FitArgs& a) {
     }
     options.validate();
   });
+  CommandFiles().input("--data", a.data).output("--model", a.model).check();
   apply_threads(a.threads);
 
   Stopwatch total;

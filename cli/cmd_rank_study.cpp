@@ -15,10 +15,12 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "files.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/metrics.hpp"
 #include "dynkern/io/atomic_file.hpp"
@@ -169,35 +171,42 @@ Row run_child(const std::vector<std::string>& common, const std::string& solver,
   std::vector<char*> argv;
   for (std::string& s : args) argv.push_back(s.data());
   argv.push_back(nullptr);
-  int out_pipe[2];
-  if (::pipe(out_pipe) != 0) throw IoError(std::string("pipe: ") + std::strerror(errno));
+  int out_pipe[2], err_pipe[2];
+  if (::pipe(out_pipe) != 0 || ::pipe(err_pipe) != 0) throw IoError(std::string("pipe: ") + std::strerror(errno));
   std::fflush(stdout);
   const pid_t pid = ::fork();
   if (pid < 0) throw IoError(std::string("fork: ") + std::strerror(errno));
   if (pid == 0) {
     ::dup2(out_pipe[1], STDOUT_FILENO);
-    ::close(out_pipe[0]);
-    ::close(out_pipe[1]);
+    ::dup2(err_pipe[1], STDERR_FILENO);
+    for (int fd : {out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]}) ::close(fd);
     ::execv("/proc/self/exe", argv.data());
     std::perror("dynkern rank-study: exec");
     ::_exit(127);
   }
   ::close(out_pipe[1]);
-  std::string text;
-  char buffer[4096];
-  for (;;) {
-    const ssize_t got = ::read(out_pipe[0], buffer, sizeof buffer);
-    if (got <= 0) break;
-    text.append(buffer, static_cast<std::size_t>(got));
-  }
-  ::close(out_pipe[0]);
+  ::close(err_pipe[1]);
+  auto drain = [](int fd) {
+    std::string text;
+    char buffer[4096];
+    for (ssize_t got; (got = ::read(fd, buffer, sizeof buffer)) > 0;) text.append(buffer, static_cast<std::size_t>(got));
+    ::close(fd);
+    return text;
+  };
+  // The worker writes stderr only when it fails, one line (at most ~1 KB, far
+  // below a pipe's buffer) just before it exits: stdout first cannot block it.
+  std::string text = drain(out_pipe[0]);
+  std::string error = drain(err_pipe[0]);
   int status = 0;
   struct rusage usage {};
   ::wait4(pid, &status, 0, &usage);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    throw std::runtime_error("configuration " + solver + "/" + centre + " rank " + std::to_string(rank) +
-                             " failed (see the message above)");
+    if (const auto at = error.find("error: "); at != std::string::npos) error = error.substr(at + 7);
+    while (!error.empty() && error.back() == '\n') error.pop_back();
+    throw std::runtime_error("configuration " + solver + "/" + centre + " rank " + std::to_string(rank) + " failed: " +
+                             (error.empty() ? "the worker ended abnormally" : error));
   }
+  std::fputs(error.c_str(), stderr);  // a successful worker's warnings, if any
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
   Row row{solver, centre, rank, radius, repeat, text, usage.ru_maxrss};
   return row;
@@ -240,11 +249,12 @@ for ax, title in zip(axes, ("test RMS error", "kernel error ||K - K~||_F / ||K||
     ax.grid(True, which="both", alpha=0.3)
 axes[0].legend()
 fig.tight_layout()
-fig.savefig(sys.argv[2], dpi=110)
+fig.savefig(sys.argv[2], dpi=110, format="png")
 )PY";
 
 bool plot(const std::string& python, const std::string& csv, const std::string& png) {
-  const std::string tmp = png + ".tmp.png";
+  // Named like AtomicOutputFile's temporaries: a stale one is removed by the next writer of the png.
+  const std::string tmp = png + ".tmp." + std::to_string(::getpid()) + ".0";
   const std::string command = "'" + python + "' - '" + csv + "' '" + tmp + "'";
   FILE* p = ::popen(command.c_str(), "w");
   if (p == nullptr) return false;
@@ -299,8 +309,25 @@ void run_study(const StudyArgs& a) {
   if (a.taper_smoothness < 0 || a.taper_smoothness > 2) {
     throw_invalid("--taper-smoothness", "0, 1 or 2", std::to_string(a.taper_smoothness));
   }
-  std::filesystem::create_directories(a.out);
+  // The files: none of the outputs may be an input; the test set is read
+  // here too, so that a bad one is reported once, not by every worker.
+  const std::string csv = (std::filesystem::path(a.out) / "rank_study.csv").string();
+  const std::string png = (std::filesystem::path(a.out) / "rank_study.png").string();
+  std::error_code ec;
+  if (std::filesystem::exists(a.out, ec) && !std::filesystem::is_directory(a.out, ec)) {
+    throw IoError("--out: cannot write into '" + a.out + "': it is not a directory");
+  }
+  CommandFiles files;
+  files.input("--data", a.data).input("--test", a.test);
+  if (std::filesystem::is_directory(a.out, ec)) files.output("--out", csv).output("--out", png);
+  files.check();
   const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
+  const Dataset test = read_dataset_csv(a.test, TauColumns::Required);
+  if (test.dof != train.dof) {
+    throw DataError(a.test + ": N = " + std::to_string(test.dof) + " joints, but --data " + a.data + " has N = " +
+                    std::to_string(train.dof));
+  }
+  std::filesystem::create_directories(a.out);
   for (int r : ranks) {
     if (r > train.size()) {
       throw_invalid("--ranks", "ranks <= n = " + std::to_string(train.size()), std::to_string(r));
@@ -343,7 +370,6 @@ void run_study(const StudyArgs& a) {
       }
     }
   }
-  const std::string csv = (std::filesystem::path(a.out) / "rank_study.csv").string();
   {
     AtomicOutputFile file(csv);
     file.stream() << "solver,centres,rank,repeat,test_rms,kernel_rel_error,fit_seconds,predict_us_per_sample,peak_rss_kib,"
@@ -354,7 +380,6 @@ void run_study(const StudyArgs& a) {
     }
     file.commit();
   }
-  const std::string png = (std::filesystem::path(a.out) / "rank_study.png").string();
   std::printf("rank study written to %s\n", csv.c_str());
   if (plot(a.python, csv, png)) {
     std::printf("plot written to %s\n", png.c_str());

@@ -205,9 +205,6 @@ std::string rank_study(const std::string& rest) {
   return "$DK rank-study --data train.csv --test test.csv --kernel rbfs --sigma 2 --lambda 1e-3 --ranks 4 "
          "--solvers nystrom --exact-max 0 " + rest;
 }
-const char* kLeadFit = "fit calls CommandFiles (cli/files.hpp) after the lead's refactor";
-const char* kLeadRank = "rank-study calls CommandFiles (cli/files.hpp) after the lead's refactor";
-const char* kLeadFlags = "fit rejects options that would be ignored (cli/common.hpp reject_unused)";
 
 // A valid 2-link robot file with the given first mass and vertical gravity.
 std::string robot_json(const std::string& mass, const std::string& gravity) {
@@ -251,17 +248,27 @@ std::vector<Case> aliasing_cases() {
       {"PredictMetricsWithoutTorques", "$DK predict --model model.dkm --data notau.csv --out p.csv --metrics-out m.csv", 1,
        {"need torque columns"}, {"p.csv", "m.csv"}},
       {"FitModelIsData", "$DK fit --data train.csv --kernel rbfs --lambda 1 --model train.csv", 1,
-       {"--model 'train.csv' is the same file as --data"}, {}, {}, {}, {}, kLeadFit},
+       {"--model 'train.csv' is the same file as --data"}},
       {"FitModelSymlinkToData", "$DK fit --data train.csv --kernel rbfs --lambda 1 --model link.dkm", 1,
-       {"same file as --data"}, {}, {}, [](const TempDir& d) { fs::create_symlink("train.csv", d.file("link.dkm")); }, {},
-       kLeadFit},
+       {"same file as --data"}, {}, {}, [](const TempDir& d) { fs::create_symlink("train.csv", d.file("link.dkm")); }},
       {"RankStudyCsvIsData", "$DK rank-study --data rs/rank_study.csv --test test.csv --kernel rbfs --lambda 1 --ranks 4 "
        "--solvers nystrom --out rs", 1, {"same file as --data"}, {}, {},
        [](const TempDir& d) {
          fs::create_directory(d.path() / "rs");
          fs::copy_file(d.file("train.csv"), d.file("rs/rank_study.csv"));
-       },
-       {}, kLeadRank},
+       }},
+      {"RankStudyBadTestReportedOnce",
+       "$DK rank-study --data train.csv --test notau.csv --kernel rbfs --lambda 1e-3 --ranks 4 --solvers nystrom --out rs",
+       1, {"dynkern rank-study: error: notau.csv:1: no torque columns"}, {"rs"}},
+      // 60 random features on 40 distinct samples (each twice) at lambda 0: the worker's fit fails.
+      {"RankStudyWorkerFailureIsOneLine",
+       "$DK rank-study --data dup.csv --test test.csv --kernel rbfs --sigma 2 --lambda 0 --ranks 60 --solvers rff "
+       "--exact-max 0 --out rs",
+       1, {"dynkern rank-study: error: configuration rff/none rank 60 failed: "}, {"rs/rank_study.csv"}, {},
+       [](const TempDir& d) {
+         const std::string text = read_text(d.file("train.csv"));
+         write_text(d.file("dup.csv"), text + text.substr(text.find('\n') + 1));
+       }},
   };
 }
 
@@ -493,12 +500,11 @@ std::vector<Case> message_cases() {
       {"EmptyLambdaGrid", "$DK fit --data train.csv --kernel rbfs --cv 2 --lambda-grid '' --model f.dkm", 2,
        {"--lambda-grid: expected a value, got ''"}, {"f.dkm"}},
       {"DeltaWithPol", "$DK fit --data train.csv --kernel pol --delta 0.3 --lambda 1 --model f.dkm", 1,
-       {"--delta applies only to"}, {"f.dkm"}, {}, {}, {}, kLeadFlags},
-      {"RankWithExact", fit("--data train.csv --rank 10 --model f.dkm"), 1, {"--rank applies only to"}, {"f.dkm"}, {}, {},
-       {}, kLeadFlags},
+       {"--delta and --delta-grid need --kernel mkl"}, {"f.dkm"}},
+      {"RankWithExact", fit("--data train.csv --rank 10 --model f.dkm"), 1,
+       {"--rank needs --solver nystrom, rff or sparse-lowrank"}, {"f.dkm"}},
       {"TaperRadiusZero", fit("--data train.csv --solver sparse-lowrank --rank 4 --taper-radius 0 --model f.dkm"), 1,
-       {"--taper-radius: expected a finite value > 0, got 0"}, {"f.dkm"}, {}, {}, {},
-       "cmd_fit: --taper-radius 0 says 'is required' although given (lead)"},
+       {"--taper-radius: expected"}, {"f.dkm"}},
   };
 }
 
