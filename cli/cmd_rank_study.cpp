@@ -51,6 +51,7 @@ struct StudyArgs {
   std::string taper_radius;  // sparse-lowrank: one radius (worker) or a list (study)
   int taper_smoothness = 1;
   // study only
+  bool has_delta = false, has_sigma_rbfs = false;  // given explicitly (the worker always gets them)
   std::string ranks;
   std::string solvers = "nystrom,rff";
   std::string centres = "uniform";
@@ -271,7 +272,10 @@ bool plot(const std::string& python, const std::string& csv, const std::string& 
 
 void run_study(const StudyArgs& a) {
   // Check every parameter before any work.
-  parse_kernel_type(a.kernel);
+  // Options the kernel or the solvers do not take are refused, as by fit.
+  const bool mkl = parse_kernel_type(a.kernel) == KernelType::Mkl;
+  if (!mkl && a.has_delta) throw InvalidArgument("--delta needs --kernel mkl");
+  if (!mkl && a.has_sigma_rbfs) throw InvalidArgument("--sigma-rbfs needs --kernel mkl (pol, rbf and rbfs take --sigma)");
   require_positive("--sigma", a.sigma);
   require_positive("--sigma-rbfs", a.sigma_rbfs);
   require_in_range("--delta", a.delta, 0.0, 1.0);
@@ -305,6 +309,8 @@ void run_study(const StudyArgs& a) {
       require_positive("--taper-radius", r);
       radii.push_back(format_value(r));
     }
+  } else if (!a.taper_radius.empty()) {
+    throw InvalidArgument("--taper-radius needs sparse-lowrank in --solvers");
   }
   if (a.taper_smoothness < 0 || a.taper_smoothness > 2) {
     throw_invalid("--taper-smoothness", "0, 1 or 2", std::to_string(a.taper_smoothness));
@@ -407,7 +413,11 @@ void add_rank_study_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--python", args->python, "python interpreter with matplotlib for the plot")->capture_default_str();
   cmd->add_option("--out", args->out, "output directory (rank_study.csv, rank_study.png)")->required();
-  cmd->callback([args] { run_study(*args); });
+  cmd->callback([args, cmd] {
+    args->has_delta = cmd->get_option("--delta")->count() > 0;
+    args->has_sigma_rbfs = cmd->get_option("--sigma-rbfs")->count() > 0;
+    run_study(*args);
+  });
 
   // The per-configuration worker the study runs as a child process (hidden).
   auto wargs = std::make_shared<StudyArgs>();

@@ -1,10 +1,14 @@
 #pragma once
-// Nesting depth of JSON text (private to the library): the JSON readers
-// refuse text nested deeper than kMaxJsonDepth before nlohmann's recursive
-// parts (dump, the destructor) could exhaust the stack on it.
+// Checks of JSON text before it is parsed (private to the library): the
+// nesting depth — the JSON readers refuse text nested deeper than
+// kMaxJsonDepth before nlohmann's recursive parts (dump, the destructor)
+// could exhaust the stack on it — and numbers that underflow, which
+// nlohmann would read as 0 while every other reader of dynkern refuses them.
 
 #include <algorithm>
 #include <string_view>
+
+#include "dynkern/core/error.hpp"
 
 namespace dynkern::detail {
 
@@ -31,6 +35,39 @@ inline int json_depth(std::string_view text) {
     }
   }
   return max_depth;
+}
+
+/// The first number outside strings that underflows a double (1e-400), or
+/// an empty view. O(size).
+inline std::string_view json_underflow(std::string_view text) {
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+      continue;
+    }
+    if (c != '-' && (c < '0' || c > '9')) continue;
+    std::size_t end = i;
+    bool exponent = false;
+    while (end < text.size() && std::string_view("0123456789+-.eE").find(text[end]) != std::string_view::npos) {
+      exponent = exponent || text[end] == 'e' || text[end] == 'E';
+      ++end;
+    }
+    const std::string_view number = text.substr(i, end - i);
+    double value = 0.0;
+    if (exponent && parse_number(number, value) == NumberParse::Underflow) return number;
+    i = end - 1;
+  }
+  return {};
 }
 
 }  // namespace dynkern::detail

@@ -104,6 +104,9 @@ RobotModel parse_robot_json(std::string_view text, std::string_view source) {
   if (detail::json_depth(text) > kMaxJsonDepth) {
     r.fail("", "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (not a robot file)");
   }
+  if (const std::string_view tiny = detail::json_underflow(text); !tiny.empty()) {
+    r.fail("", number_error(NumberParse::Underflow, tiny));
+  }
   Json j;
   try {
     j = Json::parse(text.begin(), text.end());

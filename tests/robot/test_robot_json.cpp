@@ -215,6 +215,10 @@ TEST(RobotJson, RejectsMalformedAndNonFiniteText) {
   EXPECT_EQ(error(std::string(60000, '[') + std::string(60000, ']')), "r.json: nested deeper than 64 levels (not a robot file)");
   EXPECT_EQ(error("{\"links\": [" + std::string(65, '[') + std::string(65, ']') + "]}"),
             "r.json: nested deeper than 64 levels (not a robot file)");
+  // Underflow is refused as in CSV files and options (nlohmann alone reads 0).
+  text = valid_robot().dump();
+  text.replace(text.find("\"a\":0.3"), 7, "\"a\":1e-400");
+  EXPECT_EQ(error(text), "r.json: '1e-400' underflows (smaller in magnitude than 4.9e-324; write 0)");
   // Brackets inside strings do not count.
   EXPECT_EQ(error("{\"links\": [], \"x\": \"" + std::string(100, '[') + "\"}").substr(0, 28), "r.json: unknown field 'x' (e");
 }
