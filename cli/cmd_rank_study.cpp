@@ -8,10 +8,12 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "files.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/metrics.hpp"
 #include "dynkern/io/atomic_file.hpp"
@@ -44,6 +46,7 @@ struct StudyArgs {
   std::string taper_radius;  // sparse-lowrank: one radius (worker) or a list (study)
   int taper_smoothness = 1;
   // study only
+  bool has_delta = false, has_sigma_rbfs = false;  // given explicitly (the worker always gets them)
   std::string ranks;
   std::string solvers = "nystrom,rff";
   std::string centres = "uniform";
@@ -188,7 +191,10 @@ struct StudyPlan {
 };
 
 StudyPlan check_study(const StudyArgs& a) {
-  parse_kernel_type(a.kernel);
+  // Options the kernel or the solvers do not take are refused, as by fit.
+  const bool mkl = parse_kernel_type(a.kernel) == KernelType::Mkl;
+  if (!mkl && a.has_delta) throw InvalidArgument("--delta needs --kernel mkl");
+  if (!mkl && a.has_sigma_rbfs) throw InvalidArgument("--sigma-rbfs needs --kernel mkl (pol, rbf and rbfs take --sigma)");
   require_positive("--sigma", a.sigma);
   require_positive("--sigma-rbfs", a.sigma_rbfs);
   require_in_range("--delta", a.delta, 0.0, 1.0);
@@ -213,6 +219,8 @@ StudyPlan check_study(const StudyArgs& a) {
       require_positive("--taper-radius", r);
       plan.radii.push_back(format_value(r));
     }
+  } else if (!a.taper_radius.empty()) {
+    throw InvalidArgument("--taper-radius needs sparse-lowrank in --solvers");
   }
   if (a.taper_smoothness < 0 || a.taper_smoothness > 2) {
     throw_invalid("--taper-smoothness", "0, 1 or 2", std::to_string(a.taper_smoothness));
@@ -248,8 +256,25 @@ void write_study_csv(const std::vector<Row>& rows, const std::string& path) {
 
 void run_study(const StudyArgs& a) {
   const StudyPlan plan = check_study(a);
-  std::filesystem::create_directories(a.out);
+  // The files: none of the outputs may be an input; the test set is read
+  // here too, so that a bad one is reported once, not by every worker.
+  const std::string csv = (std::filesystem::path(a.out) / "rank_study.csv").string();
+  const std::string png = (std::filesystem::path(a.out) / "rank_study.png").string();
+  std::error_code ec;
+  if (std::filesystem::exists(a.out, ec) && !std::filesystem::is_directory(a.out, ec)) {
+    throw IoError("--out: cannot write into '" + a.out + "': it is not a directory");
+  }
+  CommandFiles files;
+  files.input("--data", a.data).input("--test", a.test);
+  if (std::filesystem::is_directory(a.out, ec)) files.output("--out", csv).output("--out", png);
+  files.check();
   const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
+  const Dataset test = read_dataset_csv(a.test, TauColumns::Required);
+  if (test.dof != train.dof) {
+    throw DataError(a.test + ": N = " + std::to_string(test.dof) + " joints, but --data " + a.data + " has N = " +
+                    std::to_string(train.dof));
+  }
+  std::filesystem::create_directories(a.out);
   for (int r : plan.ranks) {
     if (r > train.size()) {
       throw_invalid("--ranks", "ranks <= n = " + std::to_string(train.size()), std::to_string(r));
@@ -273,10 +298,8 @@ void run_study(const StudyArgs& a) {
       }
     }
   }
-  const std::string csv = (std::filesystem::path(a.out) / "rank_study.csv").string();
   write_study_csv(rows, csv);
   std::printf("rank study written to %s\n", csv.c_str());
-  const std::string png = (std::filesystem::path(a.out) / "rank_study.png").string();
   if (!a.no_plots && run_plot("rank-study", embedded::plot_rank_study, {csv, png}, png, a.python)) {
     std::printf("plot written to %s\n", png.c_str());
   }
@@ -301,7 +324,11 @@ void add_rank_study_command(CLI::App& app) {
   cmd->add_option("--python", args->python, "python interpreter with matplotlib for the plot")->capture_default_str();
   cmd->add_flag("--no-plots", args->no_plots, "skip the PNG plot (no Python needed)");
   cmd->add_option("--out", args->out, "output directory (rank_study.csv, rank_study.png)")->required();
-  cmd->callback([args] { run_study(*args); });
+  cmd->callback([args, cmd] {
+    args->has_delta = cmd->get_option("--delta")->count() > 0;
+    args->has_sigma_rbfs = cmd->get_option("--sigma-rbfs")->count() > 0;
+    run_study(*args);
+  });
 
   // The per-configuration worker the study runs as a child process (hidden).
   auto wargs = std::make_shared<StudyArgs>();

@@ -5,7 +5,7 @@
 //
 // - A worker that fails (cannot be started, exits non-zero, is killed by a
 //   signal) is an error: `run_self` throws std::runtime_error saying which
-//   and how; the worker's own message has gone to stderr already. The
+//   and carrying the worker's own one-line message (or how it ended). The
 //   command stops with the usual one-line error and exit code 1, before
 //   writing its result file.
 // - A plot that cannot be made (python3 missing, matplotlib missing, the
@@ -46,9 +46,12 @@ struct WorkerResult {
 };
 
 /// Runs a worker: this executable (/proc/self/exe; `program` in tests) with
-/// `args`, its stdout captured and its stderr shared with ours. Throws
-/// std::runtime_error "<what> failed: <how> (see the message above)" unless
-/// it exits 0.
+/// `args`, its stdout and stderr captured. Returns its last output line
+/// (the result) and forwards the lines before it (warnings) to our stderr.
+/// Unless it exits 0, throws std::runtime_error "<what> failed: <message>"
+/// with the worker's own last line (after its "error: ") as the message, or
+/// how it ended ("exit code 4", "killed by signal 9 (Killed)") when it wrote
+/// none; a signal is named after the message too.
 WorkerResult run_self(const std::vector<std::string>& args, const std::string& what,
                       const std::string& program = "/proc/self/exe");
 

@@ -52,8 +52,10 @@ def main(csv_path, png_path):
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend()
     fig.tight_layout()
-    tmp = png_path + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
+    # Named like the C++ AtomicOutputFile temporaries (<file>.tmp.<pid of dynkern>.0),
+    # so that a stale one of an interrupted run is removed by the next writer.
+    tmp = png_path + ".tmp." + str(os.getppid()) + ".0"
+    fig.savefig(tmp, dpi=110, format="png")
     os.replace(tmp, png_path)
     plt.close(fig)
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "dynkern/core/limits.hpp"
 #include "dynkern/core/types.hpp"
 #include "dynkern/kernels/kernel.hpp"
 
@@ -19,8 +20,8 @@ namespace dynkern::detail {
 
 using json = nlohmann::json;
 
-/// Largest N a model file may declare (the same limit as the data readers).
-inline constexpr int kMaxModelDof = 1000;
+/// Largest N a model file may declare: the limit of the data readers (core/limits.hpp).
+inline constexpr int kMaxModelDof = kMaxJoints;
 /// Largest input width d a model of general data may declare.
 inline constexpr int kMaxModelInputs = 100000;
 
