@@ -5,7 +5,9 @@
 
 Reads OUT_DIR/<data set>/<kernel>-<solver>.{metrics.csv,fit.log,predict.log}, prints the
 tables as Markdown and, with --docs, replaces the part of that file between the lines
-<!-- BEGIN GENERATED TABLES --> and <!-- END GENERATED TABLES --> with them.
+<!-- BEGIN GENERATED TABLES --> and <!-- END GENERATED TABLES --> with them (when OUT_DIR
+holds study runs), and the part between <!-- BEGIN SPLIT TABLE --> and <!-- END SPLIT TABLE -->
+with the table of the fold-layout runs (real_data_study.sh --split-study) when it holds those.
 Only the standard library is used.
 """
 import csv
@@ -16,6 +18,8 @@ import sys
 KERNELS = ["pol", "rbf", "rbfs", "mkl", "linear"]
 BEGIN = "<!-- BEGIN GENERATED TABLES -->"
 END = "<!-- END GENERATED TABLES -->"
+SPLIT_BEGIN = "<!-- BEGIN SPLIT TABLE -->"
+SPLIT_END = "<!-- END SPLIT TABLE -->"
 TITLES = {
     "sarcos-ias-real": "SARCOS arm, IAS real set (13,922 train / 5,569 test)",
     "barrett-wam-ias-real": "Barrett WAM, IAS real set (12,000 train / 3,000 test)",
@@ -187,6 +191,52 @@ def scaling_table(folder, ds):
     return out + [""]
 
 
+SPLITS = ["random", "auto"]
+
+
+def split_table(root, order):
+    """Test nMSE and chosen λ of the fold-layout runs (real_data_study.sh --split-study)."""
+    rows = []
+    for ds in order:
+        sub = os.path.join(root, ds, "split")
+        if not os.path.isdir(sub):
+            continue
+        folds = sorted({int(f.rsplit("-k", 1)[1].split(".")[0]) for f in os.listdir(sub) if f.endswith(".metrics.csv")})
+        for k in ["rbf", "rbfs"]:
+            for K in folds:
+                cells = []
+                for lab in SPLITS:
+                    name = f"{k}-{lab}-k{K}"
+                    if not os.path.exists(os.path.join(sub, name + ".metrics.csv")):
+                        cells += ["—", "—", "—"]
+                        continue
+                    run = read_run(sub, name)
+                    mean = run["metrics"]["all"]["mean"]
+                    log = open(os.path.join(sub, name + ".fit.log")).read()
+                    m = re.search(r"^folds: (\w+)", log, re.M)
+                    lambdas = sorted({float(c[2]) for c in run["chosen"]})
+                    lam = fmt(lambdas[0], 2) if len(lambdas) == 1 else f"{fmt(lambdas[0], 2)} … {fmt(lambdas[-1], 2)}"
+                    cells += [m.group(1) if m else "?", lam, pct(value(mean["nmse"]))]
+                title = TITLES.get(ds, ds).split(" (")[0]
+                rows.append(f"| {title} | {k} | {K} | " + " | ".join(cells) + " |")
+    if not rows:
+        return []
+    return ["Nyström m = 1000, inputs scaled, targets standardised, K-fold CV over the σ grid of the study "
+            "and the λ grid of the low-rank runs; refit on all training rows; mean test nMSE in % "
+            "(all test rows). *folds* is what `--cv-split` used (auto: what it detected); "
+            "λ the range of the joints' choices.", "",
+            "| data set | kernel | K | `random`: folds | λ | nMSE % | `auto`: folds | λ | nMSE % |",
+            "|---|---|---|---|---|---|---|---|---|"] + rows + [""]
+
+
+def replace_block(doc, begin, end, text, docs):
+    if begin not in doc or end not in doc:
+        raise SystemExit(f"{docs}: markers {begin} / {end} not found")
+    head, rest = doc.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    return head + begin + "\n" + text + "\n" + end + tail
+
+
 def main(argv):
     if len(argv) < 2 or argv[1].startswith("-"):
         sys.stderr.write(__doc__)
@@ -200,26 +250,29 @@ def main(argv):
         return 2
     order = list(TITLES) + sorted(d for d in os.listdir(root) if d not in TITLES)
     lines = []
+    studied = False
     for ds in order:
         folder = os.path.join(root, ds)
         if os.path.isdir(folder):
+            studied = studied or any(f.endswith(".metrics.csv") for f in os.listdir(folder))
             lines += dataset_tables(folder, ds)
             lines += scaling_table(folder, ds)
+    split = split_table(root, order)
     log = os.path.join(root, "study.log")
     if os.path.exists(log):
         lines += ["Study log (`study.log`: start, options, machine load):", "", "```"]
         lines += open(log).read().rstrip("\n").splitlines() + ["```", ""]
     text = "\n".join(lines)
     print(text)
+    print("\n".join(split))
     if docs:
         doc = open(docs).read()
-        if BEGIN not in doc or END not in doc:
-            sys.stderr.write(f"{docs}: markers {BEGIN} / {END} not found\n")
-            return 1
-        head, rest = doc.split(BEGIN, 1)
-        _, tail = rest.split(END, 1)
+        if studied:
+            doc = replace_block(doc, BEGIN, END, text, docs)
+        if split:
+            doc = replace_block(doc, SPLIT_BEGIN, SPLIT_END, "\n".join(split), docs)
         with open(docs + ".tmp", "w") as f:
-            f.write(head + BEGIN + "\n" + text + "\n" + END + tail)
+            f.write(doc)
         os.replace(docs + ".tmp", docs)
     return 0
 

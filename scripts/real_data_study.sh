@@ -17,6 +17,8 @@
 #     --solvers a,b,...   exact, nystrom-M (M centres), rff-D (D features);
 #                         default exact,nystrom-500,nystrom-1000,nystrom-2000,rff-2000
 #     --folds K           cross-validation folds (default 2: see docs/real-data.md for the cost)
+#     --cv-split S        fold layout of the study's runs: random (default: the protocol of the
+#                         tables), contiguous or auto (fit's default)
 #     --lambda-grid L     lambda grid of every run ("" = the CLI default grid); or separately:
 #     --lambda-grid-exact L    exact runs (default 1e-10,1e-8,1e-6,1e-4,1e-2)
 #     --lambda-grid-lowrank L  Nystrom, rff and scaling runs (default 1e-10,1e-8,1e-6,1e-4,1e-2,1)
@@ -26,6 +28,10 @@
 #     --scaling-study     instead of the study: Nyström m=1000 fits of pol, rbf and rbfs with each
 #                         combination of --scale-inputs and --standardize-targets (into
 #                         --out/<data set>/scaling/), the measurement behind the scaling choice
+#     --split-study       instead of the study: Nyström m=1000 fits of rbf and rbfs (inputs
+#                         scaled, targets standardised) with random and with auto folds, --folds
+#                         of them (into --out/<data set>/split/; run again with other --folds to
+#                         add rows), the measurement behind fit's default --cv-split
 #     --report-only       only regenerate the tables from the results in --out
 #     --no-docs           do not rewrite docs/real-data.md (the report goes to --out/report.md)
 #
@@ -43,6 +49,8 @@ datasets="sarcos-ias-real,barrett-wam-ias-real,sarcos-ias-sl-simulated,barrett-w
 kernels="pol,rbf,rbfs,mkl"
 solvers="exact,nystrom-500,nystrom-1000,nystrom-2000,rff-2000"
 folds=2
+cv_split=random
+split_study=0
 lambda_grid_exact="1e-10,1e-8,1e-6,1e-4,1e-2"
 lambda_grid_lowrank="1e-10,1e-8,1e-6,1e-4,1e-2,1"
 sigma_median="0.0625,0.25,1,4"
@@ -58,6 +66,8 @@ while [[ $# -gt 0 ]]; do
     --kernels) kernels=$2; shift 2 ;;
     --solvers) solvers=$2; shift 2 ;;
     --folds) folds=$2; shift 2 ;;
+    --cv-split) cv_split=$2; shift 2 ;;
+    --split-study) split_study=1; shift ;;
     --lambda-grid) lambda_grid_exact=$2; lambda_grid_lowrank=$2; shift 2 ;;
     --lambda-grid-exact) lambda_grid_exact=$2; shift 2 ;;
     --lambda-grid-lowrank) lambda_grid_lowrank=$2; shift 2 ;;
@@ -66,7 +76,7 @@ while [[ $# -gt 0 ]]; do
     --report-only) report_only=1; shift ;;
     --scaling-study) scaling_study=1; shift ;;
     --no-docs) docs=0; shift ;;
-    -h|--help) sed -n '2,35p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,41p' "$0"; exit 0 ;;
     *) echo "real_data_study.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -121,8 +131,8 @@ run_one() {  # data-set folder, kernel, solver spec
   local lambda_grid=$lambda_grid_lowrank
   [[ "$spec" == exact ]] && lambda_grid=$lambda_grid_exact
   [[ -n "$lambda_grid" ]] && grid_args=(--lambda-grid "$lambda_grid")
-  if ! nice "$D" fit --data "$train" "${kernel_args[@]}" "${solver_args[@]}" --cv "$folds" "${grid_args[@]}" \
-    --scale-inputs --standardize-targets --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" \
+  if ! nice "$D" fit --data "$train" "${kernel_args[@]}" "${solver_args[@]}" --cv "$folds" --cv-split "$cv_split" \
+    "${grid_args[@]}" --scale-inputs --standardize-targets --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" \
     2> "$dir/$name.fit.err"; then
     # A failed run (e.g. no candidate numerically positive definite) is recorded, not fatal.
     echo "  failed: $(tail -n 1 "$dir/$name.fit.err")" >&2
@@ -147,7 +157,7 @@ scaling_one() {  # data-set folder, kernel, flags label
   [[ -n "$lambda_grid_lowrank" ]] && grid_args=(--lambda-grid "$lambda_grid_lowrank")
   echo "[$(date -u +%H:%M:%S)] $ds scaling: $name" >&2
   if ! nice "$D" fit --data "$data_dir/$ds/train.csv" --kernel "$kernel" --solver nystrom --rank 1000 --cv "$folds" \
-    "${grid_args[@]}" "${flags[@]}" --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" 2> "$dir/$name.fit.err"; then
+    --cv-split "$cv_split" "${grid_args[@]}" "${flags[@]}" --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" 2> "$dir/$name.fit.err"; then
     echo "$ds scaling $name failed: $(tail -n 1 "$dir/$name.fit.err")" >> "$out/study.log"
     return 0
   fi
@@ -156,6 +166,37 @@ scaling_one() {  # data-set folder, kernel, flags label
   rm -f "$dir/$name.dkm" "$dir/$name.pred.csv"
   mv "$dir/$name.metrics.tmp" "$dir/$name.metrics.csv"
 }
+
+split_one() {  # data-set folder, kernel, fold layout
+  local ds=$1 kernel=$2 split=$3
+  local dir="$out/$ds/split" name="$kernel-$split-k$folds"
+  [[ -f "$dir/$name.metrics.csv" ]] && return 0
+  mkdir -p "$dir"
+  local grid_args=()
+  [[ -n "$lambda_grid_lowrank" ]] && grid_args=(--lambda-grid "$lambda_grid_lowrank")
+  echo "[$(date -u +%H:%M:%S)] $ds split: $name" >&2
+  if ! nice "$D" fit --data "$data_dir/$ds/train.csv" --kernel "$kernel" --sigma-grid-median "$sigma_median" \
+    --solver nystrom --rank 1000 --cv "$folds" --cv-split "$split" "${grid_args[@]}" --scale-inputs \
+    --standardize-targets --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" 2> "$dir/$name.fit.err"; then
+    echo "$ds split $name failed: $(tail -n 1 "$dir/$name.fit.err")" >> "$out/study.log"
+    return 0
+  fi
+  nice "$D" predict --model "$dir/$name.dkm" --data "$data_dir/$ds/test.csv" --out "$dir/$name.pred.csv" \
+    --threads "$threads" --metrics-out "$dir/$name.metrics.tmp" > "$dir/$name.predict.log"
+  rm -f "$dir/$name.dkm" "$dir/$name.pred.csv"
+  mv "$dir/$name.metrics.tmp" "$dir/$name.metrics.csv"
+}
+
+if [[ $split_study -eq 1 && $report_only -eq 0 ]]; then
+  echo "split study: $(date -u '+%Y-%m-%d %H:%M:%S UTC'); $(uptime)" >> "$out/study.log"
+  IFS=, read -r -a ds_list <<< "$datasets"
+  for ds in "${ds_list[@]}"; do
+    for kernel in rbf rbfs; do
+      for split in random auto; do split_one "$ds" "$kernel" "$split"; done
+    done
+  done
+  report_only=1
+fi
 
 if [[ $scaling_study -eq 1 && $report_only -eq 0 ]]; then
   IFS=, read -r -a ds_list <<< "$datasets"
@@ -171,7 +212,7 @@ if [[ $report_only -eq 0 ]]; then
   {
     echo "dynkern: $D"
     echo "started: $(date -u '+%Y-%m-%d %H:%M:%S UTC'); $(uptime)"
-    echo "options: datasets=$datasets kernels=$kernels solvers=$solvers folds=$folds lambda_grid_exact=${lambda_grid_exact:-default} lambda_grid_lowrank=${lambda_grid_lowrank:-default} sigma_median=$sigma_median threads=$threads"
+    echo "options: datasets=$datasets kernels=$kernels solvers=$solvers folds=$folds cv_split=$cv_split lambda_grid_exact=${lambda_grid_exact:-default} lambda_grid_lowrank=${lambda_grid_lowrank:-default} sigma_median=$sigma_median threads=$threads"
   } >> "$out/study.log"
   IFS=, read -r -a ds_list <<< "$datasets"
   IFS=, read -r -a k_list <<< "$kernels"
