@@ -101,10 +101,25 @@ ChildExit run_child(const std::string& program, const std::vector<std::string>& 
 }
 
 WorkerResult run_self(const std::vector<std::string>& args, const std::string& what, const std::string& program) {
-  ChildExit e = run_child(program, args, false);
-  if (!e.succeeded()) throw std::runtime_error(what + " failed: " + e.describe(program) + " (see the message above)");
-  while (!e.output.empty() && (e.output.back() == '\n' || e.output.back() == '\r')) e.output.pop_back();
-  return {std::move(e.output), e.peak_rss_kib};
+  // stderr captured too, so that a failing worker's one-line message becomes
+  // part of ours; the worker prints its result as its last stdout line.
+  ChildExit e = run_child(program, args, true);
+  std::string text = std::move(e.output);
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  if (!e.succeeded()) {
+    std::string message = last_line(text);
+    if (const auto at = message.find("error: "); at != std::string::npos) message = message.substr(at + 7);
+    const std::string how = e.describe(program);
+    if (message.empty() || !e.start_error.empty()) message = how;
+    else if (e.signal != 0) message += " (" + how + ")";
+    throw std::runtime_error(what + " failed: " + message);
+  }
+  const auto nl = text.rfind('\n');
+  if (nl != std::string::npos) {
+    std::fputs(text.substr(0, nl + 1).c_str(), stderr);  // a successful worker's warnings
+    text.erase(0, nl + 1);
+  }
+  return {std::move(text), e.peak_rss_kib};
 }
 
 std::string default_python() { return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }

@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/limits.hpp"
 #include "dynkern/io/atomic_file.hpp"
 
 namespace dynkern {
@@ -290,7 +291,7 @@ Header parse_header(std::string_view line, const std::string& path) {
     if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
     const auto parsed = parse_column_name(field);
     if (!parsed) {
-      throw DataError(path + ":1: unknown column '" + std::string(field) +
+      throw DataError(path + ":1: unknown column '" + echo_input(field) +
                       "' (expected q1..qN, qd1..qdN, qdd1..qddN and optionally tau1..tauN; general data: x1..xd and "
                       "optionally y1..yk)");
     }
@@ -308,6 +309,10 @@ Header parse_header(std::string_view line, const std::string& path) {
     if (kind == Kind::Q) h.dof = std::max(h.dof, index);
   }
   if (h.dof == 0) throw DataError(path + ":1: no joint-position columns q1..qN in the header");
+  if (h.dof > kMaxJoints) {
+    throw DataError(path + ":1: column 'q" + std::to_string(h.dof) + "': at most N = " + std::to_string(kMaxJoints) +
+                    " joints are supported");
+  }
   check_q_index_plausible(h, path);
   check_columns_complete(h, path);
   return h;
@@ -354,7 +359,7 @@ std::optional<ParseError> parse_row(std::string_view line, std::size_t line_no, 
     const auto res = std::from_chars(field.data(), field.data() + field.size(), value);
     if (field.empty() || res.ec != std::errc() || res.ptr != field.data() + field.size()) {
       return error("column '" + sink.header.names[c] + "': " +
-                   (field.empty() ? std::string("empty field") : "not a number ('" + std::string(trim(raw)) + "')"));
+                   (field.empty() ? std::string("empty field") : number_error(parse_number(trim(raw), value), trim(raw))));
     }
     if (!std::isfinite(value)) {
       return error("column '" + sink.header.names[c] + "': " + (std::isnan(value) ? "NaN" : "infinite value") +
@@ -406,7 +411,7 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
     throw DataError(path + ":1: " +
                     (header.general() ? std::string("no output columns y1..yk")
                                       : "no torque columns tau1..tau" + std::to_string(header.dof)) +
-                    " (needed to fit)");
+                    " (this command needs them)");
   }
   if (lines.count() < 2) throw DataError(path + ": no data rows after the header");
   Dataset data;
@@ -420,11 +425,15 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
 }
 
 void write_csv(const std::string& path, const std::vector<std::string>& header, const MatrixCRef& values) {
+  AtomicOutputFile file(path);
+  write_csv(file.stream(), header, values);
+  file.commit();
+}
+
+void write_csv(std::ostream& out, const std::vector<std::string>& header, const MatrixCRef& values) {
   if (static_cast<Index>(header.size()) != values.cols()) {
     throw_invalid("header", std::to_string(values.cols()) + " names", std::to_string(header.size()));
   }
-  AtomicOutputFile file(path);
-  std::ofstream& out = file.stream();
   for (std::size_t c = 0; c < header.size(); ++c) {
     if (c > 0) out << ',';
     out << header[c];
@@ -453,22 +462,27 @@ void write_csv(const std::string& path, const std::vector<std::string>& header, 
     }
     for (Index b = b0; b < b1; ++b) out << text[static_cast<std::size_t>(b - b0)];
   }
-  file.commit();
 }
 
 void write_dataset_csv(const std::string& path, const Dataset& data) {
+  AtomicOutputFile file(path);
+  write_dataset_csv(file.stream(), data);
+  file.commit();
+}
+
+void write_dataset_csv(std::ostream& out, const Dataset& data) {
   if (data.general()) {
     if (data.has_tau() && data.tau.rows() != data.X.rows()) {
       throw_invalid("Dataset::tau rows", std::to_string(data.X.rows()), std::to_string(data.tau.rows()));
     }
     const auto header = general_header(static_cast<int>(data.X.cols()), static_cast<int>(data.tau.cols()));
     if (!data.has_tau()) {
-      write_csv(path, header, data.X);
+      write_csv(out, header, data.X);
       return;
     }
     Matrix all(data.X.rows(), data.X.cols() + data.tau.cols());
     all << data.X, data.tau;
-    write_csv(path, header, all);
+    write_csv(out, header, all);
     return;
   }
   if (data.X.cols() != 3 * data.dof) {
@@ -479,12 +493,12 @@ void write_dataset_csv(const std::string& path, const Dataset& data) {
                   std::to_string(data.tau.rows()) + " x " + std::to_string(data.tau.cols()));
   }
   if (!data.has_tau()) {
-    write_csv(path, dataset_header(data.dof, false), data.X);
+    write_csv(out, dataset_header(data.dof, false), data.X);
     return;
   }
   Matrix all(data.X.rows(), 4 * data.dof);
   all << data.X, data.tau;
-  write_csv(path, dataset_header(data.dof, true), all);
+  write_csv(out, dataset_header(data.dof, true), all);
 }
 
 }  // namespace dynkern

@@ -8,4 +8,7 @@ if(TARGET dynkern_cli)
   # The CLI's child-process helper, compiled into the test (white box).
   dynkern_test(test_cli_process test_process.cpp ${PROJECT_SOURCE_DIR}/cli/process.cpp)
   target_include_directories(test_cli_process PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+  # The hostile-input suite (issue 18): one ctest test per table row.
+  dynkern_test(test_cli_hostile test_hostile_cli.cpp)
+  add_dependencies(test_cli_hostile dynkern_cli)
 endif()
