@@ -8,6 +8,9 @@
 3. dynkern.KernelRidge(kernel="rbf") against sklearn.kernel_ridge.KernelRidge
    at n = 5000 in the same process: fit and predict times, their ratio, and
    how far the predictions differ.
+4. The same on general data (SPEC 9): scikit-learn's diabetes set (442 x 10,
+   one target), a fixed fit and a 3-fold grid search over 4 sigma x 4 lambda
+   (dynkern's cv=3 against GridSearchCV), with the choices of both.
 
 Every figure is the median of --repeats runs; timings are only compared within
 one run (the machine is shared). Run from the repository root:
@@ -27,7 +30,9 @@ import time
 import dynkern  # first: OMP_WAIT_POLICY=PASSIVE before scikit-learn loads libgomp
 import numpy as np
 from dynkern._dynkern import _testing
+from sklearn.datasets import load_diabetes
 from sklearn.kernel_ridge import KernelRidge as SkKernelRidge
+from sklearn.model_selection import GridSearchCV, PredefinedSplit
 
 BEGIN, END = "<!-- bench_python begin -->", "<!-- bench_python end -->"
 
@@ -90,6 +95,33 @@ def against_sklearn(train, test, sigma, lam, repeats):
             gap)
 
 
+def against_sklearn_general(repeats):
+    """Diabetes (442 x 10): seconds of a fixed fit + predict and of a 3-fold search, per library; the gap and choices."""
+    X, y = load_diabetes(return_X_y=True)
+    sigma, lam = 0.05, 1e-2
+    sigmas, lams = [0.01, 0.03, 0.1, 0.3], [1e-4, 1e-3, 1e-2, 1e-1]
+    ours = dynkern.KernelRidge(kernel="rbf", sigma=sigma, lam=lam, cv=0)
+    theirs = SkKernelRidge(kernel="rbf", gamma=1.0 / (2.0 * sigma), alpha=lam)
+    our_cv = dynkern.KernelRidge(kernel="rbf", cv=3, cv_split="contiguous", sigma_grid=sigmas, lambda_grid=lams,
+                                 scale_inputs=False)
+    folds = our_cv.fit(X, y).cv_results_["folds"]  # GridSearchCV on exactly dynkern's folds
+    their_cv = GridSearchCV(SkKernelRidge(kernel="rbf"),
+                            {"gamma": [1.0 / (2.0 * s) for s in sigmas], "alpha": lams}, cv=PredefinedSplit(folds),
+                            scoring="neg_mean_squared_error")
+    times = {k: [] for k in ("fit dynkern", "fit scikit-learn", "cv dynkern", "cv scikit-learn")}
+    for _ in range(repeats):
+        times["fit dynkern"].append(median_time(lambda: ours.fit(X, y).predict(X), 1))
+        times["fit scikit-learn"].append(median_time(lambda: theirs.fit(X, y).predict(X), 1))
+        times["cv dynkern"].append(median_time(lambda: our_cv.fit(X, y), 1))
+        times["cv scikit-learn"].append(median_time(lambda: their_cv.fit(X, y), 1))
+    a, b = ours.predict(X), theirs.predict(X)
+    gap = float(np.abs(a - b).max() / np.abs(b).max())
+    best = their_cv.best_params_
+    choices = (f"dynkern chose sigma = {our_cv.sigma_[0]:g}, lambda = {our_cv.lambda_[0]:g}; GridSearchCV "
+               f"sigma = {1.0 / (2.0 * best['gamma']):g}, lambda = {best['alpha']:g}")
+    return {k: statistics.median(v) for k, v in times.items()}, gap, choices
+
+
 def run(args):
     robot = dynkern.Robot.random(3, seed=7)
     train = dynkern.simulate(robot, args.n, seed=1, friction=True, normalize=True, noise=0.05)
@@ -103,6 +135,7 @@ def run(args):
     s_cxx, s_py, s_py_out = predictor_overhead(small.model_, X[: args.calls], args.repeats)
     b_cxx, b_py, b_est = batch_overhead(est, X, args.repeats)
     fit, predict, gap = against_sklearn(train, test, 8.0, 1e-3, args.sk_repeats)
+    general, general_gap, choices = against_sklearn_general(args.repeats)
 
     load = os.getloadavg()[0]
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
@@ -132,6 +165,16 @@ def run(args):
         f"| {predict['scikit-learn'] / predict['dynkern']:.2f}x |",
         "",
         f"Largest prediction difference between the two, relative to the largest prediction: {gap:.1e}.",
+        "",
+        "| diabetes (scikit-learn), 442 x 10, one target, rbf | dynkern | scikit-learn | ratio |",
+        "|---|---|---|---|",
+        f"| fit + predict, fixed sigma = 0.05 and lambda = 0.01 | {general['fit dynkern'] * 1e3:.1f} ms "
+        f"| {general['fit scikit-learn'] * 1e3:.1f} ms | {general['fit scikit-learn'] / general['fit dynkern']:.2f}x |",
+        f"| 3-fold search, 4 sigma x 4 lambda, refit (`cv=3` / `GridSearchCV`) | {general['cv dynkern'] * 1e3:.1f} ms "
+        f"| {general['cv scikit-learn'] * 1e3:.1f} ms | {general['cv scikit-learn'] / general['cv dynkern']:.2f}x |",
+        "",
+        f"Largest prediction difference of the fixed fits, relative to the largest prediction: {general_gap:.1e}; "
+        f"GridSearchCV on dynkern's folds (`PredefinedSplit`); {choices}.",
     ]
     return "\n".join(lines)
 

@@ -228,7 +228,8 @@ void print_fit(const FitResult& r, const Dataset& train, const FitOptions& o, bo
     std::vector<int> joints;
     for (int j : s.joints) joints.push_back(j + 1);
     const std::vector<std::string> lines = s.describe();
-    std::printf("part %zu (joints %s): %s, %s\n", p + 1, joint_list(joints).c_str(), s.kernel.c_str(), lines.front().c_str());
+    std::printf("part %zu (%s %s): %s, %s\n", p + 1, train.general() ? "outputs" : "joints", joint_list(joints).c_str(),
+                s.kernel.c_str(), lines.front().c_str());
     for (std::size_t l = 1; l < lines.size(); ++l) std::printf("  %s\n", lines[l].c_str());
   }
 }

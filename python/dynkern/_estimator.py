@@ -82,6 +82,12 @@ class KernelRidge(RegressorMixin, BaseEstimator):
     (q1..qN in rad, qd1..qdN in rad/s, qdd1..qddN in rad/s^2, the column order
     of the CSV files); ``Y`` the n x N torques (1-D for N = 1).
 
+    With ``kernel="rbf"``, X and Y may be any data (general data, SPEC 9):
+    X n x d, Y n x k or a 1-D y, as scikit-learn's
+    ``KernelRidge(kernel="rbf", gamma=1 / (2 * sigma), alpha=lam)``. X with a
+    column count other than 3 x Y's is general data; pol, rbfs, mkl and
+    ``ignore_q`` need the robot layout and raise ValueError on it.
+
     Parameters
     ----------
     kernel : {'rbf', 'rbfs', 'pol', 'mkl'}, default 'rbf'
@@ -132,9 +138,9 @@ class KernelRidge(RegressorMixin, BaseEstimator):
     model_ : dynkern.Model
         The fitted model (``model_.save(path)`` writes the CLI's file).
     n_features_in_ : int
-        3N.
+        3N (general data: d).
     n_outputs_ : int
-        N.
+        N (general data: k).
     sigma_, sigma_rbfs_, delta_, lambda_, taper_radius_ : ndarray of shape (N,)
         The hyper-parameters each joint was fitted with (chosen by CV if cv > 0).
     ignore_q_ : list of tuple
@@ -235,7 +241,7 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         return s
 
     def fit(self, X, Y, progress=None):
-        """Fits the model to X (n x 3N) and Y (n x N, or n for N = 1); returns self.
+        """Fits the model to X (n x 3N) and Y (n x N, or n for N = 1), or rbf to general X (n x d), Y (n x k); returns self.
 
         The GIL is released during the fit. ``progress(done, total)`` is called
         after each kernel configuration of the cross-validation (done counts

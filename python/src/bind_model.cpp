@@ -28,7 +28,12 @@ py::object optional_array(const Vector& v) {
 Matrix predict(const Model& model, const HeldView& x, Index tile_size) {
   TileOptions tiles;
   tiles.tile_size = tile_size;
-  return without_gil([&] { return with_column_major(x.view, [&](const MatrixCRef& X) { return model.predict(X, tiles); }); });
+  // Fortran and C order are read in place (Model::predict, Model::predict_row_major), anything else copied once.
+  return without_gil([&] {
+    return with_either_order(
+        x.view, [&](const MatrixCRef& X) { return model.predict(X, tiles); },
+        [&](const RowMatrixCRef& X) { return model.predict_row_major(X, tiles); });
+  });
 }
 
 ModelPtr from_bytes(const py::bytes& bytes, const std::string& source) {
@@ -68,7 +73,7 @@ void bind_model_class(py::module_& m) {
            "Predicted torques (n x N) for the rows of X (n x 3N raw inputs q, qd, qdd; general data: n x k outputs for "
            "n x d inputs). Parallel over tiles, "
            "without the GIL. ValueError for a wrong column count or a non-finite input (naming the row). "
-           "X is read in place when it is float64 in Fortran order.")
+           "X is read in place when it is float64 in Fortran or C order (or a block of such an array).")
       .def("save", [](const Model& md, const std::filesystem::path& path) { save_model(path.string(), md); }, py::arg("path"),
            "Writes the model file atomically (temporary file + rename): the CLI's and C++'s load_model read it. "
            "OSError when it cannot be written.")

@@ -13,6 +13,13 @@ bool StridedView::column_major() const {
 
 Index StridedView::outer_stride() const { return cols == 1 ? rows : col_stride; }
 
+bool StridedView::row_major() const {
+  return element == Element::Float64 && rows >= 1 && cols >= 1 && (col_stride == 1 || cols == 1) &&
+         (row_stride >= cols || rows == 1) && row_stride >= 1;
+}
+
+Index StridedView::row_outer_stride() const { return rows == 1 ? cols : row_stride; }
+
 namespace {
 template <class T>
 Matrix copy_of(const StridedView& v) {

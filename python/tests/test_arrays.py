@@ -52,21 +52,28 @@ def test_column_blocks_of_a_fortran_array_are_read_in_place(fitted):
     np.testing.assert_array_equal(predicted, est.model_.predict(np.array(test.X[5:], order="F")))
 
 
-@pytest.mark.xfail(strict=True, reason="Model::predict and Kernel::prepare take a column-major MatrixCRef: "
-                   "a C-ordered array needs one transposing copy until the core's input boundary takes a "
-                   "strided view (reported to the lead; the adapter already passes the strides)")
-def test_c_order_float64_is_read_in_place(fitted):
+def test_c_order_float64_is_read_in_place_by_predict(fitted, data3):
     est, test = fitted
-    X = np.ascontiguousarray(test.X)
-    _testing.reset()
-    est.model_.predict(X)
-    assert _testing.last_core_input() == address(X)
+    train, _ = data3
+    scaled = dynkern.KernelRidge(kernel="rbf", sigma=4.0, lam=1e-3, cv=0, scale_inputs=True,
+                                 standardize_targets=True).fit(train.X, train.tau)
+    wide = np.ascontiguousarray(np.hstack([test.X, test.X]))
+    for model in (est, scaled):
+        expected = model.predict(np.asfortranarray(test.X))
+        for X in (np.ascontiguousarray(test.X), wide[3:, 9:]):  # C order; a column block of a C array (row stride 18)
+            _testing.reset()
+            predicted = model.model_.predict(X)
+            assert _testing.last_core_input() == address(X) and _testing.conversions() == 0
+            _testing.reset()
+            assert_same = model.predict(X)  # through scikit-learn's validation too
+            assert _testing.last_core_input() == address(X) and _testing.conversions() == 0
+            np.testing.assert_array_equal(predicted, expected[len(expected) - len(X):])  # bit for bit, as Fortran order
+            np.testing.assert_array_equal(assert_same, predicted)
 
 
-def test_c_order_and_float32_are_converted_once(fitted):
+def test_float32_is_converted_once(fitted):
     est, test = fitted
-    for X in (np.ascontiguousarray(test.X), np.asfortranarray(test.X, dtype=np.float32),
-              np.ascontiguousarray(test.X, dtype=np.float32)):
+    for X in (np.asfortranarray(test.X, dtype=np.float32), np.ascontiguousarray(test.X, dtype=np.float32)):
         _testing.reset()
         predicted = est.predict(X)
         assert _testing.conversions() == 1

@@ -90,11 +90,16 @@ void Model::finalize() {
   }
 }
 
-Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
-  if (X.cols() != input_count()) {
+namespace {
+
+// The input checks of Model::predict, for either storage order of X.
+template <class Inputs>
+void check_inputs(const Model& model, const Inputs& X) {
+  if (X.cols() != model.input_count()) {
     throw_invalid("input columns",
-                  inputs > 0 ? std::to_string(inputs) + " (the model's inputs)"
-                             : "3N = " + std::to_string(3 * dof) + " (the model's N = " + std::to_string(dof) + ")",
+                  model.inputs > 0 ? std::to_string(model.inputs) + " (the model's inputs)"
+                                   : "3N = " + std::to_string(3 * model.dof) + " (the model's N = " +
+                                         std::to_string(model.dof) + ")",
                   std::to_string(X.cols()));
   }
   if (!X.allFinite()) {
@@ -102,13 +107,36 @@ Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
       if (!X.row(i).allFinite()) throw_invalid("input row " + std::to_string(i + 1), "finite values", "NaN or Inf");
     }
   }
-  const Matrix scaled = input.apply(X);
-  Matrix out = Matrix::Zero(X.rows(), dof);
-  for (const ModelPart& part : parts) {
+}
+
+// The parts' outputs for the scaled inputs, target scaling restored.
+Matrix predict_scaled(const Model& model, const Matrix& scaled, const TileOptions& tiles) {
+  Matrix out = Matrix::Zero(scaled.rows(), model.dof);
+  for (const ModelPart& part : model.parts) {
     detail::visit_part(part, [&](const auto& p, auto traits) { decltype(traits)::predict(p, scaled, tiles, out); });
   }
-  target.restore(out);
+  model.target.restore(out);
   return out;
+}
+
+}  // namespace
+
+Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
+  check_inputs(*this, X);
+  return predict_scaled(*this, input.apply(X), tiles);
+}
+
+Matrix Model::predict_row_major(const RowMatrixCRef& X, const TileOptions& tiles) const {
+  check_inputs(*this, X);
+  // The one column-major copy `predict` makes too (InputScaling::apply), divided in place: the same values.
+  Matrix scaled = X;
+  if (!input.empty()) {
+    if (input.divisor.size() != scaled.cols()) {
+      throw_invalid("input columns", std::to_string(input.divisor.size()), std::to_string(scaled.cols()));
+    }
+    scaled.array().rowwise() /= input.divisor.transpose().array();
+  }
+  return predict_scaled(*this, scaled, tiles);
 }
 
 Index Model::centre_count() const {

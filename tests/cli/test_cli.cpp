@@ -16,6 +16,7 @@ namespace dynkern {
 namespace {
 
 using testing::CliResult;
+using testing::expect_failure;
 using testing::run_cli;
 using testing::TempDir;
 using testing::wave_dataset;
@@ -113,18 +114,6 @@ TEST(Cli, FitFlagsGiveTheModelOfTheLibraryCall) {
     ASSERT_EQ(run_cli(dir, base + changed).code, 0) << changed;
     const Matrix other = load_model(dir.file("m.dkm")).predict(test.X);
     EXPECT_GT((other - cli).norm(), 1e-6 * cli.norm()) << "no effect:" << changed;
-  }
-}
-
-// Runs a command that must fail: non-zero exit, one line on stderr naming the problem, no output file.
-void expect_failure(TempDir& dir, const std::string& args, const std::string& output, const std::string& message) {
-  const CliResult r = run_cli(dir, args);
-  EXPECT_NE(r.code, 0) << args;
-  EXPECT_NE(r.err.find(message), std::string::npos) << args << "\nstderr: " << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(dir.file(output))) << args;
-  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
-    EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << "left behind: " << entry.path();
   }
 }
 

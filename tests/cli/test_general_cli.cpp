@@ -5,7 +5,6 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
-#include <filesystem>
 #include <sstream>
 
 #include "dynkern/io/csv.hpp"
@@ -18,6 +17,7 @@ namespace dynkern {
 namespace {
 
 using testing::CliResult;
+using testing::expect_failure;
 using testing::run_cli;
 using testing::TempDir;
 
@@ -157,15 +157,6 @@ TEST_F(GeneralCli, CrossValidationChoosesPerOutput) {
   EXPECT_NE(fit.out.find("\ny2 "), std::string::npos) << fit.out;
   EXPECT_NE(fit.out.find("inputs scaled"), std::string::npos) << fit.out;
   EXPECT_EQ(load_model(dir.file("m.dkm")).inputs, 5);
-}
-
-// A command that must fail: non-zero exit, one line on stderr with `message`, no output file.
-void expect_failure(TempDir& dir, const std::string& args, const std::string& output, const std::string& message) {
-  const CliResult r = run_cli(dir, args);
-  EXPECT_NE(r.code, 0) << args;
-  EXPECT_NE(r.err.find(message), std::string::npos) << args << "\nstderr: " << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(dir.file(output))) << args;
 }
 
 TEST_F(GeneralCli, LayoutErrors) {

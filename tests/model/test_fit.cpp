@@ -3,7 +3,9 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <string>
 
+#include "dynkern/core/error.hpp"
 #include "dynkern/core/threads.hpp"
 #include "dynkern/model/fit.hpp"
 #include "dynkern/solvers/exact.hpp"
@@ -178,6 +180,19 @@ TEST(FitModel, ScalingIsRecordedAndAppliedAtPrediction) {
   EXPECT_LT((r.model.predict(Xt) - ref).norm(), 1e-10 * ref.norm());
   // pol/rbfs keep q in radians.
   EXPECT_EQ(InputScaling::fit(d.X, KernelType::Rbfs).divisor.head(2), Vector::Ones(2));
+  // Row-major inputs (C order) give the column-major prediction bit for bit, and the same errors.
+  const RowMatrix rows = Xt;
+  EXPECT_TRUE((r.model.predict_row_major(rows).array() == r.model.predict(Xt).array()).all());
+  const RowMatrix wide = RowMatrix::Ones(40, 7);
+  EXPECT_THROW(r.model.predict_row_major(wide), InvalidArgument);
+  RowMatrix bad = rows;
+  bad(3, 2) = std::nan("");
+  try {
+    r.model.predict_row_major(bad);
+    ADD_FAILURE() << "no error for NaN";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("input row 4"), std::string::npos) << e.what();
+  }
 }
 
 TEST(FitModel, RawPathComputesExactlyTheSpecFormula) {

@@ -2,9 +2,12 @@
 // Runs the dynkern command-line tool (path from the DYNKERN_CLI environment
 // variable, set by ctest) and captures its exit code and output.
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -38,6 +41,20 @@ inline CliResult run_cli(const TempDir& dir, const std::string& args) {
   std::remove(out.c_str());
   std::remove(err.c_str());
   return r;
+}
+
+/// Runs a command that must fail: non-zero exit, one line on stderr
+/// containing `message`, no file `output` and no temporary file left in `dir`.
+inline void expect_failure(const TempDir& dir, const std::string& args, const std::string& output,
+                           const std::string& message) {
+  const CliResult r = run_cli(dir, args);
+  EXPECT_NE(r.code, 0) << args;
+  EXPECT_NE(r.err.find(message), std::string::npos) << args << "\nstderr: " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file(output))) << args;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << "left behind: " << entry.path();
+  }
 }
 
 }  // namespace dynkern::testing

@@ -15,5 +15,9 @@ using MatrixCRef = Eigen::Ref<const Matrix>;
 using VectorCRef = Eigen::Ref<const Vector>;
 /// Writable view.
 using MatrixRef = Eigen::Ref<Matrix>;
+/// Row-major dense matrix of doubles (C order: numpy's default layout).
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+/// Read-only view of any row-major block (unit column stride, any row stride).
+using RowMatrixCRef = Eigen::Ref<const RowMatrix>;
 
 }  // namespace dynkern

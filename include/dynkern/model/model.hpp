@@ -46,6 +46,10 @@ class Model {
   /// Throws `InvalidArgument` for a wrong column count or a non-finite input
   /// value (naming the row). O(n·m·N + n·D·N), parallel over tiles.
   Matrix predict(const MatrixCRef& X, const TileOptions& tiles = {}) const;
+  /// As `predict`, for inputs stored row by row (C order, e.g. a numpy
+  /// array): read in place, with the same result bit for bit. (A separate
+  /// name: both views accept a plain `Matrix`, so overloads would be ambiguous.)
+  Matrix predict_row_major(const RowMatrixCRef& X, const TileOptions& tiles = {}) const;
 
   /// The parts of one kind, in model order (pointers into `parts`).
   template <class Part>
