@@ -133,7 +133,8 @@ def test_numerical_failure_is_a_numerical_error(xy):
 def test_file_errors(tmp_path, fitted):
     with raises(OSError, f"cannot read '{tmp_path}/missing.dkm': No such file or directory"):
         dynkern.load_model(tmp_path / "missing.dkm")
-    with raises(OSError, f"cannot write '{tmp_path}/no/such/dir/m.dkm': No such file or directory"):
+    with raises(OSError, f"cannot write '{tmp_path}/no/such/dir/m.dkm': directory '{tmp_path}/no/such/dir' "
+                         "does not exist"):
         fitted.save(tmp_path / "no" / "such" / "dir" / "m.dkm")
     (tmp_path / "junk.dkm").write_bytes(b"not a model")
     with raises(ValueError, f"{tmp_path}/junk.dkm: not a dynkern model file"):
@@ -141,7 +142,7 @@ def test_file_errors(tmp_path, fitted):
     good = fitted.model_.to_bytes()
     with pytest.raises(ValueError, match="^truncated: "):
         dynkern.Model.from_bytes(good[: len(good) // 2], source="truncated")
-    with raises(OSError, f"cannot read '{tmp_path}/robot.json'"):
+    with raises(OSError, f"cannot read '{tmp_path}/robot.json': No such file or directory"):
         dynkern.Robot.from_json(tmp_path / "robot.json")
     with raises(ValueError, "robot json: link 1: missing field 'alpha'"):
         dynkern.Robot.from_json_text('{"links": [{"a": 1}]}')
