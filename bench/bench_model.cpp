@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "dynkern/core/threads.hpp"
@@ -54,7 +55,7 @@ Model expansion_model(int which, Index m) {
   Model model;
   model.dof = kDof;
   model.parts.push_back(dynkern::ExpansionPart{dynkern::Kernel(params(which)), {0, 1, 2, 3, 4, 5, 6},
-                                              std::vector<double>(kDof, 1e-6), states(m, 1), states(m, 2).leftCols(kDof), {}});
+                                              std::vector<double>(kDof, 1e-6), states(m, 1), states(m, 2).leftCols(kDof), {}, {}});
   model.input.divisor = dynkern::Vector::Constant(3 * kDof, 1.5);
   model.target.offset = dynkern::Vector::Constant(kDof, 0.1);
   model.target.scale = dynkern::Vector::Constant(kDof, 2.0);
@@ -111,7 +112,7 @@ void BM_Model_PredictOnePerJointKernels(benchmark::State& state) {
   for (int j = 0; j < kDof; ++j) {
     KernelParams p = params(which);
     p.sigma *= 1.0 + 0.1 * j;
-    model.parts.push_back(dynkern::ExpansionPart{dynkern::Kernel(p), {j}, {1e-6}, centres, states(m, 2 + j).leftCols(1), {}});
+    model.parts.push_back(dynkern::ExpansionPart{dynkern::Kernel(p), {j}, {1e-6}, centres, states(m, 2 + j).leftCols(1), {}, {}});
   }
   model.finalize();
   predict_loop(state, model);
@@ -141,6 +142,110 @@ void BM_Model_PredictOneFeatures(benchmark::State& state) {
   state.counters["features/s"] = benchmark::Counter(static_cast<double>(D), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_Model_PredictOneFeatures)->ArgNames({"kernel", "D"})->ArgsProduct({{2, 3}, {1000}})->Unit(benchmark::kMicrosecond);
+
+// ---- the predictive variance (docs/uncertainty.md, "Latency") --------------------
+
+// A lower-triangular factor with a dominant diagonal (latency depends on the
+// size only; the dominant diagonal keeps the variance positive).
+Matrix synthetic_factor(Index m, std::uint64_t seed) {
+  Matrix l = Matrix::Zero(m, m);
+  for (Index j = 0; j < m; ++j) {
+    for (Index i = j + 1; i < m; ++i) l(i, j) = 1e-3 * std::sin(static_cast<double>(7 * i + 3 * j + seed)) / static_cast<double>(m);
+    l(j, j) = 10.0 * std::sqrt(static_cast<double>(m));
+  }
+  return l;
+}
+
+// The variance record of a part with one λ for all joints: exact (factors
+// only) or DTC (a prior factor too).
+dynkern::PartVariance synthetic_variance(Index m, bool dtc) {
+  dynkern::PartVariance v;
+  v.signal.assign(kDof, 0.5);
+  v.factors.lambdas = {1e-6};
+  v.factors.factors = {synthetic_factor(m, 5)};
+  if (dtc) v.factors.prior = synthetic_factor(m, 6);
+  return v;
+}
+
+void predict_std_loop(benchmark::State& state, const Model& model) {
+  dynkern::set_num_threads(1);
+  dynkern::Predictor predictor(model);
+  const Matrix samples = states(64, 9);
+  std::vector<double> x(3 * kDof), tau(kDof), sd(kDof);
+  Index i = 0;
+  for (auto _ : state) {
+    for (int c = 0; c < 3 * kDof; ++c) x[static_cast<std::size_t>(c)] = samples(i, c);
+    i = (i + 1) % samples.rows();
+    const dynkern::Status s = predictor.predict(x.data(), tau.data(), sd.data());
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(sd.data());
+    benchmark::ClobberMemory();
+  }
+  dynkern::set_num_threads(0);
+}
+
+// Mean and predictive std of one sample: exact (n = m, one factor of K + λI)
+// or Nyström DTC (m centres: L and R), each kernel.
+void BM_Model_PredictOneStd(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const Index m = state.range(1);
+  const bool dtc = state.range(2) != 0;
+  Model model = expansion_model(which, m);
+  std::get<dynkern::ExpansionPart>(model.parts[0]).variance = synthetic_variance(m, dtc);
+  model.finalize();
+  predict_std_loop(state, model);
+  state.SetLabel(std::string(kNames[which]) + (dtc ? " nystrom" : " exact"));
+  set_counters(state, static_cast<double>(m));
+  state.counters["factor MB"] = 8e-6 * static_cast<double>(m) * static_cast<double>(m) / 2.0 * (dtc ? 2.0 : 1.0);
+}
+BENCHMARK(BM_Model_PredictOneStd)
+    ->ArgNames({"kernel", "m", "dtc"})
+    ->ArgsProduct({{1, 3}, {5000, 1000}, {0}})
+    ->ArgsProduct({{1, 3}, {1000, 256}, {1}})
+    ->Unit(benchmark::kMicrosecond);
+
+// Random features, D = 1000: mean and std (one factor of ZᵀZ + λI).
+void BM_Model_PredictOneStdFeatures(benchmark::State& state) {
+  const Index D = state.range(0);
+  dynkern::RandomFeatureOptions o;
+  o.features = D;
+  Model model;
+  model.dof = kDof;
+  dynkern::FeaturePart part;
+  part.map = dynkern::make_feature_map(dynkern::Kernel(params(2)), states(500, 3), o);
+  part.joints = {0, 1, 2, 3, 4, 5, 6};
+  part.lambda.assign(kDof, 1e-6);
+  part.weights = states(part.map.dimension(), 4).leftCols(kDof);
+  part.variance.signal.assign(kDof, 0.5);
+  part.variance.factors.lambdas = {1e-6};
+  part.variance.factors.factors = {synthetic_factor(part.map.dimension(), 7)};
+  model.parts.push_back(part);
+  model.finalize();
+  predict_std_loop(state, model);
+  state.SetLabel("rbfs");
+}
+BENCHMARK(BM_Model_PredictOneStdFeatures)->ArgNames({"D"})->Arg(1000)->Unit(benchmark::kMicrosecond);
+
+// The floor of an O(n²) variance per sample: reading the n²/2 doubles of one
+// triangular factor once (a SIMD sum, no dependency chain), one thread.
+void BM_Model_RefStreamTriangle(benchmark::State& state) {
+  const Index n = state.range(0);
+  const std::vector<double> values(static_cast<std::size_t>(n * (n + 1) / 2), 1e-3);
+  for (auto _ : state) {
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    const std::size_t len = values.size() / 4 * 4;
+    for (std::size_t k = 0; k < len; k += 4) {
+      s0 += values[k];
+      s1 += values[k + 1];
+      s2 += values[k + 2];
+      s3 += values[k + 3];
+    }
+    double s = (s0 + s1) + (s2 + s3);
+    benchmark::DoNotOptimize(s);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(values.size()) * 8);
+}
+BENCHMARK(BM_Model_RefStreamTriangle)->Arg(5000)->Arg(1000)->Arg(256)->Unit(benchmark::kMicrosecond);
 
 // ---- references -------------------------------------------------------------------
 

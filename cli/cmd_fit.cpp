@@ -5,6 +5,7 @@
 // validates before any data are read; the results are printed through one
 // path (the CV table, then one line per fitted part).
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -34,6 +35,7 @@ struct FitArgs {
   std::string ignore_q;
   bool scale_inputs = false;
   bool standardize_targets = false;
+  bool store_variance = false;
   bool raw = false;
   int threads = 0;
   long tile_size = 128;
@@ -141,6 +143,7 @@ FitOptions fit_options(const FitArgs& a) {
   // the targets. Without --cv, fit computes SPEC §2-3 on the raw data unless asked otherwise.
   o.scale_inputs = a.scale_inputs || (a.cv > 0 && !a.raw);
   o.standardize_targets = a.standardize_targets;
+  o.store_variance = a.store_variance;
   return o;
 }
 
@@ -226,6 +229,17 @@ void print_fit(const FitResult& r, const Dataset& train, const FitOptions& o, bo
     std::printf("part %zu (joints %s): %s, %s\n", p + 1, joint_list(joints).c_str(), s.kernel.c_str(), lines.front().c_str());
     for (std::size_t l = 1; l < lines.size(); ++l) std::printf("  %s\n", lines[l].c_str());
   }
+  // The Gaussian-process reading (SPEC §8): s² per joint and the noise std √(s²λ), torque units.
+  const Vector s2 = r.model.signal_variance();
+  const Vector noise = r.model.noise_variance();
+  std::string signal_text, noise_text;
+  for (int j = 0; j < train.dof; ++j) {
+    signal_text += (j ? "," : "") + short_number(s2[j]);
+    noise_text += (j ? "," : "") + short_number(std::sqrt(noise[j]));
+  }
+  std::printf("variance: signal s^2 %s; noise std %s; %s\n", signal_text.c_str(), noise_text.c_str(),
+              r.model.has_variance() ? "factors stored (predict --std)"
+                                     : "factors not stored (fit --store-variance for predict --std)");
 }
 
 void run_fit(const FitArgs& a) {
@@ -294,6 +308,9 @@ void add_fit_command(CLI::App& app) {
   cmd->add_flag("--scale-inputs", args->scale_inputs,
                 "divide qd, qdd (rbf: also q) columns by their training standard deviation (default under --cv)");
   cmd->add_flag("--standardize-targets", args->standardize_targets, "learn (tau - mean) / std per joint");
+  cmd->add_flag("--store-variance", args->store_variance,
+                "keep the factors of the predictive variance in the model (predict --std, --interval); exact: n^2/2 "
+                "doubles per distinct lambda in the file, nystrom/sparse-lowrank: m^2, rff: D^2 (docs/uncertainty.md)");
   cmd->add_flag("--raw", args->raw,
                 "with --cv: do not scale the inputs (under --cv, --scale-inputs is the default)");
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();

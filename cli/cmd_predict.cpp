@@ -1,4 +1,5 @@
 // dynkern predict: torques of a fitted model on a data-set CSV.
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -23,7 +24,68 @@ struct PredictArgs {
   std::string exclude_rows_of;
   std::string metrics_out;
   int threads = 0;
+  bool std = false;                  // --std given
+  std::string std_kind;              // its value: "" (= predictive), "predictive" or "latent"
+  double interval = 0.0;             // --interval P (0: none)
+  bool has_interval = false;
 };
+
+// Φ⁻¹(p), the standard normal quantile: Acklam's rational approximation
+// (relative error < 1.2e-9) refined by one Halley step on erfc (to rounding).
+double normal_quantile(double p) {
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                             1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01,  -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00, 3.754408661907416e+00};
+  double x;
+  if (p < 0.02425) {
+    const double q = std::sqrt(-2.0 * std::log(p));
+    x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  } else if (p <= 1.0 - 0.02425) {
+    const double q = p - 0.5;
+    const double r = q * q;
+    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+        (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+  } else {
+    const double q = std::sqrt(-2.0 * std::log(1.0 - p));
+    x = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  }
+  const double e = 0.5 * std::erfc(-x / std::sqrt(2.0)) - p;
+  const double u = e * std::sqrt(2.0 * M_PI) * std::exp(x * x / 2.0);
+  return x - u / (1.0 + x * u / 2.0);
+}
+
+// The prediction CSV: tau1..tauN, then std1..stdN with --std, then
+// lo1..loN, hi1..hiN with --interval (mean ∓ z·std, z = Φ⁻¹((1 + P)/2)).
+void write_predictions(const PredictArgs& a, int dof, const Matrix& mean, const Matrix* std) {
+  std::vector<std::string> header;
+  std::vector<const Matrix*> blocks{&mean};
+  for (int j = 1; j <= dof; ++j) header.push_back("tau" + std::to_string(j));
+  Matrix lo, hi;
+  if (a.std) {
+    for (int j = 1; j <= dof; ++j) header.push_back("std" + std::to_string(j));
+    blocks.push_back(std);
+  }
+  if (a.has_interval) {
+    const double z = normal_quantile(0.5 + a.interval / 2.0);
+    lo = mean - z * *std;
+    hi = mean + z * *std;
+    for (int j = 1; j <= dof; ++j) header.push_back("lo" + std::to_string(j));
+    for (int j = 1; j <= dof; ++j) header.push_back("hi" + std::to_string(j));
+    blocks.push_back(&lo);
+    blocks.push_back(&hi);
+  }
+  Matrix out(mean.rows(), static_cast<Index>(header.size()));
+  Index c = 0;
+  for (const Matrix* b : blocks) {
+    out.middleCols(c, b->cols()) = *b;
+    c += b->cols();
+  }
+  write_csv(a.out, header, out);
+}
 
 void print_errors(const ErrorSummary& e, int dof) {
   std::printf("%-6s %14s %14s %14s\n", "joint", "rms", "pe", "nmse");
@@ -47,22 +109,42 @@ void append_metrics(std::string& csv, const std::string& subset, long n, const E
 }
 
 void run_predict(const PredictArgs& a) {
+  const bool uncertain = a.std || a.has_interval;
+  if (!a.std_kind.empty() && a.std_kind != "latent" && a.std_kind != "predictive") {
+    throw_invalid("--std", "latent or predictive (no value: predictive)", "'" + a.std_kind + "'");
+  }
+  const Uncertainty kind = a.std_kind.empty() ? Uncertainty::Predictive : parse_uncertainty(a.std_kind);
+  if (a.has_interval && !(a.interval > 0.0 && a.interval < 1.0)) {
+    throw_invalid("--interval", "a coverage probability in (0, 1), e.g. 0.95", format_value(a.interval));
+  }
   apply_threads(a.threads);
   const Model model = load_model(a.model);
+  if (uncertain && !model.has_variance()) {
+    const bool record = !model.signal_variance().array().isNaN().all();
+    throw DataError(a.model + ": no predictive variance stored (" +
+                    (record ? "fitted without --store-variance" : "no variance record: a format-1 file, or lambda = 0 with a low-rank solver") +
+                    "): refit it with 'dynkern fit ... --store-variance' to use --std or --interval");
+  }
   const Dataset data = read_dataset_csv(a.data, TauColumns::Optional);
   if (data.dof != model.dof) {
     throw DataError(a.data + ": N = " + std::to_string(data.dof) + " joints, but the model " + a.model + " has N = " +
                     std::to_string(model.dof));
   }
   Stopwatch clock;
-  const Matrix predicted = model.predict(data.X);
+  Matrix predicted;
+  if (uncertain) {
+    PredictionWithStd p = model.predict_with_std(data.X, kind);
+    if (p.status != Status::Successful) throw std::runtime_error(a.model + ": " + p.message);
+    predicted = std::move(p.mean);
+    write_predictions(a, model.dof, predicted, &p.std);
+  } else {
+    predicted = model.predict(data.X);
+    write_predictions(a, model.dof, predicted, nullptr);
+  }
   const double seconds = clock.seconds();
-  std::vector<std::string> header;
-  for (int j = 1; j <= model.dof; ++j) header.push_back("tau" + std::to_string(j));
-  write_csv(a.out, header, predicted);
-  std::printf("predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions written to %s\n",
+  std::printf("predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions%s written to %s\n",
               static_cast<long>(data.size()), model.dof, seconds, 1e6 * seconds / static_cast<double>(data.size()),
-              a.out.c_str());
+              uncertain ? (std::string(" with ") + to_string(kind) + " std").c_str() : "", a.out.c_str());
   if ((!a.exclude_rows_of.empty() || !a.metrics_out.empty()) && !data.has_tau()) {
     throw InvalidArgument("--exclude-rows-of and --metrics-out need torque columns in " + a.data);
   }
@@ -111,8 +193,20 @@ void add_predict_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--metrics-out", args->metrics_out,
                   "write the errors as CSV: subset,joint,n,mse,nmse,rms,pe (nmse = mse / variance of the targets)");
+  auto* std_opt = cmd->add_option("--std", args->std_kind,
+                                  "add std1..stdN: the standard deviation of a new measured torque (predictive, the "
+                                  "default) or, with '--std latent', of the model's function alone; needs a model "
+                                  "fitted with --store-variance")
+                       ->expected(0, 1);
+  auto* interval = cmd->add_option("--interval", args->interval,
+                                   "add lo1..loN, hi1..hiN: the central interval of this probability, e.g. 0.95 "
+                                   "(of a new measurement; of the function with --std latent)");
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
-  cmd->callback([args] { run_predict(*args); });
+  cmd->callback([args, std_opt, interval] {
+    args->std = std_opt->count() > 0;
+    args->has_interval = interval->count() > 0;
+    run_predict(*args);
+  });
 }
 
 }  // namespace dynkern::cli

@@ -1,10 +1,12 @@
 #include "dynkern/model/model.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "dynkern/core/error.hpp"
 #include "model/part_traits.hpp"
+#include "model/parts/variance.hpp"
 
 namespace dynkern {
 
@@ -79,7 +81,10 @@ void Model::finalize() {
   }
 }
 
-Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
+namespace {
+
+// The inputs every prediction accepts: 3N columns, finite values (naming the row).
+void check_inputs(const MatrixCRef& X, int dof) {
   if (X.cols() != 3 * dof) {
     throw_invalid("input columns", "3N = " + std::to_string(3 * dof) + " (the model's N = " + std::to_string(dof) + ")",
                   std::to_string(X.cols()));
@@ -89,12 +94,98 @@ Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
       if (!X.row(i).allFinite()) throw_invalid("input row " + std::to_string(i + 1), "finite values", "NaN or Inf");
     }
   }
-  const Matrix scaled = input.apply(X);
-  Matrix out = Matrix::Zero(X.rows(), dof);
-  for (const ModelPart& part : parts) {
+}
+
+// The model's standardised predictions of the scaled inputs.
+Matrix standardised_mean(const Model& model, const Matrix& scaled, const TileOptions& tiles) {
+  Matrix out = Matrix::Zero(scaled.rows(), model.dof);
+  for (const ModelPart& part : model.parts) {
     detail::visit_part(part, [&](const auto& p, auto traits) { decltype(traits)::predict(p, scaled, tiles, out); });
   }
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(Uncertainty kind) { return kind == Uncertainty::Latent ? "latent" : "predictive"; }
+
+Uncertainty parse_uncertainty(std::string_view name) {
+  if (name == "latent") return Uncertainty::Latent;
+  if (name == "predictive") return Uncertainty::Predictive;
+  throw_invalid("uncertainty", "latent or predictive", "'" + std::string(name) + "'");
+}
+
+Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
+  check_inputs(X, dof);
+  Matrix out = standardised_mean(*this, input.apply(X), tiles);
   target.restore(out);
+  return out;
+}
+
+bool Model::has_variance() const {
+  if (parts.empty()) return false;
+  for (const ModelPart& part : parts) {
+    if (!detail::visit_part(part, [](const auto& p, auto traits) { return decltype(traits)::has_variance(p); })) return false;
+  }
+  return true;
+}
+
+namespace {
+
+// Per joint, in torque units²: s² (noise = false) or s²λ (noise = true).
+Vector joint_variance(const Model& model, bool noise) {
+  Vector out = Vector::Constant(model.dof, std::nan(""));
+  for (const ModelPart& part : model.parts) {
+    const detail::JointVariances v =
+        detail::visit_part(part, [](const auto& p, auto traits) { return decltype(traits)::joint_variances(p); });
+    const std::vector<int>& joints = part_joints(part);
+    for (std::size_t c = 0; c < joints.size(); ++c) out[joints[c]] = noise ? v.noise[c] : v.signal[c];
+  }
+  if (!model.target.empty()) out.array() *= model.target.scale.array().square();
+  return out;
+}
+
+}  // namespace
+
+Vector Model::signal_variance() const { return joint_variance(*this, false); }
+
+Vector Model::noise_variance() const { return joint_variance(*this, true); }
+
+PredictionWithStd Model::predict_with_std(const MatrixCRef& X, Uncertainty kind, const TileOptions& tiles) const {
+  check_inputs(X, dof);
+  if (!has_variance()) {
+    throw_invalid("model variance", "the factors of every part (fit with store_variance, format >= 2)", "none");
+  }
+  const Matrix scaled = input.apply(X);
+  PredictionWithStd out;
+  out.mean = standardised_mean(*this, scaled, tiles);
+  target.restore(out.mean);
+  Matrix latent = Matrix::Zero(X.rows(), dof);
+  Matrix prior = Matrix::Zero(X.rows(), dof);
+  for (const ModelPart& part : parts) {
+    detail::visit_part(part,
+                       [&](const auto& p, auto traits) { decltype(traits)::variance(p, scaled, tiles, latent, prior); });
+  }
+  const Vector noise = noise_variance();  // torque units²
+  out.std.resize(X.rows(), dof);
+  out.status = Status::Successful;
+  for (int j = 0; j < dof; ++j) {
+    const double scale2 = target.empty() ? 1.0 : target.scale[j] * target.scale[j];
+    for (Index i = 0; i < X.rows(); ++i) {
+      double v = latent(i, j);
+      if (!detail::clip_latent_variance(v, prior(i, j))) {
+        out.std(i, j) = std::nan("");
+        if (out.status == Status::Successful) {
+          out.status = Status::NumericalIssue;
+          out.message = "row " + std::to_string(i + 1) + ", joint " + std::to_string(j + 1) + ": latent variance " +
+                        format_value(latent(i, j)) + " below the rounding threshold -1e-12 * s^2 k(x,x) = " +
+                        format_value(-1e-12 * prior(i, j)) + " (ill-conditioned factors: increase lambda)";
+        }
+        continue;
+      }
+      out.std(i, j) = std::sqrt(scale2 * v + (kind == Uncertainty::Predictive ? noise[j] : 0.0));
+    }
+  }
   return out;
 }
 

@@ -17,11 +17,27 @@
 //   static void predict(const Kind&, const MatrixCRef& scaled, const TileOptions&, MatrixRef out);
 //       writes the part's standardised predictions into its joints' columns
 //       of `out` (n × N) for the scaled inputs
-//   static std::unique_ptr<PredictorPart> predictor(const Kind&);
-//       the real-time evaluator (src/model/predictor_parts.hpp)
+//   static std::unique_ptr<PredictorPart> predictor(const Kind&, bool variance);
+//       the real-time evaluator (src/model/predictor_parts.hpp), with the
+//       copies its variance needs when `variance` and the part has them
 //   static json write(const Kind&, ArrayWriter&);
 //   static Kind read(const json&, const std::string& field, int dof, const ArrayReader&);
-// 
+//   static bool has_variance(const Kind&);
+//       whether the part keeps what `variance` needs
+//   static JointVariances joint_variances(const Kind&);
+//       the signal variance s² and the noise variance of each of its joints
+//       (standardised units; NaN: unknown)
+//   static void variance(const Kind&, const MatrixCRef& scaled, const TileOptions&, MatrixRef latent, MatrixRef prior);
+//       writes the latent variance of its joints (standardised units, before
+//       the clip at -1e-12·prior) and the prior variance that scales the
+//       clip, into its joints' columns (n × N); only when has_variance.
+//
+// The variance hook for a new kind (e.g. the rigid-body part of issue 14,
+// τ = Y(x)·π with parameter covariance Σ_π): has_variance says whether Σ_π
+// is stored, variance writes y_j(x)ᵀΣ_π y_j(x) per joint (prior: the same
+// value, nothing to clip), noise_variance the identification's residual
+// variance; its predictor's `variance` does the same for one sample.
+//
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -35,6 +51,13 @@
 
 namespace dynkern::detail {
 
+/// Per joint of a part (standardised units): the signal variance s² and the
+/// noise variance of a measurement (s²λ for the kernel parts); NaN: unknown.
+struct JointVariances {
+  std::vector<double> signal;
+  std::vector<double> noise;
+};
+
 template <class Kind>
 struct PartTraits;
 
@@ -44,9 +67,13 @@ struct PartTraits<ExpansionPart> {
   static constexpr const char* file_key = "parts";
   static void finalize(ExpansionPart& part, int dof, const std::string& where);
   static void predict(const ExpansionPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
-  static std::unique_ptr<PredictorPart> predictor(const ExpansionPart& part);
+  static std::unique_ptr<PredictorPart> predictor(const ExpansionPart& part, bool variance);
   static json write(const ExpansionPart& part, ArrayWriter& arrays);
   static ExpansionPart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+  static bool has_variance(const ExpansionPart& part);
+  static JointVariances joint_variances(const ExpansionPart& part);
+  static void variance(const ExpansionPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef latent,
+                       MatrixRef prior);
 };
 
 template <>
@@ -55,9 +82,13 @@ struct PartTraits<FeaturePart> {
   static constexpr const char* file_key = "feature_parts";
   static void finalize(FeaturePart& part, int dof, const std::string& where);
   static void predict(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
-  static std::unique_ptr<PredictorPart> predictor(const FeaturePart& part);
+  static std::unique_ptr<PredictorPart> predictor(const FeaturePart& part, bool variance);
   static json write(const FeaturePart& part, ArrayWriter& arrays);
   static FeaturePart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+  static bool has_variance(const FeaturePart& part);
+  static JointVariances joint_variances(const FeaturePart& part);
+  static void variance(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef latent,
+                       MatrixRef prior);
 };
 
 template <>
@@ -66,9 +97,13 @@ struct PartTraits<SparseLowRankPart> {
   static constexpr const char* file_key = "sparse_parts";
   static void finalize(SparseLowRankPart& part, int dof, const std::string& where);
   static void predict(const SparseLowRankPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
-  static std::unique_ptr<PredictorPart> predictor(const SparseLowRankPart& part);
+  static std::unique_ptr<PredictorPart> predictor(const SparseLowRankPart& part, bool variance);
   static json write(const SparseLowRankPart& part, ArrayWriter& arrays);
   static SparseLowRankPart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+  static bool has_variance(const SparseLowRankPart& part);
+  static JointVariances joint_variances(const SparseLowRankPart& part);
+  static void variance(const SparseLowRankPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef latent,
+                       MatrixRef prior);
 };
 
 /// Calls f(part, traits) with the concrete part and its `PartTraits` (no catch-all).

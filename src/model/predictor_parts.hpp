@@ -22,6 +22,14 @@ class PredictorPart {
   /// f[joint] += this part's prediction of each of its joints for the
   /// (scaled, finite) sample x of 3N values. noexcept, allocation-free.
   virtual void evaluate(const double* x, double* f) noexcept = 0;
+  /// Whether `variance` is available (the part keeps its variance factors and
+  /// the predictor was built with them).
+  virtual bool has_variance() const noexcept = 0;
+  /// latent[joint] = the latent variance of each of its joints for the
+  /// (scaled, finite) sample x (standardised units, not clipped) and
+  /// prior[joint] the prior variance that scales the clip. Only when
+  /// `has_variance`. noexcept, allocation-free.
+  virtual void variance(const double* x, double* latent, double* prior) noexcept = 0;
   /// Expansion centres (padded) of the part, 0 for other kinds.
   virtual Index centres() const noexcept { return 0; }
   /// Features of the part, 0 for other kinds.

@@ -1,4 +1,4 @@
-target_sources(dynkern PRIVATE cholesky.cpp cholesky_tiled.cpp exact.cpp lambda_path.cpp products.cpp)
+target_sources(dynkern PRIVATE cholesky.cpp cholesky_tiled.cpp exact.cpp lambda_path.cpp products.cpp variance.cpp)
 # Low-rank solvers (Nyström, random features, centre selection).
 target_sources(dynkern PRIVATE lowrank_detail.cpp centres.cpp nystrom.cpp)
 target_sources(dynkern PRIVATE random_features.cpp feature_row.cpp)

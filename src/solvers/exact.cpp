@@ -70,6 +70,10 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
       fit.alpha.resize(0, 0);
       return fit;
     }
+    if (options.keep_variance) {
+      fit.variance.lambdas.push_back(lam[j]);
+      fit.variance.factors.emplace_back(work.triangularView<Eigen::Lower>());
+    }
     Matrix rhs(n, static_cast<Index>(columns.size()));
     for (std::size_t c = 0; c < columns.size(); ++c) rhs.col(static_cast<Index>(c)) = targets.col(columns[c]);
     cholesky_solve_in_place(work, rhs);
@@ -84,6 +88,7 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
       done[static_cast<std::size_t>(columns[c])] = true;
     }
   }
+  fit.target_quadratic = (targets.array() * fit.alpha.array()).colwise().sum().transpose();
   fit.status = Status::Successful;
   return fit;
 }

@@ -252,7 +252,8 @@ void FeatureRidge::whiten(const MatrixCRef& l) {
   }
 }
 
-FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::vector<double>& lambda) {
+FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::vector<double>& lambda,
+                                   bool keep_factors) {
   FeatureRidge::Solution sol;
   const Index d = g.rows();
   sol.w.resize(d, c.cols());
@@ -274,6 +275,10 @@ FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::
       sol.w.resize(0, 0);
       return sol;
     }
+    if (keep_factors) {
+      sol.factors.lambdas.push_back(lambda[j]);
+      sol.factors.factors.emplace_back(a.triangularView<Eigen::Lower>());
+    }
     Matrix rhs(d, static_cast<Index>(cols.size()));
     for (std::size_t k = 0; k < cols.size(); ++k) rhs.col(static_cast<Index>(k)) = c.col(cols[k]);
     cholesky_solve_in_place(a, rhs);
@@ -292,18 +297,33 @@ FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::
   return sol;
 }
 
-FeatureRidge::Solution FeatureRidge::solve(const std::vector<double>& lambda) const {
+FeatureRidge::Solution FeatureRidge::solve(const std::vector<double>& lambda, bool keep_factors) const {
   if (static_cast<Index>(lambda.size()) != outputs_) {
     throw_invalid("lambda", std::to_string(outputs_) + " values (one per output)", std::to_string(lambda.size()));
   }
-  if (g_.size() == 1) return solve_ridge(g_[0], c_[0], lambda);
+  if (g_.size() == 1) return solve_ridge(g_[0], c_[0], lambda, keep_factors);
   Matrix g = g_[0];
   Matrix c = c_[0];
   for (std::size_t f = 1; f < g_.size(); ++f) {
     g.triangularView<Eigen::Lower>() += g_[f];
     c += c_[f];
   }
-  return solve_ridge(g, c, lambda);
+  return solve_ridge(g, c, lambda, keep_factors);
+}
+
+Vector FeatureRidge::target_quadratic(const Solution& sol, const std::vector<double>& lambda) const {
+  Vector yy = Vector::Zero(outputs_);
+  Matrix c = Matrix::Zero(dim_, outputs_);
+  for (std::size_t f = 0; f < c_.size(); ++f) {
+    yy += yy_[f];
+    c += c_[f];
+  }
+  Vector q(outputs_);
+  for (Index j = 0; j < outputs_; ++j) {
+    const double l = lambda[static_cast<std::size_t>(j)];
+    q[j] = l > 0.0 ? (yy[j] - c.col(j).dot(sol.w.col(j))) / l : std::numeric_limits<double>::quiet_NaN();
+  }
+  return q;
 }
 
 std::vector<Matrix> FeatureRidge::cv_errors(const std::vector<double>& lambdas, int* failures) const {

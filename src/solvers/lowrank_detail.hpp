@@ -12,6 +12,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/solvers/centres.hpp"
+#include "dynkern/solvers/variance.hpp"
 #include "dynkern/tiles/gram.hpp"
 #include "solvers/products.hpp"
 
@@ -100,8 +101,15 @@ class FeatureRidge {
     Status status = Status::NotComputed;
     std::string message;
     Matrix w;  ///< D × outputs
+    /// With `keep_factors`: R with R·Rᵀ = G + λI per distinct λ (`lambdas`, `factors`).
+    VarianceFactors factors;
   };
-  Solution solve(const std::vector<double>& lambda) const;
+  Solution solve(const std::vector<double>& lambda, bool keep_factors = false) const;
+
+  /// yᵀ(ZZᵀ + λI)⁻¹y = (yᵀy − Cᵀw)/λ per output for the solution `sol` of
+  /// `solve(lambda)` (push-through identity; over all rows), NaN where λ = 0.
+  /// Loses accuracy when yᵀ(ZZᵀ + λI)⁻¹y·λ is below about 1e-13·yᵀy.
+  Vector target_quadratic(const Solution& sol, const std::vector<double>& lambda) const;
 
   /// Validation mean squared error of fold f for every λ and output, from the
   /// model fitted on the other folds: mse[f](l, j). A λ whose system is not
@@ -132,7 +140,8 @@ class FeatureRidge {
 
 /// Solves (G + λI)·W = C for the lower-triangle matrix G with one λ per
 /// column of C; columns sharing a λ share a factorization. Status on failure.
-FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::vector<double>& lambda);
+FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::vector<double>& lambda,
+                                   bool keep_factors = false);
 
 /// Checks a fold assignment: `folds.size() == n`, ids in [0, F), every fold
 /// non-empty and F ≥ 2; returns F. Throws `InvalidArgument` otherwise.

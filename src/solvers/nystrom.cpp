@@ -153,7 +153,8 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
   f.formulation = resolve_formulation(f, kernel, train, lam);
   detail::FeatureRidge::Solution sol;
   accumulate_and_evaluate(kernel, train, targets, nullptr, 0, f, options, [&](const detail::FeatureRidge& ridge) {
-    sol = ridge.solve(lam);
+    sol = ridge.solve(lam, options.keep_variance);
+    if (sol.status == Status::Successful) fit.target_quadratic = ridge.target_quadratic(sol, lam);
     return sol.status != Status::Successful;
   });
   fit.formulation = f.formulation;
@@ -170,6 +171,10 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
     return fit;
   }
   fit.alpha = std::move(sol.w);
+  if (options.keep_variance) {
+    fit.variance = std::move(sol.factors);
+    fit.variance.prior = f.chol.l.triangularView<Eigen::Lower>();
+  }
   fit.status = Status::Successful;
   return fit;
 }

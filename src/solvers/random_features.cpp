@@ -450,10 +450,14 @@ RandomFeatureFit fit_random_features(const Kernel& kernel, const MatrixCRef& X, 
     evaluate_features(fit.map, X.middleRows(r0, r), z);
     ridge.add(z, targets.middleRows(r0, r));
   }
-  detail::FeatureRidge::Solution sol = ridge.solve(lam);
+  detail::FeatureRidge::Solution sol = ridge.solve(lam, options.keep_variance);
   fit.status = sol.status;
   fit.message = sol.message;
-  if (sol.status == Status::Successful) fit.weights = std::move(sol.w);
+  if (sol.status == Status::Successful) {
+    fit.target_quadratic = ridge.target_quadratic(sol, lam);
+    fit.weights = std::move(sol.w);
+    fit.variance = std::move(sol.factors);
+  }
   return fit;
 }
 

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <limits>
+#include <new>
 #include <string>
+#include <utility>
 
 // OpenBLAS's thread control (no OpenBLAS header anywhere in dynkern).
 extern "C" {
@@ -262,6 +264,40 @@ void SparseCholesky::solve_in_place(MatrixRef x) const {
     }
   }
   if (failed) x.setConstant(std::numeric_limits<double>::quiet_NaN());
+}
+
+SparseFactor SparseCholesky::export_factor() const {
+  if (!impl_->factorized) throw_invalid("sparse Cholesky factor", "a successful factorization first", "none");
+  cholmod_common& c = impl_->common;
+  cholmod_factor* l = cholmod_l_copy_factor(impl_->factor, &c);
+  // Simplicial, L·Lᵀ (not L·D·Lᵀ), packed, monotonic.
+  if (l == nullptr || !cholmod_l_change_factor(CHOLMOD_REAL, 1, 0, 1, 1, l, &c)) {
+    if (l != nullptr) cholmod_l_free_factor(&l, &c);
+    throw std::bad_alloc();
+  }
+  SparseFactor f;
+  f.n = static_cast<Index>(l->n);
+  const auto* perm = static_cast<const std::int64_t*>(l->Perm);
+  const auto* p = static_cast<const std::int64_t*>(l->p);
+  const auto* nz = static_cast<const std::int64_t*>(l->nz);
+  const auto* rows = static_cast<const std::int64_t*>(l->i);
+  const auto* x = static_cast<const double*>(l->x);
+  f.perm.assign(perm, perm + f.n);
+  f.col_ptr.assign(static_cast<std::size_t>(f.n) + 1, 0);
+  std::vector<std::pair<std::int64_t, double>> column;
+  for (Index j = 0; j < f.n; ++j) {
+    // The diagonal first (CHOLMOD stores it first), then the rows ascending.
+    column.clear();
+    for (std::int64_t q = p[j]; q < p[j] + nz[j]; ++q) column.emplace_back(rows[q], x[q]);
+    std::sort(column.begin(), column.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [r, v] : column) {
+      f.row.push_back(r);
+      f.value.push_back(v);
+    }
+    f.col_ptr[static_cast<std::size_t>(j) + 1] = static_cast<std::int64_t>(f.row.size());
+  }
+  cholmod_l_free_factor(&l, &c);
+  return f;
 }
 
 double SparseCholesky::peak_bytes() const { return static_cast<double>(impl_->common.memory_usage); }

@@ -21,6 +21,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/types.hpp"
 #include "dynkern/solvers/sparse_lowrank.hpp"
+#include "dynkern/solvers/variance.hpp"
 
 namespace dynkern::detail {
 
@@ -106,6 +107,11 @@ class SparseCholesky {
   /// (thread-safe: each call has its own CHOLMOD workspace). The caller holds
   /// a `SingleThreadedBlas`. Returns false when CHOLMOD fails.
   bool solve_block_in_place(MatrixRef x) const;
+
+  /// The current numeric factor (after a successful `factorize`) as a
+  /// simplicial L·Lᵀ in compressed columns with its permutation (a copy;
+  /// the factor itself is unchanged). O(nnz(L)) memory and time.
+  SparseFactor export_factor() const;
 
   /// Peak bytes CHOLMOD allocated for the analysis and the factorizations.
   double peak_bytes() const;

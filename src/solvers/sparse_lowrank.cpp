@@ -212,6 +212,7 @@ struct Woodbury {
   std::string message;
   Matrix alpha;     // n × k
   Matrix ut_alpha;  // m × k: Uᵀα
+  Matrix capacitance;  // m × m: its Cholesky factor R, R·Rᵀ = I + UᵀA⁻¹U (lower triangle)
 };
 
 // Solves (A + U Uᵀ)·α = Y, with A factorized in `chol` and Uᵀ = `ut` (m × n):
@@ -256,6 +257,7 @@ Woodbury woodbury_solve(const detail::SparseCholesky& chol, const Matrix& ut, co
     out.message = "the Woodbury capacitance matrix I + U^T A^-1 U is not positive definite: increase lambda";
     return out;
   }
+  out.capacitance = cap.triangularView<Eigen::Lower>();
   Matrix z = y;
   chol.solve_in_place(z);
   Matrix beta = Matrix::Zero(m, k);
@@ -440,8 +442,15 @@ SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const Poi
       ut_alpha.col(cols[c]) = w.ut_alpha.col(static_cast<Index>(c));
       done[static_cast<std::size_t>(cols[c])] = true;
     }
+    if (options.keep_variance) {
+      fit.variance.lambdas.push_back(lam[j]);
+      fit.variance.factors.push_back(w.capacitance);
+      fit.variance.sparse.push_back(chol.export_factor());
+    }
   }
   st.factor_bytes = chol.peak_bytes();
+  fit.target_quadratic = (targets.array() * fit.alpha.array()).colwise().sum().transpose();
+  if (options.keep_variance) fit.variance.prior = lr.chol.l.triangularView<Eigen::Lower>();
 
   // w = L⁻ᵀ Uᵀα; the residual basis g_j = L⁻ᵀ b_j, solved in place over
   // fixed chunks of columns (Eigen's single-threaded triangular solve).
@@ -486,21 +495,76 @@ SparseLowRankFit fit_sparse_lowrank(const Kernel& kernel, const PointSet& train,
 
 // ---- prediction ----
 
-Matrix predict_sparse_lowrank(const Kernel& kernel, const WendlandTaper& taper, const PointSet& centres,
-                              const MatrixCRef& centre_weights, const PointSet& train,
-                              const RadiusNeighbours& neighbours, const MatrixCRef& alpha,
-                              const MatrixCRef& residual_basis, const PointSet& test, const TileOptions& tiles) {
+namespace {
+
+// Walks the test points by fixed blocks of kPredictBlock rows, in parallel
+// over the blocks: per block K(test rows, centres) (rows × m), then per row
+// its neighbours j within the taper radius and the tapered residual kernel
+// values T(x, x_j)·(k(x, x_j) − k_m(x)ᵀg_j). Each thread gets its own
+// worker from `make_worker()`: worker.block(r0, km) once per block, then
+// worker.row(r0, i, found, residual) for each of its rows.
+template <class MakeWorker>
+void for_each_tapered_row(const Kernel& kernel, const WendlandTaper& taper, const PointSet& centres,
+                          const PointSet& train, const RadiusNeighbours& neighbours, const MatrixCRef& residual_basis,
+                          const PointSet& test, MakeWorker&& make_worker) {
+  const Index m = centres.size();
+  const Index d = train.features.cols();
+  const Index nt = test.size();
+  const Index blocks = (nt + kPredictBlock - 1) / kPredictBlock;
+  const NeighbourStrategy strategy =
+      neighbours.scan_is_cheaper(test, taper.radius, 16.0) ? NeighbourStrategy::Scan : NeighbourStrategy::Tree;
+  kernel.visit([&](const auto& kern) {
+#pragma omp parallel
+    {
+      auto worker = make_worker();
+      Matrix km;  // block × m: k(x, c)
+      std::vector<std::vector<Index>> lists;
+      PointSet gathered;
+      std::vector<double> kv, residual;
+      Vector kx(m);
+#pragma omp for schedule(dynamic, 1)
+      for (Index b = 0; b < blocks; ++b) {
+        const Index r0 = b * kPredictBlock;
+        const Index rows = std::min(kPredictBlock, nt - r0);
+        km.resize(rows, m);
+        for (Index c0 = 0; c0 < m; c0 += kCentreTile) {
+          const Index c1 = std::min(m, c0 + kCentreTile);
+          kern.tile(test, r0, r0 + rows, centres, c0, c1, km.data() + c0 * rows, rows);
+        }
+        worker.block(r0, km);
+        neighbours.find_block(test, r0, r0 + rows, taper.radius, lists, strategy);
+        for (Index i = 0; i < rows; ++i) {
+          const std::vector<Index>& found = lists[static_cast<std::size_t>(i)];
+          const auto cnt = static_cast<Index>(found.size());
+          residual.resize(static_cast<std::size_t>(cnt));
+          if (cnt > 0) {
+            gathered.features.resize(cnt, d);
+            for (Index t = 0; t < cnt; ++t) gathered.features.row(t) = train.features.row(found[static_cast<std::size_t>(t)]);
+            kv.resize(static_cast<std::size_t>(cnt));
+            kern.tile(test, r0 + i, r0 + i + 1, gathered, 0, cnt, kv.data(), 1);
+            kx = km.row(i).transpose();
+            for (Index t = 0; t < cnt; ++t) {
+              const Index j = found[static_cast<std::size_t>(t)];
+              const double taper_ij = taper.of_squared_distance(squared_distance(test, r0 + i, train, j));
+              residual[static_cast<std::size_t>(t)] = taper_ij * (kv[static_cast<std::size_t>(t)] - kx.dot(residual_basis.col(j)));
+            }
+          }
+          worker.row(r0, i, found, residual);
+        }
+      }
+    }
+  });
+}
+
+// The checks of the sizes predict_sparse_lowrank and sparse_lowrank_variance share.
+void check_expansion(const WendlandTaper& taper, const PointSet& centres, const PointSet& train,
+                     const RadiusNeighbours& neighbours, const MatrixCRef& residual_basis, const PointSet& test,
+                     const TileOptions& tiles) {
   taper.validate();
   tiles.validate();
   const Index m = centres.size();
   const Index n = train.size();
-  const Index k = alpha.cols();
   const Index d = train.features.cols();
-  if (centre_weights.rows() != m || centre_weights.cols() != k) {
-    throw_invalid("centre weights", std::to_string(m) + " x " + std::to_string(k),
-                  std::to_string(centre_weights.rows()) + " x " + std::to_string(centre_weights.cols()));
-  }
-  if (alpha.rows() != n) throw_invalid("coefficients rows", std::to_string(n), std::to_string(alpha.rows()));
   if (residual_basis.rows() != m || residual_basis.cols() != n) {
     throw_invalid("residual basis", std::to_string(m) + " x " + std::to_string(n),
                   std::to_string(residual_basis.rows()) + " x " + std::to_string(residual_basis.cols()));
@@ -512,53 +576,95 @@ Matrix predict_sparse_lowrank(const Kernel& kernel, const WendlandTaper& taper, 
   if (test.features.cols() != d || centres.features.cols() != d) {
     throw_invalid("prepared point widths", std::to_string(d), std::to_string(test.features.cols()));
   }
-  const Index nt = test.size();
-  Matrix out(nt, k);
-  const Index blocks = (nt + kPredictBlock - 1) / kPredictBlock;
-  const NeighbourStrategy strategy =
-      neighbours.scan_is_cheaper(test, taper.radius, 16.0) ? NeighbourStrategy::Scan : NeighbourStrategy::Tree;
-  kernel.visit([&](const auto& kern) {
-#pragma omp parallel
-    {
-      Matrix km;  // block × m: k(x, c)
-      std::vector<std::vector<Index>> lists;
-      PointSet gathered;
-      std::vector<double> kv;
-      Vector kx(m);
-      Vector acc(k);
-#pragma omp for schedule(dynamic, 1)
-      for (Index b = 0; b < blocks; ++b) {
-        const Index r0 = b * kPredictBlock;
-        const Index rows = std::min(kPredictBlock, nt - r0);
-        km.resize(rows, m);
-        for (Index c0 = 0; c0 < m; c0 += kCentreTile) {
-          const Index c1 = std::min(m, c0 + kCentreTile);
-          kern.tile(test, r0, r0 + rows, centres, c0, c1, km.data() + c0 * rows, rows);
-        }
-        out.middleRows(r0, rows).noalias() = km * centre_weights;
-        neighbours.find_block(test, r0, r0 + rows, taper.radius, lists, strategy);
-        for (Index i = 0; i < rows; ++i) {
-          const std::vector<Index>& found = lists[static_cast<std::size_t>(i)];
-          if (found.empty()) continue;
-          const auto cnt = static_cast<Index>(found.size());
-          gathered.features.resize(cnt, d);
-          for (Index t = 0; t < cnt; ++t) gathered.features.row(t) = train.features.row(found[static_cast<std::size_t>(t)]);
-          kv.resize(static_cast<std::size_t>(cnt));
-          kern.tile(test, r0 + i, r0 + i + 1, gathered, 0, cnt, kv.data(), 1);
-          kx = km.row(i).transpose();
-          acc.setZero();
-          for (Index t = 0; t < cnt; ++t) {
-            const Index j = found[static_cast<std::size_t>(t)];
-            const double taper_ij = taper.of_squared_distance(squared_distance(test, r0 + i, train, j));
-            const double residual = kv[static_cast<std::size_t>(t)] - kx.dot(residual_basis.col(j));
-            acc += (taper_ij * residual) * alpha.row(j).transpose();
-          }
-          out.row(r0 + i) += acc.transpose();
-        }
-      }
+}
+
+}  // namespace
+
+Matrix predict_sparse_lowrank(const Kernel& kernel, const WendlandTaper& taper, const PointSet& centres,
+                              const MatrixCRef& centre_weights, const PointSet& train,
+                              const RadiusNeighbours& neighbours, const MatrixCRef& alpha,
+                              const MatrixCRef& residual_basis, const PointSet& test, const TileOptions& tiles) {
+  check_expansion(taper, centres, train, neighbours, residual_basis, test, tiles);
+  const Index m = centres.size();
+  const Index k = alpha.cols();
+  if (centre_weights.rows() != m || centre_weights.cols() != k) {
+    throw_invalid("centre weights", std::to_string(m) + " x " + std::to_string(k),
+                  std::to_string(centre_weights.rows()) + " x " + std::to_string(centre_weights.cols()));
+  }
+  if (alpha.rows() != train.size()) throw_invalid("coefficients rows", std::to_string(train.size()), std::to_string(alpha.rows()));
+  Matrix out(test.size(), k);
+  struct Worker {
+    Matrix& out;
+    const MatrixCRef& weights;
+    const MatrixCRef& alpha;
+    Vector acc;
+    void block(Index r0, const Matrix& km) { out.middleRows(r0, km.rows()).noalias() = km * weights; }
+    void row(Index r0, Index i, const std::vector<Index>& found, const std::vector<double>& residual) {
+      if (found.empty()) return;
+      acc.setZero();
+      for (std::size_t t = 0; t < found.size(); ++t) acc += residual[t] * alpha.row(found[t]).transpose();
+      out.row(r0 + i) += acc.transpose();
     }
-  });
+  };
+  for_each_tapered_row(kernel, taper, centres, train, neighbours, residual_basis, test,
+                       [&] { return Worker{out, centre_weights, alpha, Vector(k)}; });
   return out;
+}
+
+Matrix sparse_lowrank_variance(const Kernel& kernel, const WendlandTaper& taper, const PointSet& centres,
+                               const PointSet& train, const RadiusNeighbours& neighbours,
+                               const MatrixCRef& residual_basis, const VarianceFactors& factors, const PointSet& test,
+                               Vector& prior, const TileOptions& tiles) {
+  check_expansion(taper, centres, train, neighbours, residual_basis, test, tiles);
+  const Index m = centres.size();
+  const Index n = train.size();
+  const auto L = static_cast<Index>(factors.lambdas.size());
+  if (factors.prior.rows() != m || static_cast<Index>(factors.factors.size()) != L ||
+      static_cast<Index>(factors.sparse.size()) != L) {
+    throw_invalid("variance factors", "a prior factor of " + std::to_string(m) + " rows and a dense and a sparse factor per lambda",
+                  std::to_string(factors.prior.rows()) + " rows, " + std::to_string(factors.factors.size()) + " and " +
+                      std::to_string(factors.sparse.size()) + " factors");
+  }
+  Matrix u(test.size(), L);
+  prior.resize(test.size());
+  // Per row, with b = L⁻¹k_m(x) and s the tapered residual row (nonzero at
+  // the neighbours): v/s² = (k(x,x) − ‖b‖²) − ‖L_A⁻¹P s‖² + ‖R⁻¹(b − Lᵀ·G·A⁻¹s)‖².
+  struct Worker {
+    const Kernel& kernel;
+    const PointSet& test;
+    const MatrixCRef& basis;
+    const VarianceFactors& f;
+    Matrix& u;
+    Vector& prior;
+    Matrix b;
+    Vector s, y, z, h, a;
+    void block(Index, const Matrix& km) {
+      b = km.transpose();
+      f.prior.triangularView<Eigen::Lower>().solveInPlace(b);
+    }
+    void row(Index r0, Index i, const std::vector<Index>& found, const std::vector<double>& residual) {
+      const double kxx = kernel.diagonal(test, r0 + i);
+      prior[r0 + i] = kxx;
+      const double low_rank = kxx - b.col(i).squaredNorm();
+      for (std::size_t t = 0; t < found.size(); ++t) s[found[t]] = residual[t];
+      for (std::size_t l = 0; l < f.lambdas.size(); ++l) {
+        const SparseFactor& sf = f.sparse[l];
+        const double sparse = sf.forward_norm2(s.data(), y.data());
+        sf.backward(y.data(), z.data());
+        h.noalias() = basis * z;
+        a = b.col(i);
+        a.noalias() -= f.prior.triangularView<Eigen::Lower>().transpose() * h;
+        f.factors[l].triangularView<Eigen::Lower>().solveInPlace(a);
+        u(r0 + i, static_cast<Index>(l)) = (low_rank - sparse) + a.squaredNorm();
+      }
+      for (Index j : found) s[j] = 0.0;
+    }
+  };
+  for_each_tapered_row(kernel, taper, centres, train, neighbours, residual_basis, test, [&] {
+    return Worker{kernel, test, residual_basis, factors, u, prior, Matrix(), Vector::Zero(n), Vector(n), Vector(n),
+                  Vector(m), Vector(m)};
+  });
+  return u;
 }
 
 // ---- cross-validation ----

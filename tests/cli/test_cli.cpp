@@ -195,5 +195,78 @@ TEST(Cli, BadModelFiles) {
   expect_failure(dir, "predict --data test3.csv --out p.csv --model m.dkm", "p.csv", "N = 3 joints, but the model m.dkm has N = 2");
 }
 
+// A CSV with a header: the header and the values.
+std::pair<std::vector<std::string>, Matrix> read_table(const std::string& path) {
+  std::istringstream in(testing::read_text(path));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream h(line);
+  for (std::string cell; std::getline(h, cell, ',');) header.push_back(cell);
+  std::vector<double> values;
+  Index rows = 0;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) values.push_back(std::stod(cell));
+    ++rows;
+  }
+  Matrix m(rows, static_cast<Index>(header.size()));
+  for (Index i = 0; i < rows; ++i) {
+    for (Index j = 0; j < m.cols(); ++j) m(i, j) = values[static_cast<std::size_t>(i * m.cols() + j)];
+  }
+  return {header, m};
+}
+
+// predict --std / --interval write the library's predict_with_std, in the
+// documented columns; without the factors they refuse in one line.
+TEST(Cli, PredictStdAndInterval) {
+  TempDir dir;
+  write_dataset_csv(dir.file("train.csv"), wave_dataset(200, 2, 0.0));
+  const Dataset test = wave_dataset(30, 2, 1.0);
+  write_dataset_csv(dir.file("test.csv"), test);
+  for (const char* solver : {"exact", "nystrom --rank 50", "rff --rank 60"}) {
+    SCOPED_TRACE(solver);
+    const CliResult fit = run_cli(dir, std::string("fit --data train.csv --kernel rbfs --sigma 2 --lambda 1e-3,2e-3 "
+                                                   "--store-variance --model m.dkm --solver ") + solver);
+    ASSERT_EQ(fit.code, 0) << fit.err;
+    EXPECT_NE(fit.out.find("variance: signal s^2 "), std::string::npos) << fit.out;
+    EXPECT_NE(fit.out.find("factors stored"), std::string::npos) << fit.out;
+    const Model model = load_model(dir.file("m.dkm"));
+    for (const char* kind : {"", " latent", " predictive"}) {
+      const CliResult pred =
+          run_cli(dir, std::string("predict --model m.dkm --data test.csv --out p.csv --interval 0.95 --std") + kind);
+      ASSERT_EQ(pred.code, 0) << pred.err;
+      const auto [header, values] = read_table(dir.file("p.csv"));
+      EXPECT_EQ(header, (std::vector<std::string>{"tau1", "tau2", "std1", "std2", "lo1", "lo2", "hi1", "hi2"}));
+      const PredictionWithStd want =
+          model.predict_with_std(test.X, std::string(kind) == " latent" ? Uncertainty::Latent : Uncertainty::Predictive);
+      EXPECT_TRUE(values.leftCols(2) == want.mean);
+      EXPECT_TRUE(values.middleCols(2, 2) == want.std);
+      // Φ⁻¹(0.975) = 1.959963984540054…
+      const Matrix half = 1.959963984540054 * want.std;
+      EXPECT_LE((values.middleCols(4, 2) - (want.mean - half)).cwiseAbs().maxCoeff(), 1e-14 * (1 + want.mean.cwiseAbs().maxCoeff()));
+      EXPECT_LE((values.rightCols(2) - (want.mean + half)).cwiseAbs().maxCoeff(), 1e-14 * (1 + want.mean.cwiseAbs().maxCoeff()));
+    }
+  }
+  // --interval alone: tau, lo, hi; other levels use their own quantile (Φ⁻¹(0.95) = 1.6448536269514722).
+  ASSERT_EQ(run_cli(dir, "predict --model m.dkm --data test.csv --out q.csv --interval 0.9").code, 0);
+  const auto [h90, v90] = read_table(dir.file("q.csv"));
+  EXPECT_EQ(h90, (std::vector<std::string>{"tau1", "tau2", "lo1", "lo2", "hi1", "hi2"}));
+  const PredictionWithStd p = load_model(dir.file("m.dkm")).predict_with_std(test.X);
+  EXPECT_LE((v90.rightCols(2) - (p.mean + 1.6448536269514722 * p.std)).cwiseAbs().maxCoeff(), 1e-13);
+  // Without the factors, or with a bad level or kind: one line, no output.
+  ASSERT_EQ(run_cli(dir, "fit --data train.csv --kernel rbfs --sigma 2 --lambda 1e-3 --model plain.dkm").code, 0);
+  expect_failure(dir, "predict --model plain.dkm --data test.csv --out p2.csv --std", "p2.csv",
+                 "plain.dkm: no predictive variance stored (fitted without --store-variance)");
+  expect_failure(dir, "predict --model plain.dkm --data test.csv --out p2.csv --interval 0.95", "p2.csv", "--store-variance");
+  expect_failure(dir, "predict --model m.dkm --data test.csv --out p2.csv --interval 1.5", "p2.csv",
+                 "--interval: expected a coverage probability in (0, 1)");
+  expect_failure(dir, "predict --model m.dkm --data test.csv --out p2.csv --std wide", "p2.csv",
+                 "--std: expected latent or predictive (no value: predictive), got 'wide'");
+  // A format-1 model: no variance record at all.
+  std::filesystem::copy_file(std::string(DYNKERN_SOURCE_DIR) + "/tests/fixtures/model-v1/exact-rbfs.dkm", dir.file("v1.dkm"));
+  expect_failure(dir, "predict --model v1.dkm --data test.csv --out p2.csv --std", "p2.csv", "v1.dkm: no predictive variance");
+}
+
 }  // namespace
 }  // namespace dynkern

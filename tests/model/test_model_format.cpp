@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -69,6 +70,19 @@ TEST(ModelFormat, ReleasedFixturesPredictWhatTheirBuildPredicted) {
     // between CPUs (vector width), not more.
     const double err = (got - expected).cwiseAbs().maxCoeff();
     EXPECT_LE(err, 1e-10 * (1.0 + expected.cwiseAbs().maxCoeff())) << "max |difference| " << err;
+    // From format 2 on: the predictive standard deviations the build wrote
+    // (predict --std: tau1..tauN, std1..stdN).
+    const std::string std_file = dir + "/predict-std-" + f.name + ".csv";
+    if (f.version >= 2) {
+      ASSERT_TRUE(std::filesystem::exists(std_file)) << std_file;
+      ASSERT_TRUE(m.has_variance());
+      const Matrix both = read_predictions(std_file, 4);
+      const Matrix sd = m.predict_with_std(inputs.X).std;
+      const double e = (sd - both.rightCols(2)).cwiseAbs().maxCoeff();
+      EXPECT_LE(e, 1e-10 * both.rightCols(2).cwiseAbs().maxCoeff()) << "std: max |difference| " << e;
+    } else {
+      EXPECT_FALSE(m.has_variance());  // format 1 has no variance record
+    }
   }
 }
 

@@ -172,7 +172,7 @@ Model expansion_model(const std::vector<KernelParams>& params, int N, Index m, b
   test::TestRng rng(seed);
   const std::size_t parts = std::min<std::size_t>(params.size(), static_cast<std::size_t>(N));
   for (std::size_t p = 0; p < parts; ++p) {
-    ExpansionPart part{Kernel(params[p]), {}, {}, random_states(m + static_cast<Index>(p), N, seed + p), Matrix(), {}};
+    ExpansionPart part{Kernel(params[p]), {}, {}, random_states(m + static_cast<Index>(p), N, seed + p), Matrix(), {}, {}};
     for (int j = static_cast<int>(p); j < N; j += static_cast<int>(parts)) part.joints.push_back(j);
     part.lambda.assign(part.joints.size(), 1e-3);
     part.alpha = Matrix::NullaryExpr(part.centres.rows(), static_cast<Index>(part.joints.size()),
@@ -364,7 +364,7 @@ TEST(Predictor, FeatureModelsAgreeWithModelPredict) {
     part.weights = Matrix::NullaryExpr(part.map.dimension(), 2, [&](Index, Index) { return rng.uniform(-1, 1); });
     model.parts.push_back(part);
     // Joint 2 by an expansion part: a model mixing both kinds.
-    ExpansionPart ex{Kernel(test::all_kernel_params(N)[2]), {1}, {1e-3}, random_states(40, N, 44), Matrix(), {}};
+    ExpansionPart ex{Kernel(test::all_kernel_params(N)[2]), {1}, {1e-3}, random_states(40, N, 44), Matrix(), {}, {}};
     ex.alpha = Matrix::NullaryExpr(40, 1, [&](Index, Index) { return rng.uniform(-1, 1); });
     model.parts.push_back(ex);
     model.target.offset = Vector::Constant(N, 0.5);
@@ -415,10 +415,11 @@ Model sparse_model(bool mixed) {
   sparse.lambda = {1e-2};
   sparse.alpha = sparse.alpha.leftCols(1).eval();
   sparse.centre_weights = sparse.centre_weights.leftCols(1).eval();
+  sparse.variance.signal.resize(1);  // the variance record follows its joints
   m.parts.push_back(sparse);
   m.parts.push_back(r.model.parts[1]);  // joint 2 (radius 2)
   test::TestRng rng(62);
-  ExpansionPart ex{Kernel(test::all_kernel_params(N)[0]), {2}, {1e-3}, random_states(45, N, 63), Matrix(), {}};
+  ExpansionPart ex{Kernel(test::all_kernel_params(N)[0]), {2}, {1e-3}, random_states(45, N, 63), Matrix(), {}, {}};
   ex.alpha = Matrix::NullaryExpr(45, 1, [&](Index, Index) { return rng.uniform(-1, 1); });
   m.parts.push_back(ex);
   RandomFeatureOptions fo;
@@ -637,6 +638,101 @@ TEST(Predictor, DeterministicMovableAndIndependentOfTheModel) {
   }
   EXPECT_GT(moved.memory_bytes(), 0u);
   EXPECT_EQ(moved.centre_count() % 32, 0);
+}
+
+// Fitted models of every solver with their variance (N = 3, per-joint λ so
+// that parts hold several factors; the sparse + low-rank one near its data).
+std::vector<Model> variance_models() {
+  const int N = 3;
+  const Dataset train = testing::random_dataset(150, N, 71, 1.0, 1.0);
+  std::vector<Model> out;
+  for (SolverKind solver : {SolverKind::Exact, SolverKind::Nystrom, SolverKind::RandomFeatures, SolverKind::SparseLowRank}) {
+    FitOptions o;
+    o.solver = solver;
+    o.store_variance = true;
+    o.scale_inputs = o.standardize_targets = true;
+    o.nystrom.rank = 40;
+    o.features.features = 60;
+    o.sparse.rank = 20;
+    const double r = solver == SolverKind::SparseLowRank ? 2.0 : 0.0;
+    const std::vector<KernelParams> k = test::all_kernel_params(N);
+    o.joints = {{k[2], 1e-3, r}, {k[2], 4e-3, r}, {solver == SolverKind::SparseLowRank ? k[2] : k[3], 1e-2, r}};
+    FitResult fit = fit_model(train, o);
+    EXPECT_EQ(fit.status, Status::Successful) << fit.message;
+    EXPECT_TRUE(fit.model.has_variance());
+    out.push_back(std::move(fit.model));
+  }
+  return out;
+}
+
+TEST(Predictor, VarianceEqualsTheBatchPath) {
+  const Matrix X = random_states(25, 3, 72).array() * 0.5;
+  for (const Model& model : variance_models()) {
+    SCOPED_TRACE(model.solver);
+    Predictor predictor(model);
+    ASSERT_TRUE(predictor.has_variance());
+    const Vector noise = model.noise_variance();
+    for (Uncertainty kind : {Uncertainty::Latent, Uncertainty::Predictive}) {
+      const PredictionWithStd batch = model.predict_with_std(X, kind);
+      ASSERT_EQ(batch.status, Status::Successful) << batch.message;
+      const PredictionWithStd prior = model.predict_with_std(X * 1e3, Uncertainty::Latent);  // far: the prior scale
+      for (Index i = 0; i < X.rows(); ++i) {
+        Vector tau(3), sd(3);
+        ASSERT_EQ(predictor.predict(X.row(i).transpose().eval().data(), tau.data(), sd.data(), kind), Status::Successful);
+        for (int j = 0; j < 3; ++j) {
+          const double scale = prior.std.col(j).maxCoeff() * prior.std.col(j).maxCoeff() + noise[j];
+          EXPECT_NEAR(sd[j] * sd[j], batch.std(i, j) * batch.std(i, j), 1e-10 * scale) << "row " << i << " joint " << j;
+          EXPECT_NEAR(tau[j], batch.mean(i, j), 1e-9 * (1.0 + std::abs(batch.mean(i, j))));
+        }
+      }
+    }
+  }
+}
+
+TEST(Predictor, VarianceAllocatesNothingLocksNothingAndStaysOffOpenMp) {
+  set_num_threads(2);
+  const Matrix X = random_states(20, 3, 73).array() * 0.5;
+  for (const Model& model : variance_models()) {
+    Predictor predictor(model);
+    std::vector<double> x(9), tau(3), sd(3);
+    std::vector<double> bad(9, std::numeric_limits<double>::quiet_NaN());
+    int ok = 0;
+    const Counts c = counted([&] {
+      for (Index i = 0; i < X.rows(); ++i) {
+        for (int k = 0; k < 9; ++k) x[static_cast<std::size_t>(k)] = X(i, k);
+        ok += predictor.predict(x.data(), tau.data(), sd.data(), Uncertainty::Predictive) == Status::Successful;
+        ok += predictor.predict(std::span<const double>(x), std::span<double>(tau), std::span<double>(sd),
+                                Uncertainty::Latent) == Status::Successful;
+      }
+      ok -= predictor.predict(bad.data(), tau.data(), sd.data()) == Status::Successful;
+      ok -= predictor.predict(std::span<const double>(x), std::span<double>(tau), std::span<double>(sd).first(2)) ==
+            Status::Successful;
+    });
+    EXPECT_EQ(ok, 2 * X.rows()) << model.solver;
+    EXPECT_EQ(c.allocations, 0) << model.solver;
+    EXPECT_EQ(c.locks, 0) << model.solver;
+    EXPECT_EQ(c.regions, 0) << model.solver;
+  }
+  set_num_threads(0);
+}
+
+TEST(Predictor, WithoutVarianceTheCallIsNotComputed) {
+  const Model model = variance_models().front();
+  Predictor without(model, false);
+  EXPECT_FALSE(without.has_variance());
+  const Model plain = expansion_model(test::all_kernel_params(3), 3, 30, true, 74);
+  Predictor none(plain);
+  EXPECT_FALSE(none.has_variance());
+  std::vector<double> x(9, 0.1), tau, sd;
+  for (Predictor* p : {&without, &none}) {
+    tau.assign(3, -7.0);
+    sd.assign(3, -7.0);
+    EXPECT_EQ(p->predict(x.data(), tau.data(), sd.data()), Status::NotComputed);
+    EXPECT_EQ(tau[0], -7.0);  // nothing written
+    EXPECT_EQ(sd[0], -7.0);
+    EXPECT_EQ(p->predict(x.data(), tau.data()), Status::Successful);  // the mean still works
+  }
+  EXPECT_LT(without.memory_bytes(), Predictor(model).memory_bytes());
 }
 
 TEST(Predictor, RejectsInvalidModels) {

@@ -3,14 +3,38 @@
 /// A fitted inverse-dynamics model: everything prediction needs.
 
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "dynkern/core/error.hpp"
 #include "dynkern/core/types.hpp"
 #include "dynkern/model/parts.hpp"
 #include "dynkern/model/scaling.hpp"
 #include "dynkern/tiles/gram.hpp"
 
 namespace dynkern {
+
+/// Which standard deviation a prediction carries (SPEC §8).
+enum class Uncertainty {
+  Latent,      ///< of the model's function f(x): √v(x)
+  Predictive,  ///< of a new measured torque: √(v(x) + s²λ), the latent plus the noise variance
+};
+
+/// "latent" or "predictive".
+const char* to_string(Uncertainty kind);
+/// Parses "latent" or "predictive"; throws `InvalidArgument` naming the accepted names.
+Uncertainty parse_uncertainty(std::string_view name);
+
+/// Predictions with their standard deviations (`Model::predict_with_std`).
+struct PredictionWithStd {
+  /// `Successful`, or `NumericalIssue` when some latent variance came out
+  /// below −1e-12·s²·k(x,x) (a numerical failure, not rounding; its `std`
+  /// entry is NaN) or overflowed; `message` names the first such row and joint.
+  Status status = Status::NotComputed;
+  std::string message;
+  Matrix mean;  ///< n × N torques, as `Model::predict`
+  Matrix std;   ///< n × N standard deviations in torque units
+};
 
 /// A model: input scaling, a list of parts covering each joint exactly once,
 /// and target scaling. Immutable after `finalize()`.
@@ -38,6 +62,28 @@ class Model {
   /// Throws `InvalidArgument` for a wrong column count or a non-finite input
   /// value (naming the row). O(n·m·N + n·D·N), parallel over tiles.
   Matrix predict(const MatrixCRef& X, const TileOptions& tiles = {}) const;
+
+  /// Whether every part keeps what its predictive variance needs: a finite
+  /// s² per joint and the factors (fitted with `SolverOptions::store_variance`
+  /// and saved in format ≥ 2). Format-1 files and fits without it: false.
+  bool has_variance() const;
+
+  /// s² of each joint in torque units² (scale_j²·s_j²; SPEC §8: the maximum
+  /// likelihood signal variance given λ), NaN where unknown (format-1 files).
+  Vector signal_variance() const;
+  /// The noise variance s²λ of each joint in torque units², NaN where unknown.
+  Vector noise_variance() const;
+
+  /// Predictions and their standard deviations for the rows of X (n × 3N raw
+  /// inputs): latent √v(x) or predictive √(v(x) + s²λ), in torque units.
+  /// A latent variance in [−1e-12·s²k(x,x), 0) is rounding and becomes 0; one
+  /// below is a numerical failure (status, NaN entry). Throws
+  /// `InvalidArgument` for the inputs (as `predict`) or when the model has no
+  /// variance (`has_variance`). Cost per row on top of `predict`: exact
+  /// O(n²) per distinct λ, Nyström O(m²·(1 + L)), random features O(D²·L),
+  /// sparse + low-rank O(m² + L·(nnz(L_A) + n·m)) (docs/uncertainty.md).
+  PredictionWithStd predict_with_std(const MatrixCRef& X, Uncertainty kind = Uncertainty::Predictive,
+                                     const TileOptions& tiles = {}) const;
 
   /// The parts of one kind, in model order (pointers into `parts`).
   template <class Part>

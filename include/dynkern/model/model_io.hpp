@@ -6,9 +6,10 @@
 /// A fixed 32-byte header (magic "DYNKERNM", format version, byte-order
 /// mark, payload size, FNV-1a 64 checksum of the payload) followed by the
 /// payload: a JSON description and the binary arrays it refers to. Format 1
-/// is released: files written by any later build that writes format 1 read
-/// back the same, and later formats keep reading format-1 files (the files
-/// of tests/fixtures/ are checked on every build).
+/// is released: later formats keep reading format-1 files (the files of
+/// tests/fixtures/ are checked on every build). Format 2 adds, per part, the
+/// optional `variance` record (s² per joint and the factors of the predictive
+/// variance); a format-1 model loads without it (`Model::has_variance` false).
 
 #include <string>
 #include <string_view>
@@ -18,7 +19,7 @@
 namespace dynkern {
 
 /// The format version this build writes; it reads every version from 1 up to it.
-inline constexpr unsigned kModelFormatVersion = 1;
+inline constexpr unsigned kModelFormatVersion = 2;
 
 /// Writes `model` atomically (temporary file + rename). Throws `IoError`
 /// when the file cannot be written. O(model size).

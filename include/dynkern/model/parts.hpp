@@ -24,8 +24,23 @@
 #include "dynkern/solvers/neighbours.hpp"
 #include "dynkern/solvers/random_features.hpp"
 #include "dynkern/solvers/taper.hpp"
+#include "dynkern/solvers/variance.hpp"
 
 namespace dynkern {
+
+/// What a part keeps for its predictive variance (SPEC §8; docs/uncertainty.md):
+/// the Gaussian-process reading of its fit, prior covariance s²·k̃ and noise
+/// variance s²·λ per joint, k̃ the kernel the part's solver worked with.
+struct PartVariance {
+  /// s² per joint of the part (in the units of the targets the part was fitted
+  /// on, i.e. after the model's target scaling), maximum likelihood given λ:
+  /// yᵀ(K̃ + λI)⁻¹y / n. NaN where undefined (λ = 0 with a low-rank solver).
+  /// Empty: the part has no variance record (a format-1 model file).
+  std::vector<double> signal;
+  /// The factors v(x) needs (solvers/variance.hpp for their meaning per
+  /// solver); empty unless the fit was asked to keep them (`SolverOptions::store_variance`).
+  VarianceFactors factors;
+};
 
 /// One kernel expansion f(x) = Σ_j α_j·k(x, c_j) predicting a group of joints
 /// that share a kernel (exact KRR: the centres are the training inputs).
@@ -36,6 +51,8 @@ struct ExpansionPart {
   Matrix centres;              ///< m × 3N, inputs after the model's input scaling
   Matrix alpha;                ///< m × joints.size()
   PointSet prepared;           ///< kernel.prepare(centres), rebuilt by `Model::finalize`
+  /// Exact: factors of K + λI; Nyström: the DTC factors (solvers/variance.hpp).
+  PartVariance variance;
 };
 
 /// A feature-space part f(x) = z(x)ᵀ·W predicting a group of joints that
@@ -45,6 +62,8 @@ struct FeaturePart {
   std::vector<int> joints;     ///< 0-based output joints, ascending
   std::vector<double> lambda;  ///< the ridge λ of each joint (a record)
   Matrix weights;              ///< D × joints.size()
+  /// Bayesian linear regression in feature space: factors of ZᵀZ + λI.
+  PartVariance variance;
 };
 
 /// A sparse + low-rank part (solvers/sparse_lowrank.hpp) predicting a group
@@ -63,6 +82,11 @@ struct SparseLowRankPart {
   PointSet prepared_centres;     ///< kernel.prepare(centres), rebuilt by `Model::finalize`
   PointSet prepared_train;       ///< kernel.prepare(train), rebuilt by `Model::finalize`
   RadiusNeighbours neighbours;   ///< index over `prepared_train`, rebuilt by `Model::finalize`
+  /// The exact posterior under Q + S: with b = L⁻¹k_m(x), s(x) the tapered
+  /// residual kernel row (nonzero at the neighbours only), A = S + λI,
+  /// a = b − Lᵀ·G·A⁻¹s(x) (G = `residual_basis`, so Lᵀ·G = Uᵀ) and R·Rᵀ = I + UᵀA⁻¹U,
+  /// v(x)/s² = (k(x,x) − ‖b‖²) − s(x)ᵀA⁻¹s(x) + ‖R⁻¹a‖² (docs/uncertainty.md).
+  PartVariance variance;
 };
 
 /// Any part of a model. Adding a kind: its struct here, one line in this

@@ -60,8 +60,11 @@ class Predictor {
  public:
   /// Prepares a predictor for `model`, which must be finalized (`Model::finalize`,
   /// as `fit_model` and `load_model` leave it). Throws `InvalidArgument` if
-  /// the model's structure is invalid. Allocates O(m·N + D·N) doubles.
-  explicit Predictor(const Model& model);
+  /// the model's structure is invalid. Allocates O(m·N + D·N) doubles, and
+  /// with `with_variance` (when the model has its variance, `Model::has_variance`)
+  /// a copy of the variance factors: about m²/2 doubles per triangular factor
+  /// (docs/uncertainty.md has the sizes).
+  explicit Predictor(const Model& model, bool with_variance = true);
   ~Predictor();
   /// Move-only (the scratch memory moves with it; no allocation).
   Predictor(Predictor&&) noexcept;
@@ -90,6 +93,31 @@ class Predictor {
   /// and `tau` N entries.
   Status predict(std::span<const double> x, std::span<double> tau) noexcept;
 
+  /// Whether `predict` with a standard deviation is available: built with
+  /// `with_variance` from a model that has its variance.
+  bool has_variance() const noexcept { return variance_; }
+
+  /// As `predict`, and `std` (N writable values) receives each joint's
+  /// standard deviation in torque units: latent √v(x) or predictive
+  /// √(v(x) + s²λ) (SPEC §8; equal to `Model::predict_with_std` on the same
+  /// row to rounding). Returns as `predict`, and
+  /// - `Status::NotComputed`: the predictor has no variance (`has_variance`)
+  ///   — nothing is written;
+  /// - `Status::NumericalIssue` also when a latent variance is below
+  ///   −1e-12·s²k(x,x) (a numerical failure, not rounding) — nothing is written.
+  /// No allocation, no lock, no exception, no OpenMP. Time on top of `predict`:
+  /// a triangular solve with each stored factor, O(n²/2) per distinct λ for an
+  /// exact part (memory-bound: about 100 MB read per sample at n = 5000),
+  /// O(m²/2·(1 + L)) for Nyström, O(D²/2·L) for random features, and
+  /// O(m² + L·(nnz(L_A) + n·m)) for sparse + low-rank; measured in
+  /// docs/uncertainty.md ("Latency").
+  Status predict(const double* x, double* tau, double* std, Uncertainty kind = Uncertainty::Predictive) noexcept;
+
+  /// As above with sizes checked: `Status::InvalidInput` unless `x` has 3N
+  /// and `tau` and `std` N entries.
+  Status predict(std::span<const double> x, std::span<double> tau, std::span<double> std,
+                 Uncertainty kind = Uncertainty::Predictive) noexcept;
+
   /// Number of expansion centres over all parts (after padding: a multiple of
   /// the SIMD block per part).
   Index centre_count() const noexcept { return centres_; }
@@ -106,11 +134,17 @@ class Predictor {
   Index features_ = 0;
   Index samples_ = 0;
   std::size_t bytes_ = 0;
+  bool variance_ = false;
   Vector divisor_;      ///< input scaling (empty: identity)
   Vector offset_;       ///< target scaling (empty: identity)
   Vector scale_;
   Vector x_;            ///< the scaled input (3N)
   Vector f_;            ///< the parts' outputs before target scaling (N)
+  Vector latent_;       ///< the parts' latent variances, standardised units (N)
+  Vector prior_;        ///< their prior variances (N)
+  Vector noise_;        ///< the noise variance s²λ in torque units² (N)
+
+  Status scale_input(const double* x) noexcept;
   std::vector<std::unique_ptr<detail::PredictorPart>> parts_;
 };
 

@@ -56,6 +56,12 @@ struct SolverOptions {
   NystromOptions nystrom;         ///< used when solver == Nystrom
   RandomFeatureOptions features;  ///< used when solver == RandomFeatures
   SparseLowRankOptions sparse;    ///< used when solver == SparseLowRank
+  /// Keep in every fitted part the factors its predictive variance needs
+  /// (`PartVariance::factors`; sizes in docs/uncertainty.md: n² doubles per
+  /// distinct λ for the exact solver, m² or D² for the low-rank ones). The
+  /// signal variance s² is kept whatever this says. Sets the chosen solver's
+  /// `keep_variance`.
+  bool store_variance = false;
 
   /// Throws `InvalidArgument` naming the first invalid option of the chosen solver.
   void validate() const;

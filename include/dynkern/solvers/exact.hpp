@@ -8,6 +8,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/solvers/cholesky.hpp"
+#include "dynkern/solvers/variance.hpp"
 #include "dynkern/tiles/gram.hpp"
 
 namespace dynkern {
@@ -16,6 +17,9 @@ namespace dynkern {
 struct ExactOptions {
   TileOptions tiles;
   CholeskyBackend backend = CholeskyBackend::Tiled;
+  /// Keep the Cholesky factor of K + λI of every distinct λ in
+  /// `ExactFit::variance` (n² doubles each) for the predictive variance.
+  bool keep_variance = false;
 };
 
 /// Outcome of an exact fit.
@@ -25,6 +29,10 @@ struct ExactFit {
   std::string message;
   /// n × k coefficients, column j for output j (empty unless successful).
   Matrix alpha;
+  /// yᵀ(K + λI)⁻¹y = yᵀα per output (s² = this / n; solvers/variance.hpp).
+  Vector target_quadratic;
+  /// With `ExactOptions::keep_variance`: F with F·Fᵀ = K + λI per distinct λ.
+  VarianceFactors variance;
 };
 
 /// Solves (K + λ_j·I)·α_j = y_j for every column y_j of `targets`, with

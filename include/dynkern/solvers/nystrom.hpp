@@ -25,6 +25,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/solvers/centres.hpp"
+#include "dynkern/solvers/variance.hpp"
 #include "dynkern/tiles/gram.hpp"
 
 namespace dynkern {
@@ -71,6 +72,9 @@ struct NystromOptions {
   /// Results do not depend on it beyond the summation grouping of BᵀB.
   Index block_rows = 0;
   TileOptions tiles;
+  /// Keep what the DTC predictive variance needs in `NystromFit::variance`:
+  /// L (K_mm + εI = L·Lᵀ) and R (R·Rᵀ = G + λI) per distinct λ, m² doubles each.
+  bool keep_variance = false;
 
   /// True when usable; otherwise false with the reason in `why`.
   bool is_valid(std::string* why) const;
@@ -90,6 +94,10 @@ struct NystromFit {
   /// (0 when the formulation was given).
   NystromFormulation formulation = NystromFormulation::Whitened;
   double condition_estimate = 0.0;
+  /// yᵀ(Q + λI)⁻¹y per output, Q = K_nm(K_mm + εI)⁻¹K_mn (NaN for λ = 0).
+  Vector target_quadratic;
+  /// With `NystromOptions::keep_variance`: prior L and R per λ (solvers/variance.hpp).
+  VarianceFactors variance;
   Index rank() const { return static_cast<Index>(centres.size()); }
 };
 

@@ -44,6 +44,7 @@
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/kernels/kernel.hpp"
+#include "dynkern/solvers/variance.hpp"
 
 namespace dynkern {
 
@@ -76,6 +77,9 @@ struct RandomFeatureOptions {
   PolFeatures pol = PolFeatures::Auto;
   /// Rows per streamed block (0: about 16 MiB of Z per block).
   Index block_rows = 0;
+  /// Keep R (R·Rᵀ = ZᵀZ + λI) per distinct λ in `RandomFeatureFit::variance`
+  /// (D² doubles each) for the Bayesian linear-regression predictive variance.
+  bool keep_variance = false;
 
   /// True when usable; otherwise false with the reason in `why`.
   bool is_valid(std::string* why) const;
@@ -129,6 +133,10 @@ struct RandomFeatureFit {
   std::string message;
   FeatureMap map;
   Matrix weights;  ///< D × k (empty unless successful)
+  /// yᵀ(ZZᵀ + λI)⁻¹y per output (NaN for λ = 0).
+  Vector target_quadratic;
+  /// With `RandomFeatureOptions::keep_variance`: R per λ (solvers/variance.hpp).
+  VarianceFactors variance;
 };
 
 /// Draws the map and solves (ZᵀZ + λ_j I)w_j = ZᵀY_j for every column of

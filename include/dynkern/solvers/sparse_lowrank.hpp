@@ -37,6 +37,7 @@
 #include "dynkern/solvers/centres.hpp"
 #include "dynkern/solvers/neighbours.hpp"
 #include "dynkern/solvers/taper.hpp"
+#include "dynkern/solvers/variance.hpp"
 #include "dynkern/tiles/gram.hpp"
 
 namespace dynkern {
@@ -68,6 +69,10 @@ struct SparseLowRankOptions {
   /// Training rows per streamed kernel block (0: about 16 MiB per block).
   Index block_rows = 0;
   TileOptions tiles;
+  /// Keep what the predictive variance under Q + S needs in
+  /// `SparseLowRankFit::variance`: L (K_mm + εI = L·Lᵀ), and per distinct λ
+  /// the sparse factor of A = S + λI and R (R·Rᵀ = I + UᵀA⁻¹U).
+  bool keep_variance = false;
 
   /// True when usable; otherwise false with the reason in `why`.
   bool is_valid(std::string* why) const;
@@ -111,6 +116,10 @@ struct SparseLowRankFit {
   Matrix alpha;                ///< n × k: the coefficients of the training points
   Matrix centre_weights;       ///< m × k: w = (K_mm + εI)⁻¹ K_mn α, the low-rank part
   Matrix residual_basis;       ///< m × n: column j is g_j = (K_mm + εI)⁻¹ k_m(x_j)
+  /// yᵀ(Q + S + λI)⁻¹y = yᵀα per output.
+  Vector target_quadratic;
+  /// With `SparseLowRankOptions::keep_variance` (solvers/variance.hpp).
+  VarianceFactors variance;
   SparseLowRankStats stats;
   Index rank() const { return static_cast<Index>(centres.size()); }
 };
@@ -145,6 +154,20 @@ Matrix predict_sparse_lowrank(const Kernel& kernel, const WendlandTaper& taper, 
                               const MatrixCRef& centre_weights, const PointSet& train,
                               const RadiusNeighbours& neighbours, const MatrixCRef& alpha,
                               const MatrixCRef& residual_basis, const PointSet& test, const TileOptions& tiles = {});
+
+/// The latent variance under the approximate kernel Q + S divided by s²
+/// (docs/uncertainty.md): u(i, l) for the prepared test points and each λ of
+/// `factors` (a fit's `SparseLowRankFit::variance`: the prior factor L, and per
+/// λ the sparse factor of S + λI and R, R·Rᵀ = I + UᵀA⁻¹U), not clipped; the
+/// prior variance k(x, x) of each test point in `prior`. With b = L⁻¹k_m(x),
+/// s the tapered residual row of x and A = S + λI:
+/// u = (k(x,x) − ‖b‖²) − sᵀA⁻¹s + ‖R⁻¹(b − UᵀA⁻¹s)‖², three terms that are
+/// each a variance (no cancellation between large terms). Parallel over fixed
+/// blocks of test rows. O(n_t·(m·d + m² + L·(nnz(L_A) + n·m))).
+Matrix sparse_lowrank_variance(const Kernel& kernel, const WendlandTaper& taper, const PointSet& centres,
+                               const PointSet& train, const RadiusNeighbours& neighbours,
+                               const MatrixCRef& residual_basis, const VarianceFactors& factors, const PointSet& test,
+                               Vector& prior, const TileOptions& tiles = {});
 
 /// Cross-validation errors of sparse + low-rank KRR.
 struct SparseLowRankCvErrors {

@@ -5,6 +5,7 @@
 
 #include "dynkern/core/error.hpp"
 #include "model/part_traits.hpp"
+#include "model/parts/variance.hpp"
 
 namespace dynkern::detail {
 
@@ -15,7 +16,7 @@ namespace {
 // per column step), then its dot products with the coefficient columns.
 class ExpansionPredictor final : public PredictorPart {
  public:
-  explicit ExpansionPredictor(const ExpansionPart& part) : kernel_(part.kernel), joints_(part.joints) {
+  ExpansionPredictor(const ExpansionPart& part, bool variance) : kernel_(part.kernel), joints_(part.joints) {
     const Index m = part.centres.rows();
     const Index mp = round_up(m, kPredictorPad);
     const PointSet prepared = kernel_.prepare(part.centres);
@@ -30,6 +31,10 @@ class ExpansionPredictor final : public PredictorPart {
     sample_.features.resize(1, d);
     row_ = Vector::Zero(kPredictorBlock);
     acc_ = Vector::Zero(static_cast<Index>(joints_.size()));
+    if (variance) {
+      variance_ = PredictorVariance(part.variance, part.joints, part.lambda, mp);
+      if (variance_.available) kc_ = Vector::Zero(mp);
+    }
   }
 
   void evaluate(const double* x, double* f) noexcept override {
@@ -49,11 +54,37 @@ class ExpansionPredictor final : public PredictorPart {
     for (Index c = 0; c < k; ++c) f[joints_[static_cast<std::size_t>(c)]] += acc_[c];
   }
 
+  bool has_variance() const noexcept override { return variance_.available; }
+
+  // The whole kernel row k_c(x) (m values; the padding's are not used), then
+  // exact: k(x,x) − ‖F⁻¹k_c‖² per λ; DTC: b = L⁻¹k_c, k(x,x) − ‖b‖² + λ‖R⁻¹b‖².
+  void variance(const double* x, double* latent, double* prior) noexcept override {
+    const Index N = kernel_.dof();
+    kernel_.prepare_into(Eigen::Map<const Matrix>(x, 1, 3 * N), sample_);
+    const Index mp = centres_.size();
+    for (Index i0 = 0; i0 < mp; i0 += kPredictorBlock) {
+      const Index len = std::min(kPredictorBlock, mp - i0);
+      kernel_.tile(centres_, i0, i0 + len, sample_, 0, 1, kc_.data() + i0, len);
+    }
+    const double kxx = kernel_.diagonal(sample_, 0);
+    PredictorVariance& v = variance_;
+    if (v.prior.size() == 0) {
+      for (std::size_t l = 0; l < v.factors.size(); ++l) v.u[static_cast<Index>(l)] = kxx - v.factors[l].solve(kc_.data(), v.work.data());
+    } else {
+      const double residual = kxx - v.prior.solve(kc_.data(), v.work.data());
+      for (std::size_t l = 0; l < v.factors.size(); ++l) {
+        v.u[static_cast<Index>(l)] = residual + v.lambdas[l] * v.factors[l].solve(v.work.data(), v.work2.data());
+      }
+    }
+    v.scatter(v.u.data(), kxx, latent, prior);
+  }
+
   Index centres() const noexcept override { return centres_.size(); }
   std::size_t memory_bytes() const noexcept override {
     return static_cast<std::size_t>(centres_.features.size() + alpha_.size() + sample_.features.size() +
-                                    row_.size() + acc_.size()) *
-           sizeof(double);
+                                    row_.size() + acc_.size() + kc_.size()) *
+               sizeof(double) +
+           variance_.memory_bytes();
   }
 
  private:
@@ -64,6 +95,8 @@ class ExpansionPredictor final : public PredictorPart {
   PointSet sample_;   // 1 × d
   Vector row_;        // kPredictorBlock kernel values
   Vector acc_;        // k sums
+  PredictorVariance variance_;  // the factors (when asked for and kept)
+  Vector kc_;         // mp kernel values (variance only)
 };
 
 }  // namespace
@@ -80,6 +113,7 @@ void PartTraits<ExpansionPart>::finalize(ExpansionPart& part, int dof, const std
                   std::to_string(part.alpha.rows()) + " x " + std::to_string(part.alpha.cols()));
   }
   if (!part.centres.allFinite() || !part.alpha.allFinite()) throw_invalid(where + " values", "finite", "NaN or Inf");
+  check_variance(part.variance, part.lambda, {part.centres.rows(), part.variance.factors.prior.size() > 0, 0}, where);
   part.prepared = part.kernel.prepare(part.centres);
 }
 
@@ -89,8 +123,22 @@ void PartTraits<ExpansionPart>::predict(const ExpansionPart& part, const MatrixC
   scatter_joints(gram_times(part.kernel, points, part.prepared, part.alpha, tiles), part.joints, out);
 }
 
-std::unique_ptr<PredictorPart> PartTraits<ExpansionPart>::predictor(const ExpansionPart& part) {
-  return std::make_unique<ExpansionPredictor>(part);
+std::unique_ptr<PredictorPart> PartTraits<ExpansionPart>::predictor(const ExpansionPart& part, bool variance) {
+  return std::make_unique<ExpansionPredictor>(part, variance);
+}
+
+bool PartTraits<ExpansionPart>::has_variance(const ExpansionPart& part) {
+  return detail::has_variance(part.variance, part.lambda);
+}
+
+JointVariances PartTraits<ExpansionPart>::joint_variances(const ExpansionPart& part) {
+  return detail::joint_variances(part.variance, part.lambda);
+}
+
+void PartTraits<ExpansionPart>::variance(const ExpansionPart& part, const MatrixCRef& scaled, const TileOptions& tiles,
+                                         MatrixRef latent, MatrixRef prior) {
+  expansion_variance(part.kernel, part.prepared, part.variance, part.joints, part.lambda, part.kernel.prepare(scaled),
+                     tiles, latent, prior);
 }
 
 json PartTraits<ExpansionPart>::write(const ExpansionPart& part, ArrayWriter& arrays) {
@@ -98,17 +146,19 @@ json PartTraits<ExpansionPart>::write(const ExpansionPart& part, ArrayWriter& ar
           {"joints", part.joints},
           {"lambda", part.lambda},
           {"centres", arrays.add(part.centres)},
-          {"alpha", arrays.add(part.alpha)}};
+          {"alpha", arrays.add(part.alpha)},
+          {"variance", write_variance(part.variance, arrays)}};
 }
 
 ExpansionPart PartTraits<ExpansionPart>::read(const json& p, const std::string& f, int N, const ArrayReader& arrays) {
-  only_keys(p, f, {"kernel", "joints", "lambda", "centres", "alpha"});
+  only_keys(p, f, {"kernel", "joints", "lambda", "centres", "alpha", "variance"});
   return ExpansionPart{Kernel(kernel_from_json(member(p, f, "kernel"), N, f + ".kernel")),
                        get_ints(member(p, f, "joints"), f + ".joints", 0, N - 1),
                        get_numbers(member(p, f, "lambda"), f + ".lambda"),
                        arrays.read(member(p, f, "centres"), f + ".centres"),
                        arrays.read(member(p, f, "alpha"), f + ".alpha"),
-                       {}};
+                       {},
+                       p.contains("variance") ? read_variance(p["variance"], f + ".variance", arrays) : PartVariance{}};
 }
 
 }  // namespace dynkern::detail

@@ -5,6 +5,7 @@
 
 #include "dynkern/core/error.hpp"
 #include "model/part_traits.hpp"
+#include "model/parts/variance.hpp"
 #include "solvers/feature_row.hpp"
 
 namespace dynkern::detail {
@@ -15,12 +16,26 @@ namespace {
 // dot products with the weight columns.
 class FeaturePredictor final : public PredictorPart {
  public:
-  explicit FeaturePredictor(const FeaturePart& part) : row_(part.map), joints_(part.joints) {
+  FeaturePredictor(const FeaturePart& part, bool variance) : row_(part.map), joints_(part.joints) {
     const Index D = part.weights.rows();
     dp_ = round_up(D, kPredictorPad);
     weights_ = Matrix::Zero(dp_, part.weights.cols());
     weights_.topRows(D) = part.weights;
     z_ = Vector::Zero(dp_);  // the padding stays 0
+    if (variance) variance_ = PredictorVariance(part.variance, part.joints, part.lambda, dp_);
+  }
+
+  bool has_variance() const noexcept override { return variance_.available; }
+
+  // λ‖R⁻¹z(x)‖² per λ, prior ‖z(x)‖².
+  void variance(const double* x, double* latent, double* prior) noexcept override {
+    row_.evaluate(x, z_.data());
+    const double zz = simd_dot(z_.data(), z_.data(), dp_);
+    PredictorVariance& v = variance_;
+    for (std::size_t l = 0; l < v.factors.size(); ++l) {
+      v.u[static_cast<Index>(l)] = v.lambdas[l] * v.factors[l].solve(z_.data(), v.work.data());
+    }
+    v.scatter(v.u.data(), zz, latent, prior);
   }
 
   void evaluate(const double* x, double* f) noexcept override {
@@ -32,7 +47,8 @@ class FeaturePredictor final : public PredictorPart {
 
   Index features() const noexcept override { return row_.dimension(); }
   std::size_t memory_bytes() const noexcept override {
-    return row_.memory_bytes() + static_cast<std::size_t>(weights_.size() + z_.size()) * sizeof(double);
+    return row_.memory_bytes() + static_cast<std::size_t>(weights_.size() + z_.size()) * sizeof(double) +
+           variance_.memory_bytes();
   }
 
  private:
@@ -41,6 +57,7 @@ class FeaturePredictor final : public PredictorPart {
   Index dp_ = 0;
   Matrix weights_;  // dp × k, zero in the padding rows
   Vector z_;        // dp
+  PredictorVariance variance_;
 };
 
 }  // namespace
@@ -54,26 +71,54 @@ void PartTraits<FeaturePart>::finalize(FeaturePart& part, int dof, const std::st
                   std::to_string(part.weights.rows()) + " x " + std::to_string(part.weights.cols()));
   }
   if (!part.weights.allFinite()) throw_invalid(where + " weights", "finite", "NaN or Inf");
+  check_variance(part.variance, part.lambda, {part.map.dimension(), false, 0}, where);
 }
 
-void PartTraits<FeaturePart>::predict(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions&,
-                                      MatrixRef out) {
-  // Streamed by blocks of rows so that Z (n × D) is never held whole.
+namespace {
+
+// Streams Z = z(X) by blocks of rows, so that Z (n × D) is never held whole:
+// consume(first_row, Z_block).
+template <class Consume>
+void for_each_feature_block(const FeatureMap& map, const MatrixCRef& scaled, Consume&& consume) {
   const Index block = 4096;
   Matrix z;
   for (Index r0 = 0; r0 < scaled.rows(); r0 += block) {
     const Index r = std::min(block, scaled.rows() - r0);
-    z.resize(r, part.map.dimension());
-    evaluate_features(part.map, scaled.middleRows(r0, r), z);
-    const Matrix f = z * part.weights;
-    for (std::size_t c = 0; c < part.joints.size(); ++c) {
-      out.col(part.joints[c]).segment(r0, r) = f.col(static_cast<Index>(c));
-    }
+    z.resize(r, map.dimension());
+    evaluate_features(map, scaled.middleRows(r0, r), z);
+    consume(r0, z);
   }
 }
 
-std::unique_ptr<PredictorPart> PartTraits<FeaturePart>::predictor(const FeaturePart& part) {
-  return std::make_unique<FeaturePredictor>(part);
+}  // namespace
+
+void PartTraits<FeaturePart>::predict(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions&,
+                                      MatrixRef out) {
+  for_each_feature_block(part.map, scaled, [&](Index r0, const Matrix& z) {
+    const Matrix f = z * part.weights;
+    for (std::size_t c = 0; c < part.joints.size(); ++c) {
+      out.col(part.joints[c]).segment(r0, z.rows()) = f.col(static_cast<Index>(c));
+    }
+  });
+}
+
+std::unique_ptr<PredictorPart> PartTraits<FeaturePart>::predictor(const FeaturePart& part, bool variance) {
+  return std::make_unique<FeaturePredictor>(part, variance);
+}
+
+bool PartTraits<FeaturePart>::has_variance(const FeaturePart& part) {
+  return detail::has_variance(part.variance, part.lambda);
+}
+
+JointVariances PartTraits<FeaturePart>::joint_variances(const FeaturePart& part) {
+  return detail::joint_variances(part.variance, part.lambda);
+}
+
+void PartTraits<FeaturePart>::variance(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions&,
+                                       MatrixRef latent, MatrixRef prior) {
+  for_each_feature_block(part.map, scaled, [&](Index r0, const Matrix& z) {
+    feature_variance(part.variance, part.joints, part.lambda, z, r0, latent, prior);
+  });
 }
 
 json PartTraits<FeaturePart>::write(const FeaturePart& part, ArrayWriter& arrays) {
@@ -91,11 +136,12 @@ json PartTraits<FeaturePart>::write(const FeaturePart& part, ArrayWriter& arrays
             {"pol_product_scale", m.pol_product_scale},
             {"pol_angle_frequencies", arrays.add(m.pol_angle_frequencies)},
             {"pol_angle_scale", m.pol_angle_scale}}},
-          {"weights", arrays.add(part.weights)}};
+          {"weights", arrays.add(part.weights)},
+          {"variance", write_variance(part.variance, arrays)}};
 }
 
 FeaturePart PartTraits<FeaturePart>::read(const json& p, const std::string& f, int N, const ArrayReader& arrays) {
-  only_keys(p, f, {"kernel", "joints", "lambda", "map", "weights"});
+  only_keys(p, f, {"kernel", "joints", "lambda", "map", "weights", "variance"});
   FeaturePart part;
   part.map.kernel = kernel_from_json(member(p, f, "kernel"), N, f + ".kernel");
   const json& m = member(p, f, "map");
@@ -116,6 +162,7 @@ FeaturePart PartTraits<FeaturePart>::read(const json& p, const std::string& f, i
   part.joints = get_ints(member(p, f, "joints"), f + ".joints", 0, N - 1);
   part.lambda = get_numbers(member(p, f, "lambda"), f + ".lambda");
   part.weights = arrays.read(member(p, f, "weights"), f + ".weights");
+  if (p.contains("variance")) part.variance = read_variance(p["variance"], f + ".variance", arrays);
   return part;
 }
 

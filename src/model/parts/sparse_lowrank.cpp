@@ -6,6 +6,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/solvers/sparse_lowrank.hpp"
 #include "model/part_traits.hpp"
+#include "model/parts/variance.hpp"
 
 namespace dynkern::detail {
 
@@ -25,7 +26,7 @@ namespace {
 // Time O(m·d + n·d + s·(m + d)) for s neighbours (s ≤ n: at most O(n·m)).
 class SparseLowRankPredictor final : public PredictorPart {
  public:
-  explicit SparseLowRankPredictor(const SparseLowRankPart& part)
+  SparseLowRankPredictor(const SparseLowRankPart& part, bool variance)
       : kernel_(part.kernel), taper_(part.taper), joints_(part.joints) {
     const PointSet centres = kernel_.prepare(part.centres);
     const PointSet train = kernel_.prepare(part.train);
@@ -52,32 +53,61 @@ class SparseLowRankPredictor final : public PredictorPart {
     found_ = Eigen::Matrix<Index, Eigen::Dynamic, 1>::Zero(n);
     found_distance_ = Vector::Zero(n);
     kv_ = Vector::Zero(np);
+    residual_ = Vector::Zero(n);
     acc_ = Vector::Zero(k);
+    if (variance) variance_ = PredictorVariance(part.variance, part.joints, part.lambda, mp_);
+    if (variance_.available) {
+      sparse_ = part.variance.factors.sparse;
+      s_ = Vector::Zero(n);
+      y_ = Vector::Zero(n);
+      z_ = Vector::Zero(n);
+      b_ = Vector::Zero(variance_.prior.padded());
+      h_ = Vector::Zero(mp_);
+      a_ = Vector::Zero(mp_);
+    }
   }
 
   void evaluate(const double* x, double* f) noexcept override {
-    const Index N = kernel_.dof();
-    kernel_.prepare_into(Eigen::Map<const Matrix>(x, 1, 3 * N), sample_);
     const Index k = weights_.cols();
-    for (Index i0 = 0; i0 < mp_; i0 += kPredictorBlock) {
-      const Index len = std::min(kPredictorBlock, mp_ - i0);
-      kernel_.tile(centres_, i0, i0 + len, sample_, 0, 1, kx_.data() + i0, len);
-    }
+    kernel_row(x);
     for (Index c = 0; c < k; ++c) acc_[c] = simd_dot(kx_.data(), weights_.col(c).data(), mp_);
-
-    const Index count = find_neighbours();
-    const Index padded = round_up(count, kPredictorPad);
-    for (Index i0 = 0; i0 < padded; i0 += kPredictorBlock) {
-      const Index len = std::min(kPredictorBlock, padded - i0);
-      kernel_.tile(gathered_, i0, i0 + len, sample_, 0, 1, kv_.data() + i0, len);
-    }
+    const Index count = tapered_residuals();
     for (Index t = 0; t < count; ++t) {
       const Index j = found_[t];
-      const double residual = kv_[t] - simd_dot(kx_.data(), basis_.col(j).data(), mp_);
-      const double w = taper_.of_squared_distance(found_distance_[t]) * residual;
-      for (Index c = 0; c < k; ++c) acc_[c] += w * alpha_(c, j);
+      for (Index c = 0; c < k; ++c) acc_[c] += residual_[t] * alpha_(c, j);
     }
     for (Index c = 0; c < k; ++c) f[joints_[static_cast<std::size_t>(c)]] += acc_[c];
+  }
+
+  bool has_variance() const noexcept override { return variance_.available; }
+
+  // v/s² = (k(x,x) − ‖b‖²) − ‖L_A⁻¹P s‖² + ‖R⁻¹(b − Lᵀ·G·A⁻¹s)‖² per λ, with
+  // b = L⁻¹k_m(x) and s the tapered residual row (the batch formula,
+  // solvers/sparse_lowrank.hpp `sparse_lowrank_variance`). O(m² + L·(nnz(L_A) + n·m)).
+  void variance(const double* x, double* latent, double* prior) noexcept override {
+    PredictorVariance& v = variance_;
+    kernel_row(x);
+    const double kxx = kernel_.diagonal(sample_, 0);
+    const double low_rank = kxx - v.prior.solve(kx_.data(), b_.data());
+    const Index count = tapered_residuals();
+    for (Index t = 0; t < count; ++t) s_[found_[t]] = residual_[t];
+    const Index n = train_.size();
+    for (std::size_t l = 0; l < v.factors.size(); ++l) {
+      const SparseFactor& sf = sparse_[l];
+      const double sparse = sf.forward_norm2(s_.data(), y_.data());
+      sf.backward(y_.data(), z_.data());
+      h_.setZero();
+      for (Index j = 0; j < n; ++j) {
+        const double zj = z_[j];
+        const double* g = basis_.col(j).data();
+        for (Index r = 0; r < mp_; ++r) h_[r] += zj * g[r];
+      }
+      v.prior.transpose_times(h_.data(), a_.data());
+      for (Index r = 0; r < v.prior.size(); ++r) a_[r] = b_[r] - a_[r];
+      v.u[static_cast<Index>(l)] = (low_rank - sparse) + v.factors[l].solve(a_.data(), v.work.data());
+    }
+    for (Index t = 0; t < count; ++t) s_[found_[t]] = 0.0;
+    v.scatter(v.u.data(), kxx, latent, prior);
   }
 
   Index centres() const noexcept override { return mp_; }
@@ -85,13 +115,48 @@ class SparseLowRankPredictor final : public PredictorPart {
   std::size_t memory_bytes() const noexcept override {
     return static_cast<std::size_t>(centres_.features.size() + weights_.size() + basis_.size() + train_.features.size() +
                                     alpha_.size() + gathered_.features.size() + sample_.features.size() + kx_.size() +
-                                    distance_.size() + found_.size() + found_distance_.size() + kv_.size() + acc_.size()) *
-           sizeof(double);
+                                    distance_.size() + found_.size() + found_distance_.size() + kv_.size() +
+                                    residual_.size() + acc_.size() + s_.size() + y_.size() + z_.size() + b_.size() +
+                                    h_.size() + a_.size()) *
+               sizeof(double) +
+           variance_.memory_bytes() + factor_bytes();
   }
 
  private:
   // The training points within the radius, into found_ (ascending) with
   // their squared distances, their feature rows into gathered_; returns the count.
+  // The sample's features and k_m(x) over the padded centres into kx_.
+  void kernel_row(const double* x) noexcept {
+    const Index N = kernel_.dof();
+    kernel_.prepare_into(Eigen::Map<const Matrix>(x, 1, 3 * N), sample_);
+    for (Index i0 = 0; i0 < mp_; i0 += kPredictorBlock) {
+      const Index len = std::min(kPredictorBlock, mp_ - i0);
+      kernel_.tile(centres_, i0, i0 + len, sample_, 0, 1, kx_.data() + i0, len);
+    }
+  }
+
+  // After kernel_row: the neighbours (found_) and their tapered residuals
+  // T(x, x_j)·(k(x, x_j) − k_m(x)ᵀg_j) into residual_; returns their count.
+  Index tapered_residuals() noexcept {
+    const Index count = find_neighbours();
+    const Index padded = round_up(count, kPredictorPad);
+    for (Index i0 = 0; i0 < padded; i0 += kPredictorBlock) {
+      const Index len = std::min(kPredictorBlock, padded - i0);
+      kernel_.tile(gathered_, i0, i0 + len, sample_, 0, 1, kv_.data() + i0, len);
+    }
+    for (Index t = 0; t < count; ++t) {
+      const double r = kv_[t] - simd_dot(kx_.data(), basis_.col(found_[t]).data(), mp_);
+      residual_[t] = taper_.of_squared_distance(found_distance_[t]) * r;
+    }
+    return count;
+  }
+
+  std::size_t factor_bytes() const noexcept {
+    std::size_t b = 0;
+    for (const SparseFactor& f : sparse_) b += (f.perm.size() + f.col_ptr.size() + f.row.size() + f.value.size()) * 8;
+    return b;
+  }
+
   Index find_neighbours() noexcept {
     const Index n = train_.size();
     const Index d = train_.features.cols();
@@ -136,7 +201,13 @@ class SparseLowRankPredictor final : public PredictorPart {
   Eigen::Matrix<Index, Eigen::Dynamic, 1> found_;  // n: neighbour indices
   Vector found_distance_;   // n: their exact squared distances
   Vector kv_;               // np: k(x, x_j) of the neighbours
+  Vector residual_;         // n: their tapered residuals
   Vector acc_;              // k sums
+  // The variance (when asked for and kept): L, R per λ, the sparse factors, scratch.
+  PredictorVariance variance_;
+  std::vector<SparseFactor> sparse_;
+  Vector s_, y_, z_;        // n: the residual row, L_A⁻¹P s, A⁻¹s
+  Vector b_, h_, a_;        // padded m
 };
 
 }  // namespace
@@ -170,6 +241,7 @@ void PartTraits<SparseLowRankPart>::finalize(SparseLowRankPart& part, int dof, c
       !part.alpha.allFinite() || !part.residual_basis.allFinite()) {
     throw_invalid(where + " values", "finite", "NaN or Inf");
   }
+  check_variance(part.variance, part.lambda, {m, true, n}, where);
   part.prepared_centres = part.kernel.prepare(part.centres);
   part.prepared_train = part.kernel.prepare(part.train);
   part.neighbours = RadiusNeighbours(part.prepared_train);
@@ -183,8 +255,25 @@ void PartTraits<SparseLowRankPart>::predict(const SparseLowRankPart& part, const
                  part.joints, out);
 }
 
-std::unique_ptr<PredictorPart> PartTraits<SparseLowRankPart>::predictor(const SparseLowRankPart& part) {
-  return std::make_unique<SparseLowRankPredictor>(part);
+std::unique_ptr<PredictorPart> PartTraits<SparseLowRankPart>::predictor(const SparseLowRankPart& part, bool variance) {
+  return std::make_unique<SparseLowRankPredictor>(part, variance);
+}
+
+bool PartTraits<SparseLowRankPart>::has_variance(const SparseLowRankPart& part) {
+  return detail::has_variance(part.variance, part.lambda);
+}
+
+JointVariances PartTraits<SparseLowRankPart>::joint_variances(const SparseLowRankPart& part) {
+  return detail::joint_variances(part.variance, part.lambda);
+}
+
+void PartTraits<SparseLowRankPart>::variance(const SparseLowRankPart& part, const MatrixCRef& scaled,
+                                             const TileOptions& tiles, MatrixRef latent, MatrixRef prior) {
+  Vector p;
+  const Matrix u = sparse_lowrank_variance(part.kernel, part.taper, part.prepared_centres, part.prepared_train,
+                                           part.neighbours, part.residual_basis, part.variance.factors,
+                                           part.kernel.prepare(scaled), p, tiles);
+  scatter_variance(part.variance, part.joints, part.lambda, u, p, 0, latent, prior);
 }
 
 json PartTraits<SparseLowRankPart>::write(const SparseLowRankPart& part, ArrayWriter& arrays) {
@@ -200,12 +289,15 @@ json PartTraits<SparseLowRankPart>::write(const SparseLowRankPart& part, ArrayWr
           {"centre_weights", arrays.add(part.centre_weights)},
           {"train", arrays.add(part.train)},
           {"alpha", arrays.add(part.alpha)},
-          {"residual_basis", arrays.add(part.residual_basis)}};
+          {"residual_basis", arrays.add(part.residual_basis)},
+          {"variance", write_variance(part.variance, arrays)}};
 }
 
 SparseLowRankPart PartTraits<SparseLowRankPart>::read(const json& p, const std::string& f, int N,
                                                       const ArrayReader& arrays) {
-  only_keys(p, f, {"kernel", "joints", "lambda", "taper", "centres", "centre_weights", "train", "alpha", "residual_basis"});
+  only_keys(p, f,
+            {"kernel", "joints", "lambda", "taper", "centres", "centre_weights", "train", "alpha", "residual_basis",
+             "variance"});
   const json& t = member(p, f, "taper");
   const std::string ft = f + ".taper";
   only_keys(t, ft, {"function", "radius", "dimension", "smoothness"});
@@ -226,7 +318,9 @@ SparseLowRankPart PartTraits<SparseLowRankPart>::read(const json& p, const std::
                            arrays.read(member(p, f, "residual_basis"), f + ".residual_basis"),
                            {},
                            {},
-                           {}};
+                           {},
+                           p.contains("variance") ? read_variance(p["variance"], f + ".variance", arrays)
+                                                  : PartVariance{}};
 }
 
 }  // namespace dynkern::detail

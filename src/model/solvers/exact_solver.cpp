@@ -169,7 +169,8 @@ class ExactSolver final : public Solver {
     out.message = f.message;
     if (f.status != Status::Successful) return out;
     out.summary = PartSummary{p.joints, p.kernel.describe(), ExactSummary{p.X.rows()}};
-    out.part = ExpansionPart{p.kernel, p.joints, p.lambda, Matrix(p.X), std::move(f.alpha), {}};
+    PartVariance variance{signal_variance(f.target_quadratic, p.X.rows()), std::move(f.variance)};
+    out.part = ExpansionPart{p.kernel, p.joints, p.lambda, Matrix(p.X), std::move(f.alpha), {}, std::move(variance)};
     return out;
   }
 
@@ -188,7 +189,9 @@ class ExactSolver final : public Solver {
 }  // namespace
 
 std::unique_ptr<Solver> make_exact_solver(const SolverOptions& options) {
-  return std::make_unique<ExactSolver>(options.exact);
+  ExactOptions o = options.exact;
+  o.keep_variance = options.store_variance;
+  return std::make_unique<ExactSolver>(o);
 }
 
 }  // namespace dynkern::detail

@@ -22,7 +22,9 @@ class NystromSolver final : public Solver {
     if (f.status != Status::Successful) return out;
     out.summary = PartSummary{p.joints, p.kernel.describe(),
                               NystromSummary{f.rank(), f.jitter, f.formulation, f.condition_estimate}};
-    out.part = ExpansionPart{p.kernel, p.joints, p.lambda, p.X(f.centres, Eigen::all), std::move(f.alpha), {}};
+    PartVariance variance{signal_variance(f.target_quadratic, p.X.rows()), std::move(f.variance)};
+    out.part = ExpansionPart{p.kernel,        p.joints, p.lambda, p.X(f.centres, Eigen::all), std::move(f.alpha),
+                             {},              std::move(variance)};
     return out;
   }
 
@@ -47,7 +49,9 @@ class NystromSolver final : public Solver {
 }  // namespace
 
 std::unique_ptr<Solver> make_nystrom_solver(const SolverOptions& options) {
-  return std::make_unique<NystromSolver>(options.nystrom);
+  NystromOptions o = options.nystrom;
+  o.keep_variance = options.store_variance;
+  return std::make_unique<NystromSolver>(o);
 }
 
 }  // namespace dynkern::detail

@@ -21,7 +21,8 @@ class RandomFeatureSolver final : public Solver {
     out.message = f.message;
     if (f.status != Status::Successful) return out;
     out.summary = PartSummary{p.joints, p.kernel.describe(), FeatureSummary{f.map.dimension()}};
-    out.part = FeaturePart{std::move(f.map), p.joints, p.lambda, std::move(f.weights)};
+    PartVariance variance{signal_variance(f.target_quadratic, p.X.rows()), std::move(f.variance)};
+    out.part = FeaturePart{std::move(f.map), p.joints, p.lambda, std::move(f.weights), std::move(variance)};
     return out;
   }
 
@@ -45,7 +46,9 @@ class RandomFeatureSolver final : public Solver {
 }  // namespace
 
 std::unique_ptr<Solver> make_random_feature_solver(const SolverOptions& options) {
-  return std::make_unique<RandomFeatureSolver>(options.features);
+  RandomFeatureOptions o = options.features;
+  o.keep_variance = options.store_variance;
+  return std::make_unique<RandomFeatureSolver>(o);
 }
 
 }  // namespace dynkern::detail

@@ -50,9 +50,10 @@ class SparseLowRankSolver final : public Solver {
     out.message = f.message;
     out.summary = PartSummary{p.joints, p.kernel.describe(), SparseLowRankSummary{p.taper_radius, f.jitter, f.stats}};
     if (f.status != Status::Successful) return out;
+    PartVariance variance{signal_variance(f.target_quadratic, p.X.rows()), std::move(f.variance)};
     out.part = SparseLowRankPart{p.kernel, p.joints, p.lambda, f.taper, p.X(f.centres, Eigen::all),
                                  std::move(f.centre_weights), Matrix(p.X), std::move(f.alpha),
-                                 std::move(f.residual_basis), {}, {}, {}};
+                                 std::move(f.residual_basis), {}, {}, {}, std::move(variance)};
     return out;
   }
 
@@ -78,7 +79,9 @@ class SparseLowRankSolver final : public Solver {
 }  // namespace
 
 std::unique_ptr<Solver> make_sparse_lowrank_solver(const SolverOptions& options) {
-  return std::make_unique<SparseLowRankSolver>(options.sparse);
+  SparseLowRankOptions o = options.sparse;
+  o.keep_variance = options.store_variance;
+  return std::make_unique<SparseLowRankSolver>(o);
 }
 
 }  // namespace dynkern::detail
