@@ -69,19 +69,22 @@ void set_counters(benchmark::State& state, double centres) {
 
 // ---- the real-time predictor ---------------------------------------------------
 
-void predict_loop(benchmark::State& state, const Model& model) {
+// One sample per iteration (cycling through 64 states), one thread: the mean
+// alone, or with the predictive standard deviation.
+void predict_loop(benchmark::State& state, const Model& model, bool with_std = false) {
   dynkern::set_num_threads(1);
-  dynkern::Predictor predictor(model);
+  dynkern::Predictor predictor(model, with_std);
   const Matrix samples = states(64, 9);
-  std::vector<double> x(3 * kDof);
-  std::vector<double> tau(kDof);
+  std::vector<double> x(3 * kDof), tau(kDof), sd(kDof);
   Index i = 0;
   for (auto _ : state) {
     for (int c = 0; c < 3 * kDof; ++c) x[static_cast<std::size_t>(c)] = samples(i, c);
     i = (i + 1) % samples.rows();
-    const dynkern::Status s = predictor.predict(x.data(), tau.data());
+    const dynkern::Status s = with_std ? predictor.predict(x.data(), tau.data(), sd.data())
+                                       : predictor.predict(x.data(), tau.data());
     benchmark::DoNotOptimize(s);
     benchmark::DoNotOptimize(tau.data());
+    benchmark::DoNotOptimize(sd.data());
     benchmark::ClobberMemory();
   }
   dynkern::set_num_threads(0);
@@ -167,23 +170,6 @@ dynkern::PartVariance synthetic_variance(Index m, bool dtc) {
   return v;
 }
 
-void predict_std_loop(benchmark::State& state, const Model& model) {
-  dynkern::set_num_threads(1);
-  dynkern::Predictor predictor(model);
-  const Matrix samples = states(64, 9);
-  std::vector<double> x(3 * kDof), tau(kDof), sd(kDof);
-  Index i = 0;
-  for (auto _ : state) {
-    for (int c = 0; c < 3 * kDof; ++c) x[static_cast<std::size_t>(c)] = samples(i, c);
-    i = (i + 1) % samples.rows();
-    const dynkern::Status s = predictor.predict(x.data(), tau.data(), sd.data());
-    benchmark::DoNotOptimize(s);
-    benchmark::DoNotOptimize(sd.data());
-    benchmark::ClobberMemory();
-  }
-  dynkern::set_num_threads(0);
-}
-
 // Mean and predictive std of one sample: exact (n = m, one factor of K + λI)
 // or Nyström DTC (m centres: L and R), each kernel.
 void BM_Model_PredictOneStd(benchmark::State& state) {
@@ -193,7 +179,7 @@ void BM_Model_PredictOneStd(benchmark::State& state) {
   Model model = expansion_model(which, m);
   std::get<dynkern::ExpansionPart>(model.parts[0]).variance = synthetic_variance(m, dtc);
   model.finalize();
-  predict_std_loop(state, model);
+  predict_loop(state, model, true);
   state.SetLabel(std::string(kNames[which]) + (dtc ? " nystrom" : " exact"));
   set_counters(state, static_cast<double>(m));
   state.counters["factor MB"] = 8e-6 * static_cast<double>(m) * static_cast<double>(m) / 2.0 * (dtc ? 2.0 : 1.0);
@@ -221,26 +207,19 @@ void BM_Model_PredictOneStdFeatures(benchmark::State& state) {
   part.variance.factors.factors = {synthetic_factor(part.map.dimension(), 7)};
   model.parts.push_back(part);
   model.finalize();
-  predict_std_loop(state, model);
+  predict_loop(state, model, true);
   state.SetLabel("rbfs");
 }
 BENCHMARK(BM_Model_PredictOneStdFeatures)->ArgNames({"D"})->Arg(1000)->Unit(benchmark::kMicrosecond);
 
 // The floor of an O(n²) variance per sample: reading the n²/2 doubles of one
-// triangular factor once (a SIMD sum, no dependency chain), one thread.
+// triangular factor once (Eigen's vectorised, unrolled sum: no dependency
+// chain to wait for), one thread.
 void BM_Model_RefStreamTriangle(benchmark::State& state) {
   const Index n = state.range(0);
-  const std::vector<double> values(static_cast<std::size_t>(n * (n + 1) / 2), 1e-3);
+  const dynkern::Vector values = dynkern::Vector::Constant(n * (n + 1) / 2, 1e-3);
   for (auto _ : state) {
-    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-    const std::size_t len = values.size() / 4 * 4;
-    for (std::size_t k = 0; k < len; k += 4) {
-      s0 += values[k];
-      s1 += values[k + 1];
-      s2 += values[k + 2];
-      s3 += values[k + 3];
-    }
-    double s = (s0 + s1) + (s2 + s3);
+    double s = values.sum();
     benchmark::DoNotOptimize(s);
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(values.size()) * 8);

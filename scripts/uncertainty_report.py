@@ -14,8 +14,8 @@ SOLVER_LABELS = {
 }
 KERNELS = ["pol", "rbf", "rbfs", "mkl"]
 TITLES = {
-    "sim-ideal": "Simulated 7-DOF robot, ideal (rigid-body torques, no noise)",
-    "sim-friction-noise": "Simulated 7-DOF robot, friction + noise (σ = 0.02, normalised torques)",
+    "sim-ideal": "Simulated 3-DOF robot, ideal (rigid-body torques, no noise)",
+    "sim-friction-noise": "Simulated 3-DOF robot, friction + noise (σ = 0.02, normalised torques)",
     "real-sarcos-ias-real": "SARCOS arm, IAS real set (1500 of 13,922 train rows, 1000 of 5,569 test rows)",
     "real-barrett-wam-ias-real": "Barrett WAM, IAS real set (1500 of 12,000 train rows, 1000 of 3,000 test rows)",
 }
@@ -35,18 +35,19 @@ def fmt(x, digits=3):
 
 
 def gp_table(results):
-    rows = ["| fit | mean of z | variance of z | 95 % coverage | NLPD | s² (true 4) | noise std (true 0.2) |",
-            "|---|---|---|---|---|---|---|"]
-    for name, label in [("exact-true", "exact, true σ and λ"), ("nystrom-500-true", "Nyström m=500 (DTC), true σ, λ"),
-                        ("rff-1000-true", "RFF D=1000, true σ, λ"),
-                        ("sparse-lowrank-200-true", "sparse + low-rank m=200, true σ, λ (CV radius)"),
-                        ("exact-cv", "exact, σ and λ by 3-fold CV")]:
+    rows = ["| fit | mean of z | variance of z | 95 % coverage | NLPD | nMSE | s² (true 4) | noise std (true 0.2) |",
+            "|---|---|---|---|---|---|---|---|"]
+    names = []
+    for s, label in SOLVER_LABELS.items():
+        names += [(f"{s}-true", f"{label}, true σ and λ"), (f"{s}-cvlambda", f"{label}, true σ, λ by CV")]
+    names.append(("exact-cv", "exact, σ and λ by CV"))
+    for name, label in names:
         e = results.get("gp", {}).get(name)
         if e is None:
             continue
         t = e["test"]
         s2, noise = variance_line(e)
-        rows.append(f"| {label} | {t['z_mean']:+.3f} | {t['z_var']:.3f} | {fmt(t['coverage'])} | {t['nlpd']:.3f} | "
+        rows.append(f"| {label} | {t['z_mean']:+.3f} | {t['z_var']:.3f} | {fmt(t['coverage'])} | {t['nlpd']:.3f} | {t['nmse']:.3f} | "
                     f"{', '.join(f'{x:.3g}' for x in s2 or [])} | {', '.join(f'{x:.3g}' for x in noise or [])} |")
     return "\n".join(rows)
 
@@ -177,7 +178,7 @@ def report(results, out, img):
     for part, title in TITLES.items():
         if part in results:
             text += ["", f"### {title}", "",
-                     "Each cell: coverage of the 95 % interval / mean NLPD / nMSE, on 1000 test rows × 7 joints; "
+                     "Each cell: coverage of the 95 % interval / mean NLPD / nMSE, on the 1000 test rows and all joints; "
                      "kernel parameters and λ by 3-fold CV on the training rows.", "", sweep_table(results, part)]
     if "uncertainty-coverage.png" in made:
         text += ["", "![coverage of every run](img/uncertainty-coverage.png)"]

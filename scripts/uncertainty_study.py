@@ -12,7 +12,7 @@ Four parts, each on its own data:
             variance 4, noise variance 0.04) on 2-joint states: every solver fitted with the
             true hyper-parameters, and exact KRR with cross-validated ones. Standardised test
             residuals z = (y - mean) / std must have mean 0 and variance 1.
-  sim       simulated 7-joint robots, ideal and with friction + noise (simulate --normalize):
+  sim       a simulated 3-joint robot, ideal and with friction + noise (simulate --normalize):
             each kernel and solver cross-validated (3 folds) on 1500 rows, tested on 1000.
   real      the real SARCOS and Barrett WAM sets of DIR (default ../shared/data beside the
             repository, else /work/shared/data): 1500 training rows and 1000 test rows drawn
@@ -138,11 +138,16 @@ class Study:
         train, test = os.path.join(folder, "train.csv"), os.path.join(folder, "test.csv")
         if not os.path.exists(test):
             draw_gp(train, test)
-        true = ["--kernel", "rbf", "--sigma", "2", "--lambda", "0.01"]
+        # The true sigma and lambda; then lambda by CV (sigma true), then both by CV (exact).
+        # Sparse + low-rank always cross-validates its taper radius (--cv with one-value grids).
         for name, flags in SOLVERS.items():
-            extra = ["--cv", "3", "--sigma-grid", "2", "--lambda-grid", "0.01"] if name.startswith("sparse") else true
-            self.fit_predict("gp", name + "-true", train, {"test": test}, extra + flags)
-        self.fit_predict("gp", "exact-cv", train, {"test": test}, ["--kernel", "rbf", "--cv", "3"])
+            sparse = name.startswith("sparse")
+            true = (["--cv", "3", "--raw", "--sigma-grid", "2", "--lambda-grid", "0.01"] if sparse
+                    else ["--sigma", "2", "--lambda", "0.01"])
+            self.fit_predict("gp", name + "-true", train, {"test": test}, ["--kernel", "rbf", *true, *flags])
+            self.fit_predict("gp", name + "-cvlambda", train, {"test": test},
+                             ["--kernel", "rbf", "--cv", "3", "--raw", "--sigma-grid", "2", *flags])
+        self.fit_predict("gp", "exact-cv", train, {"test": test}, ["--kernel", "rbf", "--cv", "3", "--raw"])
 
     # ---- sim and real ----
     def sweep(self, part, train, test):
@@ -157,7 +162,7 @@ class Study:
             os.makedirs(folder, exist_ok=True)
             train, test, robot = (os.path.join(folder, f) for f in ("train.csv", "test.csv", "robot.json"))
             if not os.path.exists(test):
-                run(self.dk("simulate", "--dof", "7", "--robot-seed", "3", "--samples", "1500", "--seed", "1",
+                run(self.dk("simulate", "--dof", "3", "--robot-seed", "3", "--samples", "1500", "--seed", "1",
                             "--normalize", "--robot-out", robot, "--out", train, *flags), os.path.join(folder, "sim.log"))
                 run(self.dk("simulate", "--robot", robot, "--samples", "1000", "--seed", "2", "--normalize", "--out",
                             test, *flags), os.path.join(folder, "sim-test.log"))

@@ -61,8 +61,22 @@ struct JointVariances {
 template <class Kind>
 struct PartTraits;
 
+/// Whether `v` has a finite s² for every joint and factors for every λ
+/// (src/model/parts/variance.cpp).
+bool has_variance(const PartVariance& v, const std::vector<double>& lambda);
+/// s² and s²·λ per joint (NaN without a record).
+JointVariances joint_variances(const PartVariance& v, const std::vector<double>& lambda);
+
+/// `has_variance` and `joint_variances` of the kinds that keep a
+/// `PartVariance variance` and a `lambda` per joint (the kernel parts).
+template <class Kind>
+struct KernelPartVariance {
+  static bool has_variance(const Kind& part) { return detail::has_variance(part.variance, part.lambda); }
+  static JointVariances joint_variances(const Kind& part) { return detail::joint_variances(part.variance, part.lambda); }
+};
+
 template <>
-struct PartTraits<ExpansionPart> {
+struct PartTraits<ExpansionPart> : KernelPartVariance<ExpansionPart> {
   static constexpr const char* kind = "expansion";
   static constexpr const char* file_key = "parts";
   static void finalize(ExpansionPart& part, int dof, const std::string& where);
@@ -70,14 +84,12 @@ struct PartTraits<ExpansionPart> {
   static std::unique_ptr<PredictorPart> predictor(const ExpansionPart& part, bool variance);
   static json write(const ExpansionPart& part, ArrayWriter& arrays);
   static ExpansionPart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
-  static bool has_variance(const ExpansionPart& part);
-  static JointVariances joint_variances(const ExpansionPart& part);
   static void variance(const ExpansionPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef latent,
                        MatrixRef prior);
 };
 
 template <>
-struct PartTraits<FeaturePart> {
+struct PartTraits<FeaturePart> : KernelPartVariance<FeaturePart> {
   static constexpr const char* kind = "features";
   static constexpr const char* file_key = "feature_parts";
   static void finalize(FeaturePart& part, int dof, const std::string& where);
@@ -85,14 +97,12 @@ struct PartTraits<FeaturePart> {
   static std::unique_ptr<PredictorPart> predictor(const FeaturePart& part, bool variance);
   static json write(const FeaturePart& part, ArrayWriter& arrays);
   static FeaturePart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
-  static bool has_variance(const FeaturePart& part);
-  static JointVariances joint_variances(const FeaturePart& part);
   static void variance(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef latent,
                        MatrixRef prior);
 };
 
 template <>
-struct PartTraits<SparseLowRankPart> {
+struct PartTraits<SparseLowRankPart> : KernelPartVariance<SparseLowRankPart> {
   static constexpr const char* kind = "sparse-lowrank";
   static constexpr const char* file_key = "sparse_parts";
   static void finalize(SparseLowRankPart& part, int dof, const std::string& where);
@@ -100,8 +110,6 @@ struct PartTraits<SparseLowRankPart> {
   static std::unique_ptr<PredictorPart> predictor(const SparseLowRankPart& part, bool variance);
   static json write(const SparseLowRankPart& part, ArrayWriter& arrays);
   static SparseLowRankPart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
-  static bool has_variance(const SparseLowRankPart& part);
-  static JointVariances joint_variances(const SparseLowRankPart& part);
   static void variance(const SparseLowRankPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef latent,
                        MatrixRef prior);
 };

@@ -26,6 +26,8 @@ namespace {
 
 using test::naive_gram;
 
+// One spec per joint (λ of each), store_variance, standardised targets;
+// sparse + low-rank with taper radius 2.
 FitOptions options(SolverKind solver, KernelType type, double sigma, std::vector<double> lambdas, Index rank = 0) {
   FitOptions o;
   o.solver = solver;
@@ -38,6 +40,7 @@ FitOptions options(SolverKind solver, KernelType type, double sigma, std::vector
     s.kernel.sigma_rbfs = 1.7;
     s.kernel.delta = 0.4;
     s.lambda = l;
+    s.taper_radius = solver == SolverKind::SparseLowRank ? 2.0 : 0.0;
     o.joints.push_back(s);
   }
   o.nystrom.rank = rank;
@@ -226,7 +229,6 @@ TEST(Variance, AtTrainingPointsItVanishesWithLambdaAndIsNeverNegative) {
   // Every solver at its training points with a tiny λ: no negative variance.
   for (SolverKind solver : {SolverKind::Nystrom, SolverKind::RandomFeatures, SolverKind::SparseLowRank}) {
     FitOptions o = options(solver, KernelType::Rbfs, 1.5, {1e-8, 1e-8}, 30);
-    for (JointSpec& s : o.joints) s.taper_radius = solver == SolverKind::SparseLowRank ? 2.0 : 0.0;
     const FitResult r = fit_model(train, o);
     ASSERT_EQ(r.status, Status::Successful) << r.message;
     const PredictionWithStd p = r.model.predict_with_std(train.X, Uncertainty::Latent);
@@ -246,7 +248,6 @@ TEST(Variance, FarFromTheDataItIsThePrior) {
   for (SolverKind solver : {SolverKind::Exact, SolverKind::Nystrom, SolverKind::SparseLowRank, SolverKind::RandomFeatures}) {
     SCOPED_TRACE(to_string(solver));
     FitOptions o = options(solver, KernelType::Rbf, 2.0, {1e-3, 1e-3}, 20);
-    for (JointSpec& s : o.joints) s.taper_radius = solver == SolverKind::SparseLowRank ? 2.0 : 0.0;
     const FitResult r = fit_model(train, o);
     ASSERT_EQ(r.status, Status::Successful) << r.message;
     const PredictionWithStd p = r.model.predict_with_std(far, Uncertainty::Latent);
@@ -287,7 +288,6 @@ TEST(Variance, FileRoundTripAndModelsWithoutVariance) {
   for (SolverKind solver : {SolverKind::Exact, SolverKind::Nystrom, SolverKind::RandomFeatures, SolverKind::SparseLowRank}) {
     SCOPED_TRACE(to_string(solver));
     FitOptions o = options(solver, KernelType::Rbfs, 1.5, {1e-3, 2e-3}, 16);
-    for (JointSpec& s : o.joints) s.taper_radius = solver == SolverKind::SparseLowRank ? 2.0 : 0.0;
     const FitResult r = fit_model(train, o);
     ASSERT_EQ(r.status, Status::Successful) << r.message;
     save_model(dir.file("m.dkm"), r.model);
@@ -320,7 +320,6 @@ TEST(Variance, SameBitsAtOneAndTwoThreads) {
   for (SolverKind solver : {SolverKind::Exact, SolverKind::Nystrom, SolverKind::RandomFeatures, SolverKind::SparseLowRank}) {
     SCOPED_TRACE(to_string(solver));
     FitOptions o = options(solver, KernelType::Mkl, 0.8, {1e-3, 2e-3}, 40);
-    for (JointSpec& s : o.joints) s.taper_radius = solver == SolverKind::SparseLowRank ? 2.0 : 0.0;
     set_num_threads(1);
     const FitResult one = fit_model(train, o);
     ASSERT_EQ(one.status, Status::Successful) << one.message;

@@ -127,14 +127,6 @@ std::unique_ptr<PredictorPart> PartTraits<ExpansionPart>::predictor(const Expans
   return std::make_unique<ExpansionPredictor>(part, variance);
 }
 
-bool PartTraits<ExpansionPart>::has_variance(const ExpansionPart& part) {
-  return detail::has_variance(part.variance, part.lambda);
-}
-
-JointVariances PartTraits<ExpansionPart>::joint_variances(const ExpansionPart& part) {
-  return detail::joint_variances(part.variance, part.lambda);
-}
-
 void PartTraits<ExpansionPart>::variance(const ExpansionPart& part, const MatrixCRef& scaled, const TileOptions& tiles,
                                          MatrixRef latent, MatrixRef prior) {
   expansion_variance(part.kernel, part.prepared, part.variance, part.joints, part.lambda, part.kernel.prepare(scaled),

@@ -106,14 +106,6 @@ std::unique_ptr<PredictorPart> PartTraits<FeaturePart>::predictor(const FeatureP
   return std::make_unique<FeaturePredictor>(part, variance);
 }
 
-bool PartTraits<FeaturePart>::has_variance(const FeaturePart& part) {
-  return detail::has_variance(part.variance, part.lambda);
-}
-
-JointVariances PartTraits<FeaturePart>::joint_variances(const FeaturePart& part) {
-  return detail::joint_variances(part.variance, part.lambda);
-}
-
 void PartTraits<FeaturePart>::variance(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions&,
                                        MatrixRef latent, MatrixRef prior) {
   for_each_feature_block(part.map, scaled, [&](Index r0, const Matrix& z) {

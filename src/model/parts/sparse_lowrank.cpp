@@ -259,14 +259,6 @@ std::unique_ptr<PredictorPart> PartTraits<SparseLowRankPart>::predictor(const Sp
   return std::make_unique<SparseLowRankPredictor>(part, variance);
 }
 
-bool PartTraits<SparseLowRankPart>::has_variance(const SparseLowRankPart& part) {
-  return detail::has_variance(part.variance, part.lambda);
-}
-
-JointVariances PartTraits<SparseLowRankPart>::joint_variances(const SparseLowRankPart& part) {
-  return detail::joint_variances(part.variance, part.lambda);
-}
-
 void PartTraits<SparseLowRankPart>::variance(const SparseLowRankPart& part, const MatrixCRef& scaled,
                                              const TileOptions& tiles, MatrixRef latent, MatrixRef prior) {
   Vector p;

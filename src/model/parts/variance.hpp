@@ -35,12 +35,6 @@ struct VarianceShape {
 void check_variance(const PartVariance& v, const std::vector<double>& lambda, const VarianceShape& shape,
                     const std::string& where);
 
-/// True when `v` has a finite s² for every joint and factors for every λ.
-bool has_variance(const PartVariance& v, const std::vector<double>& lambda);
-
-/// s² and s²·λ per joint (NaN without a record).
-JointVariances joint_variances(const PartVariance& v, const std::vector<double>& lambda);
-
 /// The clip of a latent variance v with prior variance p (issue 17): v ≥ 0
 /// stays, v ∈ [−1e-12·p, 0) is rounding and becomes 0; below, or not
 /// finite, it is a numerical failure: returns false.
