@@ -6,18 +6,23 @@ import re
 
 import numpy as np
 
+# The study's sizes (scripts/uncertainty_study.py reads them from here): small, so that the
+# whole study runs in minutes on two shared cores; the GP part needs more test values for its
+# z statistics and is cheap.
+GP_ROWS = (1500, 1000)  # training rows, test rows
+ROWS = (800, 500)  # sim, real and slow -> fast: training rows, test rows
 SOLVER_LABELS = {
     "exact": "exact",
-    "nystrom-500": "Nyström m=500 (DTC)",
-    "rff-1000": "RFF D=1000",
-    "sparse-lowrank-200": "sparse + low-rank m=200",
+    "nystrom-300": "Nyström m=300 (DTC)",
+    "rff-500": "RFF D=500",
+    "sparse-lowrank-100": "sparse + low-rank m=100",
 }
 KERNELS = ["pol", "rbf", "rbfs", "mkl"]
 TITLES = {
     "sim-ideal": "Simulated 3-DOF robot, ideal (rigid-body torques, no noise)",
     "sim-friction-noise": "Simulated 3-DOF robot, friction + noise (σ = 0.02, normalised torques)",
-    "real-sarcos-ias-real": "SARCOS arm, IAS real set (1500 of 13,922 train rows, 1000 of 5,569 test rows)",
-    "real-barrett-wam-ias-real": "Barrett WAM, IAS real set (1500 of 12,000 train rows, 1000 of 3,000 test rows)",
+    "real-sarcos-ias-real": f"SARCOS arm, IAS real set ({ROWS[0]} of 13,922 train rows, {ROWS[1]} of 5,569 test rows)",
+    "real-barrett-wam-ias-real": f"Barrett WAM, IAS real set ({ROWS[0]} of 12,000 train rows, {ROWS[1]} of 3,000 test rows)",
 }
 
 
@@ -103,7 +108,7 @@ def plots(results, out, img):
         fig, ax = plt.subplots(figsize=(6, 3.5))
         th, tv = read(os.path.join(out, "gp", "test.csv"))
         grid = np.linspace(-4.5, 4.5, 200)
-        for name, label in [("exact-true", "exact"), ("nystrom-500-true", "Nyström m=500"), ("rff-1000-true", "RFF D=1000")]:
+        for name, label in [(f"{k}-true", SOLVER_LABELS[k]) for k in list(SOLVER_LABELS)[:3]]:
             path = os.path.join(out, "gp", f"{name}.test.pred.csv")
             if not os.path.exists(path):
                 continue
@@ -122,7 +127,7 @@ def plots(results, out, img):
     parts = [p for p in TITLES if p in results]
     if parts:
         fig, ax = plt.subplots(figsize=(7, 3.8))
-        markers = {"exact": "o", "nystrom-500": "s", "rff-1000": "^", "sparse-lowrank-200": "D"}
+        markers = dict(zip(SOLVER_LABELS, "os^D"))
         for x, part in enumerate(parts):
             for s, mk in markers.items():
                 vals = [results[part][f"{k}-{s}"]["test"]["coverage"] for k in KERNELS if f"{k}-{s}" in results[part]]
@@ -144,7 +149,7 @@ def plots(results, out, img):
         for ax, t in zip(axes, ["slow", "fast"]):
             th, tv = read(os.path.join(out, "slowfast", t + ".csv"))
             ph, pv = read(path.format(t))
-            rows = np.arange(0, 1000, 10)  # trajectory 1 of 10 (interleaved)
+            rows = np.arange(0, ROWS[1], 10)  # trajectory 1 of 10 (interleaved)
             y, m, sd = cols(th, tv, "tau")[rows, 1], cols(ph, pv, "tau")[rows, 1], cols(ph, pv, "std")[rows, 1]
             ax.fill_between(rows / 10, m - 2 * sd, m + 2 * sd, alpha=0.3, label="mean ± 2 std")
             ax.plot(rows / 10, m, lw=1, label="mean")
@@ -167,9 +172,9 @@ def report(results, out, img):
             "start and end; shared)."]
     if "gp" in results:
         text += ["", "### Data drawn from a Gaussian process", "",
-                 "1500 training and 1000 test states of a 2-joint robot (uniform q, q̇, q̈), two independent draws "
+                 f"{GP_ROWS[0]} training and {GP_ROWS[1]} test states of a 2-joint robot (uniform q, q̇, q̈), two independent draws "
                  "of a GP with the rbf kernel (σ = 2) and signal variance 4, plus noise of variance 0.04 "
-                 "(λ = 0.01). z = (y − mean)/std on the 2000 test values, with the predictive std; "
+                 f"(λ = 0.01). z = (y − mean)/std on the {2 * GP_ROWS[1]} test values, with the predictive std; "
                  "a calibrated model gives mean 0 and variance 1 (i.i.d. standard errors 0.022 and 0.032; "
                  "the test errors are correlated through the posterior, so the true sampling error is larger).",
                  "", gp_table(results)]
@@ -178,14 +183,14 @@ def report(results, out, img):
     for part, title in TITLES.items():
         if part in results:
             text += ["", f"### {title}", "",
-                     "Each cell: coverage of the 95 % interval / mean NLPD / nMSE, on the 1000 test rows and all joints; "
+                     f"Each cell: coverage of the 95 % interval / mean NLPD / nMSE, on the {ROWS[1]} test rows and all joints; "
                      "kernel parameters and λ by 3-fold CV on the training rows.", "", sweep_table(results, part)]
     if "uncertainty-coverage.png" in made:
         text += ["", "![coverage of every run](img/uncertainty-coverage.png)"]
     if "slowfast" in results:
         text += ["", "### Slow → fast", "",
-                 "Trained on 1500 samples of 10 slow trajectories (band 0.1–1 Hz, friction, noise 0.02); tested on "
-                 "1000 samples of 10 other trajectories of the same kind (slow) and of the same paths at 3× speed "
+                 f"Trained on {ROWS[0]} samples of 10 slow trajectories (band 0.1–1 Hz, friction, noise 0.02); tested on "
+                 f"{ROWS[1]} samples of 10 other trajectories of the same kind (slow) and of the same paths at 3× speed "
                  "(band 0.3–3 Hz at 300 Hz: the same positions, q̇ × 3, q̈ × 9).", "", slowfast_table(results)]
         if "uncertainty-slowfast.png" in made:
             text += ["", "![slow and fast test trajectories](img/uncertainty-slowfast.png)"]

@@ -13,9 +13,9 @@ Four parts, each on its own data:
             true hyper-parameters, and exact KRR with cross-validated ones. Standardised test
             residuals z = (y - mean) / std must have mean 0 and variance 1.
   sim       a simulated 3-joint robot, ideal and with friction + noise (simulate --normalize):
-            each kernel and solver cross-validated (3 folds) on 1500 rows, tested on 1000.
+            each kernel and solver cross-validated (3 folds) on ROWS[0] = 800 rows, tested on 500.
   real      the real SARCOS and Barrett WAM sets of DIR (default ../shared/data beside the
-            repository, else /work/shared/data): 1500 training rows and 1000 test rows drawn
+            repository, else /work/shared/data): 800 training rows and 500 test rows drawn
             (fixed seed) from their train and test files, the same fits.
   slowfast  trained on slow trajectories (simulate --trajectory), tested on the same kind of
             motion (another seed) and at 3x speed: the same paths with qd x3, qdd x9.
@@ -35,6 +35,10 @@ import time
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import uncertainty_report  # noqa: E402  (the tables, the plots, the sizes)
+from uncertainty_report import GP_ROWS, ROWS  # noqa: E402
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BEGIN = "<!-- BEGIN STUDY -->"
 END = "<!-- END STUDY -->"
@@ -42,9 +46,9 @@ KERNELS = ["pol", "rbf", "rbfs", "mkl"]
 # name -> fit flags (--cv runs choose the kernel parameters and lambda)
 SOLVERS = {
     "exact": [],
-    "nystrom-500": ["--solver", "nystrom", "--rank", "500"],
-    "rff-1000": ["--solver", "rff", "--rank", "1000"],
-    "sparse-lowrank-200": ["--solver", "sparse-lowrank", "--rank", "200"],
+    "nystrom-300": ["--solver", "nystrom", "--rank", "300"],
+    "rff-500": ["--solver", "rff", "--rank", "500"],
+    "sparse-lowrank-100": ["--solver", "sparse-lowrank", "--rank", "100"],
 }
 Z95 = 1.959963984540054
 
@@ -162,9 +166,9 @@ class Study:
             os.makedirs(folder, exist_ok=True)
             train, test, robot = (os.path.join(folder, f) for f in ("train.csv", "test.csv", "robot.json"))
             if not os.path.exists(test):
-                run(self.dk("simulate", "--dof", "3", "--robot-seed", "3", "--samples", "1500", "--seed", "1",
+                run(self.dk("simulate", "--dof", "3", "--robot-seed", "3", "--samples", str(ROWS[0]), "--seed", "1",
                             "--normalize", "--robot-out", robot, "--out", train, *flags), os.path.join(folder, "sim.log"))
-                run(self.dk("simulate", "--robot", robot, "--samples", "1000", "--seed", "2", "--normalize", "--out",
+                run(self.dk("simulate", "--robot", robot, "--samples", str(ROWS[1]), "--seed", "2", "--normalize", "--out",
                             test, *flags), os.path.join(folder, "sim-test.log"))
             self.sweep("sim-" + variant, train, test)
 
@@ -175,7 +179,7 @@ class Study:
             train, test = os.path.join(folder, "train.csv"), os.path.join(folder, "test.csv")
             if not os.path.exists(test):
                 rng = np.random.default_rng(0)
-                for src, dst, n in (("train", train, 1500), ("test", test, 1000)):
+                for src, dst, n in (("train", train, ROWS[0]), ("test", test, ROWS[1])):
                     path = [os.path.join(data_dir, name, f) for f in os.listdir(os.path.join(data_dir, name))
                             if f.endswith(".csv") and src in f and "hyper" not in f][0]
                     header, values = read_csv(path)
@@ -192,23 +196,23 @@ class Study:
         base = ["--trajectory", "--trajectory-count", "10", "--friction", "--noise", "0.02", "--normalize"]
         fast = ["--trajectory-band", "0.3,3", "--trajectory-rate", "300", "--qd-range", "-6,6", "--qdd-range", "-36,36"]
         if not os.path.exists(files["fast"]):
-            run(self.dk("simulate", "--dof", "7", "--robot-seed", "5", "--samples", "1500", "--seed", "1",
+            run(self.dk("simulate", "--dof", "7", "--robot-seed", "5", "--samples", str(ROWS[0]), "--seed", "1",
                         "--robot-out", robot, "--out", files["train"], *base), os.path.join(folder, "sim.log"))
-            run(self.dk("simulate", "--robot", robot, "--samples", "1000", "--seed", "2", "--out", files["slow"], *base),
+            run(self.dk("simulate", "--robot", robot, "--samples", str(ROWS[1]), "--seed", "2", "--out", files["slow"], *base),
                 os.path.join(folder, "sim-slow.log"))
-            run(self.dk("simulate", "--robot", robot, "--samples", "1000", "--seed", "2", "--out", files["fast"], *base,
+            run(self.dk("simulate", "--robot", robot, "--samples", str(ROWS[1]), "--seed", "2", "--out", files["fast"], *base,
                         *fast), os.path.join(folder, "sim-fast.log"))
         tests = {"slow": files["slow"], "fast": files["fast"]}
         for kernel in ["rbfs", "mkl"]:
-            for name in ["exact", "nystrom-500", "sparse-lowrank-200"]:
+            for name in ["exact", "nystrom-300", "sparse-lowrank-100"]:
                 self.fit_predict("slowfast", f"{kernel}-{name}", files["train"], tests,
                                  ["--kernel", kernel, "--cv", "3", "--seed", "1", *SOLVERS[name]])
 
 
 def draw_gp(train, test, seed=7):
-    """1500 + 1000 two-joint states, two independent GP draws with the rbf kernel of SPEC §2."""
+    """GP_ROWS two-joint states, two independent GP draws with the rbf kernel of SPEC §2."""
     rng = np.random.default_rng(seed)
-    n, N = 2500, 2
+    n, N = sum(GP_ROWS), 2
     X = np.column_stack([rng.uniform(-np.pi, np.pi, (n, N)), rng.uniform(-2, 2, (n, N)), rng.uniform(-4, 4, (n, N))])
     sq = np.sum(X**2, axis=1)
     K = np.exp(-np.maximum(sq[:, None] + sq[None, :] - 2 * X @ X.T, 0) / (2 * 2.0))
@@ -216,8 +220,8 @@ def draw_gp(train, test, seed=7):
     F = L @ rng.standard_normal((n, N))
     Y = F + np.sqrt(0.04) * rng.standard_normal((n, N))
     header = [f"{p}{j}" for p in ("q", "qd", "qdd", "tau") for j in range(1, N + 1)]
-    write_csv(train, header, np.column_stack([X[:1500], Y[:1500]]))
-    write_csv(test, header, np.column_stack([X[1500:], Y[1500:]]))
+    write_csv(train, header, np.column_stack([X[:GP_ROWS[0]], Y[:GP_ROWS[0]]]))
+    write_csv(test, header, np.column_stack([X[GP_ROWS[0]:], Y[GP_ROWS[0]:]]))
 
 
 def main():
@@ -250,7 +254,6 @@ def main():
         study.results["run"]["seconds"] = study.results["run"].get("seconds", 0) + time.time() - start
         study.results["run"]["load"] = load
         study.save()
-    import uncertainty_report  # noqa: E402  (the tables and plots)
     text = uncertainty_report.report(study.results, study.out, os.path.join(REPO, "docs", "img"))
     if args.no_docs:
         print(text)
@@ -263,5 +266,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     main()

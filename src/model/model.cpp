@@ -23,6 +23,15 @@ void check_part_joints(const std::string& where, const std::vector<int>& joints,
   }
 }
 
+void check_part_kernel(const std::string& where, const Kernel& kernel, PartShape shape) {
+  const bool general = kernel.params().inputs > 0;
+  if (general != (shape.general_inputs > 0) || kernel.input_count() != shape.inputs() ||
+      (!general && kernel.dof() != shape.dof)) {
+    throw_invalid(where + " kernel", "inputs of " + std::to_string(shape.inputs()) + " columns (N = " + std::to_string(shape.dof) + ")",
+                  std::to_string(kernel.input_count()) + " columns (N = " + std::to_string(kernel.dof()) + ")");
+  }
+}
+
 void scatter_joints(const Matrix& f, const std::vector<int>& joints, MatrixRef out) {
   for (std::size_t c = 0; c < joints.size(); ++c) out.col(joints[c]) = f.col(static_cast<Index>(c));
 }
@@ -55,9 +64,11 @@ const char* part_kind(const ModelPart& part) {
 
 void Model::finalize() {
   if (dof < 1) throw_invalid("model dof", ">= 1", std::to_string(dof));
-  if (!input.empty() && (input.divisor.size() != 3 * dof || !(input.divisor.array() > 0.0).all() ||
+  if (inputs < 0) throw_invalid("model inputs", ">= 0 (0: the robot layout)", std::to_string(inputs));
+  const Index d = input_count();
+  if (!input.empty() && (input.divisor.size() != d || !(input.divisor.array() > 0.0).all() ||
                          !input.divisor.allFinite())) {
-    throw_invalid("model input scaling", std::to_string(3 * dof) + " finite divisors > 0",
+    throw_invalid("model input scaling", std::to_string(d) + " finite divisors > 0",
                   std::to_string(input.divisor.size()) + " values");
   }
   if (!target.empty() && (target.offset.size() != dof || target.scale.size() != dof ||
@@ -70,7 +81,7 @@ void Model::finalize() {
   std::vector<int> covered(static_cast<std::size_t>(dof), 0);
   for (std::size_t p = 0; p < parts.size(); ++p) {
     const std::string where = "model part " + std::to_string(p + 1);
-    detail::visit_part(parts[p], [&](auto& part, auto traits) { decltype(traits)::finalize(part, dof, where); });
+    detail::visit_part(parts[p], [&](auto& part, auto traits) { decltype(traits)::finalize(part, {dof, inputs}, where); });
     for (int j : part_joints(parts[p])) ++covered[static_cast<std::size_t>(j)];
   }
   for (int j = 0; j < dof; ++j) {
@@ -83,10 +94,13 @@ void Model::finalize() {
 
 namespace {
 
-// The inputs every prediction accepts: 3N columns, finite values (naming the row).
-void check_inputs(const MatrixCRef& X, int dof) {
-  if (X.cols() != 3 * dof) {
-    throw_invalid("input columns", "3N = " + std::to_string(3 * dof) + " (the model's N = " + std::to_string(dof) + ")",
+// The inputs every prediction accepts: the model's input columns, finite values (naming the row).
+void check_inputs(const Model& model, const MatrixCRef& X) {
+  if (X.cols() != model.input_count()) {
+    throw_invalid("input columns",
+                  model.inputs > 0 ? std::to_string(model.inputs) + " (the model's inputs)"
+                                   : "3N = " + std::to_string(3 * model.dof) + " (the model's N = " +
+                                         std::to_string(model.dof) + ")",
                   std::to_string(X.cols()));
   }
   if (!X.allFinite()) {
@@ -116,7 +130,7 @@ Uncertainty parse_uncertainty(std::string_view name) {
 }
 
 Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
-  check_inputs(X, dof);
+  check_inputs(*this, X);
   Matrix out = standardised_mean(*this, input.apply(X), tiles);
   target.restore(out);
   return out;
@@ -152,7 +166,7 @@ Vector Model::signal_variance() const { return joint_variance(*this, false); }
 Vector Model::noise_variance() const { return joint_variance(*this, true); }
 
 PredictionWithStd Model::predict_with_std(const MatrixCRef& X, Uncertainty kind, const TileOptions& tiles) const {
-  check_inputs(X, dof);
+  check_inputs(*this, X);
   if (!has_variance()) {
     throw_invalid("model variance", "the factors of every part (fit with store_variance, format >= 2)", "none");
   }

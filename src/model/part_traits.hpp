@@ -10,9 +10,10 @@
 // A specialisation provides:
 //   static constexpr const char* kind;      // "expansion", "features", "sparse-lowrank"
 //   static constexpr const char* file_key;  // the description's list key ("parts", ...)
-//   static void finalize(Kind&, int dof, const std::string& where);
+//   static void finalize(Kind&, PartShape shape, const std::string& where);
 //       validates sizes and values (throws InvalidArgument naming `where`:
 //       joints in [0, dof), one λ each, matrix shapes, finite values)
+//       against the model's shape (outputs and input columns)
 //       and rebuilds the derived members (prepared points, indices)
 //   static void predict(const Kind&, const MatrixCRef& scaled, const TileOptions&, MatrixRef out);
 //       writes the part's standardised predictions into its joints' columns
@@ -21,7 +22,7 @@
 //       the real-time evaluator (src/model/predictor_parts.hpp), with the
 //       copies its variance needs when `variance` and the part has them
 //   static json write(const Kind&, ArrayWriter&);
-//   static Kind read(const json&, const std::string& field, int dof, const ArrayReader&);
+//   static Kind read(const json&, const std::string& field, PartShape shape, const ArrayReader&);
 //   static bool has_variance(const Kind&);
 //       whether the part keeps what `variance` needs
 //   static JointVariances joint_variances(const Kind&);
@@ -61,6 +62,14 @@ struct JointVariances {
 template <class Kind>
 struct PartTraits;
 
+/// The model's shape a part must fit: `dof` outputs (joints), rows of `inputs` columns.
+struct PartShape {
+  int dof = 0;             ///< outputs
+  int general_inputs = 0;  ///< `Model::inputs`: d on general data, 0 for the robot layout
+  /// Columns of an input row.
+  Index inputs() const { return general_inputs > 0 ? general_inputs : 3 * static_cast<Index>(dof); }
+};
+
 /// Whether `v` has a finite s² for every joint and factors for every λ
 /// (src/model/parts/variance.cpp).
 bool has_variance(const PartVariance& v, const std::vector<double>& lambda);
@@ -79,11 +88,11 @@ template <>
 struct PartTraits<ExpansionPart> : KernelPartVariance<ExpansionPart> {
   static constexpr const char* kind = "expansion";
   static constexpr const char* file_key = "parts";
-  static void finalize(ExpansionPart& part, int dof, const std::string& where);
+  static void finalize(ExpansionPart& part, PartShape shape, const std::string& where);
   static void predict(const ExpansionPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
   static std::unique_ptr<PredictorPart> predictor(const ExpansionPart& part, bool variance);
   static json write(const ExpansionPart& part, ArrayWriter& arrays);
-  static ExpansionPart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+  static ExpansionPart read(const json& p, const std::string& field, PartShape shape, const ArrayReader& arrays);
   static void variance(const ExpansionPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef latent,
                        MatrixRef prior);
 };
@@ -92,11 +101,11 @@ template <>
 struct PartTraits<FeaturePart> : KernelPartVariance<FeaturePart> {
   static constexpr const char* kind = "features";
   static constexpr const char* file_key = "feature_parts";
-  static void finalize(FeaturePart& part, int dof, const std::string& where);
+  static void finalize(FeaturePart& part, PartShape shape, const std::string& where);
   static void predict(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
   static std::unique_ptr<PredictorPart> predictor(const FeaturePart& part, bool variance);
   static json write(const FeaturePart& part, ArrayWriter& arrays);
-  static FeaturePart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+  static FeaturePart read(const json& p, const std::string& field, PartShape shape, const ArrayReader& arrays);
   static void variance(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef latent,
                        MatrixRef prior);
 };
@@ -105,11 +114,11 @@ template <>
 struct PartTraits<SparseLowRankPart> : KernelPartVariance<SparseLowRankPart> {
   static constexpr const char* kind = "sparse-lowrank";
   static constexpr const char* file_key = "sparse_parts";
-  static void finalize(SparseLowRankPart& part, int dof, const std::string& where);
+  static void finalize(SparseLowRankPart& part, PartShape shape, const std::string& where);
   static void predict(const SparseLowRankPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
   static std::unique_ptr<PredictorPart> predictor(const SparseLowRankPart& part, bool variance);
   static json write(const SparseLowRankPart& part, ArrayWriter& arrays);
-  static SparseLowRankPart read(const json& p, const std::string& field, int dof, const ArrayReader& arrays);
+  static SparseLowRankPart read(const json& p, const std::string& field, PartShape shape, const ArrayReader& arrays);
   static void variance(const SparseLowRankPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef latent,
                        MatrixRef prior);
 };
@@ -137,6 +146,8 @@ void for_each_part_kind(F&& f) {
 /// ascending in [0, dof), at least one, one λ per joint.
 void check_part_joints(const std::string& where, const std::vector<int>& joints, const std::vector<double>& lambda,
                        int dof);
+/// A part's kernel takes the model's inputs (and, in the robot layout, its N).
+void check_part_kernel(const std::string& where, const Kernel& kernel, PartShape shape);
 
 /// Scatters the columns of f (n × joints.size()) into out's joint columns.
 void scatter_joints(const Matrix& f, const std::vector<int>& joints, MatrixRef out);

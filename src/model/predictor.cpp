@@ -16,7 +16,8 @@ Predictor::Predictor(const Model& model, bool with_variance) {
   divisor_ = checked.input.divisor;
   offset_ = checked.target.offset;
   scale_ = checked.target.scale;
-  x_ = Vector::Zero(3 * dof_);
+  inputs_ = checked.input_count();
+  x_ = Vector::Zero(inputs_);
   f_ = Vector::Zero(dof_);
   const bool variance = with_variance && checked.has_variance();
   for (const ModelPart& part : checked.parts) {
@@ -46,7 +47,7 @@ Predictor::Predictor(Predictor&&) noexcept = default;
 Predictor& Predictor::operator=(Predictor&&) noexcept = default;
 
 Status Predictor::scale_input(const double* x) noexcept {
-  const Index n = 3 * static_cast<Index>(dof_);
+  const Index n = inputs_;
   for (Index c = 0; c < n; ++c) {
     if (!std::isfinite(x[c])) return Status::InvalidInput;
   }

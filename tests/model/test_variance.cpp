@@ -16,6 +16,7 @@
 #include "dynkern/core/threads.hpp"
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
+#include "dynkern/model/predictor.hpp"
 #include "dynkern/solvers/random_features.hpp"
 #include "kernels/reference.hpp"
 #include "support/random_data.hpp"
@@ -279,6 +280,55 @@ TEST(Variance, BelowTheClipIsANumericalFailure) {
   EXPECT_NE(p.message.find("row 1, joint 1"), std::string::npos) << p.message;
   EXPECT_TRUE(std::isnan(p.std(0, 0)));
   EXPECT_TRUE(p.mean.allFinite());
+}
+
+// rbf on general inputs (SPEC §9: d = 4 columns, k = 2 outputs): the exact
+// variance against the explicit inverse with exp(−‖x − y‖²/(2σ)) written
+// here, and every solver's Predictor (mean and std) against its batch path.
+TEST(Variance, GeneralInputsRbf) {
+  const Index n = 45;
+  const int d = 4;
+  Dataset train;
+  train.X = Matrix::Random(n, d);  // Eigen's fixed-seed generator
+  train.tau.resize(n, 2);
+  train.tau.col(0) = (2.0 * train.X.col(0)).array().sin() + train.X.col(1).array() * train.X.col(2).array();
+  train.tau.col(1) = train.X.rowwise().squaredNorm();
+  Matrix X(8, d);
+  X.topRows(5) = 1.5 * Matrix::Random(5, d);
+  X.bottomRows(3) = train.X.topRows(3);
+  const double sigma = 0.9;
+  auto gram = [&](const Matrix& A, const Matrix& B) {
+    Matrix K(A.rows(), B.rows());
+    for (Index i = 0; i < A.rows(); ++i) {
+      for (Index j = 0; j < B.rows(); ++j) K(i, j) = std::exp(-(A.row(i) - B.row(j)).squaredNorm() / (2.0 * sigma));
+    }
+    return K;
+  };
+  for (SolverKind solver : {SolverKind::Exact, SolverKind::Nystrom, SolverKind::RandomFeatures, SolverKind::SparseLowRank}) {
+    SCOPED_TRACE(to_string(solver));
+    const FitResult r = fit_model(train, options(solver, KernelType::Rbf, sigma, {1e-3, 4e-3}, 20));
+    ASSERT_EQ(r.status, Status::Successful) << r.message;
+    ASSERT_TRUE(r.model.has_variance());
+    EXPECT_EQ(r.model.inputs, d);
+    if (solver == SolverKind::Exact) {
+      const Vector kxx = Vector::Ones(X.rows());
+      const Reference ref = dense_reference(r.model, gram(train.X, train.X), gram(X, train.X), kxx,
+                                            standardised(r.model, train.tau), {1e-3, 4e-3});
+      expect_matches(r.model, X, ref, kxx, 1e-10);
+    }
+    const PredictionWithStd batch = r.model.predict_with_std(X);
+    ASSERT_EQ(batch.status, Status::Successful) << batch.message;
+    Predictor predictor(r.model, true);
+    std::vector<double> tau(2), sd(2);
+    for (Index i = 0; i < X.rows(); ++i) {
+      const Vector x = X.row(i).transpose();
+      ASSERT_EQ(predictor.predict(x.data(), tau.data(), sd.data()), Status::Successful);
+      for (int j = 0; j < 2; ++j) {
+        EXPECT_NEAR(tau[static_cast<std::size_t>(j)], batch.mean(i, j), 1e-10 * (1.0 + std::abs(batch.mean(i, j))));
+        EXPECT_NEAR(sd[static_cast<std::size_t>(j)], batch.std(i, j), 1e-10 * batch.std(i, j));
+      }
+    }
+  }
 }
 
 TEST(Variance, FileRoundTripAndModelsWithoutVariance) {
