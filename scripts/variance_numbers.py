@@ -85,7 +85,7 @@ def sizes(out):
 
 def latency():
     bench = os.path.abspath(os.environ.get("BENCH", os.path.join(REPO, "build/bench/bench_model")))
-    flt = ("BM_Model_PredictOneStd|BM_Model_RefStreamTriangle|BM_Model_PredictOne/kernel:(1|3)/m:(5000|1000)$")
+    flt = ("BM_Model_PredictOneStd|BM_Model_RefStreamTriangle|BM_Model_PredictOne/kernel:(1|3)/m:(5000|1000|256)$")
     env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE")
     load = [os.getloadavg()[0]]
     out = sh([bench, f"--benchmark_filter={flt}", "--benchmark_repetitions=5", "--benchmark_report_aggregates_only=true",
@@ -96,7 +96,8 @@ def latency():
         if b.get("aggregate_name") == "median":
             res[b["run_name"]] = b
     kernel = {"1": "rbf", "3": "mkl"}
-    rows = ["| model | mean only (µs) | mean + std (µs) | factor bytes | stream the factor (µs) |", "|---|---|---|---|---|"]
+    rows = ["| model | mean only (µs) | mean + std (µs) | ratio to mean only | factor bytes | stream the factor (µs) |",
+            "|---|---|---|---|---|---|"]
     for (m, dtc) in [(5000, 0), (1000, 0), (1000, 1), (256, 1)]:
         for k in ("1", "3"):
             std = res.get(f"BM_Model_PredictOneStd/kernel:{k}/m:{m}/dtc:{dtc}")
@@ -106,12 +107,13 @@ def latency():
             stream = res.get(f"BM_Model_RefStreamTriangle/{m}")
             label = f"{'Nyström' if dtc else 'exact'} {'m' if dtc else 'n'} = {m}, {kernel[k]}"
             mb = 8 * m * (m + 1) / 2 * (2 if dtc else 1) / 1e6
-            rows.append(f"| {label} | {mean['cpu_time']:.1f} | {std['cpu_time']:.1f} | {mb:.1f} MB | "
+            rows.append(f"| {label} | {mean['cpu_time']:.1f} | {std['cpu_time']:.1f} | "
+                        f"{std['cpu_time'] / mean['cpu_time']:.0f}× | {mb:.1f} MB | "
                         f"{(2 if dtc else 1) * stream['cpu_time']:.1f} |" if mean and stream else
-                        f"| {label} | – | {std['cpu_time']:.1f} | {mb:.1f} MB | – |")
+                        f"| {label} | – | {std['cpu_time']:.1f} | – | {mb:.1f} MB | – |")
     f = res.get("BM_Model_PredictOneStdFeatures/D:1000")
     if f:
-        rows.append(f"| random features D = 1000, rbfs | – | {f['cpu_time']:.1f} | 4.0 MB | "
+        rows.append(f"| random features D = 1000, rbfs | – | {f['cpu_time']:.1f} | – | 4.0 MB | "
                     f"{res['BM_Model_RefStreamTriangle/1000']['cpu_time']:.1f} |")
     return ("Command: `/usr/bin/python3 scripts/variance_numbers.py --latency` (bench/bench_model, one thread, "
             f"median CPU time of 5 repetitions; load average {load[0]:.1f} → {load[1]:.1f} on 2 shared cores; "

@@ -82,7 +82,7 @@ class Model {
   /// The noise variance s²λ of each joint in torque units², NaN where unknown.
   Vector noise_variance() const;
 
-  /// Predictions and their standard deviations for the rows of X (n × 3N raw
+  /// Predictions and their standard deviations for the rows of X (n × `input_count()` raw
   /// inputs): latent √v(x) or predictive √(v(x) + s²λ), in torque units.
   /// A latent variance in [−1e-12·s²k(x,x), 0) is rounding and becomes 0; one
   /// below is a numerical failure (status, NaN entry). Throws

@@ -113,7 +113,7 @@ class Predictor {
   /// docs/uncertainty.md ("Latency").
   Status predict(const double* x, double* tau, double* std, Uncertainty kind = Uncertainty::Predictive) noexcept;
 
-  /// As above with sizes checked: `Status::InvalidInput` unless `x` has 3N
+  /// As above with sizes checked: `Status::InvalidInput` unless `x` has `input_size()`
   /// and `tau` and `std` N entries.
   Status predict(std::span<const double> x, std::span<double> tau, std::span<double> std,
                  Uncertainty kind = Uncertainty::Predictive) noexcept;
