@@ -76,12 +76,13 @@ def sweep_table(results, part):
 
 def slowfast_table(results):
     runs = results.get("slowfast", {})
-    rows = ["| model | nMSE slow | nMSE fast | median std slow | median std fast | std ratio | coverage slow | "
-            "coverage fast | NLPD slow | NLPD fast |", "|---|---|---|---|---|---|---|---|---|---|"]
+    rows = ["| model | CV folds | nMSE slow | nMSE fast | median std slow | median std fast | std ratio | coverage slow | "
+            "coverage fast | NLPD slow | NLPD fast |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, e in sorted(runs.items()):
-        k, _, s = name.partition("-")
+        k, _, rest = name.partition("-")
+        s, _, split = rest.rpartition("-")
         sl, fa = e["slow"], e["fast"]
-        rows.append(f"| {k}, {SOLVER_LABELS[s]} | {sl['nmse']:.2g} | {fa['nmse']:.2g} | {sl['median_std']:.3g} | "
+        rows.append(f"| {k}, {SOLVER_LABELS[s]} | {split} | {sl['nmse']:.2g} | {fa['nmse']:.2g} | {sl['median_std']:.3g} | "
                     f"{fa['median_std']:.3g} | {fa['median_std'] / sl['median_std']:.1f} | {fmt(sl['coverage'])} | "
                     f"{fmt(fa['coverage'])} | {sl['nlpd']:.2f} | {fa['nlpd']:.2f} |")
     return "\n".join(rows)
@@ -143,7 +144,7 @@ def plots(results, out, img):
         plt.close(fig)
         made.append("uncertainty-coverage.png")
     # 3. Slow -> fast: one joint along the test trajectories, mean ± 2 std and the measurement.
-    path = os.path.join(out, "slowfast", "rbfs-exact.{}.pred.csv")
+    path = os.path.join(out, "slowfast", "rbfs-exact-random.{}.pred.csv")
     if os.path.exists(path.format("fast")):
         fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
         for ax, t in zip(axes, ["slow", "fast"]):
@@ -184,14 +185,16 @@ def report(results, out, img):
         if part in results:
             text += ["", f"### {title}", "",
                      f"Each cell: coverage of the 95 % interval / mean NLPD / nMSE, on the {ROWS[1]} test rows and all joints; "
-                     "kernel parameters and λ by 3-fold CV on the training rows.", "", sweep_table(results, part)]
+                     "kernel parameters and λ by 3-fold CV on the training rows; – not run (random features of pol and "
+                     "mkl: their CV takes minutes per run, the study is kept to minutes).", "", sweep_table(results, part)]
     if "uncertainty-coverage.png" in made:
         text += ["", "![coverage of every run](img/uncertainty-coverage.png)"]
     if "slowfast" in results:
         text += ["", "### Slow → fast", "",
                  f"Trained on {ROWS[0]} samples of 10 slow trajectories (band 0.1–1 Hz, friction, noise 0.02); tested on "
                  f"{ROWS[1]} samples of 10 other trajectories of the same kind (slow) and of the same paths at 3× speed "
-                 "(band 0.3–3 Hz at 300 Hz: the same positions, q̇ × 3, q̈ × 9).", "", slowfast_table(results)]
+                 "(band 0.3–3 Hz sampled at 30 Hz instead of 0.1–1 Hz at 10 Hz: the same positions, q̇ × 3, q̈ × 9). "
+                 "std ratio: median std on the fast set over that on the slow set.", "", slowfast_table(results)]
         if "uncertainty-slowfast.png" in made:
             text += ["", "![slow and fast test trajectories](img/uncertainty-slowfast.png)"]
     return "\n".join(text)

@@ -51,6 +51,9 @@ SOLVERS = {
     "sparse-lowrank-100": ["--solver", "sparse-lowrank", "--rank", "100"],
 }
 Z95 = 1.959963984540054
+# Random features of pol and mkl are left out of the sim and real sweeps: their CV (pol's
+# map, mkl's three-parameter grid) takes minutes per run, the rest of the sweep seconds.
+SLOW_RFF = ("pol", "mkl")
 
 
 def run(cmd, log):
@@ -157,6 +160,8 @@ class Study:
     def sweep(self, part, train, test):
         for kernel in KERNELS:
             for name, flags in SOLVERS.items():
+                if name.startswith("rff") and kernel in SLOW_RFF:
+                    continue
                 self.fit_predict(part, f"{kernel}-{name}", train, {"test": test},
                                  ["--kernel", kernel, "--cv", "3", "--seed", "1", *flags])
 
@@ -193,20 +198,27 @@ class Study:
         os.makedirs(folder, exist_ok=True)
         files = {k: os.path.join(folder, k + ".csv") for k in ("train", "slow", "fast")}
         robot = os.path.join(folder, "robot.json")
+        # 10 Hz sampling: ROWS[0] / 10 samples (8 s) per training trajectory, so that each one
+        # covers several periods; the fast set is the same paths at 3x the frequencies and the rate.
         base = ["--trajectory", "--trajectory-count", "10", "--friction", "--noise", "0.02", "--normalize"]
-        fast = ["--trajectory-band", "0.3,3", "--trajectory-rate", "300", "--qd-range", "-6,6", "--qdd-range", "-36,36"]
+        slow = ["--trajectory-rate", "10"]
+        fast = ["--trajectory-band", "0.3,3", "--trajectory-rate", "30", "--qd-range", "-6,6", "--qdd-range", "-36,36"]
         if not os.path.exists(files["fast"]):
             run(self.dk("simulate", "--dof", "7", "--robot-seed", "5", "--samples", str(ROWS[0]), "--seed", "1",
-                        "--robot-out", robot, "--out", files["train"], *base), os.path.join(folder, "sim.log"))
-            run(self.dk("simulate", "--robot", robot, "--samples", str(ROWS[1]), "--seed", "2", "--out", files["slow"], *base),
+                        "--robot-out", robot, "--out", files["train"], *base, *slow), os.path.join(folder, "sim.log"))
+            run(self.dk("simulate", "--robot", robot, "--samples", str(ROWS[1]), "--seed", "2", "--out", files["slow"], *base, *slow),
                 os.path.join(folder, "sim-slow.log"))
             run(self.dk("simulate", "--robot", robot, "--samples", str(ROWS[1]), "--seed", "2", "--out", files["fast"], *base,
                         *fast), os.path.join(folder, "sim-fast.log"))
         tests = {"slow": files["slow"], "fast": files["fast"]}
-        for kernel in ["rbfs", "mkl"]:
-            for name in ["exact", "nystrom-300", "sparse-lowrank-100"]:
-                self.fit_predict("slowfast", f"{kernel}-{name}", files["train"], tests,
-                                 ["--kernel", kernel, "--cv", "3", "--seed", "1", *SOLVERS[name]])
+        # Folds: random (what --cv-split auto picks: the trajectories are interleaved row by row)
+        # and contiguous (three windows of time across all trajectories).
+        for split in ["random", "contiguous"]:
+            for kernel in ["rbfs", "mkl"]:
+                for name in ["exact", "nystrom-300", "sparse-lowrank-100"]:
+                    self.fit_predict("slowfast", f"{kernel}-{name}-{split}", files["train"], tests,
+                                     ["--kernel", kernel, "--cv", "3", "--cv-split", split, "--seed", "1",
+                                      *SOLVERS[name]])
 
 
 def draw_gp(train, test, seed=7):
