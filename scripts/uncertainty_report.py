@@ -191,7 +191,7 @@ def report(results, out, img):
         text += ["", "![coverage of every run](img/uncertainty-coverage.png)"]
     if "slowfast" in results:
         text += ["", "### Slow → fast", "",
-                 f"Trained on {ROWS[0]} samples of 10 slow trajectories (band 0.1–1 Hz, friction, noise 0.02); tested on "
+                 f"A 3-DOF robot trained on {ROWS[0]} samples of 10 slow trajectories (band 0.1–1 Hz, friction, noise 0.02); tested on "
                  f"{ROWS[1]} samples of 10 other trajectories of the same kind (slow) and of the same paths at 3× speed "
                  "(band 0.3–3 Hz sampled at 30 Hz instead of 0.1–1 Hz at 10 Hz: the same positions, q̇ × 3, q̈ × 9). "
                  "std ratio: median std on the fast set over that on the slow set.", "", slowfast_table(results)]

@@ -17,7 +17,7 @@ Four parts, each on its own data:
   real      the real SARCOS and Barrett WAM sets of DIR (default ../shared/data beside the
             repository, else /work/shared/data): 800 training rows and 500 test rows drawn
             (fixed seed) from their train and test files, the same fits.
-  slowfast  trained on slow trajectories (simulate --trajectory), tested on the same kind of
+  slowfast  a 3-joint robot trained on slow trajectories (simulate --trajectory), tested on the same kind of
             motion (another seed) and at 3x speed: the same paths with qd x3, qdd x9.
 Metrics per run, on the test rows and all joints: coverage of the 95 % predictive interval,
 the mean negative log predictive density (NLPD, in torque units), mean and variance of z,
@@ -204,7 +204,7 @@ class Study:
         slow = ["--trajectory-rate", "10"]
         fast = ["--trajectory-band", "0.3,3", "--trajectory-rate", "30", "--qd-range", "-6,6", "--qdd-range", "-36,36"]
         if not os.path.exists(files["fast"]):
-            run(self.dk("simulate", "--dof", "7", "--robot-seed", "5", "--samples", str(ROWS[0]), "--seed", "1",
+            run(self.dk("simulate", "--dof", "3", "--robot-seed", "5", "--samples", str(ROWS[0]), "--seed", "1",
                         "--robot-out", robot, "--out", files["train"], *base, *slow), os.path.join(folder, "sim.log"))
             run(self.dk("simulate", "--robot", robot, "--samples", str(ROWS[1]), "--seed", "2", "--out", files["slow"], *base, *slow),
                 os.path.join(folder, "sim-slow.log"))
