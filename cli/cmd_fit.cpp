@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "files.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/model/fit.hpp"
@@ -257,6 +258,7 @@ void run_fit(const FitArgs& a) {
     }
     options.validate();
   });
+  CommandFiles().input("--data", a.data).output("--model", a.model).check();
   apply_threads(a.threads);
 
   Stopwatch total;

@@ -2,10 +2,13 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "files.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/metrics.hpp"
 #include "dynkern/io/atomic_file.hpp"
@@ -58,10 +61,10 @@ double normal_quantile(double p) {
   return x - u / (1.0 + x * u / 2.0);
 }
 
-// The prediction CSV: tau1..tauN, then std1..stdN with --std, then
+// The prediction CSV's columns: tau1..tauN, then std1..stdN with --std, then
 // lo1..loN, hi1..hiN with --interval (mean ∓ z·std, z = Φ⁻¹((1 + P)/2)).
-void write_predictions(const PredictArgs& a, int dof, const Matrix& mean, const Matrix* std) {
-  std::vector<std::string> header;
+Matrix prediction_table(const PredictArgs& a, int dof, const Matrix& mean, const Matrix* std,
+                        std::vector<std::string>& header) {
   std::vector<const Matrix*> blocks{&mean};
   for (int j = 1; j <= dof; ++j) header.push_back("tau" + std::to_string(j));
   Matrix lo, hi;
@@ -84,28 +87,42 @@ void write_predictions(const PredictArgs& a, int dof, const Matrix& mean, const 
     out.middleCols(c, b->cols()) = *b;
     c += b->cols();
   }
-  write_csv(a.out, header, out);
+  return out;
 }
 
-void print_errors(const ErrorSummary& e, int dof) {
-  std::printf("%-6s %14s %14s %14s\n", "joint", "rms", "pe", "nmse");
+void print_errors(std::FILE* report, const ErrorSummary& e, int dof) {
+  std::fprintf(report, "%-6s %14s %14s %14s\n", "joint", "rms", "pe", "nmse");
   for (int j = 0; j < dof; ++j) {
-    std::printf("%-6s %14.6e %14.6e %14.6e\n", ("tau" + std::to_string(j + 1)).c_str(), e.rms[j], e.peak[j], e.nmse[j]);
+    std::fprintf(report, "%-6s %14.6e %14.6e %14s\n", ("tau" + std::to_string(j + 1)).c_str(), e.rms[j], e.peak[j],
+                 nmse_text(e.nmse[j]).c_str());
   }
-  std::printf("%-6s %14.6e %14.6e %14.6e\n", "all", e.rms_all, e.peak_all, e.nmse_mean);
+  std::fprintf(report, "%-6s %14.6e %14.6e %14s\n", "all", e.rms_all, e.peak_all, nmse_text(e.nmse_mean).c_str());
 }
 
-// One row per joint and one "mean" row (rms over all, peak over all, mean nMSE).
+// One row per joint and one "mean" row (rms over all, peak over all, mean nMSE);
+// an undefined nMSE (constant target) is an empty field.
 void append_metrics(std::string& csv, const std::string& subset, long n, const ErrorSummary& e) {
+  auto nmse = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return std::isnan(v) ? std::string() : std::string(b);
+  };
   char line[256];
   for (Index j = 0; j < e.mse.size(); ++j) {
-    std::snprintf(line, sizeof line, "%s,%ld,%ld,%.17g,%.17g,%.17g,%.17g\n", subset.c_str(), static_cast<long>(j + 1), n,
-                  e.mse[j], e.nmse[j], e.rms[j], e.peak[j]);
+    std::snprintf(line, sizeof line, "%s,%ld,%ld,%.17g,%s,%.17g,%.17g\n", subset.c_str(), static_cast<long>(j + 1), n,
+                  e.mse[j], nmse(e.nmse[j]).c_str(), e.rms[j], e.peak[j]);
     csv += line;
   }
-  std::snprintf(line, sizeof line, "%s,mean,%ld,%.17g,%.17g,%.17g,%.17g\n", subset.c_str(), n, e.mse.mean(), e.nmse_mean,
-                e.rms_all, e.peak_all);
+  std::snprintf(line, sizeof line, "%s,mean,%ld,%.17g,%s,%.17g,%.17g\n", subset.c_str(), n, e.mse.mean(),
+                nmse(e.nmse_mean).c_str(), e.rms_all, e.peak_all);
   csv += line;
+}
+
+// The errors of one subset, checked finite before anything is printed or written.
+ErrorSummary subset_errors(const Matrix& predicted, const Matrix& tau, bool metrics_file) {
+  const ErrorSummary e = prediction_errors(predicted, tau);
+  require_finite_errors(e, metrics_file);
+  return e;
 }
 
 void run_predict(const PredictArgs& a) {
@@ -117,6 +134,15 @@ void run_predict(const PredictArgs& a) {
   if (a.has_interval && !(a.interval > 0.0 && a.interval < 1.0)) {
     throw_invalid("--interval", "a coverage probability in (0, 1), e.g. 0.95", format_value(a.interval));
   }
+  // Every file checked, everything computed, then the outputs written together.
+  const CommandFiles files = CommandFiles()
+                                 .input("--model", a.model)
+                                 .input("--data", a.data)
+                                 .input("--exclude-rows-of", a.exclude_rows_of)
+                                 .output("--out", a.out)
+                                 .output("--metrics-out", a.metrics_out);
+  files.check();
+  std::FILE* report = files.writes_standard_output() ? stderr : stdout;
   apply_threads(a.threads);
   const Model model = load_model(a.model);
   if (uncertain && !model.has_variance()) {
@@ -130,50 +156,71 @@ void run_predict(const PredictArgs& a) {
     throw DataError(a.data + ": N = " + std::to_string(data.dof) + " joints, but the model " + a.model + " has N = " +
                     std::to_string(model.dof));
   }
+  if ((!a.exclude_rows_of.empty() || !a.metrics_out.empty()) && !data.has_tau()) {
+    throw InvalidArgument("--exclude-rows-of and --metrics-out need torque columns in " + a.data);
+  }
+  Dataset other;
+  if (!a.exclude_rows_of.empty()) {
+    other = read_dataset_csv(a.exclude_rows_of, TauColumns::Optional);
+    if (!other.has_tau()) {
+      throw DataError("--exclude-rows-of " + a.exclude_rows_of + ": no torque columns tau1..tau" +
+                      std::to_string(other.dof) + " (rows are matched on their inputs and torques)");
+    }
+  }
   Stopwatch clock;
-  Matrix predicted;
+  Matrix predicted, sd;
   if (uncertain) {
     PredictionWithStd p = model.predict_with_std(data.X, kind);
     if (p.status != Status::Successful) throw std::runtime_error(a.model + ": " + p.message);
     predicted = std::move(p.mean);
-    write_predictions(a, model.dof, predicted, &p.std);
+    sd = std::move(p.std);
   } else {
     predicted = model.predict(data.X);
-    write_predictions(a, model.dof, predicted, nullptr);
   }
   const double seconds = clock.seconds();
-  std::printf("predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions%s written to %s\n",
-              static_cast<long>(data.size()), model.dof, seconds, 1e6 * seconds / static_cast<double>(data.size()),
-              uncertain ? (std::string(" with ") + to_string(kind) + " std").c_str() : "", a.out.c_str());
-  if ((!a.exclude_rows_of.empty() || !a.metrics_out.empty()) && !data.has_tau()) {
-    throw InvalidArgument("--exclude-rows-of and --metrics-out need torque columns in " + a.data);
-  }
+  std::vector<std::string> header;
+  const Matrix table = prediction_table(a, model.dof, predicted, uncertain ? &sd : nullptr, header);
+  require_finite(table, header, "the predictions",
+                 "the model overflows on these inputs (the magnitudes of the inputs or of the model's training "
+                 "torques are too large)");
+
+  std::optional<ErrorSummary> all, rest;
+  std::vector<Index> keep;
+  std::string csv = "subset,joint,n,mse,nmse,rms,pe\n";
   if (data.has_tau()) {
-    std::string csv = "subset,joint,n,mse,nmse,rms,pe\n";
-    const ErrorSummary e = prediction_errors(predicted, data.tau);
-    print_errors(e, model.dof);
-    append_metrics(csv, "all", static_cast<long>(data.size()), e);
+    all = subset_errors(predicted, data.tau, !a.metrics_out.empty());
+    append_metrics(csv, "all", static_cast<long>(data.size()), *all);
     if (!a.exclude_rows_of.empty()) {
-      const Dataset other = read_dataset_csv(a.exclude_rows_of, TauColumns::Required);
       const std::vector<bool> found = rows_found_in(data, other);
-      std::vector<Index> keep;
       for (Index i = 0; i < data.size(); ++i) {
         if (!found[static_cast<std::size_t>(i)]) keep.push_back(i);
       }
-      std::printf("rows not in %s: %zu of %ld (%ld rows are exact duplicates)\n", a.exclude_rows_of.c_str(), keep.size(),
-                  static_cast<long>(data.size()), static_cast<long>(data.size()) - static_cast<long>(keep.size()));
-      if (keep.empty()) {
-        std::printf("(no rows left: no errors to report)\n");
-      } else {
-        const ErrorSummary u = prediction_errors(predicted(keep, Eigen::all), data.tau(keep, Eigen::all));
-        print_errors(u, model.dof);
-        append_metrics(csv, "not-in-reference", static_cast<long>(keep.size()), u);
+      if (!keep.empty()) {
+        rest = subset_errors(predicted(keep, Eigen::all), data.tau(keep, Eigen::all), !a.metrics_out.empty());
+        append_metrics(csv, "not-in-reference", static_cast<long>(keep.size()), *rest);
       }
     }
-    if (!a.metrics_out.empty()) {
-      AtomicOutputFile file(a.metrics_out);
-      file.stream() << csv;
-      file.commit();
+  }
+  AtomicOutputFile out(a.out);
+  write_csv(out.stream(), header, table);
+  std::optional<AtomicOutputFile> metrics;
+  if (!a.metrics_out.empty()) {
+    metrics.emplace(a.metrics_out);
+    metrics->stream() << csv;
+  }
+  commit_all({&out, metrics ? &*metrics : nullptr});
+
+  std::fprintf(report, "predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions%s written to %s\n",
+               static_cast<long>(data.size()), model.dof, seconds, 1e6 * seconds / static_cast<double>(data.size()),
+               uncertain ? (std::string(" with ") + to_string(kind) + " std").c_str() : "", a.out.c_str());
+  if (all) print_errors(report, *all, model.dof);
+  if (!a.exclude_rows_of.empty()) {
+    std::fprintf(report, "rows not in %s: %zu of %ld (%ld rows are exact duplicates)\n", a.exclude_rows_of.c_str(),
+                 keep.size(), static_cast<long>(data.size()), static_cast<long>(data.size()) - static_cast<long>(keep.size()));
+    if (rest) {
+      print_errors(report, *rest, model.dof);
+    } else {
+      std::fprintf(report, "(no rows left: no errors to report)\n");
     }
   }
 }
@@ -186,11 +233,10 @@ void add_predict_command(CLI::App& app) {
   cmd->add_option("--model", args->model, "model file written by dynkern fit")->required();
   cmd->add_option("--data", args->data, "CSV with q1..qN, qd1..qdN, qdd1..qddN (tau1..tauN optional: errors are printed)")
       ->required();
-  cmd->add_option("--out", args->out, "output CSV of predicted tau1..tauN")->required();
+  cmd->add_option("--out", args->out, "output CSV of predicted tau1..tauN ('-': standard output; the report then goes to standard error)")->required();
   cmd->add_option("--exclude-rows-of", args->exclude_rows_of,
                   "also report errors on the rows of --data that do not occur (inputs and torques identical) in this CSV, "
-                  "e.g. the training set")
-      ->check(CLI::ExistingFile);
+                  "e.g. the training set");
   cmd->add_option("--metrics-out", args->metrics_out,
                   "write the errors as CSV: subset,joint,n,mse,nmse,rms,pe (nmse = mse / variance of the targets)");
   auto* std_opt = cmd->add_option("--std", args->std_kind,

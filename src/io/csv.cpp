@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/limits.hpp"
 #include "dynkern/io/atomic_file.hpp"
 
 namespace dynkern {
@@ -228,7 +229,7 @@ Header parse_header(std::string_view line, const std::string& path) {
     if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
     const auto parsed = parse_column_name(field);
     if (!parsed) {
-      throw DataError(path + ":1: unknown column '" + std::string(field) +
+      throw DataError(path + ":1: unknown column '" + echo_input(field) +
                       "' (expected q1..qN, qd1..qdN, qdd1..qddN and optionally tau1..tauN)");
     }
     h.columns.push_back(*parsed);
@@ -240,6 +241,10 @@ Header parse_header(std::string_view line, const std::string& path) {
     if (kind == Kind::Q) h.dof = std::max(h.dof, index);
   }
   if (h.dof == 0) throw DataError(path + ":1: no joint-position columns q1..qN in the header");
+  if (h.dof > kMaxJoints) {
+    throw DataError(path + ":1: column 'q" + std::to_string(h.dof) + "': at most N = " + std::to_string(kMaxJoints) +
+                    " joints are supported");
+  }
   check_q_index_plausible(h, path);
   check_columns_complete(h, path);
   return h;
@@ -282,7 +287,7 @@ std::optional<ParseError> parse_row(std::string_view line, std::size_t line_no, 
     const auto res = std::from_chars(field.data(), field.data() + field.size(), value);
     if (field.empty() || res.ec != std::errc() || res.ptr != field.data() + field.size()) {
       return error("column '" + sink.header.names[c] + "': " +
-                   (field.empty() ? std::string("empty field") : "not a number ('" + std::string(trim(raw)) + "')"));
+                   (field.empty() ? std::string("empty field") : number_error(parse_number(trim(raw), value), trim(raw))));
     }
     if (!std::isfinite(value)) {
       return error("column '" + sink.header.names[c] + "': " + (std::isnan(value) ? "NaN" : "infinite value") +
@@ -328,7 +333,7 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
   const Lines lines(text);
   const Header header = parse_header(lines[0], path);
   if (tau_mode == TauColumns::Required && !header.any_tau) {
-    throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(header.dof) + " (needed to fit)");
+    throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(header.dof) + " (this command needs them)");
   }
   if (lines.count() < 2) throw DataError(path + ": no data rows after the header");
   Dataset data;
@@ -341,11 +346,15 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
 }
 
 void write_csv(const std::string& path, const std::vector<std::string>& header, const MatrixCRef& values) {
+  AtomicOutputFile file(path);
+  write_csv(file.stream(), header, values);
+  file.commit();
+}
+
+void write_csv(std::ostream& out, const std::vector<std::string>& header, const MatrixCRef& values) {
   if (static_cast<Index>(header.size()) != values.cols()) {
     throw_invalid("header", std::to_string(values.cols()) + " names", std::to_string(header.size()));
   }
-  AtomicOutputFile file(path);
-  std::ofstream& out = file.stream();
   for (std::size_t c = 0; c < header.size(); ++c) {
     if (c > 0) out << ',';
     out << header[c];
@@ -374,10 +383,15 @@ void write_csv(const std::string& path, const std::vector<std::string>& header, 
     }
     for (Index b = b0; b < b1; ++b) out << text[static_cast<std::size_t>(b - b0)];
   }
-  file.commit();
 }
 
 void write_dataset_csv(const std::string& path, const Dataset& data) {
+  AtomicOutputFile file(path);
+  write_dataset_csv(file.stream(), data);
+  file.commit();
+}
+
+void write_dataset_csv(std::ostream& out, const Dataset& data) {
   if (data.X.cols() != 3 * data.dof) {
     throw_invalid("Dataset::X columns", std::to_string(3 * data.dof), std::to_string(data.X.cols()));
   }
@@ -386,12 +400,12 @@ void write_dataset_csv(const std::string& path, const Dataset& data) {
                   std::to_string(data.tau.rows()) + " x " + std::to_string(data.tau.cols()));
   }
   if (!data.has_tau()) {
-    write_csv(path, dataset_header(data.dof, false), data.X);
+    write_csv(out, dataset_header(data.dof, false), data.X);
     return;
   }
   Matrix all(data.X.rows(), 4 * data.dof);
   all << data.X, data.tau;
-  write_csv(path, dataset_header(data.dof, true), all);
+  write_csv(out, dataset_header(data.dof, true), all);
 }
 
 }  // namespace dynkern

@@ -8,12 +8,6 @@
 #include <string>
 #include <utility>
 
-// OpenBLAS's thread control (no OpenBLAS header anywhere in dynkern).
-extern "C" {
-int openblas_get_num_threads(void);
-void openblas_set_num_threads(int);
-}
-
 namespace dynkern::detail {
 
 namespace {
@@ -47,14 +41,6 @@ cholmod_sparse view(const SparseSymmetric& a) {
 }
 
 }  // namespace
-
-SingleThreadedBlas::SingleThreadedBlas() : previous_(openblas_get_num_threads()) {
-  if (previous_ != 1) openblas_set_num_threads(1);
-}
-
-SingleThreadedBlas::~SingleThreadedBlas() {
-  if (previous_ != 1) openblas_set_num_threads(previous_);
-}
 
 struct SparseCholesky::Impl {
   cholmod_common common{};

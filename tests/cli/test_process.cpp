@@ -82,8 +82,24 @@ TEST(Process, WorkerFailureIsAnErrorNamingHowItEnded) {
     run_self({"-c", "exit 4"}, "configuration x", "/bin/sh");
     ADD_FAILURE() << "no exception";
   } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "configuration x failed: exit code 4 (see the message above)");
+    EXPECT_STREQ(e.what(), "configuration x failed: exit code 4");
   }
+  // The worker's own last line (after "error: ") becomes the message; lines
+  // before a successful worker's result are its warnings, not its result.
+  try {
+    run_self({"-c", "echo partial; echo 'dynkern x: error: n = 3 < rank 5' >&2; exit 1"}, "configuration x", "/bin/sh");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "configuration x failed: n = 3 < rank 5");
+  }
+  try {
+    run_self({"-c", "kill -9 $$"}, "configuration x", "/bin/sh");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "configuration x failed: killed by signal 9 (Killed)");
+  }
+  const WorkerResult warned = run_self({"-c", "echo 'warning: w' >&2; echo 1,2"}, "configuration x", "/bin/sh");
+  EXPECT_EQ(warned.output, "1,2");
   EXPECT_THROW(run_self({}, "configuration y", "/nonexistent/dynkern"), std::runtime_error);
 }
 
