@@ -1,0 +1,3 @@
+# Parametric identification against the closed-form planar arm (planar_arm.hpp).
+dynkern_test(test_identification test_parameters.cpp test_base_parameters.cpp test_least_squares.cpp
+             test_parameter_fit.cpp)
