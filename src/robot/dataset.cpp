@@ -22,6 +22,7 @@ SimulatedData simulate(const RobotModel& robot, Index n, std::uint64_t seed, con
   if (dof < 1) throw_invalid("robot", "a robot with at least one link", "none");
   if (n < 1) throw_invalid("samples", "an integer >= 1", std::to_string(n));
   options.validate();
+  robot.check_physical();
   if (options.normalize && robot.has_torque_scale() && robot.torque_scale_friction().has_value() &&
       *robot.torque_scale_friction() != options.friction) {
     throw_invalid("torque_scale",
@@ -58,13 +59,7 @@ SimulatedData simulate(const RobotModel& robot, Index n, std::uint64_t seed, con
     for (Index s = 0; s < n; ++s) {
       sampler.sample(s, q, qd, qdd);
       rnea(robot, ws, q, qd, qdd, tau.data());
-      if (options.friction) {
-        for (int i = 0; i < dof; ++i) {
-          const LinkParameters& l = robot.link(i);
-          const double v = qd[i];
-          tau[static_cast<std::size_t>(i)] += l.viscous * v + l.coulomb * (v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0));
-        }
-      }
+      if (options.friction) add_friction_torques(robot, qd, tau.data());
       for (int c = 0; c < 3 * dof; ++c) out.data.X(s, c) = state[static_cast<std::size_t>(c)];
       for (int i = 0; i < dof; ++i) {
         const double t = tau[static_cast<std::size_t>(i)];

@@ -1,5 +1,7 @@
-// Recursive Newton–Euler inverse dynamics in the link frames of the standard
-// DH convention (Luh, Walker & Paul 1980; Craig §6.5), written for speed:
+// Recursive Newton–Euler inverse dynamics (Luh, Walker & Paul 1980; Craig
+// §6.5). Two paths: general chains run chain_newton_euler
+// (robot/chain_kernels.hpp); DH chains keep the fast path below, in the link
+// frames of the standard DH convention, written for speed:
 // every quantity is a 3-vector in registers, each link's rotation is applied
 // as Rot_z then Rot_x (8 multiplications instead of a 3×3 product), the
 // constant parts of the transforms (cos α, sin α, p*) are precomputed in the
@@ -12,54 +14,19 @@
 #include <string>
 
 #include "dynkern/core/error.hpp"
-#include "robot/trig.hpp"
+#include "robot/chain_kernels.hpp"
 
 namespace dynkern {
 
 namespace {
 
-struct V3 {
-  double x, y, z;
-};
-
-inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
-inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-
-// Workspace layout: per link the force F (3) and the moment N about the
-// frame origin (3); then θ, sin θ, cos θ for all joints, each padded to a
-// multiple of the trig block; then two N-vectors for `mass_matrix`.
-constexpr int kStride = 6;
-
-int padded(int dof) { return (dof + detail::kTrigBlock - 1) / detail::kTrigBlock * detail::kTrigBlock; }
-
-struct Layout {
-  double* links;
-  double* theta;
-  double* sin;
-  double* cos;
-  double* unit;
-  double* column;
-};
-
-Layout layout(double* buf, int dof) {
-  const int p = padded(dof);
-  Layout l{};
-  l.links = buf;
-  l.theta = buf + kStride * dof;
-  l.sin = l.theta + p;
-  l.cos = l.sin + p;
-  l.unit = l.cos + p;
-  l.column = l.unit + dof;
-  return l;
-}
-
-inline V3 load(const double* p) { return {p[0], p[1], p[2]}; }
-inline void store(double* p, V3 v) {
-  p[0] = v.x;
-  p[1] = v.y;
-  p[2] = v.z;
-}
+using detail::cross;
+using detail::Layout;
+using detail::load;
+using detail::padded;
+using detail::store;
+using detail::V3;
+constexpr int kStride = detail::kDhStride;
 
 // Rᵀ·v with R = Rot_z(θ)·Rot_x(α): frame i−1 coordinates → frame i.
 inline V3 rotate_into(double c, double s, double ca, double sa, V3 v) {
@@ -168,18 +135,36 @@ void check_size(const char* name, Index size, int dof) {
   if (size != dof) throw_invalid(name, std::to_string(dof) + " entries", std::to_string(size));
 }
 
+// One recursion on either path; the joint transforms must be in `l`.
+template <bool Velocity, bool Gravity>
+void dynamics(const RobotModel& model, const Layout& l, const double* qd, const double* qdd, double* tau) {
+  if (model.is_dh()) {
+    newton_euler<Velocity, Gravity>(model, l, qd, qdd, tau);
+  } else {
+    detail::chain_newton_euler<Velocity, Gravity>(model, l, qd, qdd, tau);
+  }
+}
+
+// The joint transforms of either path.
+Layout prepare(const RobotModel& model, RneaWorkspace& ws, const double* q) {
+  check_workspace(model, ws);
+  const Layout l = detail::layout(ws.data(), model.dof());
+  if (model.is_dh()) {
+    joint_trig(model, q, l);
+  } else {
+    detail::chain_transforms(model, q, l);
+  }
+  return l;
+}
+
 }  // namespace
 
-RneaWorkspace::RneaWorkspace(int dof) : dof_(dof < 0 ? 0 : dof) {
-  buffer_.assign(static_cast<std::size_t>(kStride * dof_ + 3 * padded(dof_) + 2 * dof_), 0.0);
-}
+RneaWorkspace::RneaWorkspace(int dof) : dof_(dof < 0 ? 0 : dof) { buffer_.assign(detail::workspace_size(dof_), 0.0); }
 
 void rnea(const RobotModel& model, RneaWorkspace& ws, const double* q, const double* qd, const double* qdd,
           double* tau) {
-  check_workspace(model, ws);
-  const Layout l = layout(ws.data(), model.dof());
-  joint_trig(model, q, l);
-  newton_euler<true, true>(model, l, qd, qdd, tau);
+  const Layout l = prepare(model, ws, q);
+  dynamics<true, true>(model, l, qd, qdd, tau);
 }
 
 void rnea(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& q, const VectorCRef& qd,
@@ -196,11 +181,9 @@ void gravity_torques(const RobotModel& model, RneaWorkspace& ws, const VectorCRe
   const int n = model.dof();
   check_size("q", q.size(), n);
   check_size("tau", tau.size(), n);
-  check_workspace(model, ws);
-  const Layout l = layout(ws.data(), n);
+  const Layout l = prepare(model, ws, q.data());
   for (int i = 0; i < n; ++i) l.unit[i] = 0.0;
-  joint_trig(model, q.data(), l);
-  newton_euler<false, true>(model, l, nullptr, l.unit, tau.data());
+  dynamics<false, true>(model, l, nullptr, l.unit, tau.data());
 }
 
 void bias_torques(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& q, const VectorCRef& qd,
@@ -209,11 +192,9 @@ void bias_torques(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& 
   check_size("q", q.size(), n);
   check_size("qd", qd.size(), n);
   check_size("tau", tau.size(), n);
-  check_workspace(model, ws);
-  const Layout l = layout(ws.data(), n);
+  const Layout l = prepare(model, ws, q.data());
   for (int i = 0; i < n; ++i) l.unit[i] = 0.0;
-  joint_trig(model, q.data(), l);
-  newton_euler<true, false>(model, l, qd.data(), l.unit, tau.data());
+  dynamics<true, false>(model, l, qd.data(), l.unit, tau.data());
 }
 
 void mass_matrix(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& q, MatrixRef m) {
@@ -223,13 +204,11 @@ void mass_matrix(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& q
     throw_invalid("mass matrix", std::to_string(n) + " x " + std::to_string(n),
                   std::to_string(m.rows()) + " x " + std::to_string(m.cols()));
   }
-  check_workspace(model, ws);
-  const Layout l = layout(ws.data(), n);
+  const Layout l = prepare(model, ws, q.data());
   for (int i = 0; i < n; ++i) l.unit[i] = 0.0;
-  joint_trig(model, q.data(), l);
   for (int j = 0; j < n; ++j) {
     l.unit[j] = 1.0;
-    newton_euler<false, false>(model, l, nullptr, l.unit, l.column);
+    dynamics<false, false>(model, l, nullptr, l.unit, l.column);
     l.unit[j] = 0.0;
     for (int i = 0; i < n; ++i) m(i, j) = l.column[i];
   }

@@ -2,11 +2,13 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/io/atomic_file.hpp"
+#include "robot/chain.hpp"
 
 namespace dynkern {
 
@@ -57,41 +59,144 @@ class Reader {
   std::string source_;
 };
 
+// Field access of one JSON object, errors prefixed with `where`.
+class ObjectReader {
+ public:
+  ObjectReader(const Reader& r, const Json& j, std::string where) : r_(r), j_(j), where_(std::move(where)) {}
+
+  const Json& required(const char* field) const {
+    const auto it = j_.find(field);
+    if (it == j_.end()) r_.fail(where_, std::string("missing field '") + field + "'");
+    return *it;
+  }
+  double number(const char* field) const { return r_.number(required(field), where_ + ": " + field); }
+  double number_or(const char* field, double fallback) const {
+    const auto it = j_.find(field);
+    return it == j_.end() ? fallback : r_.number(*it, where_ + ": " + field);
+  }
+  std::optional<double> optional_number(const char* field) const {
+    const auto it = j_.find(field);
+    if (it == j_.end()) return std::nullopt;
+    return r_.number(*it, where_ + ": " + field);
+  }
+  Eigen::Vector3d vector3(const Json& v, const char* field) const {
+    Eigen::Vector3d out;
+    r_.numbers(v, where_ + ": " + field, 3, out.data());
+    return out;
+  }
+  std::string string_or(const char* field, std::string fallback) const {
+    const auto it = j_.find(field);
+    if (it == j_.end()) return fallback;
+    if (!it->is_string()) r_.fail(where_ + ": " + field, "expected a string, got " + Reader::describe(*it));
+    return it->get<std::string>();
+  }
+  Eigen::Matrix3d matrix3(const char* field) const {
+    const Json& m = required(field);
+    const std::string at = where_ + ": " + field;
+    if (!m.is_array() || m.size() != 3) r_.fail(at, "expected a 3 x 3 array of numbers, got " + Reader::describe(m));
+    Eigen::Matrix3d out;
+    for (int row = 0; row < 3; ++row) {
+      const Json& jr = m[static_cast<std::size_t>(row)];
+      if (!jr.is_array() || jr.size() != 3) {
+        r_.fail(at, "expected a 3 x 3 array of numbers, got row " + std::to_string(row + 1) + " = " + Reader::describe(jr));
+      }
+      for (int col = 0; col < 3; ++col) out(row, col) = r_.number(jr[static_cast<std::size_t>(col)], at);
+    }
+    return out;
+  }
+  const Reader& reader() const { return r_; }
+  const std::string& where() const { return where_; }
+
+ private:
+  const Reader& r_;
+  const Json& j_;
+  std::string where_;
+};
+
 LinkParameters read_link(const Reader& r, const Json& j, int index) {
   const std::string where = "link " + std::to_string(index);
   if (!j.is_object()) r.fail(where, "expected an object, got " + Reader::describe(j));
   r.check_fields(j, where, {"a", "alpha", "d", "theta_offset", "mass", "com", "inertia", "viscous", "coulomb"});
-  auto required = [&](const char* field) -> const Json& {
-    const auto it = j.find(field);
-    if (it == j.end()) r.fail(where, std::string("missing field '") + field + "'");
-    return *it;
-  };
-  auto optional_number = [&](const char* field, double fallback) {
-    const auto it = j.find(field);
-    return it == j.end() ? fallback : r.number(*it, where + ": " + field);
-  };
+  const ObjectReader o(r, j, where);
   LinkParameters link;
-  link.a = r.number(required("a"), where + ": a");
-  link.alpha = r.number(required("alpha"), where + ": alpha");
-  link.d = r.number(required("d"), where + ": d");
-  link.theta_offset = optional_number("theta_offset", 0.0);
-  link.mass = r.number(required("mass"), where + ": mass");
-  r.numbers(required("com"), where + ": com", 3, link.com.data());
-  const Json& inertia = required("inertia");
-  if (!inertia.is_array() || inertia.size() != 3) {
-    r.fail(where + ": inertia", "expected a 3 x 3 array of numbers, got " + Reader::describe(inertia));
-  }
-  for (int row = 0; row < 3; ++row) {
-    const Json& jr = inertia[static_cast<std::size_t>(row)];
-    if (!jr.is_array() || jr.size() != 3) {
-      r.fail(where + ": inertia", "expected a 3 x 3 array of numbers, got row " + std::to_string(row + 1) + " = " +
-                                      Reader::describe(jr));
-    }
-    for (int col = 0; col < 3; ++col) link.inertia(row, col) = r.number(jr[static_cast<std::size_t>(col)], where + ": inertia");
-  }
-  link.viscous = optional_number("viscous", 0.0);
-  link.coulomb = optional_number("coulomb", 0.0);
+  link.a = o.number("a");
+  link.alpha = o.number("alpha");
+  link.d = o.number("d");
+  link.theta_offset = o.number_or("theta_offset", 0.0);
+  link.mass = o.number("mass");
+  link.com = o.vector3(o.required("com"), "com");
+  link.inertia = o.matrix3("inertia");
+  link.viscous = o.number_or("viscous", 0.0);
+  link.coulomb = o.number_or("coulomb", 0.0);
   return link;
+}
+
+JointType read_joint_type(const ObjectReader& o) {
+  const Json& t = o.required("type");
+  for (JointType type : {JointType::Revolute, JointType::Continuous, JointType::Prismatic}) {
+    if (t.is_string() && t.get<std::string>() == joint_type_name(type)) return type;
+  }
+  o.reader().fail(o.where() + ": type", "expected \"revolute\", \"continuous\" or \"prismatic\", got " + Reader::describe(t));
+}
+
+Joint read_joint(const Reader& r, const Json& j, int index) {
+  const std::string where = "joint " + std::to_string(index);
+  if (!j.is_object()) r.fail(where, "expected an object, got " + Reader::describe(j));
+  r.check_fields(j, where, {"name", "link", "type", "origin", "axis", "lower", "upper", "velocity", "effort", "viscous",
+                            "coulomb", "offset", "mass", "com", "inertia"});
+  const ObjectReader o(r, j, where);
+  Joint joint;
+  joint.name = o.string_or("name", "");
+  joint.link = o.string_or("link", "");
+  joint.type = read_joint_type(o);
+  if (const auto it = j.find("origin"); it != j.end()) {
+    if (!it->is_object()) r.fail(where + ": origin", "expected an object {\"xyz\": [...], \"rpy\": [...]}, got " + Reader::describe(*it));
+    r.check_fields(*it, where + ": origin", {"xyz", "rpy"});
+    Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
+    if (const auto x = it->find("xyz"); x != it->end()) xyz = o.vector3(*x, "origin: xyz");
+    if (const auto a = it->find("rpy"); a != it->end()) rpy = o.vector3(*a, "origin: rpy");
+    joint.origin = Pose::from_xyz_rpy(xyz, rpy);
+  }
+  joint.axis = o.vector3(o.required("axis"), "axis");
+  joint.limits.lower = o.optional_number("lower");
+  joint.limits.upper = o.optional_number("upper");
+  if (joint.limits.lower.has_value() != joint.limits.upper.has_value()) {
+    r.fail(where, "expected both 'lower' and 'upper' or neither");
+  }
+  joint.limits.velocity = o.optional_number("velocity");
+  joint.limits.effort = o.optional_number("effort");
+  joint.viscous = o.number_or("viscous", 0.0);
+  joint.coulomb = o.number_or("coulomb", 0.0);
+  joint.offset = o.number_or("offset", 0.0);
+  joint.inertial.mass = o.number("mass");
+  joint.inertial.com = o.vector3(o.required("com"), "com");
+  joint.inertial.inertia = o.matrix3("inertia");
+  return joint;
+}
+
+// The robot of the "links" (DH) or the "joints" (general) array.
+RobotModel read_chain(const Reader& r, const Json& j, const Eigen::Vector3d& gravity) {
+  const auto links_it = j.find("links");
+  const auto joints_it = j.find("joints");
+  if (links_it != j.end() && joints_it != j.end()) r.fail("", "expected either 'links' (DH) or 'joints', got both");
+  if (links_it == j.end() && joints_it == j.end()) r.fail("", "missing field 'links' (DH parameters) or 'joints'");
+  const bool dh = links_it != j.end();
+  const Json& list = dh ? *links_it : *joints_it;
+  if (!list.is_array() || list.empty()) {
+    r.fail(dh ? "links" : "joints", std::string("expected a non-empty array of ") + (dh ? "link" : "joint") +
+                                        " objects, got " + Reader::describe(list));
+  }
+  if (dh) {
+    std::vector<LinkParameters> links;
+    for (std::size_t i = 0; i < list.size(); ++i) links.push_back(read_link(r, list[i], static_cast<int>(i) + 1));
+    if (j.contains("base")) r.fail("base", "only with 'joints' (a DH robot's base is frame 0)");
+    return RobotModel(std::move(links), gravity);
+  }
+  std::vector<Joint> joints;
+  for (std::size_t i = 0; i < list.size(); ++i) joints.push_back(read_joint(r, list[i], static_cast<int>(i) + 1));
+  RobotModel robot(std::move(joints), gravity, InertialCheck::None);
+  robot.set_base_link(ObjectReader(r, j, "").string_or("base", "base"));
+  return robot;
 }
 
 }  // namespace
@@ -108,21 +213,13 @@ RobotModel parse_robot_json(std::string_view text, std::string_view source) {
     r.fail("", "not valid JSON: " + what);
   }
   if (!j.is_object()) r.fail("", "expected a JSON object with a 'links' array, got " + Reader::describe(j));
-  r.check_fields(j, "", {"gravity", "links", "torque_scale", "torque_scale_friction"});
+  r.check_fields(j, "", {"base", "gravity", "joints", "links", "torque_scale", "torque_scale_friction"});
 
   Eigen::Vector3d gravity = RobotModel::standard_gravity();
   if (const auto it = j.find("gravity"); it != j.end()) r.numbers(*it, "gravity", 3, gravity.data());
 
-  const auto links_it = j.find("links");
-  if (links_it == j.end()) r.fail("", "missing field 'links'");
-  if (!links_it->is_array() || links_it->empty()) {
-    r.fail("links", "expected a non-empty array of link objects, got " + Reader::describe(*links_it));
-  }
-  std::vector<LinkParameters> links;
-  for (std::size_t i = 0; i < links_it->size(); ++i) links.push_back(read_link(r, (*links_it)[i], static_cast<int>(i) + 1));
-
   try {
-    RobotModel robot(std::move(links), gravity);
+    RobotModel robot = read_chain(r, j, gravity);
     const auto scale_it = j.find("torque_scale");
     const auto friction_it = j.find("torque_scale_friction");
     std::optional<bool> with_friction;
@@ -150,36 +247,73 @@ RobotModel parse_robot_json(std::string_view text, std::string_view source) {
 }
 
 RobotModel load_robot_json(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot read '" + path + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw IoError("cannot read '" + path + "'");
-  return parse_robot_json(text.str(), path);
+  return parse_robot_json(detail::read_text_file(path), path);
 }
 
+namespace {
+
+// One line per link or joint, arrays inline: readable and diff-friendly.
+// Numbers are formatted by nlohmann (shortest representation that round-trips).
+std::string num(double v) { return Json(v).dump(); }
+
+std::string vec(const double* v, int n) {
+  std::string s = "[";
+  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + num(v[i]);
+  return s + "]";
+}
+
+std::string vec3(const Eigen::Vector3d& v) { return vec(v.data(), 3); }
+
+std::string mat3(const Eigen::Matrix3d& m) {
+  std::string s = "[";
+  for (int r = 0; r < 3; ++r) {
+    const double row[3] = {m(r, 0), m(r, 1), m(r, 2)};
+    s += (r ? ", " : "") + vec(row, 3);
+  }
+  return s + "]";
+}
+
+std::string dh_link_json(const LinkParameters& l) {
+  return "{\"a\": " + num(l.a) + ", \"alpha\": " + num(l.alpha) + ", \"d\": " + num(l.d) +
+         ", \"theta_offset\": " + num(l.theta_offset) + ", \"mass\": " + num(l.mass) + ", \"com\": " + vec3(l.com) +
+         ", \"inertia\": " + mat3(l.inertia) + ", \"viscous\": " + num(l.viscous) + ", \"coulomb\": " + num(l.coulomb) +
+         "}";
+}
+
+std::string joint_json(const Joint& j, int index) {
+  const Inertial& in = j.inertial;
+  if (!in.com.allFinite() || !in.inertia.allFinite()) {
+    throw_invalid("link " + std::to_string(index) + ": com",
+                  "a centre of mass (a robot file cannot hold a first moment without mass)", "mass 0");
+  }
+  std::string s = "{\"name\": " + Json(j.name).dump() + ", \"link\": " + Json(j.link).dump() + ", \"type\": \"" +
+                  joint_type_name(j.type) + "\", \"origin\": {\"xyz\": " + vec3(j.origin.translation()) +
+                  ", \"rpy\": " + vec3(j.origin.rpy()) + "}, \"axis\": " + vec3(j.axis);
+  const JointLimits& l = j.limits;
+  for (const auto& [value, name] : {std::pair{l.lower, "lower"}, std::pair{l.upper, "upper"},
+                                    std::pair{l.velocity, "velocity"}, std::pair{l.effort, "effort"}}) {
+    if (value.has_value()) s += ", \"" + std::string(name) + "\": " + num(*value);
+  }
+  s += ", \"viscous\": " + num(j.viscous) + ", \"coulomb\": " + num(j.coulomb);
+  if (j.offset != 0.0) s += ", \"offset\": " + num(j.offset);
+  return s + ", \"mass\": " + num(in.mass) + ", \"com\": " + vec3(in.com) + ", \"inertia\": " + mat3(in.inertia) + "}";
+}
+
+}  // namespace
+
 std::string robot_to_json(const RobotModel& robot) {
-  // One line per link, arrays inline: readable and diff-friendly. Numbers are
-  // formatted by nlohmann (shortest representation that round-trips).
-  auto num = [](double v) { return Json(v).dump(); };
-  auto vec = [&](const double* v, int n) {
-    std::string s = "[";
-    for (int i = 0; i < n; ++i) s += (i ? ", " : "") + num(v[i]);
-    return s + "]";
-  };
   std::string out = "{\n";
-  const Eigen::Vector3d& g = robot.gravity();
-  out += "  \"gravity\": " + vec(g.data(), 3) + ",\n  \"links\": [\n";
-  for (int i = 0; i < robot.dof(); ++i) {
-    const LinkParameters& l = robot.link(i);
-    double rows[3][3];
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) rows[r][c] = l.inertia(r, c);
-    out += "    {\"a\": " + num(l.a) + ", \"alpha\": " + num(l.alpha) + ", \"d\": " + num(l.d) +
-           ", \"theta_offset\": " + num(l.theta_offset) + ", \"mass\": " + num(l.mass) +
-           ", \"com\": " + vec(l.com.data(), 3) + ", \"inertia\": [" + vec(rows[0], 3) + ", " + vec(rows[1], 3) +
-           ", " + vec(rows[2], 3) + "], \"viscous\": " + num(l.viscous) + ", \"coulomb\": " + num(l.coulomb) + "}";
-    out += i + 1 < robot.dof() ? ",\n" : "\n";
+  out += "  \"gravity\": " + vec3(robot.gravity()) + ",\n";
+  if (robot.is_dh()) {
+    out += "  \"links\": [\n";
+    for (int i = 0; i < robot.dof(); ++i) {
+      out += "    " + dh_link_json(robot.link(i)) + (i + 1 < robot.dof() ? ",\n" : "\n");
+    }
+  } else {
+    out += "  \"base\": " + Json(robot.base_link()).dump() + ",\n  \"joints\": [\n";
+    for (int i = 0; i < robot.dof(); ++i) {
+      out += "    " + joint_json(robot.joint(i), i + 1) + (i + 1 < robot.dof() ? ",\n" : "\n");
+    }
   }
   out += "  ]";
   if (robot.has_torque_scale()) {

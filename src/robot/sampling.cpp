@@ -21,26 +21,71 @@ void TrajectoryOptions::validate() const {
   if (count < 1) throw_invalid("trajectory-count", "an integer >= 1", std::to_string(count));
 }
 
-void StateSampling::validate() const {
-  q.validate("q-range", false);
-  qd.validate("qd-range", false);
-  qdd.validate("qdd-range", false);
-  if (mode == SamplingMode::Trajectory) {
-    if (!(qd.lo < 0.0 && qd.hi > 0.0)) {
-      throw_invalid("qd-range", "an interval containing 0 strictly inside (trajectory mode)",
-                    format_value(qd.lo) + "," + format_value(qd.hi));
-    }
-    if (!(qdd.lo < 0.0 && qdd.hi > 0.0)) {
-      throw_invalid("qdd-range", "an interval containing 0 strictly inside (trajectory mode)",
-                    format_value(qdd.lo) + "," + format_value(qdd.hi));
-    }
-    trajectory.validate();
+namespace {
+
+// One range (the shared one, or joint `joint` ≥ 1 of a per-joint list).
+void validate_range(const Range& r, const char* name, int joint, bool around_zero) {
+  const std::string label = joint == 0 ? std::string(name) : std::string(name) + " of joint " + std::to_string(joint);
+  r.validate(label, false);
+  if (around_zero && !(r.lo < 0.0 && r.hi > 0.0)) {
+    throw_invalid(label, "an interval containing 0 strictly inside (trajectory mode)",
+                  format_value(r.lo) + "," + format_value(r.hi));
   }
+}
+
+void validate_ranges(const Range& shared, const std::vector<Range>& joints, const char* name, bool around_zero) {
+  validate_range(shared, name, 0, around_zero && joints.empty());
+  for (std::size_t i = 0; i < joints.size(); ++i) validate_range(joints[i], name, static_cast<int>(i) + 1, around_zero);
+}
+
+}  // namespace
+
+void StateSampling::validate() const {
+  const bool trajectory_mode = mode == SamplingMode::Trajectory;
+  validate_ranges(q, q_joints, "q-range", false);
+  validate_ranges(qd, qd_joints, "qd-range", trajectory_mode);
+  validate_ranges(qdd, qdd_joints, "qdd-range", trajectory_mode);
+  if (trajectory_mode) trajectory.validate();
+}
+
+StateSampling prismatic_sampling() {
+  StateSampling s;
+  s.q = {-0.5, 0.5};
+  s.qd = {-0.5, 0.5};
+  s.qdd = {-1.0, 1.0};
+  return s;
+}
+
+StateSampling joint_sampling(const RobotModel& robot, StateSampling base, const StateSampling& prismatic) {
+  const int n = robot.dof();
+  std::vector<Range> q(static_cast<std::size_t>(n)), qd(q), qdd(q);
+  for (int i = 0; i < n; ++i) {
+    const Joint& j = robot.joint(i);
+    const StateSampling& kind = is_rotational(j.type) ? base : prismatic;
+    const std::size_t k = static_cast<std::size_t>(i);
+    q[k] = j.limits.has_position() ? Range{*j.limits.lower, *j.limits.upper} : kind.q_of(i);
+    qd[k] = kind.qd_of(i);
+    if (j.limits.velocity.has_value()) {
+      qd[k].lo = std::max(qd[k].lo, -*j.limits.velocity);
+      qd[k].hi = std::min(qd[k].hi, *j.limits.velocity);
+    }
+    qdd[k] = kind.qdd_of(i);
+  }
+  base.q_joints = std::move(q);
+  base.qd_joints = std::move(qd);
+  base.qdd_joints = std::move(qdd);
+  return base;
 }
 
 StateSampler::StateSampler(int dof, std::uint64_t seed, const StateSampling& sampling)
     : dof_(dof), seed_(seed), sampling_(sampling) {
   if (dof < 1) throw_invalid("dof", "an integer >= 1", std::to_string(dof));
+  for (const auto& [ranges, name] : {std::pair{&sampling_.q_joints, "q-range"}, std::pair{&sampling_.qd_joints, "qd-range"},
+                                     std::pair{&sampling_.qdd_joints, "qdd-range"}}) {
+    if (!ranges->empty() && static_cast<int>(ranges->size()) != dof) {
+      throw_invalid(name, std::to_string(dof) + " per-joint ranges (or none)", std::to_string(ranges->size()));
+    }
+  }
   sampling_.validate();
   if (sampling_.mode != SamplingMode::Trajectory) return;
   // Precompute the parameters of a moderate number of trajectories; beyond
@@ -59,12 +104,13 @@ StateSampler::StateSampler(int dof, std::uint64_t seed, const StateSampling& sam
 void StateSampler::draw_trajectory(int k, Sinusoid* terms, double* centres) const {
   const TrajectoryOptions& t = sampling_.trajectory;
   const int h_count = t.harmonics;
-  const double half_width = 0.5 * sampling_.q.width();
-  const double qd_max = std::min(-sampling_.qd.lo, sampling_.qd.hi);
-  const double qdd_max = std::min(-sampling_.qdd.lo, sampling_.qdd.hi);
   const double two_pi = 2.0 * std::numbers::pi;
   Rng rng(seed_, robot_streams::tag(robot_streams::kTrajectory, static_cast<std::uint64_t>(k)));
   for (int i = 0; i < dof_; ++i) {
+    const Range& q_range = sampling_.q_of(i);
+    const double half_width = 0.5 * q_range.width();
+    const double qd_max = std::min(-sampling_.qd_of(i).lo, sampling_.qd_of(i).hi);
+    const double qdd_max = std::min(-sampling_.qdd_of(i).lo, sampling_.qdd_of(i).hi);
     Sinusoid* joint = terms + static_cast<std::size_t>(i) * static_cast<std::size_t>(h_count);
     double sum_a = 0.0, sum_v = 0.0, sum_acc = 0.0;
     for (int h = 0; h < h_count; ++h) {
@@ -84,7 +130,7 @@ void StateSampler::draw_trajectory(int k, Sinusoid* terms, double* centres) cons
       reach += joint[h].amplitude;
     }
     reach = std::min(reach, half_width);
-    centres[i] = Range{sampling_.q.lo + reach, sampling_.q.hi - reach}.draw(rng);
+    centres[i] = Range{q_range.lo + reach, q_range.hi - reach}.draw(rng);
   }
 }
 
@@ -92,9 +138,9 @@ void StateSampler::sample(Index s, double* q, double* qd, double* qdd) const {
   const int n = dof_;
   if (sampling_.mode == SamplingMode::Uniform) {
     Rng rng(seed_, robot_streams::tag(robot_streams::kState, static_cast<std::uint64_t>(s)));
-    for (int i = 0; i < n; ++i) q[i] = sampling_.q.draw(rng);
-    for (int i = 0; i < n; ++i) qd[i] = sampling_.qd.draw(rng);
-    for (int i = 0; i < n; ++i) qdd[i] = sampling_.qdd.draw(rng);
+    for (int i = 0; i < n; ++i) q[i] = sampling_.q_of(i).draw(rng);
+    for (int i = 0; i < n; ++i) qd[i] = sampling_.qd_of(i).draw(rng);
+    for (int i = 0; i < n; ++i) qdd[i] = sampling_.qdd_of(i).draw(rng);
     return;
   }
   const TrajectoryOptions& t = sampling_.trajectory;

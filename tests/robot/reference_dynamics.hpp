@@ -1,9 +1,10 @@
 #pragma once
 // Independent references for the robot simulator's tests and benchmarks:
 // an Euler–Lagrange computation from forward kinematics (written from the
-// textbook, sharing nothing with src/robot/), and a KDL chain built from a
-// RobotModel.
+// textbook, sharing nothing with src/robot/ but the model's description), and
+// a KDL chain built from a DH RobotModel.
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <type_traits>
 #include <vector>
@@ -38,7 +39,8 @@ inline Eigen::Matrix4d dh_transform(double theta, double d, double a, double alp
   return t;
 }
 
-// Euler–Lagrange dynamics of a serial revolute chain:
+// Euler–Lagrange dynamics of a serial chain (DH links, or general joints —
+// revolute, continuous, prismatic — from 4 × 4 transforms):
 //   M(q)  = Σ_i m_i J_vᵀJ_v + J_ωᵀ R_i I_i R_iᵀ J_ω   (kinetic energy ½ q̇ᵀMq̇)
 //   C(q, q̇)q̇ from the Christoffel symbols of M, ∂M/∂q by finite differences
 //   g(q)  = ∂V/∂q by finite differences of V = −Σ_i m_i gᵀ p_ci
@@ -46,25 +48,55 @@ class EulerLagrange {
  public:
   explicit EulerLagrange(const RobotModel& model) : model_(model), n_(model.dof()) {}
 
-  // COM positions and link rotations in the base frame, plus joint axes and origins.
+  // Per joint j (0-based) its axis and a point on it in the base frame and
+  // whether it slides; per link i (1-based) its rotation and COM.
   struct Kinematics {
+    std::vector<Eigen::Vector3d> axis, origin;
+    std::vector<bool> prismatic;
     std::vector<Eigen::Matrix3d> rot;   // R_i, i = 0..N (R_0 = I)
-    std::vector<Eigen::Vector3d> orig;  // o_i
     std::vector<Eigen::Vector3d> com;   // p_ci, i = 1..N stored at index i
   };
+
+  double mass(int i) const { return model_.is_dh() ? model_.link(i).mass : model_.joint(i).inertial.mass; }
+  Eigen::Matrix3d inertia(int i) const {
+    return model_.is_dh() ? model_.link(i).inertia : model_.joint(i).inertial.inertia;
+  }
 
   Kinematics kinematics(const Eigen::VectorXd& q) const {
     Kinematics k;
     Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
     k.rot.push_back(Eigen::Matrix3d::Identity());
-    k.orig.push_back(Eigen::Vector3d::Zero());
     k.com.push_back(Eigen::Vector3d::Zero());
     for (int i = 0; i < n_; ++i) {
-      const LinkParameters& l = model_.link(i);
-      t = t * dh_transform(q(i) + l.theta_offset, l.d, l.a, l.alpha);
+      Eigen::Vector3d c;
+      if (model_.is_dh()) {
+        const LinkParameters& l = model_.link(i);
+        k.axis.push_back(t.topLeftCorner<3, 3>().col(2));
+        k.origin.push_back(t.topRightCorner<3, 1>());
+        k.prismatic.push_back(false);
+        t = t * dh_transform(q(i) + l.theta_offset, l.d, l.a, l.alpha);
+        c = l.com;
+      } else {
+        const Joint& j = model_.joint(i);
+        Eigen::Matrix4d origin = Eigen::Matrix4d::Identity();
+        origin.topLeftCorner<3, 3>() = j.origin.rotation();
+        origin.topRightCorner<3, 1>() = j.origin.translation();
+        t = t * origin;
+        const Eigen::Vector3d a = j.axis.normalized();
+        k.axis.push_back(t.topLeftCorner<3, 3>() * a);
+        k.origin.push_back(t.topRightCorner<3, 1>());
+        k.prismatic.push_back(j.type == JointType::Prismatic);
+        Eigen::Matrix4d motion = Eigen::Matrix4d::Identity();
+        if (j.type == JointType::Prismatic) {
+          motion.topRightCorner<3, 1>() = q(i) * a;
+        } else {
+          motion.topLeftCorner<3, 3>() = Eigen::AngleAxisd(q(i), a).toRotationMatrix();
+        }
+        t = t * motion;
+        c = j.inertial.com;
+      }
       k.rot.push_back(t.topLeftCorner<3, 3>());
-      k.orig.push_back(t.topRightCorner<3, 1>());
-      k.com.push_back(t.topLeftCorner<3, 3>() * l.com + t.topRightCorner<3, 1>());
+      k.com.push_back(t.topLeftCorner<3, 3>() * c + t.topRightCorner<3, 1>());
     }
     return k;
   }
@@ -75,15 +107,18 @@ class EulerLagrange {
     for (int i = 1; i <= n_; ++i) {
       Eigen::MatrixXd jv = Eigen::MatrixXd::Zero(3, n_), jw = Eigen::MatrixXd::Zero(3, n_);
       for (int j = 1; j <= i; ++j) {
-        const Eigen::Vector3d z = k.rot[j - 1].col(2);
+        const Eigen::Vector3d z = k.axis[j - 1];
+        if (k.prismatic[j - 1]) {
+          jv.col(j - 1) = z;
+          continue;
+        }
         jw.col(j - 1) = z;
-        const Eigen::Vector3d r = k.com[i] - k.orig[j - 1];
+        const Eigen::Vector3d r = k.com[i] - k.origin[j - 1];
         jv.col(j - 1) = Eigen::Vector3d(z.y() * r.z() - z.z() * r.y(), z.z() * r.x() - z.x() * r.z(),
                                         z.x() * r.y() - z.y() * r.x());
       }
-      const LinkParameters& l = model_.link(i - 1);
-      const Eigen::Matrix3d iw = k.rot[i] * l.inertia * k.rot[i].transpose();
-      m += l.mass * jv.transpose() * jv + jw.transpose() * iw * jw;
+      const Eigen::Matrix3d iw = k.rot[i] * inertia(i - 1) * k.rot[i].transpose();
+      m += mass(i - 1) * jv.transpose() * jv + jw.transpose() * iw * jw;
     }
     return m;
   }
@@ -91,7 +126,7 @@ class EulerLagrange {
   double potential(const Eigen::VectorXd& q) const {
     const Kinematics k = kinematics(q);
     double v = 0.0;
-    for (int i = 1; i <= n_; ++i) v -= model_.link(i - 1).mass * model_.gravity().dot(k.com[i]);
+    for (int i = 1; i <= n_; ++i) v -= mass(i - 1) * model_.gravity().dot(k.com[i]);
     return v;
   }
 

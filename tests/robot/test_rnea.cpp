@@ -11,6 +11,7 @@
 #include "dynkern/core/random.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/rnea.hpp"
+#include "robot/random_chain.hpp"
 #include "robot/reference_dynamics.hpp"
 
 namespace {
@@ -227,7 +228,122 @@ TEST_P(RneaRandomRobot, TorquesDoNotDependOnQ1WhenGravityIsAlongItsAxis) {
   }
 }
 
+// The DH fast path against the general recursion on the same robot (its
+// exact conversion into joints): every function, standard and tilted gravity.
+TEST_P(RneaRandomRobot, DhFastPathAgreesWithTheGeneralChain) {
+  const int n = GetParam();
+  for (bool tilted : {false, true}) {
+    dynkern::RandomRobotOptions options;
+    if (tilted) options.gravity = Eigen::Vector3d(2.0, -3.0, -8.9);
+    const RobotModel dh = dynkern::random_robot(n, 500 + static_cast<unsigned>(n), options);
+    const RobotModel chain(dh.joints(), dh.gravity());
+    ASSERT_TRUE(dh.is_dh());
+    ASSERT_FALSE(chain.is_dh());
+    RneaWorkspace ws(n);
+    dynkern::Rng rng(12, static_cast<std::uint64_t>(n));
+    for (int t = 0; t < 50; ++t) {
+      const VectorXd q = random_vector(rng, n, M_PI), qd = random_vector(rng, n, 2), qdd = random_vector(rng, n, 4);
+      VectorXd a(n), b(n);
+      auto close = [&](const char* what) {
+        EXPECT_LE((a - b).lpNorm<Eigen::Infinity>(), 1e-12 * (1.0 + a.lpNorm<Eigen::Infinity>())) << what << " dof " << n;
+      };
+      dynkern::rnea(dh, ws, q, qd, qdd, a);
+      dynkern::rnea(chain, ws, q, qd, qdd, b);
+      close("rnea");
+      dynkern::gravity_torques(dh, ws, q, a);
+      dynkern::gravity_torques(chain, ws, q, b);
+      close("gravity");
+      dynkern::bias_torques(dh, ws, q, qd, a);
+      dynkern::bias_torques(chain, ws, q, qd, b);
+      close("bias");
+      Eigen::MatrixXd ma(n, n), mb(n, n);
+      dynkern::mass_matrix(dh, ws, q, ma);
+      dynkern::mass_matrix(chain, ws, q, mb);
+      EXPECT_LE((ma - mb).lpNorm<Eigen::Infinity>(), 1e-12 * ma.lpNorm<Eigen::Infinity>());
+    }
+  }
+}
+
+// General chains with prismatic joints against Euler–Lagrange.
+TEST_P(RneaRandomRobot, GeneralChainMatchesEulerLagrange) {
+  const int n = GetParam();
+  for (std::uint64_t seed : {1u, 2u}) {
+    const RobotModel robot = dynkern::test::random_chain(n, 600 + seed + 10 * static_cast<unsigned>(n), true,
+                                                         seed == 1 ? RobotModel::standard_gravity()
+                                                                   : Eigen::Vector3d(1.0, 2.0, -9.0));
+    const dynkern::test::EulerLagrange el(robot);
+    RneaWorkspace ws(robot);
+    dynkern::Rng rng(13, static_cast<std::uint64_t>(n));
+    for (int t = 0; t < 5; ++t) {
+      const VectorXd q = random_vector(rng, n, 1.0), qd = random_vector(rng, n, 2), qdd = random_vector(rng, n, 4);
+      const VectorXd expected = el.torques(q, qd, qdd);
+      const VectorXd tau = tau_of(robot, q, qd, qdd);
+      EXPECT_LE((tau - expected).lpNorm<Eigen::Infinity>(), 1e-8 * expected.lpNorm<Eigen::Infinity>())
+          << "dof " << n << "\nrnea " << tau.transpose() << "\nEL   " << expected.transpose();
+      Eigen::MatrixXd m(n, n);
+      dynkern::mass_matrix(robot, ws, q, m);
+      EXPECT_LE((m - el.mass_matrix(q)).lpNorm<Eigen::Infinity>(), 1e-12 * m.lpNorm<Eigen::Infinity>());
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (m + m.transpose()));
+      EXPECT_GT(eig.eigenvalues()(0), 0.0);
+      VectorXd bias(n), grav(n);
+      dynkern::bias_torques(robot, ws, q, qd, bias);
+      dynkern::gravity_torques(robot, ws, q, grav);
+      EXPECT_LE((m * qdd + bias + grav - tau).lpNorm<Eigen::Infinity>(), 1e-12 * (1.0 + tau.lpNorm<Eigen::Infinity>()));
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Dof, RneaRandomRobot, ::testing::Range(1, 8));
+
+TEST(Rnea, PolarArmWithAPrismaticJointClosedForm) {
+  // Joint 1 turns about the vertical z axis, joint 2 slides along link 1's x
+  // axis; link 2's COM at r = q2 + cx from the axis. Gravity is along the
+  // axis, so it only loads the bearings:
+  //   τ1 = (I1zz + m1(c1x² + c1y²) + I2zz + m2 r²) q̈1 + 2 m2 r ṙ q̇1
+  //   f2 = m2 (q̈2 − r q̇1²)
+  const double m1 = 2.0, m2 = 1.3, cx = 0.15, c1x = 0.05, c1y = -0.02, i1zz = 0.03, i2zz = 0.02;
+  std::vector<dynkern::Joint> joints(2);
+  joints[0].type = dynkern::JointType::Continuous;
+  joints[0].axis = Eigen::Vector3d::UnitZ();
+  joints[0].inertial.mass = m1;
+  joints[0].inertial.com = Eigen::Vector3d(c1x, c1y, 0.1);
+  joints[0].inertial.inertia = symmetric_inertia(0.04, 0.05, i1zz, 0.001, 0.002, -0.003);
+  joints[1].type = dynkern::JointType::Prismatic;
+  joints[1].origin = dynkern::Pose::from_xyz_rpy(Eigen::Vector3d(0.0, 0.0, 0.2), Eigen::Vector3d::Zero());
+  joints[1].axis = Eigen::Vector3d::UnitX();
+  joints[1].inertial.mass = m2;
+  joints[1].inertial.com = Eigen::Vector3d(cx, 0.0, 0.0);
+  joints[1].inertial.inertia = symmetric_inertia(0.01, 0.015, i2zz, 0.0, 0.0, 0.0);
+  const RobotModel robot(joints, RobotModel::standard_gravity());
+  dynkern::Rng rng(14);
+  for (int t = 0; t < 20; ++t) {
+    const VectorXd q = random_vector(rng, 2, 0.5), qd = random_vector(rng, 2, 2), qdd = random_vector(rng, 2, 4);
+    const double r = q(1) + cx;
+    const double t1 = (i1zz + m1 * (c1x * c1x + c1y * c1y) + i2zz + m2 * r * r) * qdd(0) + 2 * m2 * r * qd(1) * qd(0);
+    const double t2 = m2 * (qdd(1) - r * qd(0) * qd(0));
+    const VectorXd tau = tau_of(robot, q, qd, qdd);
+    EXPECT_NEAR(tau(0), t1, 1e-13 * (1.0 + std::abs(t1)));
+    EXPECT_NEAR(tau(1), t2, 1e-13 * (1.0 + std::abs(t2)));
+  }
+}
+
+TEST(Rnea, VerticalPrismaticJointCarriesItsWeight) {
+  // A slide along z under gravity −z: f = m (q̈ + g), whatever q and q̇.
+  std::vector<dynkern::Joint> joints(1);
+  joints[0].type = dynkern::JointType::Prismatic;
+  joints[0].origin = dynkern::Pose::from_xyz_rpy(Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d::Zero());
+  joints[0].inertial.mass = 3.0;
+  joints[0].inertial.com = Eigen::Vector3d(0.1, -0.1, 0.05);
+  joints[0].inertial.inertia = symmetric_inertia(0.02, 0.03, 0.04, 0.001, 0.0, 0.0);
+  const RobotModel robot(joints, RobotModel::standard_gravity());
+  for (double qdd : {-2.0, 0.0, 1.5}) {
+    VectorXd q(1), qd(1), a(1);
+    q << 0.4;
+    qd << -0.7;
+    a << qdd;
+    EXPECT_NEAR(tau_of(robot, q, qd, a)(0), 3.0 * (qdd + kG), 1e-13);
+  }
+}
 
 TEST(Rnea, WorkspaceIsReusableAcrossCallsAndFunctions) {
   // Interleaving other algorithms in the same workspace changes nothing.

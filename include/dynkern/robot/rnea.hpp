@@ -8,6 +8,13 @@
 ///     τ = M(q)·q̈ + C(q, q̇)·q̇ + g(q)        (paper eq. (4))
 ///
 /// Friction is not part of these functions; see `add_friction_torques`.
+///
+/// Every function works on any `RobotModel`: a general chain (revolute,
+/// continuous and prismatic joints; q in rad or m, q̇ in rad/s or m/s, q̈ in
+/// rad/s² or m/s², τ in N·m or N) takes the general recursion; a DH robot
+/// (`is_dh()`) a fast path in DH frames that agrees with the general one to
+/// rounding. The mass properties are used as they are — any standard
+/// parameters, physically consistent or not (`RobotModel::with_parameters`).
 
 #include <vector>
 
@@ -16,9 +23,9 @@
 
 namespace dynkern {
 
-/// Scratch space of the dynamics algorithms for one robot size: per-link
-/// kinematic and force quantities. Create once per thread and reuse; the
-/// algorithms then allocate nothing.
+/// Scratch space of the dynamics algorithms (and of `regressor`) for one
+/// robot size: per-link kinematic and force quantities. Create once per
+/// thread and reuse; the algorithms then allocate nothing.
 class RneaWorkspace {
  public:
   /// Workspace for robots with `dof` joints (`dof` ≥ 0).

@@ -10,6 +10,7 @@
 
 #include "dynkern/core/types.hpp"
 #include "dynkern/robot/range.hpp"
+#include "dynkern/robot/robot.hpp"
 
 namespace dynkern {
 
@@ -40,20 +41,49 @@ struct TrajectoryOptions {
   void validate() const;
 };
 
-/// The distribution of the states.
+/// The distribution of the states. Ranges are in the joints' units: rad,
+/// rad/s, rad/s² for rotational joints, m, m/s, m/s² for prismatic ones.
 struct StateSampling {
   SamplingMode mode = SamplingMode::Uniform;       ///< uniform (default) or trajectories
   Range q{-3.141592653589793, 3.141592653589793};  ///< joint positions (rad), default [−π, π]
   Range qd{-2.0, 2.0};                              ///< joint velocities (rad/s), default ±2
   Range qdd{-4.0, 4.0};                             ///< joint accelerations (rad/s²), default ±4
-  TrajectoryOptions trajectory;                     ///< used in `SamplingMode::Trajectory`
+  /// Per-joint position ranges (N entries) replacing `q` joint by joint;
+  /// empty: `q` for every joint. Likewise `qd_joints` and `qdd_joints`.
+  std::vector<Range> q_joints;
+  std::vector<Range> qd_joints;   ///< per-joint velocity ranges, or empty
+  std::vector<Range> qdd_joints;  ///< per-joint acceleration ranges, or empty
+  TrajectoryOptions trajectory;   ///< used in `SamplingMode::Trajectory`
 
-  /// Throws `InvalidArgument` ("q-range: expected lo < hi, got 3,1") unless
-  /// every range is finite with lo < hi; in trajectory mode the q̇ and q̈
-  /// ranges must also contain 0 strictly inside (sinusoids are zero-mean)
-  /// and the trajectory options must be valid.
+  /// The position, velocity and acceleration range of joint i (0-based).
+  const Range& q_of(int i) const { return q_joints.empty() ? q : q_joints[static_cast<std::size_t>(i)]; }
+  const Range& qd_of(int i) const { return qd_joints.empty() ? qd : qd_joints[static_cast<std::size_t>(i)]; }
+  const Range& qdd_of(int i) const { return qdd_joints.empty() ? qdd : qdd_joints[static_cast<std::size_t>(i)]; }
+
+  /// Throws `InvalidArgument` ("q-range: expected lo < hi, got 3,1";
+  /// "q-range of joint 2: …") unless every range is finite with lo < hi; in
+  /// trajectory mode the q̇ and q̈ ranges must also contain 0 strictly
+  /// inside (sinusoids are zero-mean) and the trajectory options must be
+  /// valid.
   void validate() const;
 };
+
+/// Ranges for prismatic joints without limits: q ∈ [−0.5, 0.5] m, q̇ ∈
+/// [−0.5, 0.5] m/s, q̈ ∈ [−1, 1] m/s² (only q, qd and qdd are set).
+StateSampling prismatic_sampling();
+
+/// Default state ranges of a robot's joints, from its URDF-style limits where
+/// it has them (docs/robot.md, "States"):
+/// - position: [lower, upper] when both limits are given, otherwise
+///   `rotational.q` for a rotational joint and `prismatic.q` for a prismatic one;
+/// - velocity: `rotational.qd` or `prismatic.qd`, narrowed to ±velocity limit
+///   where one is given;
+/// - acceleration: `rotational.qdd` or `prismatic.qdd`.
+/// Returns `base` with `q_joints`, `qd_joints` and `qdd_joints` filled (N
+/// entries each). A robot without limits or prismatic joints gets the
+/// rotational ranges for every joint: the same states as `base` itself.
+StateSampling joint_sampling(const RobotModel& robot, StateSampling base = {},
+                             const StateSampling& prismatic = prismatic_sampling());
 
 /// Draws states: sample s depends only on (seed, s, dof, sampling) — not on
 /// the number of samples, the thread count or the order of the calls — so a
