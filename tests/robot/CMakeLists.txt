@@ -21,3 +21,12 @@ dynkern_test(test_robot_pol_end_to_end test_pol_end_to_end.cpp)
 # White-box test of the private trig kernels: compiled like src/robot/.
 dynkern_test(test_robot_trig test_trig.cpp)
 target_compile_options(test_robot_trig PRIVATE -ffp-contract=off)
+
+dynkern_test(test_robot_regressor test_regressor.cpp)
+
+# URDF robots against KDL built from the same file by kdl_parser
+# (libkdl-parser-dev). Its CMake config pulls in ROS 2's ament, so the
+# libraries are linked by name and the headers found on the default path.
+dynkern_test(test_robot_urdf test_urdf.cpp)
+target_include_directories(test_robot_urdf SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(test_robot_urdf PRIVATE ${orocos_kdl_LIBRARIES} kdl_parser urdf urdfdom_model tinyxml tinyxml2)
