@@ -1,10 +1,9 @@
 #include "dynkern/robot/robot_json.hpp"
 
-#include <fstream>
+#include <array>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
-#include <sstream>
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/io/atomic_file.hpp"
@@ -139,11 +138,13 @@ JointType read_joint_type(const ObjectReader& o) {
   o.reader().fail(o.where() + ": type", "expected \"revolute\", \"continuous\" or \"prismatic\", got " + Reader::describe(t));
 }
 
-Joint read_joint(const Reader& r, const Json& j, int index) {
+// A joint, and link standard parameters when the file gives them instead of
+// mass, com and inertia (written for robots of an identified π).
+Joint read_joint(const Reader& r, const Json& j, int index, std::optional<std::array<double, kLinkParameters>>& pi) {
   const std::string where = "joint " + std::to_string(index);
   if (!j.is_object()) r.fail(where, "expected an object, got " + Reader::describe(j));
   r.check_fields(j, where, {"name", "link", "type", "origin", "axis", "lower", "upper", "velocity", "effort", "viscous",
-                            "coulomb", "offset", "mass", "com", "inertia"});
+                            "coulomb", "offset", "mass", "com", "inertia", "parameters"});
   const ObjectReader o(r, j, where);
   Joint joint;
   joint.name = o.string_or("name", "");
@@ -168,6 +169,14 @@ Joint read_joint(const Reader& r, const Json& j, int index) {
   joint.viscous = o.number_or("viscous", 0.0);
   joint.coulomb = o.number_or("coulomb", 0.0);
   joint.offset = o.number_or("offset", 0.0);
+  if (const auto it = j.find("parameters"); it != j.end()) {
+    for (const char* f : {"mass", "com", "inertia"}) {
+      if (j.contains(f)) r.fail(where, std::string("expected either 'parameters' or mass, com and inertia, got '") + f + "' too");
+    }
+    pi.emplace();
+    r.numbers(*it, where + ": parameters", kLinkParameters, pi->data());
+    return joint;
+  }
   joint.inertial.mass = o.number("mass");
   joint.inertial.com = o.vector3(o.required("com"), "com");
   joint.inertial.inertia = o.matrix3("inertia");
@@ -193,10 +202,18 @@ RobotModel read_chain(const Reader& r, const Json& j, const Eigen::Vector3d& gra
     return RobotModel(std::move(links), gravity);
   }
   std::vector<Joint> joints;
-  for (std::size_t i = 0; i < list.size(); ++i) joints.push_back(read_joint(r, list[i], static_cast<int>(i) + 1));
+  std::vector<std::optional<std::array<double, kLinkParameters>>> given(list.size());
+  for (std::size_t i = 0; i < list.size(); ++i) joints.push_back(read_joint(r, list[i], static_cast<int>(i) + 1, given[i]));
   RobotModel robot(std::move(joints), gravity, InertialCheck::None);
   robot.set_base_link(ObjectReader(r, j, "").string_or("base", "base"));
-  return robot;
+  bool any = false;
+  Vector pi = robot.parameters();
+  for (std::size_t i = 0; i < given.size(); ++i) {
+    if (!given[i]) continue;
+    any = true;
+    for (int k = 0; k < kLinkParameters; ++k) pi(kLinkParameters * static_cast<Index>(i) + k) = (*given[i])[static_cast<std::size_t>(k)];
+  }
+  return any ? robot.with_parameters(pi) : robot;
 }
 
 }  // namespace
@@ -280,12 +297,20 @@ std::string dh_link_json(const LinkParameters& l) {
          "}";
 }
 
-std::string joint_json(const Joint& j, int index) {
+// The link's mass properties: mass, com and inertia when they give exactly
+// the model's standard parameters, otherwise the parameters themselves.
+std::string inertial_json(const Joint& j, const RneaJointConstants& k) {
   const Inertial& in = j.inertial;
-  if (!in.com.allFinite() || !in.inertia.allFinite()) {
-    throw_invalid("link " + std::to_string(index) + ": com",
-                  "a centre of mass (a robot file cannot hold a first moment without mass)", "mass 0");
-  }
+  const double model[kLinkParameters] = {k.mass, k.hx, k.hy, k.hz, k.ixx, k.ixy, k.ixz, k.iyy, k.iyz, k.izz};
+  double derived[kLinkParameters];
+  detail::standard_parameters(in, derived);
+  bool exact = in.com.allFinite() && in.inertia.allFinite();
+  for (int p = 0; p < kLinkParameters && exact; ++p) exact = derived[p] == model[p];
+  if (!exact) return ", \"parameters\": " + vec(model, kLinkParameters) + "}";
+  return ", \"mass\": " + num(in.mass) + ", \"com\": " + vec3(in.com) + ", \"inertia\": " + mat3(in.inertia) + "}";
+}
+
+std::string joint_json(const Joint& j, const RneaJointConstants& k) {
   std::string s = "{\"name\": " + Json(j.name).dump() + ", \"link\": " + Json(j.link).dump() + ", \"type\": \"" +
                   joint_type_name(j.type) + "\", \"origin\": {\"xyz\": " + vec3(j.origin.translation()) +
                   ", \"rpy\": " + vec3(j.origin.rpy()) + "}, \"axis\": " + vec3(j.axis);
@@ -296,7 +321,7 @@ std::string joint_json(const Joint& j, int index) {
   }
   s += ", \"viscous\": " + num(j.viscous) + ", \"coulomb\": " + num(j.coulomb);
   if (j.offset != 0.0) s += ", \"offset\": " + num(j.offset);
-  return s + ", \"mass\": " + num(in.mass) + ", \"com\": " + vec3(in.com) + ", \"inertia\": " + mat3(in.inertia) + "}";
+  return s + inertial_json(j, k);
 }
 
 }  // namespace
@@ -312,7 +337,7 @@ std::string robot_to_json(const RobotModel& robot) {
   } else {
     out += "  \"base\": " + Json(robot.base_link()).dump() + ",\n  \"joints\": [\n";
     for (int i = 0; i < robot.dof(); ++i) {
-      out += "    " + joint_json(robot.joint(i), i + 1) + (i + 1 < robot.dof() ? ",\n" : "\n");
+      out += "    " + joint_json(robot.joint(i), robot.joint_constants(i)) + (i + 1 < robot.dof() ? ",\n" : "\n");
     }
   }
   out += "  ]";

@@ -161,7 +161,11 @@ class ChainReader {
  private:
   [[noreturn]] void fail(const std::string& what) const { throw DataError(source_ + ": " + what); }
 
-  static Pose pose_from(const Transform& t) { return Pose::from_rotation(t.rotation, t.translation); }
+  // A composed origin through its rpy, so that the pose is exactly what a
+  // file holding its xyz and rpy reads back (URDF → JSON → robot is exact).
+  static Pose pose_from(const Transform& t) {
+    return Pose::from_xyz_rpy(t.translation, Pose::from_rotation(t.rotation, t.translation).rpy());
+  }
 
   const urdf::Link& link_named(const std::string& name, const char* role) const {
     const urdf::LinkConstSharedPtr link = model_.getLink(name);

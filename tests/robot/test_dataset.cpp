@@ -9,6 +9,7 @@
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/rnea.hpp"
+#include "robot/random_chain.hpp"
 
 namespace {
 
@@ -47,6 +48,38 @@ TEST(Simulate, TorquesAreRneaPlusFrictionOfTheStates) {
     EXPECT_LE((sim.data.tau - expected).cwiseAbs().maxCoeff(), 1e-12 * expected.cwiseAbs().maxCoeff());
     EXPECT_EQ(sim.data.tau, sim.clean_tau);  // no noise
     EXPECT_TRUE(sim.torque_scale.empty());
+  }
+}
+
+TEST(Simulate, GeneralChainWithPrismaticJointsInItsJointRanges) {
+  const RobotModel robot = dynkern::test::random_chain(5, 31);
+  const StateSampling sampling = dynkern::joint_sampling(robot);
+  SimulationOptions o;
+  o.friction = true;
+  const auto sim = dynkern::simulate(robot, 400, 2, sampling, o);
+  EXPECT_EQ(sim.data.X, dynkern::sample_states(5, 400, 2, sampling));
+  const Matrix rigid = reference_torques(robot, sim.data.X, false);
+  for (dynkern::Index s = 0; s < 400; ++s) {
+    for (int i = 0; i < 5; ++i) {
+      const dynkern::Joint& j = robot.joint(i);
+      const double v = sim.data.X(s, 5 + i);
+      const double expected = rigid(s, i) + j.viscous * v + j.coulomb * (v > 0 ? 1.0 : -1.0);
+      EXPECT_NEAR(sim.data.tau(s, i), expected, 1e-12 * (1.0 + std::abs(expected)));
+      EXPECT_GE(sim.data.X(s, i), sampling.q_of(i).lo);
+      EXPECT_LE(sim.data.X(s, i), sampling.q_of(i).hi);
+    }
+  }
+}
+
+TEST(Simulate, RefusesRobotsWithoutPhysicalMassProperties) {
+  const RobotModel robot = dynkern::test::random_chain(3, 32);
+  Eigen::VectorXd pi = robot.parameters();
+  pi(10) = -0.5;  // link 2's mass
+  try {
+    dynkern::simulate(robot.with_parameters(pi), 10, 1, {}, {});
+    FAIL() << "no exception";
+  } catch (const dynkern::InvalidArgument& e) {
+    EXPECT_STREQ(e.what(), "link 2 (l2): mass: expected a finite value > 0, got -0.5");
   }
 }
 

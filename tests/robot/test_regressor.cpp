@@ -13,6 +13,7 @@
 #include "dynkern/robot/regressor.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/robot_json.hpp"
+#include "dynkern/robot/robot_urdf.hpp"
 #include "robot/random_chain.hpp"
 
 namespace {
@@ -206,13 +207,15 @@ TEST(Parameters, RobotOfItsOwnParametersHasItsInertials) {
 
 TEST(Parameters, MasslessFirstMomentHasNoCentreOfMassButStillHasDynamics) {
   // Unidentifiable parameters set to 0 can leave m = 0 with h ≠ 0: no centre
-  // of mass (cannot be written), yet the RNEA of π works.
+  // of mass (no URDF inertial), yet the RNEA of π works.
   const RobotModel robot = dynkern::test::random_chain(2, 990);
   VectorXd pi = robot.parameters();
   pi(0) = 0.0;  // link 1: m = 0, h ≠ 0
   const RobotModel lumped = robot.with_parameters(pi);
   EXPECT_TRUE(std::isnan(lumped.joint(0).inertial.com.x()));
-  EXPECT_THROW(dynkern::robot_to_json(lumped), std::invalid_argument);
+  // JSON holds it as its standard parameters; URDF cannot.
+  EXPECT_EQ(dynkern::parse_robot_json(dynkern::robot_to_json(lumped)).parameters(), pi);
+  EXPECT_THROW(dynkern::robot_to_urdf(lumped), std::invalid_argument);
   dynkern::Rng rng(24);
   const VectorXd q = random_vector(rng, 2, 1), qd = random_vector(rng, 2, 1), qdd = random_vector(rng, 2, 1);
   const VectorXd tau = torques(lumped, q, qd, qdd);

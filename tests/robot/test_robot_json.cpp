@@ -11,6 +11,8 @@
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/robot_json.hpp"
+#include "dynkern/robot/robot_urdf.hpp"
+#include "robot/random_chain.hpp"
 
 namespace {
 
@@ -103,6 +105,129 @@ TEST(RobotJson, RoundTripIsBitExact) {
   dynkern::rnea(robot, ws, q, q, q, tau_a);
   dynkern::rnea(back, ws, q, q, q, tau_b);
   EXPECT_EQ(tau_a, tau_b);
+}
+
+// A general chain written by hand: every field of a joint.
+Json valid_chain() {
+  return Json::parse(R"({
+    "base": "world",
+    "joints": [
+      {"name": "shoulder", "link": "upper", "type": "revolute", "origin": {"xyz": [0, 0, 0.3], "rpy": [0, 0.5, 0]},
+       "axis": [0, 0, 1], "lower": -2, "upper": 2.5, "velocity": 2.2, "effort": 80, "viscous": 0.3, "coulomb": 0.4,
+       "mass": 2.0, "com": [0.1, 0.0, 0.02], "inertia": [[0.02, 0.001, 0.0], [0.001, 0.03, 0.002], [0.0, 0.002, 0.025]]},
+      {"type": "prismatic", "axis": [1, 0, 0], "mass": 1.0, "com": [0, 0, 0],
+       "inertia": [[0.01, 0.0, 0.0], [0.0, 0.012, 0.0], [0.0, 0.0, 0.015]]}
+    ]})");
+}
+
+void expect_same_chain(const RobotModel& a, const RobotModel& b) {
+  ASSERT_EQ(a.dof(), b.dof());
+  EXPECT_EQ(a.base_link(), b.base_link());
+  for (int i = 0; i < a.dof(); ++i) {
+    const dynkern::Joint &x = a.joint(i), &y = b.joint(i);
+    EXPECT_EQ(x.name, y.name);
+    EXPECT_EQ(x.link, y.link);
+    EXPECT_EQ(x.type, y.type);
+    EXPECT_EQ(x.origin.translation(), y.origin.translation());
+    EXPECT_EQ(x.origin.rpy(), y.origin.rpy());
+    EXPECT_EQ(x.origin.rotation(), y.origin.rotation());
+    EXPECT_EQ(x.axis, y.axis);
+    EXPECT_EQ(x.limits.lower, y.limits.lower);
+    EXPECT_EQ(x.limits.upper, y.limits.upper);
+    EXPECT_EQ(x.limits.velocity, y.limits.velocity);
+    EXPECT_EQ(x.limits.effort, y.limits.effort);
+    EXPECT_EQ(x.viscous, y.viscous);
+    EXPECT_EQ(x.coulomb, y.coulomb);
+    EXPECT_EQ(x.offset, y.offset);
+    EXPECT_EQ(x.inertial.mass, y.inertial.mass);
+    EXPECT_EQ(x.inertial.com, y.inertial.com);
+    EXPECT_EQ(x.inertial.inertia, y.inertial.inertia);
+  }
+  EXPECT_EQ(a.parameters(), b.parameters());
+}
+
+TEST(RobotJson, ParsesGeneralJoints) {
+  const RobotModel robot = dynkern::parse_robot_json(valid_chain().dump(), "chain.json");
+  ASSERT_EQ(robot.dof(), 2);
+  EXPECT_FALSE(robot.is_dh());
+  EXPECT_EQ(robot.base_link(), "world");
+  const dynkern::Joint& j = robot.joint(0);
+  EXPECT_EQ(j.name, "shoulder");
+  EXPECT_EQ(j.link, "upper");
+  EXPECT_EQ(j.type, dynkern::JointType::Revolute);
+  EXPECT_EQ(j.origin.translation(), Eigen::Vector3d(0, 0, 0.3));
+  EXPECT_LE((j.origin.rotation() - dynkern::test::rpy_matrix({0, 0.5, 0})).norm(), 1e-15);
+  EXPECT_EQ(j.limits.lower, -2.0);
+  EXPECT_EQ(j.limits.upper, 2.5);
+  EXPECT_EQ(j.limits.velocity, 2.2);
+  EXPECT_EQ(j.limits.effort, 80.0);
+  EXPECT_EQ(j.viscous, 0.3);
+  EXPECT_EQ(j.inertial.inertia(1, 2), 0.002);
+  const dynkern::Joint& p = robot.joint(1);  // defaults
+  EXPECT_EQ(p.type, dynkern::JointType::Prismatic);
+  EXPECT_EQ(p.origin.rotation(), Eigen::Matrix3d::Identity());
+  EXPECT_FALSE(p.limits.has_position());
+  EXPECT_FALSE(p.limits.velocity.has_value());
+  EXPECT_EQ(p.coulomb, 0.0);
+  EXPECT_EQ(p.offset, 0.0);
+}
+
+TEST(RobotJson, GeneralChainRoundTripIsBitExact) {
+  RobotModel robot = dynkern::test::random_chain(7, 12);
+  robot.set_base_link("table");
+  robot.set_torque_scale({1, 2, 3, 4, 5, 6, 7}, false);
+  const std::string text = dynkern::robot_to_json(robot);
+  const RobotModel back = dynkern::parse_robot_json(text);
+  expect_same_chain(robot, back);
+  EXPECT_EQ(back.torque_scale(), robot.torque_scale());
+  EXPECT_EQ(dynkern::robot_to_json(back), text);
+  // Identified robots keep their offsets (and any signs) too.
+  Eigen::VectorXd pi = robot.parameters();
+  pi(70) = -0.5;  // viscous of joint 1
+  pi(72) = 0.25;  // offset of joint 1
+  pi(0) = -1.0;   // a negative mass loads: only simulation checks it
+  const RobotModel lumped = robot.with_parameters(pi);
+  expect_same_chain(lumped, dynkern::parse_robot_json(dynkern::robot_to_json(lumped)));
+}
+
+TEST(RobotJson, UrdfRobotAsJsonLoadsBitForBit) {
+  // One rpy → matrix routine serves both readers: URDF → JSON → robot is
+  // exactly the URDF's robot.
+  const dynkern::test::UrdfChain c = dynkern::test::random_urdf_chain(6, 13);
+  const RobotModel urdf = dynkern::parse_robot_urdf(c.text);
+  expect_same_chain(urdf, dynkern::parse_robot_json(dynkern::robot_to_json(urdf)));
+}
+
+TEST(RobotJson, RejectsBadJointsNamingJointAndField) {
+  const std::pair<void (*)(Json&), const char*> cases[] = {
+      {[](Json& j) { j["joints"][0]["type"] = "fixed"; },
+       "chain.json: joint 1: type: expected \"revolute\", \"continuous\" or \"prismatic\", got \"fixed\""},
+      {[](Json& j) { j["joints"][1].erase("axis"); }, "chain.json: joint 2: missing field 'axis'"},
+      {[](Json& j) { j["joints"][1]["axis"] = {0, 0, 0}; }, "chain.json: link 2: axis: expected a non-zero vector"},
+      {[](Json& j) { j["joints"][0]["origin"]["quat"] = {1, 0, 0, 0}; }, "chain.json: joint 1: origin: unknown field 'quat'"},
+      {[](Json& j) { j["joints"][0].erase("upper"); }, "chain.json: joint 1: expected both 'lower' and 'upper' or neither"},
+      {[](Json& j) { j["joints"][0]["upper"] = -3; }, "chain.json: link 1 (upper): limits: expected lower < upper, got -2 and -3"},
+      {[](Json& j) { j["joints"][0]["velocity"] = 0; }, "chain.json: link 1 (upper): velocity: expected a finite limit > 0, got 0"},
+      {[](Json& j) { j["joints"][0]["name"] = 3; }, "chain.json: joint 1: name: expected a string, got 3"},
+      {[](Json& j) { j["joints"][1]["damping"] = 1; }, "chain.json: joint 2: unknown field 'damping'"},
+      {[](Json& j) { j["links"] = Json::array(); }, "chain.json: expected either 'links' (DH) or 'joints', got both"},
+      {[](Json& j) { j["joints"] = Json::array(); }, "chain.json: joints: expected a non-empty array of joint objects"},
+  };
+  for (const auto& [mutate, message] : cases) {
+    Json j = valid_chain();
+    mutate(j);
+    std::string got = "(no error)";
+    try {
+      dynkern::parse_robot_json(j.dump(), "chain.json");
+    } catch (const dynkern::DataError& e) {
+      got = e.what();
+    }
+    EXPECT_EQ(got.substr(0, std::strlen(message)), message) << got;
+  }
+  // A DH file has no base link.
+  Json dh = valid_robot();
+  dh["base"] = "world";
+  EXPECT_EQ(error_of(dh).substr(0, 22), "robot.json: base: only");
 }
 
 TEST(RobotJson, TorqueScaleWithoutFrictionFlagIsUnknown) {

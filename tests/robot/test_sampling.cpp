@@ -6,6 +6,7 @@
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/threads.hpp"
+#include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/sampling.hpp"
 
 namespace {
@@ -15,12 +16,12 @@ using dynkern::SamplingMode;
 using dynkern::StateSampling;
 
 void expect_in_ranges(const Matrix& x, int n, const StateSampling& s, double slack = 0.0) {
-  const dynkern::Range* ranges[3] = {&s.q, &s.qd, &s.qdd};
   for (int block = 0; block < 3; ++block) {
     for (int i = 0; i < n; ++i) {
+      const dynkern::Range& r = block == 0 ? s.q_of(i) : block == 1 ? s.qd_of(i) : s.qdd_of(i);
       const auto col = x.col(block * n + i);
-      EXPECT_GE(col.minCoeff(), ranges[block]->lo - slack) << "block " << block << " joint " << i;
-      EXPECT_LE(col.maxCoeff(), ranges[block]->hi + slack) << "block " << block << " joint " << i;
+      EXPECT_GE(col.minCoeff(), r.lo - slack) << "block " << block << " joint " << i;
+      EXPECT_LE(col.maxCoeff(), r.hi + slack) << "block " << block << " joint " << i;
     }
   }
 }
@@ -224,6 +225,77 @@ TEST(Sampling, RejectsInvalidOptions) {
   StateSampling u;
   u.qd = {0.5, 1.0};
   EXPECT_EQ(error(u), "(no error)");
+}
+
+TEST(JointSampling, RangesFollowTheJointsLimitsAndTypes) {
+  // Joint 1 revolute with limits and a velocity limit, 2 continuous, 3
+  // prismatic without limits, 4 prismatic with limits.
+  std::vector<dynkern::Joint> joints(4);
+  joints[0].limits.lower = -1.0;
+  joints[0].limits.upper = 2.0;
+  joints[0].limits.velocity = 1.5;
+  joints[1].type = dynkern::JointType::Continuous;
+  joints[2].type = dynkern::JointType::Prismatic;
+  joints[3].type = dynkern::JointType::Prismatic;
+  joints[3].limits.lower = 0.0;
+  joints[3].limits.upper = 0.04;
+  joints[3].limits.velocity = 0.2;
+  const dynkern::RobotModel robot(joints, dynkern::RobotModel::standard_gravity(), dynkern::InertialCheck::None);
+  const StateSampling s = dynkern::joint_sampling(robot);
+  auto expect_range = [](const dynkern::Range& r, double lo, double hi) {
+    EXPECT_EQ(r.lo, lo);
+    EXPECT_EQ(r.hi, hi);
+  };
+  expect_range(s.q_of(0), -1.0, 2.0);
+  expect_range(s.qd_of(0), -1.5, 1.5);
+  expect_range(s.qdd_of(0), -4.0, 4.0);
+  expect_range(s.q_of(1), -M_PI, M_PI);
+  expect_range(s.qd_of(1), -2.0, 2.0);
+  expect_range(s.q_of(2), -0.5, 0.5);
+  expect_range(s.qd_of(2), -0.5, 0.5);
+  expect_range(s.qdd_of(2), -1.0, 1.0);
+  expect_range(s.q_of(3), 0.0, 0.04);
+  expect_range(s.qd_of(3), -0.2, 0.2);
+  // Drawn states lie in them, in both modes.
+  for (SamplingMode mode : {SamplingMode::Uniform, SamplingMode::Trajectory}) {
+    StateSampling m = s;
+    m.mode = mode;
+    const Matrix x = dynkern::sample_states(4, 3000, 5, m);
+    expect_in_ranges(x, 4, m, 1e-12);
+    // Uniform states fill them: each joint's positions span most of their range.
+    for (int i = 0; i < 4 && mode == SamplingMode::Uniform; ++i) {
+      EXPECT_GT(x.col(i).maxCoeff() - x.col(i).minCoeff(), 0.95 * m.q_of(i).width()) << "joint " << i;
+    }
+  }
+}
+
+TEST(JointSampling, RobotWithoutLimitsDrawsTheDefaultStatesBitForBit) {
+  const dynkern::RobotModel robot = dynkern::random_robot(5, 3);
+  for (SamplingMode mode : {SamplingMode::Uniform, SamplingMode::Trajectory}) {
+    StateSampling base;
+    base.mode = mode;
+    base.q = {-1.5, 1.5};
+    const StateSampling joint = dynkern::joint_sampling(robot, base);
+    EXPECT_EQ(joint.q_joints.size(), 5u);
+    EXPECT_EQ(dynkern::sample_states(5, 500, 9, joint), dynkern::sample_states(5, 500, 9, base));
+  }
+}
+
+TEST(JointSampling, RejectsBadPerJointRanges) {
+  StateSampling s;
+  s.q_joints = {{-1.0, 1.0}, {0.5, 0.5}};
+  try {
+    dynkern::sample_states(2, 10, 1, s);
+    FAIL() << "no exception";
+  } catch (const dynkern::InvalidArgument& e) {
+    EXPECT_STREQ(e.what(), "q-range of joint 2: expected lo < hi, got 0.5,0.5");
+  }
+  s.q_joints = {{-1.0, 1.0}};
+  EXPECT_THROW(dynkern::sample_states(2, 10, 1, s), std::invalid_argument);
+  s = {};
+  s.mode = SamplingMode::Trajectory;
+  s.qd_joints = {{-1.0, 1.0}, {0.0, 1.0}};
+  EXPECT_THROW(dynkern::sample_states(2, 10, 1, s), std::invalid_argument);
 }
 
 }  // namespace
