@@ -13,5 +13,6 @@ void add_rank_study_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);
 void add_check_invariance_command(CLI::App& app);
+void add_identify_command(CLI::App& app);
 
 }  // namespace dynkern::cli

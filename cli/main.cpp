@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   dynkern::cli::add_simulate_command(app);
   dynkern::cli::add_experiment_command(app);
   dynkern::cli::add_check_invariance_command(app);
+  dynkern::cli::add_identify_command(app);
   std::string command = "dynkern";
   try {
     app.parse(argc, argv);

@@ -62,5 +62,14 @@
 #include "dynkern/robot/robot_json.hpp"
 #include "dynkern/robot/sampling.hpp"
 
+// parametric identification: base parameters, least squares, the
+// physically consistent fit
+#include "dynkern/identification/base_parameters.hpp"
+#include "dynkern/identification/identify.hpp"
+#include "dynkern/identification/least_squares.hpp"
+#include "dynkern/identification/normal_equations.hpp"
+#include "dynkern/identification/parameter_fit.hpp"
+#include "dynkern/identification/parameters.hpp"
+
 // the paper's experiment
 #include "dynkern/experiment/experiment.hpp"

@@ -81,9 +81,15 @@ BaseParameters find_base_parameters(const MatrixCRef& stacked_regressor, const B
   base.rank_tolerance = options.rank_tolerance;
   base.column_norms = stacked_regressor.colwise().norm().transpose();
   // Unit-norm columns: the pivoting and the tolerance then do not depend on
-  // the parameters' units (kg against kg·m²).
+  // the parameters' units (kg against kg·m²). A column below the tolerance
+  // relative to the largest is zero up to rounding (a structural zero such as
+  // m·c_z of a link whose axes are computed with cos(π/2) ≈ 6e-17): scaled up
+  // it would look independent, so it is set to zero.
+  const double largest = base.column_norms.maxCoeff();
   Vector inv_norm(p);
-  for (Index k = 0; k < p; ++k) inv_norm(k) = base.column_norms(k) > 0.0 ? 1.0 / base.column_norms(k) : 1.0;
+  for (Index k = 0; k < p; ++k) {
+    inv_norm(k) = base.column_norms(k) > options.rank_tolerance * largest ? 1.0 / base.column_norms(k) : 0.0;
+  }
   const Matrix scaled = stacked_regressor * inv_norm.asDiagonal();
   Eigen::ColPivHouseholderQR<Matrix> qr(scaled);
   const Matrix& r = qr.matrixR();
@@ -117,8 +123,11 @@ BaseParameters find_base_parameters(const MatrixCRef& stacked_regressor, const B
     for (Index k = 0; k < p - rank; ++k) {
       const Index dk = base.dependent[static_cast<std::size_t>(k)];
       // Y_D D_D = Y_B D_B K̃  ⇒  K = D_B K̃ D_D⁻¹ with D = diag(1/‖column‖).
-      base.dependency(i, k) = k_scaled(row_of[static_cast<std::size_t>(bi)], col_of[static_cast<std::size_t>(dk)]) *
-                              inv_norm(bi) / inv_norm(dk);
+      base.dependency(i, k) =
+          inv_norm(dk) > 0.0
+              ? k_scaled(row_of[static_cast<std::size_t>(bi)], col_of[static_cast<std::size_t>(dk)]) * inv_norm(bi) /
+                    inv_norm(dk)
+              : 0.0;
     }
   }
   return base;

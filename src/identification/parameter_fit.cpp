@@ -43,8 +43,8 @@ void report_consistency(const ParameterLayout& layout, ParameterFit& fit) {
   fit.link_min_eigenvalue.resize(static_cast<Index>(layout.links.size()));
   fit.link_consistent.clear();
   for (std::size_t i = 0; i < layout.links.size(); ++i) {
-    Vector link(kLinkParameterCount);
-    for (int k = 0; k < kLinkParameterCount; ++k) link(k) = fit.parameters(layout.links[i][static_cast<std::size_t>(k)]);
+    Vector link(kLinkParameters);
+    for (int k = 0; k < kLinkParameters; ++k) link(k) = fit.parameters(layout.links[i][static_cast<std::size_t>(k)]);
     const Vector ev = pseudo_inertia_eigenvalues(link);
     fit.link_min_eigenvalue(static_cast<Index>(i)) = ev(0);
     fit.link_consistent.push_back(ev(0) >= 0.0);
@@ -59,15 +59,15 @@ ParameterLayout ParameterLayout::standard(int dof, const MeanTerms& terms) {
   const std::vector<Index> columns = terms.columns(dof);
   ParameterLayout layout;
   layout.parameters = static_cast<Index>(columns.size());
-  std::vector<Index> local(static_cast<std::size_t>(standard_parameter_count(dof)), -1);
+  std::vector<Index> local(static_cast<std::size_t>(parameter_count(dof)), -1);
   for (std::size_t k = 0; k < columns.size(); ++k) {
     local[static_cast<std::size_t>(columns[k])] = static_cast<Index>(k);
     layout.names.push_back(standard_parameter_name(dof, columns[k]));
   }
   if (terms.rigid) {
     for (int i = 0; i < dof; ++i) {
-      std::array<Index, kLinkParameterCount> link{};
-      for (int k = 0; k < kLinkParameterCount; ++k) {
+      std::array<Index, kLinkParameters> link{};
+      for (int k = 0; k < kLinkParameters; ++k) {
         link[static_cast<std::size_t>(k)] = local[static_cast<std::size_t>(link_parameter_index(i, k))];
       }
       layout.links.push_back(link);

@@ -10,9 +10,9 @@ namespace dynkern {
 
 namespace {
 
-constexpr std::array<const char*, kLinkParameterCount> kLinkNames = {"m",   "mcx", "mcy", "mcz", "Ixx",
+constexpr std::array<const char*, kLinkParameters> kLinkNames = {"m",   "mcx", "mcy", "mcz", "Ixx",
                                                                      "Ixy", "Ixz", "Iyy", "Iyz", "Izz"};
-constexpr std::array<const char*, kJointFrictionCount> kFrictionNames = {"viscous", "coulomb", "offset"};
+constexpr std::array<const char*, kJointFrictionParameters> kFrictionNames = {"viscous", "coulomb", "offset"};
 constexpr const char* kTermsExpected = "a comma-separated subset of rigid,viscous,coulomb,offset";
 
 void require_size(const char* parameter, Index got, Index expected) {
@@ -23,21 +23,17 @@ void require_size(const char* parameter, Index got, Index expected) {
 
 }  // namespace
 
-Index standard_parameter_count(int dof) {
-  if (dof < 1) throw_invalid("dof", ">= 1", std::to_string(dof));
-  return Index{kLinkParameterCount + kJointFrictionCount} * dof;
-}
-
 std::string standard_parameter_name(int dof, Index k) {
-  const Index p = standard_parameter_count(dof);
+  if (dof < 1) throw_invalid("dof", ">= 1", std::to_string(dof));
+  const Index p = parameter_count(dof);
   if (k < 0 || k >= p) throw_invalid("parameter index", "0 <= k < " + std::to_string(p), std::to_string(k));
-  const Index rigid = Index{kLinkParameterCount} * dof;
+  const Index rigid = Index{kLinkParameters} * dof;
   if (k < rigid) {
-    return "link" + std::to_string(k / kLinkParameterCount + 1) + "." + kLinkNames[static_cast<std::size_t>(k % kLinkParameterCount)];
+    return "link" + std::to_string(k / kLinkParameters + 1) + "." + kLinkNames[static_cast<std::size_t>(k % kLinkParameters)];
   }
   const Index f = k - rigid;
-  return "joint" + std::to_string(f / kJointFrictionCount + 1) + "." +
-         kFrictionNames[static_cast<std::size_t>(f % kJointFrictionCount)];
+  return "joint" + std::to_string(f / kJointFrictionParameters + 1) + "." +
+         kFrictionNames[static_cast<std::size_t>(f % kJointFrictionParameters)];
 }
 
 MeanTerms MeanTerms::parse(const std::string& text, const std::string& option) {
@@ -79,7 +75,7 @@ std::string MeanTerms::to_string() const {
 std::vector<Index> MeanTerms::columns(int dof) const {
   std::vector<Index> cols;
   if (rigid) {
-    for (Index k = 0; k < Index{kLinkParameterCount} * dof; ++k) cols.push_back(k);
+    for (Index k = 0; k < Index{kLinkParameters} * dof; ++k) cols.push_back(k);
   }
   for (int j = 0; j < dof; ++j) {
     if (viscous) cols.push_back(friction_parameter_index(dof, j, FrictionTerm::Viscous));
@@ -90,7 +86,7 @@ std::vector<Index> MeanTerms::columns(int dof) const {
 }
 
 Matrix pseudo_inertia(const VectorCRef& link) {
-  require_size("link parameters", link.size(), kLinkParameterCount);
+  require_size("link parameters", link.size(), kLinkParameters);
   const double m = link(0), hx = link(1), hy = link(2), hz = link(3);
   const double ixx = link(4), ixy = link(5), ixz = link(6), iyy = link(7), iyz = link(8), izz = link(9);
   Matrix j(4, 4);
@@ -109,7 +105,7 @@ Vector link_parameters_from_pseudo_inertia(const MatrixCRef& pseudo) {
   }
   // I = tr(Σ)·1 − Σ.
   const double sxx = pseudo(0, 0), syy = pseudo(1, 1), szz = pseudo(2, 2);
-  Vector link(kLinkParameterCount);
+  Vector link(kLinkParameters);
   link << pseudo(3, 3), pseudo(3, 0), pseudo(3, 1), pseudo(3, 2), syy + szz, -pseudo(1, 0), -pseudo(2, 0), sxx + szz,
       -pseudo(2, 1), sxx + syy;
   return link;

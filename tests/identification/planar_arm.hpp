@@ -1,8 +1,11 @@
 #pragma once
 // A two-link planar arm in closed form, the independent reference of the
 // identification tests: joints about parallel z axes, link lengths a1, a2
-// (DH: a_i, α = d = θ_i = 0, frames at the distal ends), gravity g0 along −y
-// of the base frame (in the plane of motion).
+// (DH: a_i, α = d = θ_i = 0), gravity g0 along −y of the base frame (in the
+// plane of motion). Link i's parameters are taken in one of two frames, both
+// turned by q1 + … + qi: at its distal end (DH frame i, `Frames::Distal`) or
+// at its joint (the general chain's link frame, URDF's convention,
+// `Frames::Proximal`).
 //
 // Euler–Lagrange by hand. With θ = q1 + q2, link i's frame at angle φ_i and
 // origin o_i, a planar body's kinetic energy is
@@ -11,7 +14,11 @@
 // links, the dynamics depend on π only through six combinations,
 //
 //   A = I_zz1 + 2a1·h_x1 + a1²·m1 + a1²·m2     B = I_zz2 + 2a2·h_x2 + a2²·m2
-//   C = a2·m2 + h_x2   D = h_y2   E = a1·m1 + h_x1 + a1·m2   F = h_y1,
+//   C = a2·m2 + h_x2   D = h_y2   E = a1·m1 + h_x1 + a1·m2   F = h_y1
+//
+// in distal frames; in proximal frames (origins at the joints) the same with
+// the distal offsets gone: A = I_zz1 + a1²·m2, B = I_zz2, C = h_x2, D = h_y2,
+// E = h_x1 + a1·m2, F = h_y1. In both,
 //
 // T = ½A q̇1² + ½B θ̇² + a1(C cos q2 − D sin q2) q̇1 θ̇,
 // V = g0 (E sin q1 + F cos q1 + C sin θ + D cos θ),
@@ -26,7 +33,9 @@
 namespace dynkern::testing {
 
 struct PlanarArm {
+  enum class Frames { Distal, Proximal };
   double a1 = 0.4, a2 = 0.3, g0 = 9.81;
+  Frames frames = Frames::Distal;
 
   static constexpr int kDof = 2;
   static constexpr Index kParameters = 26;  // 13·N
@@ -36,6 +45,15 @@ struct PlanarArm {
   Matrix combinations() const {
     Matrix c = Matrix::Zero(6, kParameters);
     const Index m1 = 0, hx1 = 1, hy1 = 2, izz1 = 9, m2 = 10, hx2 = 11, hy2 = 12, izz2 = 19;
+    if (frames == Frames::Proximal) {
+      c(0, izz1) = 1, c(0, m2) = a1 * a1;
+      c(1, izz2) = 1;
+      c(2, hx2) = 1;
+      c(3, hy2) = 1;
+      c(4, hx1) = 1, c(4, m2) = a1;
+      c(5, hy1) = 1;
+      return c;
+    }
     c(0, izz1) = 1, c(0, hx1) = 2 * a1, c(0, m1) = a1 * a1, c(0, m2) = a1 * a1;
     c(1, izz2) = 1, c(1, hx2) = 2 * a2, c(1, m2) = a2 * a2;
     c(2, m2) = a2, c(2, hx2) = 1;

@@ -72,7 +72,7 @@ TEST(PseudoInertia, PointMassIsOnTheBoundaryAndImpossibleBodiesAreNot) {
 }
 
 TEST(StandardParameters, LayoutAndNames) {
-  EXPECT_EQ(dynkern::standard_parameter_count(7), 91);
+  EXPECT_EQ(dynkern::parameter_count(7), 91);
   EXPECT_EQ(dynkern::standard_parameter_name(3, 0), "link1.m");
   EXPECT_EQ(dynkern::standard_parameter_name(3, 13), "link2.mcz");
   EXPECT_EQ(dynkern::standard_parameter_name(3, 29), "link3.Izz");
@@ -81,7 +81,7 @@ TEST(StandardParameters, LayoutAndNames) {
   EXPECT_EQ(dynkern::standard_parameter_name(3, 38), "joint3.offset");
   EXPECT_EQ(dynkern::friction_parameter_index(3, 2, dynkern::FrictionTerm::Offset), 38);
   EXPECT_THROW(dynkern::standard_parameter_name(3, 39), std::invalid_argument);
-  EXPECT_THROW(dynkern::standard_parameter_count(0), std::invalid_argument);
+  EXPECT_THROW(dynkern::standard_parameter_name(0, 0), std::invalid_argument);
 }
 
 TEST(MeanTerms, ParseAndColumns) {

@@ -25,7 +25,8 @@ struct BaseParameterOptions {
   /// `rank_tolerance`·|R_11| are dependent. Structural dependencies give
   /// pivots at rounding level (≈ 1e-15 on random states); 1e-8 leaves seven
   /// orders of magnitude to parameters that random states excite weakly.
-  /// In (0, 1).
+  /// A column whose norm is below `rank_tolerance` times the largest column
+  /// norm counts as zero (rounding, not excitation). In (0, 1).
   double rank_tolerance = 1e-8;
 
   /// Throws `InvalidArgument` unless rank_tolerance is in (0, 1).
@@ -66,7 +67,8 @@ struct BaseParameters {
 
 /// Finds the base parameters of a stacked regressor (rows: any number of
 /// states × joints, p columns). Deterministic (Eigen's ColPivHouseholderQR,
-/// no threads). A zero column is dependent with a zero column of K. Throws
+/// no threads). A zero column (see `rank_tolerance`) is dependent with a
+/// zero column of K. Throws
 /// `InvalidArgument` for an empty or non-finite matrix or invalid options.
 /// O(rows·p²).
 BaseParameters find_base_parameters(const MatrixCRef& stacked_regressor, const BaseParameterOptions& options = {});

@@ -41,7 +41,7 @@ namespace dynkern {
 struct ParameterLayout {
   Index parameters = 0;  ///< p
   /// Per link, the indices of its 10 standard parameters (order of π_i).
-  std::vector<std::array<Index, kLinkParameterCount>> links;
+  std::vector<std::array<Index, kLinkParameters>> links;
   /// Indices that must be ≥ 0 (viscous and Coulomb coefficients).
   std::vector<Index> nonnegative;
   /// p names, for reports.

@@ -1,10 +1,12 @@
 #pragma once
 /// \file
-/// The standard parameters of a serial chain (SPEC §7, docs/identification.md)
-/// and the physical-consistency test of one link.
+/// Names and index helpers for the standard parameters of a serial chain
+/// (SPEC §7, docs/identification.md; `kLinkParameters`,
+/// `kJointFrictionParameters` and `parameter_count` in robot/robot.hpp), and
+/// the physical-consistency test of one link.
 ///
 /// Layout of π (13N entries for N joints), the columns of the regressor
-/// Y(q, q̇, q̈) (N × 13N):
+/// Y(q, q̇, q̈) (N × 13N, robot/regressor.hpp):
 ///
 ///     π = [π_1 … π_N, b_1, c_1, o_1, …, b_N, c_N, o_N]
 ///     π_i = [m, m·c_x, m·c_y, m·c_z, I_xx, I_xy, I_xz, I_yy, I_yz, I_zz]
@@ -28,13 +30,10 @@
 #include <vector>
 
 #include "dynkern/core/types.hpp"
+#include "dynkern/robot/robot.hpp"
 
 namespace dynkern {
 
-/// Standard parameters per link (m, m·c, I).
-inline constexpr int kLinkParameterCount = 10;
-/// Friction parameters per joint (viscous, Coulomb, offset).
-inline constexpr int kJointFrictionCount = 3;
 
 /// One joint's friction term, in the order of the layout.
 enum class FrictionTerm {
@@ -43,15 +42,12 @@ enum class FrictionTerm {
   Offset = 2,   ///< o_j, column 1 (N·m or N)
 };
 
-/// 13N, the length of π for `dof` joints. Throws `InvalidArgument` unless dof ≥ 1.
-Index standard_parameter_count(int dof);
-
 /// Index in π of entry k (0 … 9, the order of π_i) of link `link` (0-based).
-inline Index link_parameter_index(int link, int k) { return Index{kLinkParameterCount} * link + k; }
+inline Index link_parameter_index(int link, int k) { return Index{kLinkParameters} * link + k; }
 
 /// Index in π of joint `joint`'s (0-based) friction term `term`.
 inline Index friction_parameter_index(int dof, int joint, FrictionTerm term) {
-  return Index{kLinkParameterCount} * dof + Index{kJointFrictionCount} * joint + static_cast<int>(term);
+  return Index{kLinkParameters} * dof + Index{kJointFrictionParameters} * joint + static_cast<int>(term);
 }
 
 /// The name of π's entry k for a robot with `dof` joints, 1-based as the

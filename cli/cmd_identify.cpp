@@ -1,0 +1,126 @@
+// dynkern identify: a robot's inertial and friction parameters from a data
+// set (docs/identification.md).
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "dynkern/core/error.hpp"
+#include "dynkern/identification/identify.hpp"
+#include "dynkern/io/atomic_file.hpp"
+#include "dynkern/io/csv.hpp"
+#include "dynkern/robot/robot_file.hpp"
+#include "dynkern/robot/robot_urdf.hpp"
+
+namespace dynkern::cli {
+
+namespace {
+
+struct IdentifyArgs {
+  std::string data;
+  std::string robot;
+  std::string out;
+  std::string urdf_out;
+  std::string terms = "rigid,viscous,coulomb,offset";
+  std::string consistency = "physical";
+  std::string prior = "none";
+  int threads = 0;
+};
+
+IdentifyOptions parse_options(const IdentifyArgs& a) {
+  IdentifyOptions o;
+  o.terms = MeanTerms::parse(a.terms, "--mean-terms");
+  if (a.consistency == "physical") {
+    o.consistency = MeanConsistency::Physical;
+  } else if (a.consistency == "none") {
+    o.consistency = MeanConsistency::None;
+  } else {
+    throw_invalid("--mean-consistency", "physical or none", "'" + a.consistency + "'");
+  }
+  if (a.prior == "none") {
+    o.prior = MeanPrior::None;
+  } else if (a.prior == "nominal") {
+    o.prior = MeanPrior::Nominal;
+  } else {
+    throw_invalid("--mean-prior", "none or nominal", "'" + a.prior + "'");
+  }
+  return o;
+}
+
+void print_summary(const Identification& id, double seconds) {
+  const ParameterFit& f = id.fit;
+  int consistent = 0;
+  for (bool b : f.link_consistent) consistent += b ? 1 : 0;
+  const char* outcome = f.outcome == ConsistencyOutcome::Completion    ? "consistent completion (least-squares predictions)"
+                        : f.outcome == ConsistencyOutcome::Constrained ? "constrained fit (no consistent completion)"
+                                                                       : "least squares (no consistency constraint)";
+  std::printf("identify: %ld samples, N = %d, %ld of %zu parameters identifiable (base), condition number %s\n",
+              static_cast<long>(id.samples), id.dof, static_cast<long>(id.base.rank()), id.columns.size(),
+              short_number(f.least_squares.condition_number).c_str());
+  std::printf("identify: %s; %d of %zu links physically consistent; residual rms %s (least squares %s); %.3f s\n",
+              outcome, consistent, f.link_consistent.size(),
+              short_number(std::sqrt(f.residual_sum_of_squares / static_cast<double>(id.samples * id.dof))).c_str(),
+              short_number(std::sqrt(f.least_squares.residual_sum_of_squares / static_cast<double>(id.samples * id.dof)))
+                  .c_str(),
+              seconds);
+}
+
+void run_identify(const IdentifyArgs& a) {
+  apply_threads(a.threads);
+  const IdentifyOptions options = parse_options(a);
+  const RobotModel robot = load_robot(a.robot);
+  const Dataset data = read_dataset_csv(a.data, TauColumns::Required);
+  if (data.dof != robot.dof()) {
+    throw DataError(a.data + ": N = " + std::to_string(data.dof) + " joints, but the robot " + a.robot + " has N = " +
+                    std::to_string(robot.dof()));
+  }
+  Stopwatch clock;
+  const Identification id = identify(robot, data, options);
+  const double seconds = clock.seconds();
+  if (id.status != Status::Successful && id.status != Status::NotConverging) {
+    throw InvalidArgument(a.data + ": identification failed: " + id.message);
+  }
+  if (id.status == Status::NotConverging) std::fprintf(stderr, "dynkern identify: warning: %s\n", id.message.c_str());
+  // Render everything before writing anything: nothing is left half-written.
+  const std::string json = identification_to_json(id);
+  const std::string urdf = a.urdf_out.empty() ? std::string() : robot_to_urdf(id.robot);
+  AtomicOutputFile out(a.out);
+  out.stream() << json;
+  std::unique_ptr<AtomicOutputFile> urdf_file;
+  if (!a.urdf_out.empty()) {
+    urdf_file = std::make_unique<AtomicOutputFile>(a.urdf_out);
+    urdf_file->stream() << urdf;
+  }
+  out.commit();
+  if (urdf_file) urdf_file->commit();
+  print_summary(id, seconds);
+  std::printf("identify: parameters written to %s%s%s\n", a.out.c_str(), a.urdf_out.empty() ? "" : ", URDF to ",
+              a.urdf_out.c_str());
+}
+
+}  // namespace
+
+void add_identify_command(CLI::App& app) {
+  auto args = std::make_shared<IdentifyArgs>();
+  CLI::App* cmd = app.add_subcommand("identify", "Identify a robot's inertial and friction parameters from a data set");
+  cmd->add_option("--data", args->data, "CSV with q1..qN, qd1..qdN, qdd1..qddN, tau1..tauN")->required();
+  cmd->add_option("--robot", args->robot, "robot file (dynkern JSON or URDF): the kinematics, and the nominal parameters")
+      ->required();
+  cmd->add_option("--out", args->out, "output JSON: parameters per link, base parameters with standard errors, ...")
+      ->required();
+  cmd->add_option("--urdf-out", args->urdf_out, "also write the robot with the identified inertials as URDF");
+  cmd->add_option("--mean-terms", args->terms, "columns of the model: a subset of rigid,viscous,coulomb,offset")
+      ->capture_default_str();
+  cmd->add_option("--mean-consistency", args->consistency,
+                  "physical: every link a possible rigid body, friction >= 0; none: plain least squares")
+      ->capture_default_str();
+  cmd->add_option("--mean-prior", args->prior,
+                  "nominal: regularise towards the robot file's parameters (weight by 5-fold contiguous CV); none")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
+  cmd->callback([args] { run_identify(*args); });
+}
+
+}  // namespace dynkern::cli

@@ -1,0 +1,115 @@
+#pragma once
+/// \file
+/// Identification of a robot's parameters from a data set (the library side
+/// of `dynkern identify`, docs/identification.md): the regressor of the
+/// robot's kinematics accumulated into normal equations block by block, the
+/// base parameters of its structure, and `fit_parameters`.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dynkern/core/types.hpp"
+#include "dynkern/identification/base_parameters.hpp"
+#include "dynkern/identification/normal_equations.hpp"
+#include "dynkern/identification/parameter_fit.hpp"
+#include "dynkern/identification/parameters.hpp"
+#include "dynkern/io/csv.hpp"
+#include "dynkern/robot/regressor.hpp"
+#include "dynkern/robot/robot.hpp"
+
+namespace dynkern {
+
+/// The normal equations of the full 13N-column regressor of `robot` over the
+/// rows of `x` (n × 3N: q, q̇, q̈) and `tau` (n × N), split into `blocks`
+/// contiguous row ranges of near-equal size (1 ≤ blocks ≤ n; block k holds
+/// rows ⌊k·n/blocks⌋ … ⌊(k+1)·n/blocks⌋ − 1), one `NormalEquations` each —
+/// the folds of a cross-validation on time series. The regressor is
+/// evaluated for 256 samples at a time and never stored for the whole data
+/// set; work is parallel (OpenMP) over fixed chunks of 4096 rows whose sums
+/// are added in chunk order, so the result is bitwise the same at every
+/// thread count. Throws `InvalidArgument` for mismatched sizes, non-finite
+/// values or an invalid `blocks`. O(n·N·p²) time (p = 13N), O(threads·N·p²)
+/// memory beyond the result.
+std::vector<NormalEquations> accumulate_normal_equations(const RobotModel& robot, const MatrixCRef& x,
+                                                         const MatrixCRef& tau, const RegressorOptions& regressor = {},
+                                                         int blocks = 1);
+
+/// Options of `robot_base_parameters`.
+struct RobotBaseOptions {
+  BaseParameterOptions qr;      ///< rank tolerance
+  Index states = 0;             ///< random states stacked (0: max(64, 4·p / N))
+  std::uint64_t seed = 1;       ///< their seed
+  RegressorOptions regressor;   ///< Coulomb smoothing of the regressor
+};
+
+/// The base parameters of the columns `columns` (indices into the 13N
+/// layout, e.g. `MeanTerms::columns`) of the robot's regressor, found on
+/// random states (uniform over `joint_sampling(robot)`: q within each
+/// joint's limits where it has them), so that they describe the structure,
+/// not a data set. The result's indices
+/// refer to positions in `columns`. Deterministic for a seed. O(states·N·p²).
+BaseParameters robot_base_parameters(const RobotModel& robot, const std::vector<Index>& columns,
+                                     const RobotBaseOptions& options = {});
+
+/// `--mean-prior`: regularisation towards nominal parameters.
+enum class MeanPrior {
+  None,     ///< no prior: ridge (if any) towards 0, completion closest to 0
+  Nominal,  ///< the robot file's own parameters: ridge towards them (weight by CV), completion closest to them
+};
+
+/// Options of `identify`.
+struct IdentifyOptions {
+  MeanTerms terms;                          ///< `--mean-terms`
+  MeanConsistency consistency = MeanConsistency::Physical;  ///< `--mean-consistency`
+  MeanPrior prior = MeanPrior::None;        ///< `--mean-prior`
+  /// Ridge μ on the base parameters (relative, see `BaseLeastSquaresOptions`).
+  /// With `MeanPrior::Nominal` and `ridge < 0` (the default), μ is chosen
+  /// by `folds`-fold contiguous cross-validation over `ridge_grid`.
+  double ridge = -1.0;
+  std::vector<double> ridge_grid = {0.0, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0};
+  int folds = 5;                            ///< contiguous blocks of rows (≥ 2)
+  /// Per-joint weights of the stacked equations (N values > 0), or empty for 1.
+  Vector joint_weights;
+  RobotBaseOptions base;                    ///< how the base parameters are found (its `regressor` is replaced by `regressor`)
+  ConsistencyOptions admm;                  ///< length_scale ≤ 0 (the default here) takes the robot's
+  RegressorOptions regressor;               ///< Coulomb smoothing
+
+  IdentifyOptions() { admm.length_scale = 0.0; }
+  /// Throws `InvalidArgument` naming the field unless valid.
+  void validate() const;
+};
+
+/// The result of `identify`.
+struct Identification {
+  Status status = Status::NotComputed;  ///< `Successful` or why not
+  std::string message;
+  int dof = 0;
+  Index samples = 0;
+  /// The 13N-layout indices of the parameters used (`IdentifyOptions::terms`).
+  std::vector<Index> columns;
+  /// Base parameters of those columns (indices into `columns`).
+  BaseParameters base;
+  /// The fit on those columns (`fit.parameters` has |columns| entries).
+  ParameterFit fit;
+  /// π in the full 13N layout (0 for unused columns).
+  Vector parameters;
+  /// The robot with π (`RobotModel::with_parameters`).
+  RobotModel robot;
+  double ridge = 0.0;             ///< μ used
+  std::vector<double> cv_errors;  ///< validation RSS per `ridge_grid` entry (empty without CV)
+  double length_scale = 1.0;      ///< L of the consistency metric (m)
+};
+
+/// Identifies `robot`'s parameters from `data` (N = robot.dof() joints,
+/// torques required): normal equations, base parameters, optional CV of the
+/// prior's weight, `fit_parameters`. Throws `InvalidArgument` for a data set
+/// whose N differs from the robot's, missing torques, or invalid options; a
+/// numerical failure is `status` with `message`. O(n·N·p² + p³ + fit).
+Identification identify(const RobotModel& robot, const Dataset& data, const IdentifyOptions& options = {});
+
+/// The identification as the JSON document `dynkern identify --out` writes
+/// (docs/identification.md, "Reading the output").
+std::string identification_to_json(const Identification& id);
+
+}  // namespace dynkern
