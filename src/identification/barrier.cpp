@@ -41,8 +41,11 @@ double barrier_value(const BarrierProblem& p, const Vector& s) {
 }
 
 double objective(const BarrierProblem& p, const Vector& z) {
-  return 0.5 * z.dot(p.hessian * z) - p.linear.dot(z);
+  const Vector d = z - p.centre;
+  return 0.5 * d.dot(p.hessian * d) + p.linear.dot(z);
 }
+
+Vector objective_gradient(const BarrierProblem& p, const Vector& z) { return p.hessian * (z - p.centre) + p.linear; }
 
 // Gradient and Hessian of the barrier with respect to S: d/dS_k (−log det J)
 // = −tr(J⁻¹E_k) = −pack(J⁻¹)_k and ∂²/∂S_k∂S_l = tr(J⁻¹E_kJ⁻¹E_l)
@@ -91,7 +94,7 @@ BarrierResult solve_barrier(const BarrierProblem& p, const VectorCRef& z_start, 
   Vector gs;
   Matrix hs;
   barrier_derivatives(p, s, gs, hs);
-  const Vector gf = p.hessian * z - p.linear;
+  const Vector gf = objective_gradient(p, z);
   const Vector gphi = p.a.transpose() * gs;
   double t = gf.squaredNorm() > 0.0 ? -gf.dot(gphi) / gf.squaredNorm() : 1.0;
   if (!(t > 0.0) || !std::isfinite(t)) t = gf.norm() > 0.0 ? gphi.norm() / gf.norm() : 1.0;
@@ -106,7 +109,7 @@ BarrierResult solve_barrier(const BarrierProblem& p, const VectorCRef& z_start, 
       }
       s = p.c + p.a * z;
       barrier_derivatives(p, s, gs, hs);
-      const Vector g = t * (p.hessian * z - p.linear) + p.a.transpose() * gs;
+      const Vector g = t * objective_gradient(p, z) + p.a.transpose() * gs;
       Matrix h = t * p.hessian + p.a.transpose() * hs * p.a;
       // A relative 1e-14 jitter keeps directions neither term sees (if any)
       // from making the Newton matrix singular; it changes no solution.
@@ -114,12 +117,14 @@ BarrierResult solve_barrier(const BarrierProblem& p, const VectorCRef& z_start, 
       const Eigen::LDLT<Matrix> ldlt(h);
       const Vector step = -ldlt.solve(g);
       if (ldlt.info() != Eigen::Success || !step.allFinite()) {
-        result.outcome = BarrierOutcome::NumericalIssue;
+        // Past the first centring this is the Newton matrix's rounding limit.
+        result.outcome = result.newton_steps > 0 ? BarrierOutcome::Stalled : BarrierOutcome::NumericalIssue;
         return result;
       }
       const double decrement = -g.dot(step);
-      if (decrement / 2.0 <= kCentered) break;
       const double psi = t * objective(p, z) + barrier_value(p, s);
+      // Centred, or at the rounding level of ψ itself.
+      if (decrement / 2.0 <= std::max(kCentered, 1e-13 * std::abs(psi))) break;
       double alpha = 1.0;
       int halvings = 0;
       for (; halvings < kMaxHalvings; ++halvings, alpha *= 0.5) {
@@ -135,6 +140,7 @@ BarrierResult solve_barrier(const BarrierProblem& p, const VectorCRef& z_start, 
         return result;
       }
     }
+    result.gap = nu / t;
     // On the central path f(z) − f* ≤ ν/t (§11.2.2).
     if (settings.phase_one && z(sigma) - nu / t > 0.0) {
       result.outcome = BarrierOutcome::ProvedInfeasible;

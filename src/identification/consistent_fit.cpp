@@ -17,11 +17,13 @@ constexpr double kSizeFloor = 1e-3;
 // Weight of the constrained fit's tie-break towards the reference, relative
 // to the data's mean curvature.
 constexpr double kTieBreak = 1e-10;
-// Barrier targets: the constrained optimum's objective to 1e-13 of ½τᵀτ
-// (predictions to about 1e-6 relative), the refined completion to 1e-10 of
-// its distance to the reference.
-constexpr double kConstrainedGap = 1e-13;
+// Barrier targets: the constrained optimum's objective to 1e-12 of ½τᵀτ
+// (‖Y(π − π*)‖² ≤ 2(f − f*): predictions within about 1.4e-6 of the optimum's,
+// relative to ‖τ‖), the refined completion to 1e-10 of its distance to the
+// reference. A fit that rounding stops within kStallSlack of the target counts.
+constexpr double kConstrainedGap = 1e-12;
 constexpr double kRefineGap = 1e-10;
+constexpr double kStallSlack = 1e3;
 
 // The unit shift of phase I: the packed identity in every link block, 1 in
 // every scalar.
@@ -73,8 +75,9 @@ BarrierResult phase_one(const ConsistencyGeometry& g, const ConsistentCone& cone
   p.a.col(d) = unit_shift(p.blocks, p.scalars);
   p.c = g.m * set.x0;
   p.hessian = Matrix::Zero(d + 1, d + 1);
+  p.centre = Vector::Zero(d + 1);
   p.linear = Vector::Zero(d + 1);
-  p.linear(d) = -1.0;  // minimise σ
+  p.linear(d) = 1.0;  // minimise σ
   Vector z(d + 1);
   z.head(d) = null_coordinates(set, closest);
   const double big = largest_size(g);
@@ -96,12 +99,13 @@ BarrierResult refine(const ConsistencyGeometry& g, const ConsistentCone& cone, c
   p.scalars = cone.nonnegative;
   p.a = g.m * set.basis;
   p.c = g.m * set.x0;
+  // ½(x − π_ref)ᵀH₂(x − π_ref) about its minimiser on the affine set, the closest point.
   p.hessian = set.basis.transpose() * g.metric * set.basis;
-  p.linear = set.basis.transpose() * (g.metric * (g.reference - set.x0));
-  const auto distance = [&](const Vector& x) { return 0.5 * (x - g.reference).dot(g.metric * (x - g.reference)); };
-  const Vector x = set.x0 + set.basis * w;
+  p.centre = null_coordinates(set, closest);
+  p.linear = Vector::Zero(w.size());
+  const Vector d = w - p.centre;
   BarrierSettings settings;
-  settings.gap = kRefineGap * std::max(distance(x) - distance(closest), 1e-300);
+  settings.gap = kRefineGap * std::max(0.5 * d.dot(p.hessian * d), 1e-300);
   return solve_barrier(p, w, settings);
 }
 
@@ -210,12 +214,16 @@ Constrained constrained_least_squares(const LeastSquaresProblem& problem, const 
   p.a = g.m;
   p.c = Vector::Zero(g.m.rows());
   p.hessian = problem.gram + mu * e.transpose() * e + eta * g.metric;
-  p.linear = problem.rhs + eta * (g.metric * g.reference);
-  if (mu > 0.0 && options.nominal.size() > 0) p.linear += mu * e.transpose() * base.base_values(options.nominal);
+  Vector rhs = problem.rhs + eta * (g.metric * g.reference);
+  if (mu > 0.0 && options.nominal.size() > 0) rhs += mu * e.transpose() * base.base_values(options.nominal);
+  // The objective about the unconstrained optimum: ½(π − π_u)ᵀH(π − π_u) is the
+  // increase of ½‖Yπ − τ‖² (plus ridge) over its least value.
+  p.centre = p.hessian.ldlt().solve(rhs);
+  p.linear = Vector::Zero(rhs.size());
 
   // Start: every scaled pseudo-inertia a multiple of the identity, the
   // non-negative entries positive, the rest at the unconstrained optimum.
-  Vector x = p.hessian.ldlt().solve(p.linear);
+  Vector x = p.centre;
   Vector s = unit_shift(p.blocks, p.scalars);
   for (Index i = 0; i < p.blocks; ++i) s.segment(kPacked * i, 4) *= g.link_size[static_cast<std::size_t>(i)];
   for (Index k = 0; k < p.scalars; ++k) {
@@ -225,14 +233,17 @@ Constrained constrained_least_squares(const LeastSquaresProblem& problem, const 
   g.map.assign_from_image(s, x);
 
   BarrierSettings settings;
-  const double f0 = 0.5 * x.dot(p.hessian * x) - p.linear.dot(x);
-  settings.gap = kConstrainedGap * std::max(0.5 * problem.target_squares + std::abs(f0), 1e-300);
+  settings.gap = kConstrainedGap * std::max(0.5 * problem.target_squares, 1e-300);
   const BarrierResult r = solve_barrier(p, x, settings);
   Constrained out;
   out.parameters = r.z;
   out.newton_steps = r.newton_steps;
   if (r.outcome == BarrierOutcome::NumericalIssue) out.status = Status::NumericalIssue;
-  if (r.outcome == BarrierOutcome::MaxSteps) out.status = Status::NotConverging;
+  // Stopped by rounding close to the target (predictions within ~sqrt(gap)).
+  const bool close = r.outcome == BarrierOutcome::Stalled && r.gap <= kStallSlack * settings.gap;
+  if (r.outcome == BarrierOutcome::MaxSteps || (r.outcome == BarrierOutcome::Stalled && !close)) {
+    out.status = Status::NotConverging;
+  }
   return out;
 }
 

@@ -123,12 +123,14 @@ TEST(Identify, SevenDofModelPredictsFastNewTrajectories) {
   fast.qdd = {-36.0, 36.0};
   const dynkern::SimulatedData test = dynkern::simulate(robot, 2000, 23, fast, sim);
 
+  std::vector<Vector> identified;
   for (auto consistency : {dynkern::MeanConsistency::Physical, dynkern::MeanConsistency::None}) {
     dynkern::IdentifyOptions o;
     o.consistency = consistency;
     const dynkern::Identification id = dynkern::identify(robot, train.data, o);
     ASSERT_EQ(id.status, dynkern::Status::Successful) << id.message;
     EXPECT_LT(relative_rms(robot, id.parameters, test.data), 1e-8);
+    identified.push_back(id.parameters);
     // The identified robot's own dynamics (Newton–Euler with π̂) agree.
     dynkern::RneaWorkspace ws(id.robot);
     const Eigen::RowVectorXd r = test.data.X.row(0);
@@ -141,6 +143,45 @@ TEST(Identify, SevenDofModelPredictsFastNewTrajectories) {
       for (bool b : id.fit.link_consistent) EXPECT_TRUE(b);
       id.robot.check_physical();
     }
+  }
+  // The consistent completion predicts what least squares predicts, to rounding.
+  dynkern::Dataset ls = test.data;
+  dynkern::RneaWorkspace ws(robot);
+  Matrix y(7, 91);
+  for (Index s = 0; s < ls.size(); ++s) {
+    const Eigen::RowVectorXd r = ls.X.row(s);
+    dynkern::regressor(robot, ws, r.segment(0, 7).transpose(), r.segment(7, 7).transpose(), r.segment(14, 7).transpose(), y);
+    ls.tau.row(s) = (y * identified[1]).transpose();
+  }
+  EXPECT_LT(relative_rms(robot, identified[0], ls), 1e-11);
+}
+
+// With noise the least-squares base parameters of a real robot still have a
+// consistent completion; the default fit predicts exactly what least squares
+// predicts, on the training states and on new ones.
+TEST(Identify, NoisySevenDofCompletionKeepsLeastSquaresPredictions) {
+  const dynkern::RobotModel robot = dynkern::random_robot(7, 24);
+  dynkern::SimulationOptions sim;
+  sim.friction = true;
+  sim.noise = 0.05;
+  const dynkern::SimulatedData train = dynkern::simulate(robot, 3000, 25, {}, sim);
+  const dynkern::SimulatedData other = dynkern::simulate(robot, 500, 26, {}, sim);
+  dynkern::IdentifyOptions o;
+  const dynkern::Identification consistent = dynkern::identify(robot, train.data, o);
+  o.consistency = dynkern::MeanConsistency::None;
+  const dynkern::Identification plain = dynkern::identify(robot, train.data, o);
+  ASSERT_EQ(consistent.fit.outcome, dynkern::ConsistencyOutcome::Completion);
+  for (bool b : consistent.fit.link_consistent) EXPECT_TRUE(b);
+  for (const dynkern::Dataset* d : {&train.data, &other.data}) {
+    dynkern::Dataset ls = *d;
+    dynkern::RneaWorkspace ws(robot);
+    Matrix y(7, 91);
+    for (Index s = 0; s < ls.size(); ++s) {
+      const Eigen::RowVectorXd r = ls.X.row(s);
+      dynkern::regressor(robot, ws, r.segment(0, 7).transpose(), r.segment(7, 7).transpose(), r.segment(14, 7).transpose(), y);
+      ls.tau.row(s) = (y * plain.parameters).transpose();
+    }
+    EXPECT_LT(relative_rms(robot, consistent.parameters, ls), 1e-11);
   }
 }
 

@@ -1,0 +1,116 @@
+// `dynkern identify` end to end: a 7-DOF arm simulated with friction on slow
+// trajectories (`simulate --trajectory`), identified from 500 samples, whose
+// written parameters predict new trajectories at 3× the speed; the URDF it
+// writes; one-line errors that leave no file behind.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "dynkern/identification/parameters.hpp"
+#include "dynkern/io/csv.hpp"
+#include "dynkern/robot/regressor.hpp"
+#include "dynkern/robot/rnea.hpp"
+#include "dynkern/robot/robot_file.hpp"
+#include "support/cli.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using dynkern::Index;
+using dynkern::Matrix;
+using dynkern::Vector;
+
+class IdentifyCli : public ::testing::Test {
+ protected:
+  std::string path(const std::string& name) const { return dir_.file(name); }
+  dynkern::testing::CliResult run(const std::string& args) { return dynkern::testing::run_cli(dir_, args); }
+
+  void SetUp() override {
+    ASSERT_EQ(run("simulate --dof 7 --robot-seed 5 --robot-out robot.json --samples 500 --seed 1 --friction "
+                  "--trajectory --trajectory-count 5 --trajectory-rate 20 --out train.csv")
+                  .code,
+              0);
+    ASSERT_EQ(run("simulate --robot robot.json --samples 1000 --seed 2 --friction --trajectory --trajectory-count 5 "
+                  "--trajectory-rate 60 --trajectory-band 0.3,3 --qd-range -6,6 --qdd-range -36,36 --out fast.csv")
+                  .code,
+              0);
+  }
+
+  dynkern::testing::TempDir dir_;
+};
+
+// ‖Y·π − τ‖ / ‖τ‖ over a data set, Y from the robot's kinematics.
+double relative_rms(const dynkern::RobotModel& robot, const Vector& pi, const dynkern::Dataset& d) {
+  const int n = robot.dof();
+  dynkern::RneaWorkspace ws(robot);
+  Matrix y(n, dynkern::parameter_count(n));
+  double err = 0.0, ref = 0.0;
+  for (Index s = 0; s < d.size(); ++s) {
+    const Eigen::RowVectorXd r = d.X.row(s);
+    dynkern::regressor(robot, ws, r.segment(0, n).transpose(), r.segment(n, n).transpose(), r.segment(2 * n, n).transpose(), y);
+    err += (y * pi - d.tau.row(s).transpose()).squaredNorm();
+    ref += d.tau.row(s).squaredNorm();
+  }
+  return std::sqrt(err / ref);
+}
+
+TEST_F(IdentifyCli, WrittenParametersPredictFastNewTrajectories) {
+  const dynkern::testing::CliResult r =
+      run("identify --data train.csv --robot robot.json --out params.json --urdf-out identified.urdf");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("7 of 7 links physically consistent"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(dynkern::testing::read_text(path("params.json")));
+  EXPECT_EQ(j["outcome"], "completion");
+  EXPECT_EQ(j["physically_consistent"], true);
+  EXPECT_EQ(j["links"].size(), 7u);
+  EXPECT_EQ(j["friction"].size(), 7u);
+  EXPECT_GT(j["condition_number"].get<double>(), 1.0);
+  for (const auto& b : j["base_parameters"]) {
+    EXPECT_TRUE(b.contains("combination") && b.contains("standard_error"));
+  }
+  // π by name (all 91 columns by default), its predictions on the fast set.
+  Vector pi(91);
+  for (Index k = 0; k < 91; ++k) pi(k) = j["parameters"][dynkern::standard_parameter_name(7, k)].get<double>();
+  const dynkern::RobotModel robot = dynkern::load_robot(path("robot.json"));
+  const dynkern::Dataset fast = dynkern::read_dataset_csv(path("fast.csv"), dynkern::TauColumns::Required);
+  EXPECT_LT(relative_rms(robot, pi, fast), 1e-8);
+  // The URDF holds the same inertials (offsets are not part of URDF, and are ~0 here).
+  const dynkern::RobotModel urdf = dynkern::load_robot(path("identified.urdf"));
+  ASSERT_EQ(urdf.dof(), 7);
+  Vector pu = urdf.parameters();
+  EXPECT_LT(relative_rms(robot, pu, fast), 1e-6);
+
+  const dynkern::testing::CliResult none = run("identify --data train.csv --robot robot.json --out none.json "
+                                               "--mean-consistency none --mean-terms rigid,viscous,coulomb");
+  ASSERT_EQ(none.code, 0) << none.err;
+  const nlohmann::json k = nlohmann::json::parse(dynkern::testing::read_text(path("none.json")));
+  EXPECT_EQ(k["outcome"], "least-squares");
+  EXPECT_FALSE(k["parameters"].contains("joint1.offset"));
+}
+
+TEST_F(IdentifyCli, BadInputIsOneLineAndWritesNothing) {
+  ASSERT_EQ(run("simulate --dof 6 --robot-seed 1 --samples 50 --seed 3 --out six.csv").code, 0);
+  const char* cases[] = {
+      "identify --data train.csv --robot robot.json --out o.json --urdf-out o.urdf --mean-terms rigid,foo",
+      "identify --data train.csv --robot robot.json --out o.json --urdf-out o.urdf --mean-consistency maybe",
+      "identify --data train.csv --robot robot.json --out o.json --urdf-out o.urdf --mean-prior cad",
+      "identify --data six.csv --robot robot.json --out o.json --urdf-out o.urdf",
+      "identify --data missing.csv --robot robot.json --out o.json --urdf-out o.urdf",
+      "identify --data train.csv --robot missing.json --out o.json --urdf-out o.urdf",
+  };
+  for (const char* args : cases) {
+    const dynkern::testing::CliResult r = run(args);
+    EXPECT_NE(r.code, 0) << args;
+    EXPECT_EQ(r.err.rfind("dynkern identify: error: ", 0), 0u) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+    EXPECT_FALSE(fs::exists(path("o.json"))) << args;
+    EXPECT_FALSE(fs::exists(path("o.urdf"))) << args;
+  }
+}
+
+}  // namespace
