@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <initializer_list>
 #include <string>
+#include <utility>
 
 #include "commands.hpp"
 #include "common.hpp"
@@ -29,23 +31,24 @@ struct IdentifyArgs {
   int threads = 0;
 };
 
+// The value named `text` among `choices`; InvalidArgument naming `option` otherwise.
+template <class E>
+E parse_choice(const std::string& option, const std::string& text,
+               std::initializer_list<std::pair<const char*, E>> choices) {
+  std::string names;
+  for (const auto& [name, value] : choices) {
+    if (text == name) return value;
+    names += names.empty() ? name : std::string(" or ") + name;
+  }
+  throw_invalid(option, names, "'" + text + "'");
+}
+
 IdentifyOptions parse_options(const IdentifyArgs& a) {
   IdentifyOptions o;
   o.terms = MeanTerms::parse(a.terms, "--mean-terms");
-  if (a.consistency == "physical") {
-    o.consistency = MeanConsistency::Physical;
-  } else if (a.consistency == "none") {
-    o.consistency = MeanConsistency::None;
-  } else {
-    throw_invalid("--mean-consistency", "physical or none", "'" + a.consistency + "'");
-  }
-  if (a.prior == "none") {
-    o.prior = MeanPrior::None;
-  } else if (a.prior == "nominal") {
-    o.prior = MeanPrior::Nominal;
-  } else {
-    throw_invalid("--mean-prior", "none or nominal", "'" + a.prior + "'");
-  }
+  o.consistency = parse_choice<MeanConsistency>("--mean-consistency", a.consistency,
+                                                {{"physical", MeanConsistency::Physical}, {"none", MeanConsistency::None}});
+  o.prior = parse_choice<MeanPrior>("--mean-prior", a.prior, {{"none", MeanPrior::None}, {"nominal", MeanPrior::Nominal}});
   return o;
 }
 

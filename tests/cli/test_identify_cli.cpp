@@ -12,9 +12,8 @@
 
 #include "dynkern/identification/parameters.hpp"
 #include "dynkern/io/csv.hpp"
-#include "dynkern/robot/regressor.hpp"
-#include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/robot_file.hpp"
+#include "identification/regressor_torques.hpp"
 #include "support/cli.hpp"
 
 namespace fs = std::filesystem;
@@ -44,19 +43,8 @@ class IdentifyCli : public ::testing::Test {
   dynkern::testing::TempDir dir_;
 };
 
-// ‖Y·π − τ‖ / ‖τ‖ over a data set, Y from the robot's kinematics.
 double relative_rms(const dynkern::RobotModel& robot, const Vector& pi, const dynkern::Dataset& d) {
-  const int n = robot.dof();
-  dynkern::RneaWorkspace ws(robot);
-  Matrix y(n, dynkern::parameter_count(n));
-  double err = 0.0, ref = 0.0;
-  for (Index s = 0; s < d.size(); ++s) {
-    const Eigen::RowVectorXd r = d.X.row(s);
-    dynkern::regressor(robot, ws, r.segment(0, n).transpose(), r.segment(n, n).transpose(), r.segment(2 * n, n).transpose(), y);
-    err += (y * pi - d.tau.row(s).transpose()).squaredNorm();
-    ref += d.tau.row(s).squaredNorm();
-  }
-  return std::sqrt(err / ref);
+  return dynkern::testing::relative_rms(dynkern::testing::regressor_torques(robot, d.X, pi), d.tau);
 }
 
 TEST_F(IdentifyCli, WrittenParametersPredictFastNewTrajectories) {

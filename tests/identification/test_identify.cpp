@@ -17,6 +17,7 @@
 #include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/sampling.hpp"
 #include "identification/planar_arm.hpp"
+#include "identification/regressor_torques.hpp"
 
 namespace {
 
@@ -90,19 +91,8 @@ TEST(AccumulateNormalEquations, EqualsStackingAndIsBitwiseAtAnyThreadCount) {
   EXPECT_THROW(dynkern::accumulate_normal_equations(robot, d.data.X, d.data.tau, {}, 0), std::invalid_argument);
 }
 
-// Relative RMS of the identified model's torques Y·π̂ against the true ones.
 double relative_rms(const dynkern::RobotModel& robot, const Vector& pi, const dynkern::Dataset& data) {
-  const int n = robot.dof();
-  dynkern::RneaWorkspace ws(robot);
-  Matrix y(n, dynkern::parameter_count(n));
-  double err = 0.0, ref = 0.0;
-  for (Index s = 0; s < data.size(); ++s) {
-    const Eigen::RowVectorXd r = data.X.row(s);
-    dynkern::regressor(robot, ws, r.segment(0, n).transpose(), r.segment(n, n).transpose(), r.segment(2 * n, n).transpose(), y);
-    err += (y * pi - data.tau.row(s).transpose()).squaredNorm();
-    ref += data.tau.row(s).squaredNorm();
-  }
-  return std::sqrt(err / ref);
+  return dynkern::testing::relative_rms(dynkern::testing::regressor_torques(robot, data.X, pi), data.tau);
 }
 
 // 500 noise-free samples of slow trajectories of a 7-DOF arm with friction;
@@ -145,15 +135,9 @@ TEST(Identify, SevenDofModelPredictsFastNewTrajectories) {
     }
   }
   // The consistent completion predicts what least squares predicts, to rounding.
-  dynkern::Dataset ls = test.data;
-  dynkern::RneaWorkspace ws(robot);
-  Matrix y(7, 91);
-  for (Index s = 0; s < ls.size(); ++s) {
-    const Eigen::RowVectorXd r = ls.X.row(s);
-    dynkern::regressor(robot, ws, r.segment(0, 7).transpose(), r.segment(7, 7).transpose(), r.segment(14, 7).transpose(), y);
-    ls.tau.row(s) = (y * identified[1]).transpose();
-  }
-  EXPECT_LT(relative_rms(robot, identified[0], ls), 1e-11);
+  const Matrix ls = dynkern::testing::regressor_torques(robot, test.data.X, identified[1]);
+  EXPECT_LT(dynkern::testing::relative_rms(dynkern::testing::regressor_torques(robot, test.data.X, identified[0]), ls),
+            1e-11);
 }
 
 // With noise the least-squares base parameters of a real robot still have a
@@ -173,15 +157,9 @@ TEST(Identify, NoisySevenDofCompletionKeepsLeastSquaresPredictions) {
   ASSERT_EQ(consistent.fit.outcome, dynkern::ConsistencyOutcome::Completion);
   for (bool b : consistent.fit.link_consistent) EXPECT_TRUE(b);
   for (const dynkern::Dataset* d : {&train.data, &other.data}) {
-    dynkern::Dataset ls = *d;
-    dynkern::RneaWorkspace ws(robot);
-    Matrix y(7, 91);
-    for (Index s = 0; s < ls.size(); ++s) {
-      const Eigen::RowVectorXd r = ls.X.row(s);
-      dynkern::regressor(robot, ws, r.segment(0, 7).transpose(), r.segment(7, 7).transpose(), r.segment(14, 7).transpose(), y);
-      ls.tau.row(s) = (y * plain.parameters).transpose();
-    }
-    EXPECT_LT(relative_rms(robot, consistent.parameters, ls), 1e-11);
+    const Matrix ls = dynkern::testing::regressor_torques(robot, d->X, plain.parameters);
+    EXPECT_LT(dynkern::testing::relative_rms(dynkern::testing::regressor_torques(robot, d->X, consistent.parameters), ls),
+              1e-11);
   }
 }
 
