@@ -14,7 +14,8 @@
 #include "dynkern/io/csv.hpp"
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
-#include "dynkern/robot/robot_json.hpp"
+#include "dynkern/robot/robot_file.hpp"
+#include "robot_options.hpp"
 
 namespace dynkern::cli {
 
@@ -24,7 +25,7 @@ struct SimulateArgs {
   int dof = 0;
   long long samples = 0;
   std::string seed;
-  std::string robot;
+  RobotOptions robot;
   std::string robot_seed;
   std::string robot_out;
   bool friction = false;
@@ -39,7 +40,7 @@ struct SimulateArgs {
   std::string out, clean_out;
   int threads = 0;
   // Which options were given.
-  CLI::Option *dof_opt, *samples_opt, *seed_opt, *robot_opt, *robot_seed_opt, *out_opt;
+  CLI::Option *dof_opt, *samples_opt, *seed_opt, *robot_seed_opt, *out_opt;
   CLI::Option *harmonics_opt, *band_opt, *rate_opt, *count_opt;
 };
 
@@ -72,10 +73,19 @@ std::uint64_t parse_seed(const std::string& text, const char* option) {
   return v;
 }
 
-void set_range(const std::string& text, const char* option, Range& range) {
-  if (text.empty()) return;
-  range = parse_range(text, option);
+// A given --q-range (etc.), checked; nullopt when not given.
+std::optional<Range> given_range(const std::string& text, const char* option) {
+  if (text.empty()) return std::nullopt;
+  const Range range = parse_range(text, option);
   range.validate(option, false);
+  return range;
+}
+
+// A given range replaces the robot's per-joint defaults for every joint.
+void set_range(const std::optional<Range>& given, Range& range, std::vector<Range>& joints) {
+  if (!given) return;
+  range = *given;
+  joints.clear();
 }
 
 void run_simulate(const SimulateArgs& a) {
@@ -85,11 +95,12 @@ void run_simulate(const SimulateArgs& a) {
   if (a.out_opt->count() == 0) throw_invalid("--out", "the output data file (required)", "nothing");
   if (a.samples_opt->count() == 0) throw_invalid("--samples", "the number of samples (required)", "nothing");
   if (a.seed_opt->count() == 0) throw_invalid("--seed", "the seed of the states and the noise (required)", "nothing");
-  const bool from_file = a.robot_opt->count() > 0;
+  const bool from_file = has_robot(a.robot);
   const bool from_seed = a.robot_seed_opt->count() > 0;
   if (from_file && from_seed) {
-    throw_invalid("--robot", "either --robot or --robot-seed", "both ('" + a.robot + "' and seed " + a.robot_seed + ")");
+    throw_invalid("--robot", "either --robot or --robot-seed", "both ('" + a.robot.robot + "' and seed " + a.robot_seed + ")");
   }
+  if (!from_file && !(a.robot.base_link.empty() && a.robot.tip_link.empty())) load_robot_option(a.robot);  // throws
   if (!from_file && !from_seed) throw_invalid("--robot-seed", "--robot-seed R or --robot FILE", "neither");
   const std::uint64_t seed = parse_seed(a.seed, "--seed");
   const std::uint64_t robot_seed = from_seed ? parse_seed(a.robot_seed, "--robot-seed") : 0;
@@ -98,6 +109,9 @@ void run_simulate(const SimulateArgs& a) {
   if (from_seed && a.dof_opt->count() == 0) throw_invalid("--dof", "the number of joints (required with --robot-seed)", "nothing");
   if (!std::isfinite(a.noise) || a.noise < 0.0) {
     throw_invalid("--noise", "a finite standard deviation >= 0", format_value(a.noise));
+  }
+  if (a.normalize && is_urdf_path(a.robot_out)) {
+    throw_invalid("--robot-out", "a .json file (a URDF cannot hold the torque_scale of --normalize)", "'" + a.robot_out + "'");
   }
   std::vector<std::string> outputs = {a.out};
   if (!a.clean_out.empty()) outputs.push_back(a.clean_out);
@@ -111,30 +125,42 @@ void run_simulate(const SimulateArgs& a) {
     }
   }
 
-  StateSampling sampling;
-  set_range(a.q_range, "--q-range", sampling.q);
-  set_range(a.qd_range, "--qd-range", sampling.qd);
-  set_range(a.qdd_range, "--qdd-range", sampling.qdd);
+  const std::optional<Range> q_range = given_range(a.q_range, "--q-range");
+  const std::optional<Range> qd_range = given_range(a.qd_range, "--qd-range");
+  const std::optional<Range> qdd_range = given_range(a.qdd_range, "--qdd-range");
   for (const CLI::Option* o : {a.harmonics_opt, a.band_opt, a.rate_opt, a.count_opt}) {
     if (o->count() > 0 && !a.trajectory) throw_invalid(o->get_name(), "--trajectory as well", "no --trajectory");
   }
-  if (a.trajectory) {
-    sampling.mode = SamplingMode::Trajectory;
-    TrajectoryOptions& t = sampling.trajectory;
-    if (a.harmonics_opt->count() > 0) t.harmonics = a.harmonics;
-    if (!a.band.empty()) t.band = parse_range(a.band, "--trajectory-band");
-    if (a.rate_opt->count() > 0) t.rate = a.rate;
-    if (a.count_opt->count() > 0) t.count = a.count;
-  }
+  TrajectoryOptions trajectory;
+  if (a.harmonics_opt->count() > 0) trajectory.harmonics = a.harmonics;
+  if (!a.band.empty()) trajectory.band = parse_range(a.band, "--trajectory-band");
+  if (a.rate_opt->count() > 0) trajectory.rate = a.rate;
+  if (a.count_opt->count() > 0) trajectory.count = a.count;
 
   RobotModel robot;
   if (from_file) {
-    robot = load_robot_json(a.robot);
+    robot = load_robot_option(a.robot);
+    try {
+      robot.check_physical();  // a URDF's links are only checked for simulation
+    } catch (const InvalidArgument& e) {
+      throw DataError(a.robot.robot + ": " + e.what());
+    }
     if (a.dof_opt->count() > 0 && a.dof != robot.dof()) {
-      throw_invalid("--dof", std::to_string(robot.dof()) + " (the joints of '" + a.robot + "')", std::to_string(a.dof));
+      throw_invalid("--dof", std::to_string(robot.dof()) + " (the joints of '" + a.robot.robot + "')", std::to_string(a.dof));
     }
   } else {
     robot = random_robot(a.dof, robot_seed);
+  }
+
+  // Per-joint ranges from the robot's limits and joint types; a given range
+  // applies to every joint.
+  StateSampling sampling = joint_sampling(robot);
+  set_range(q_range, sampling.q, sampling.q_joints);
+  set_range(qd_range, sampling.qd, sampling.qd_joints);
+  set_range(qdd_range, sampling.qdd, sampling.qdd_joints);
+  if (a.trajectory) {
+    sampling.mode = SamplingMode::Trajectory;
+    sampling.trajectory = trajectory;
   }
 
   SimulationOptions options;
@@ -157,7 +183,7 @@ void run_simulate(const SimulateArgs& a) {
       write_dataset_csv(a.clean_out, clean);
       written.push_back(a.clean_out);
     }
-    if (!a.robot_out.empty()) save_robot_json(a.robot_out, robot);
+    if (!a.robot_out.empty()) save_robot(a.robot_out, robot);
   } catch (...) {
     for (const std::string& p : written) {
       std::error_code ec;
@@ -173,15 +199,18 @@ void add_simulate_command(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* cmd = app.add_subcommand(
       "simulate",
-      "Generate a data set of a random or given serial revolute robot: states, recursive Newton-Euler torques, "
+      "Generate a data set of a random or given serial robot (DH JSON or URDF; revolute, continuous and prismatic "
+      "joints): states, recursive Newton-Euler torques, "
       "optional friction, normalisation and Gaussian noise (docs/robot.md).");
   SimulateArgs& a = *args;
   a.dof_opt = cmd->add_option("--dof", a.dof, "Number of joints N (required with --robot-seed; must match --robot)");
   a.samples_opt = cmd->add_option("--samples", a.samples, "Number of samples n (required)");
   a.seed_opt = cmd->add_option("--seed", a.seed, "Seed of the states and the noise, an integer in [0, 2^64) (required)");
-  a.robot_opt = cmd->add_option("--robot", a.robot, "Robot file (JSON) to simulate");
+  add_robot_options(cmd, a.robot, "Robot file to simulate: dynkern JSON or URDF (told apart by content)");
   a.robot_seed_opt = cmd->add_option("--robot-seed", a.robot_seed, "Seed of a random robot, an integer in [0, 2^64) (with --dof)");
-  cmd->add_option("--robot-out", a.robot_out, "Write the robot (with its torque_scale under --normalize) to this JSON file");
+  cmd->add_option("--robot-out", a.robot_out,
+                  "Write the robot (with its torque_scale under --normalize) to this file: URDF when it ends in .urdf, "
+                  "dynkern JSON otherwise");
   cmd->add_flag("--friction", a.friction, "Add viscous*qd + coulomb*sign(qd) to the torques");
   cmd->add_flag("--normalize", a.normalize,
                 "Divide each joint's torques by a scale: the robot file's torque_scale if it has one, otherwise "
@@ -194,9 +223,14 @@ void add_simulate_command(CLI::App& app) {
   a.rate_opt = cmd->add_option("--trajectory-rate", a.rate, "Samples per second of each trajectory (default 100)");
   a.count_opt = cmd->add_option("--trajectory-count", a.count,
                                 "Independent trajectories, interleaved row by row (default 1)");
-  cmd->add_option("--q-range", a.q_range, "Joint positions lo,hi in rad (default -3.141592653589793,3.141592653589793)");
-  cmd->add_option("--qd-range", a.qd_range, "Joint velocities lo,hi in rad/s (default -2,2)");
-  cmd->add_option("--qdd-range", a.qdd_range, "Joint accelerations lo,hi in rad/s^2 (default -4,4)");
+  cmd->add_option("--q-range", a.q_range,
+                  "Joint positions lo,hi for every joint, rad or m (default: each joint's position limits where it "
+                  "has them, else -3.141592653589793,3.141592653589793 rad, -0.5,0.5 m)");
+  cmd->add_option("--qd-range", a.qd_range,
+                  "Joint velocities lo,hi for every joint, rad/s or m/s (default -2,2 rad/s, -0.5,0.5 m/s, within "
+                  "each joint's velocity limit)");
+  cmd->add_option("--qdd-range", a.qdd_range,
+                  "Joint accelerations lo,hi for every joint, rad/s^2 or m/s^2 (default -4,4 rad/s^2, -1,1 m/s^2)");
   a.out_opt = cmd->add_option("--out", a.out, "Output data set CSV: q1..qN,qd1..qdN,qdd1..qddN,tau1..tauN (required)");
   cmd->add_option("--clean-out", a.clean_out, "Also write the same states with the noise-free torques to this CSV");
   cmd->add_option("--threads", a.threads, "Threads (default: all cores; results do not depend on it)");

@@ -2,6 +2,8 @@
 # headers only, dynkern::dynkern) and run by the test suite.
 add_executable(train_and_predict train_and_predict.cpp)
 target_link_libraries(train_and_predict PRIVATE dynkern::dynkern dynkern_warnings dynkern_sanitize)
+add_executable(robot_torques robot_torques.cpp)
+target_link_libraries(robot_torques PRIVATE dynkern::dynkern dynkern_warnings dynkern_sanitize)
 
 if(DYNKERN_BUILD_TESTS AND TARGET dynkern_cli)
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/run)
@@ -20,5 +22,15 @@ if(DYNKERN_BUILD_TESTS AND TARGET dynkern_cli)
   set_tests_properties(example_test_data PROPERTIES FIXTURES_SETUP example_test FIXTURES_REQUIRED example_train)
   set_tests_properties(example_train_and_predict PROPERTIES FIXTURES_REQUIRED "example_train;example_test"
                        LABELS example)
+  # robot_torques on data simulated from the same URDF: exactly its torques.
+  add_test(NAME example_robot_data
+           COMMAND ${CMAKE_COMMAND} -E env OMP_WAIT_POLICY=PASSIVE
+                   $<TARGET_FILE:dynkern_cli> simulate --robot ${PROJECT_SOURCE_DIR}/robots/panda.urdf --seed 3
+                   --samples 300 --friction --out ${dir}/panda.csv)
+  add_test(NAME example_robot_torques
+           COMMAND $<TARGET_FILE:robot_torques> ${PROJECT_SOURCE_DIR}/robots/panda.urdf ${dir}/panda.csv --friction)
+  set_tests_properties(example_robot_data PROPERTIES FIXTURES_SETUP example_panda)
+  set_tests_properties(example_robot_torques PROPERTIES FIXTURES_REQUIRED example_panda LABELS example
+                       PASS_REGULAR_EXPRESSION "joint 7: nMSE 0  correlation 1.000")
   file(MAKE_DIRECTORY ${dir})
 endif()

@@ -57,9 +57,12 @@
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/range.hpp"
+#include "dynkern/robot/regressor.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/robot.hpp"
+#include "dynkern/robot/robot_file.hpp"
 #include "dynkern/robot/robot_json.hpp"
+#include "dynkern/robot/robot_urdf.hpp"
 #include "dynkern/robot/sampling.hpp"
 
 // the paper's experiment

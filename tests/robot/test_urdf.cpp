@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
+#include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
@@ -362,6 +363,56 @@ TEST_F(RobotFileTest, LoadRobotDetectsTheFormatByContent) {
   dynkern::save_robot(out, dh);
   EXPECT_EQ(dynkern::detect_robot_format(dynkern::robot_to_urdf(dh), out), dynkern::RobotFormat::Urdf);
   EXPECT_FALSE(dynkern::load_robot(out).is_dh());
+}
+
+// The arm files of robots/: they load, are physically consistent, and their
+// forward kinematics at q = 0 (KDL from the same file, through the fixed
+// flange frames) is the data sheets' zero pose.
+struct ArmCase {
+  const char* file;
+  int dof;
+  const char* tip;          // the flange frame
+  Eigen::Vector3d flange;   // its position at q = 0 (m)
+};
+
+TEST(Arms, LoadAndHaveTheirDataSheetZeroPose) {
+  const ArmCase arms[] = {
+      // UR5: (a2 + a3, -(d4 + d6), d1 - d5) of UR's DH table.
+      {"ur5.urdf", 6, "wrist_3_link_dh_frame", {-0.425 - 0.39225, -(0.10915 + 0.0823), 0.089159 - 0.09465}},
+      // Panda: Franka's documented flange at (0.088, 0, 0.926) m for q = 0.
+      {"panda.urdf", 7, "panda_link8", {0.088, 0.0, 0.333 + 0.316 + 0.384 - 0.107}},
+      // WAM: straight up, d3 + d5 + d7 = 0.91 m (a3 and a4 cancel).
+      {"wam7.urdf", 7, "wam_link7_dh_frame", {0.0, 0.0, 0.55 + 0.3 + 0.06}},
+  };
+  for (const ArmCase& arm : arms) {
+    const std::string path = std::string(DYNKERN_SOURCE_DIR) + "/robots/" + arm.file;
+    const RobotModel robot = dynkern::load_robot(path);
+    ASSERT_EQ(robot.dof(), arm.dof) << arm.file;
+    EXPECT_NO_THROW(robot.check_physical()) << arm.file;
+    for (int i = 0; i < arm.dof; ++i) EXPECT_TRUE(robot.joint(i).limits.has_position()) << arm.file << " joint " << i + 1;
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    KDL::Tree tree;
+    ASSERT_TRUE(kdl_parser::treeFromString(text, tree));
+    KDL::Chain chain;
+    ASSERT_TRUE(tree.getChain(robot.base_link(), arm.tip, chain));
+    KDL::ChainFkSolverPos_recursive fk(chain);
+    KDL::Frame flange;
+    ASSERT_GE(fk.JntToCart(KDL::JntArray(chain.getNrOfJoints()), flange), 0);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(flange.p(k), arm.flange(k), 1e-12) << arm.file << " axis " << k;
+    KdlReference kdl(text, robot.base_link(), arm.tip);
+    EXPECT_LE(worst_error(robot, kdl, 9), 1e-9) << arm.file;
+  }
+  // The IAS mounting of the WAM: gravity along +z of its base.
+  const RobotModel ias = dynkern::load_robot(std::string(DYNKERN_SOURCE_DIR) + "/robots/wam7_ias.urdf");
+  const RobotModel up = dynkern::load_robot(std::string(DYNKERN_SOURCE_DIR) + "/robots/wam7.urdf");
+  const RobotModel flipped(up.joints(), Eigen::Vector3d(0, 0, 9.81));
+  dynkern::Rng rng(10);
+  for (int t = 0; t < 10; ++t) {
+    const VectorXd q = random_vector(rng, 7, 1.5), qd = random_vector(rng, 7, 1), qdd = random_vector(rng, 7, 1);
+    const VectorXd a = tau_of(ias, q, qd, qdd), b = tau_of(flipped, q, qd, qdd);
+    EXPECT_LE((a - b).lpNorm<Eigen::Infinity>(), 1e-12 * a.lpNorm<Eigen::Infinity>());
+  }
 }
 
 }  // namespace
