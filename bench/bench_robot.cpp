@@ -1,5 +1,7 @@
-// Robot simulator benchmarks: inverse dynamics per call against KDL's
-// ChainIdSolver_RNE in the same program, and data-set generation.
+// Robot simulator benchmarks: inverse dynamics per call (DH fast path and
+// general chain) against KDL's ChainIdSolver_RNE in the same program, the
+// rigid-body regressor against N·10 RNEA evaluations and one RNEA, and
+// data-set generation.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -14,8 +16,10 @@
 #include "dynkern/io/csv.hpp"
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
+#include "dynkern/robot/regressor.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "core/memory.hpp"
+#include "robot/random_chain.hpp"
 #include "robot/reference_dynamics.hpp"
 #include "robot/trig.hpp"
 
@@ -56,6 +60,79 @@ void BM_Robot_Rnea(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Robot_Rnea)->DenseRange(1, 7);
+
+// The general-chain recursion on the same DH robots (their joints), and on
+// lumped parameters (an arbitrary π, as a physics-mean predictor uses).
+void BM_Robot_RneaChain(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const dynkern::RobotModel dh = dynkern::random_robot(n, 1);
+  dynkern::RobotModel robot(dh.joints(), dh.gravity());
+  if (state.range(1) == 1) {
+    dynkern::Rng rng(3);
+    dynkern::Vector pi(dynkern::parameter_count(n));
+    for (dynkern::Index k = 0; k < pi.size(); ++k) pi(k) = rng.uniform(-1.0, 1.0);
+    robot = robot.with_parameters(pi);
+  }
+  dynkern::RneaWorkspace ws(robot);
+  const States s(n, kPool);
+  std::vector<double> tau(n);
+  int k = 0;
+  for (auto _ : state) {
+    const int o = n * k;
+    dynkern::rnea(robot, ws, s.q.data() + o, s.qd.data() + o, s.qdd.data() + o, tau.data());
+    benchmark::DoNotOptimize(tau.data());
+    benchmark::ClobberMemory();
+    k = (k + 1) % kPool;
+  }
+  state.SetLabel(state.range(1) == 1 ? "lumped random pi" : "DH robot as a general chain");
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Robot_RneaChain)->ArgsProduct({{1, 3, 7}, {0, 1}});
+
+// Y(q, q̇, q̈), N × 13N, of one sample (argument N).
+void BM_Robot_Regressor(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const dynkern::RobotModel robot = dynkern::test::random_chain(n, 1, false);
+  dynkern::RneaWorkspace ws(robot);
+  const States s(n, kPool);
+  dynkern::Matrix y(n, dynkern::parameter_count(n));
+  int k = 0;
+  for (auto _ : state) {
+    const int o = n * k;
+    dynkern::regressor(robot, ws, s.q.data() + o, s.qd.data() + o, s.qdd.data() + o, y.data(), n);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+    k = (k + 1) % kPool;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Robot_Regressor)->DenseRange(1, 7);
+
+// The rigid-body part of Y the naive way: one RNEA per link parameter, the
+// robot with π = e_k giving column k (N·10 evaluations per sample).
+void BM_Robot_RegressorByRnea(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const dynkern::RobotModel robot = dynkern::test::random_chain(n, 1, false);
+  const dynkern::Index p = dynkern::parameter_count(n);
+  std::vector<dynkern::RobotModel> unit;
+  for (int c = 0; c < dynkern::kLinkParameters * n; ++c) unit.push_back(robot.with_parameters(dynkern::Vector::Unit(p, c)));
+  dynkern::RneaWorkspace ws(robot);
+  const States s(n, kPool);
+  dynkern::Matrix y(n, p);
+  int k = 0;
+  for (auto _ : state) {
+    const int o = n * k;
+    for (int c = 0; c < dynkern::kLinkParameters * n; ++c) {
+      dynkern::rnea(unit[static_cast<std::size_t>(c)], ws, s.q.data() + o, s.qd.data() + o, s.qdd.data() + o,
+                    y.col(c).data());
+    }
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+    k = (k + 1) % kPool;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Robot_RegressorByRnea)->DenseRange(1, 7);
 
 void BM_Robot_KdlRne(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

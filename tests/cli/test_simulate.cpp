@@ -10,6 +10,7 @@
 
 #include "dynkern/io/csv.hpp"
 #include "dynkern/robot/rnea.hpp"
+#include "dynkern/robot/robot_file.hpp"
 #include "dynkern/robot/robot_json.hpp"
 #include "support/cli.hpp"
 
@@ -170,6 +171,59 @@ TEST_F(SimulateCli, BadInputGivesOneLineErrorAndNoFile) {
   }
   // Nothing but the input file is left in the directory.
   EXPECT_EQ(dir_.entries(), 1u);
+}
+
+TEST_F(SimulateCli, UrdfRobotsInTheirJointRanges) {
+  const std::string panda = std::string(DYNKERN_SOURCE_DIR) + "/robots/panda.urdf";
+  ASSERT_EQ(run("--robot " + panda + " --seed 4 --samples 300 --friction --normalize --robot-out p.json --out d.csv"), 0)
+      << stderr_;
+  const dynkern::RobotModel saved = dynkern::load_robot_json(path("p.json"));
+  const dynkern::RobotModel urdf = dynkern::load_robot(panda);
+  ASSERT_EQ(saved.dof(), 7);
+  EXPECT_EQ(saved.parameters(), urdf.parameters());
+  const dynkern::Dataset d = dynkern::read_dataset_csv(path("d.csv"));
+  const dynkern::Matrix expected = recompute(saved, d, true, true);
+  EXPECT_LE((d.tau - expected).cwiseAbs().maxCoeff(), 1e-12);
+  for (int i = 0; i < 7; ++i) {  // positions within the joint limits, velocities within ±min(2, limit)
+    const dynkern::JointLimits& l = urdf.joint(i).limits;
+    EXPECT_GE(d.X.col(i).minCoeff(), *l.lower);
+    EXPECT_LE(d.X.col(i).maxCoeff(), *l.upper);
+    EXPECT_LE(d.X.col(7 + i).cwiseAbs().maxCoeff(), std::min(2.0, *l.velocity));
+  }
+  // A sub-chain, written back as URDF, gives the same torques.
+  ASSERT_EQ(run("--robot " + panda + " --tip-link panda_link4 --seed 5 --samples 50 --robot-out p4.urdf --out d4.csv"), 0)
+      << stderr_;
+  const dynkern::Dataset d4 = dynkern::read_dataset_csv(path("d4.csv"));
+  EXPECT_EQ(d4.dof, 4);
+  const dynkern::Matrix again = recompute(dynkern::load_robot(path("p4.urdf")), d4, false, false);
+  EXPECT_LE((d4.tau - again).cwiseAbs().maxCoeff(), 1e-12 * d4.tau.cwiseAbs().maxCoeff());
+}
+
+TEST_F(SimulateCli, BadUrdfInputGivesOneLineErrorAndNoFile) {
+  const std::string panda = std::string(DYNKERN_SOURCE_DIR) + "/robots/panda.urdf";
+  dynkern::testing::write_text(path("light.urdf"), R"(<robot name="r"><link name="b"/>
+    <joint name="j1" type="continuous"><parent link="b"/><child link="l1"/><axis xyz="0 0 1"/></joint>
+    <link name="l1"/></robot>)");
+  dynkern::testing::write_text(path("fork.urdf"), R"(<robot name="r"><link name="b"/><link name="l1"/><link name="l2"/>
+    <joint name="j1" type="continuous"><parent link="b"/><child link="l1"/></joint>
+    <joint name="j2" type="continuous"><parent link="b"/><child link="l2"/></joint></robot>)");
+  const std::string ok = "--samples 10 --seed 1 ";
+  const std::pair<std::string, std::string> cases[] = {
+      {"--dof 2 --robot-seed 1 --tip-link l2 " + ok, "--tip-link: expected --robot FILE (a URDF robot) as well"},
+      {"--robot " + panda + " --normalize --robot-out r.urdf " + ok, "--robot-out: expected a .json file"},
+      {"--robot " + panda + " --dof 6 " + ok, "--dof: expected 7 (the joints of '" + panda + "'), got 6"},
+      {"--robot " + panda + " --tip-link hand " + ok, panda + ": tip link 'hand' not found"},
+      {"--robot light.urdf " + ok, "light.urdf: link 1 (l1): mass: expected a finite value > 0, got 0"},
+      {"--robot fork.urdf " + ok, "fork.urdf: the tree branches at link 'b' into several chains"},
+  };
+  for (const auto& [args, message] : cases) {
+    const std::string full = args + " --out out.csv";
+    EXPECT_EQ(run(full), 1) << full;
+    EXPECT_EQ(stderr_.rfind("dynkern simulate: error: " + message, 0), 0u) << full << "\n" << stderr_;
+    EXPECT_EQ(std::count(stderr_.begin(), stderr_.end(), '\n'), 1) << stderr_;
+    EXPECT_FALSE(fs::exists(path("out.csv"))) << full;
+  }
+  EXPECT_EQ(dir_.entries(), 2u);  // the two input files
 }
 
 }  // namespace
