@@ -43,21 +43,28 @@ struct States {
 
 constexpr int kPool = 256;
 
-void BM_Robot_Rnea(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const dynkern::RobotModel robot = dynkern::random_robot(n, 1);
-  dynkern::RneaWorkspace ws(robot);
-  const States s(n, kPool);
-  std::vector<double> tau(n);
+// Runs `call(q, qd, qdd)` on the pool's states in turn, one per iteration.
+template <class Call>
+void cycle_states(benchmark::State& state, const States& s, Call call) {
   int k = 0;
   for (auto _ : state) {
-    const int o = n * k;
-    dynkern::rnea(robot, ws, s.q.data() + o, s.qd.data() + o, s.qdd.data() + o, tau.data());
-    benchmark::DoNotOptimize(tau.data());
+    const int o = s.dof * k;
+    call(s.q.data() + o, s.qd.data() + o, s.qdd.data() + o);
     benchmark::ClobberMemory();
     k = (k + 1) % kPool;
   }
   state.SetItemsProcessed(state.iterations());
+}
+
+void BM_Robot_Rnea(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const dynkern::RobotModel robot = dynkern::random_robot(n, 1);
+  dynkern::RneaWorkspace ws(robot);
+  std::vector<double> tau(n);
+  cycle_states(state, States(n, kPool), [&](const double* q, const double* qd, const double* qdd) {
+    dynkern::rnea(robot, ws, q, qd, qdd, tau.data());
+    benchmark::DoNotOptimize(tau.data());
+  });
 }
 BENCHMARK(BM_Robot_Rnea)->DenseRange(1, 7);
 
@@ -74,18 +81,12 @@ void BM_Robot_RneaChain(benchmark::State& state) {
     robot = robot.with_parameters(pi);
   }
   dynkern::RneaWorkspace ws(robot);
-  const States s(n, kPool);
   std::vector<double> tau(n);
-  int k = 0;
-  for (auto _ : state) {
-    const int o = n * k;
-    dynkern::rnea(robot, ws, s.q.data() + o, s.qd.data() + o, s.qdd.data() + o, tau.data());
+  cycle_states(state, States(n, kPool), [&](const double* q, const double* qd, const double* qdd) {
+    dynkern::rnea(robot, ws, q, qd, qdd, tau.data());
     benchmark::DoNotOptimize(tau.data());
-    benchmark::ClobberMemory();
-    k = (k + 1) % kPool;
-  }
+  });
   state.SetLabel(state.range(1) == 1 ? "lumped random pi" : "DH robot as a general chain");
-  state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Robot_RneaChain)->ArgsProduct({{1, 3, 7}, {0, 1}});
 
@@ -94,17 +95,11 @@ void BM_Robot_Regressor(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const dynkern::RobotModel robot = dynkern::test::random_chain(n, 1, false);
   dynkern::RneaWorkspace ws(robot);
-  const States s(n, kPool);
   dynkern::Matrix y(n, dynkern::parameter_count(n));
-  int k = 0;
-  for (auto _ : state) {
-    const int o = n * k;
-    dynkern::regressor(robot, ws, s.q.data() + o, s.qd.data() + o, s.qdd.data() + o, y.data(), n);
+  cycle_states(state, States(n, kPool), [&](const double* q, const double* qd, const double* qdd) {
+    dynkern::regressor(robot, ws, q, qd, qdd, y.data(), n);
     benchmark::DoNotOptimize(y.data());
-    benchmark::ClobberMemory();
-    k = (k + 1) % kPool;
-  }
-  state.SetItemsProcessed(state.iterations());
+  });
 }
 BENCHMARK(BM_Robot_Regressor)->DenseRange(1, 7);
 
@@ -117,20 +112,13 @@ void BM_Robot_RegressorByRnea(benchmark::State& state) {
   std::vector<dynkern::RobotModel> unit;
   for (int c = 0; c < dynkern::kLinkParameters * n; ++c) unit.push_back(robot.with_parameters(dynkern::Vector::Unit(p, c)));
   dynkern::RneaWorkspace ws(robot);
-  const States s(n, kPool);
   dynkern::Matrix y(n, p);
-  int k = 0;
-  for (auto _ : state) {
-    const int o = n * k;
+  cycle_states(state, States(n, kPool), [&](const double* q, const double* qd, const double* qdd) {
     for (int c = 0; c < dynkern::kLinkParameters * n; ++c) {
-      dynkern::rnea(unit[static_cast<std::size_t>(c)], ws, s.q.data() + o, s.qd.data() + o, s.qdd.data() + o,
-                    y.col(c).data());
+      dynkern::rnea(unit[static_cast<std::size_t>(c)], ws, q, qd, qdd, y.col(c).data());
     }
     benchmark::DoNotOptimize(y.data());
-    benchmark::ClobberMemory();
-    k = (k + 1) % kPool;
-  }
-  state.SetItemsProcessed(state.iterations());
+  });
 }
 BENCHMARK(BM_Robot_RegressorByRnea)->DenseRange(1, 7);
 

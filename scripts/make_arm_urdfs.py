@@ -128,13 +128,13 @@ def ur5():
                        "wrist_3_link"]}
     sources = {"dh": "UR's DH article, UR5", "links": notes,
                "limits": "UR5 data sheet (+-360 deg, 180 deg/s); effort from ROS-Industrial ur_description"}
-    body = dh_chain(names, dh, links, lim, [None] * 6, sources)
     return header("ur5", "UR5-like 6-DOF arm",
                   ["Kinematics, masses, centres of mass: Universal Robots, 'DH parameters for calculations of",
                    "kinematics and dynamics' (UR support article), UR5 (CB3).",
                    "Inertia tensors: APPROXIMATE uniform cylinders (UR publishes none), as in ROS-Industrial's",
                    "ur_description. Joint friction: none published (0).",
-                   "Joint limits: UR5 technical specifications; efforts from ur_description."], names["base"]) + body
+                   "Joint limits: UR5 technical specifications; efforts from ur_description."], names["base"]) + \
+        dh_chain(names, dh, links, lim, [None] * 6, sources)
 
 
 def panda():
@@ -242,13 +242,12 @@ def wam7():
     sources = {"dh": "Barrett WAM 7-DOF DH table",
                "links": [f"link {i}: Barrett, WAM Inertial Specifications (AC-02)" for i in range(1, 8)],
                "limits": "Barrett WAM user manual, APPROXIMATE; effort and velocity 0 = not given"}
-    body = dh_chain(names, dh, spec, lim, [None] * 7, sources)
     return header("wam7", "Barrett WAM 7-DOF arm (no hand)",
                   ["Kinematics: Barrett Technology's standard DH table of the 7-DOF WAM (libbarrett's wam7).",
                    "Masses, centres of mass, inertias: Barrett, 'WAM Inertial Specifications' (AC-02), in DH frames.",
                    "Joint ranges: APPROXIMATE (WAM user manual). Not modelled: motor rotor inertias reflected",
                    "through the cable drives, and friction (none published; both matter on the real arm)."],
-                  names["base"]) + body
+                  names["base"]) + dh_chain(names, dh, spec, lim, [None] * 7, sources)
 
 
 def header(name, title, lines, base):

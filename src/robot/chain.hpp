@@ -28,6 +28,8 @@ RneaJointConstants joint_constants(const Joint& j, const double* pi);
 
 // The whole content of a file; IoError "cannot read '<path>'" otherwise.
 std::string read_text_file(const std::string& path);
+// Writes `text` to `path` atomically (AtomicOutputFile).
+void write_text_file(const std::string& path, const std::string& text);
 
 // "link 3" or "link 3 (forearm)": how messages name link `index` (1-based).
 std::string link_label(int index, const std::string& name);

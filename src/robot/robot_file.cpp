@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/io/atomic_file.hpp"
 #include "dynkern/robot/robot_json.hpp"
 #include "robot/chain.hpp"
 
@@ -27,6 +28,12 @@ std::string detail::read_text_file(const std::string& path) {
   text << in.rdbuf();
   if (in.bad()) throw IoError("cannot read '" + path + "'");
   return text.str();
+}
+
+void detail::write_text_file(const std::string& path, const std::string& text) {
+  AtomicOutputFile file(path);
+  file.stream() << text;
+  file.commit();
 }
 
 RobotModel load_robot(const std::string& path, const ChainSelection& selection) {

@@ -6,7 +6,6 @@
 #include <set>
 
 #include "dynkern/core/error.hpp"
-#include "dynkern/io/atomic_file.hpp"
 #include "robot/chain.hpp"
 
 namespace dynkern {
@@ -351,10 +350,7 @@ std::string robot_to_json(const RobotModel& robot) {
 }
 
 void save_robot_json(const std::string& path, const RobotModel& robot) {
-  const std::string text = robot_to_json(robot);
-  AtomicOutputFile file(path);
-  file.stream() << text;
-  file.commit();
+  detail::write_text_file(path, robot_to_json(robot));
 }
 
 }  // namespace dynkern

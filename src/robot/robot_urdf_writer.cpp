@@ -5,8 +5,8 @@
 #include <string>
 
 #include "dynkern/core/error.hpp"
-#include "dynkern/io/atomic_file.hpp"
 #include "dynkern/robot/robot_urdf.hpp"
+#include "robot/chain.hpp"
 
 namespace dynkern {
 
@@ -95,10 +95,7 @@ std::string robot_to_urdf(const RobotModel& robot, std::string_view name) {
 }
 
 void save_robot_urdf(const std::string& path, const RobotModel& robot) {
-  const std::string text = robot_to_urdf(robot);
-  AtomicOutputFile file(path);
-  file.stream() << text;
-  file.commit();
+  detail::write_text_file(path, robot_to_urdf(robot));
 }
 
 }  // namespace dynkern

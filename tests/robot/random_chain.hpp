@@ -1,5 +1,6 @@
 #pragma once
-// Random general serial chains for the robot tests and benchmarks: random
+// Random states and general serial chains for the robot tests and
+// benchmarks: random
 // joint types (prismatic included), origins, axes and physically feasible
 // links — as a RobotModel, and as URDF text written here independently of
 // the library's writer (fixed intermediate links, rotated inertial frames
@@ -12,9 +13,26 @@
 #include <vector>
 
 #include "dynkern/core/random.hpp"
+#include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/robot.hpp"
 
 namespace dynkern::test {
+
+// n values uniform in [−half_width, half_width].
+inline Eigen::VectorXd random_vector(Rng& rng, int n, double half_width) {
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v(i) = rng.uniform(-half_width, half_width);
+  return v;
+}
+
+// The rigid-body torques of one state (a fresh workspace).
+inline Eigen::VectorXd rnea_of(const RobotModel& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                               const Eigen::VectorXd& qdd) {
+  RneaWorkspace ws(robot);
+  Eigen::VectorXd tau(robot.dof());
+  rnea(robot, ws, q, qd, qdd, tau);
+  return tau;
+}
 
 inline Eigen::Vector3d random_vector3(Rng& rng, double half_width) {
   return {rng.uniform(-half_width, half_width), rng.uniform(-half_width, half_width), rng.uniform(-half_width, half_width)};

@@ -18,17 +18,12 @@
 
 namespace {
 
+using dynkern::test::random_vector;
 using dynkern::Index;
 using dynkern::RneaWorkspace;
 using dynkern::RobotModel;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-VectorXd random_vector(dynkern::Rng& rng, int n, double half_width) {
-  VectorXd v(n);
-  for (int i = 0; i < n; ++i) v(i) = rng.uniform(-half_width, half_width);
-  return v;
-}
 
 // rnea + friction (and offsets) of a robot: the reference side of Y·π.
 VectorXd torques(const RobotModel& robot, const VectorXd& q, const VectorXd& qd, const VectorXd& qdd,

@@ -16,6 +16,8 @@
 
 namespace {
 
+using dynkern::test::random_vector;
+constexpr auto tau_of = dynkern::test::rnea_of;
 using dynkern::LinkParameters;
 using dynkern::RneaWorkspace;
 using dynkern::RobotModel;
@@ -27,19 +29,6 @@ Eigen::Matrix3d symmetric_inertia(double xx, double yy, double zz, double xy, do
   Eigen::Matrix3d i;
   i << xx, xy, xz, xy, yy, yz, xz, yz, zz;
   return i;
-}
-
-VectorXd tau_of(const RobotModel& m, const VectorXd& q, const VectorXd& qd, const VectorXd& qdd) {
-  RneaWorkspace ws(m);
-  VectorXd tau(m.dof());
-  dynkern::rnea(m, ws, q, qd, qdd, tau);
-  return tau;
-}
-
-VectorXd random_vector(dynkern::Rng& rng, int n, double half_width) {
-  VectorXd v(n);
-  for (int i = 0; i < n; ++i) v(i) = rng.uniform(-half_width, half_width);
-  return v;
 }
 
 TEST(Rnea, OneLinkPendulumClosedForm) {

@@ -25,22 +25,11 @@
 
 namespace {
 
+using dynkern::test::random_vector;
+constexpr auto tau_of = dynkern::test::rnea_of;
 using dynkern::ChainSelection;
 using dynkern::RobotModel;
 using Eigen::VectorXd;
-
-VectorXd random_vector(dynkern::Rng& rng, int n, double half_width) {
-  VectorXd v(n);
-  for (int i = 0; i < n; ++i) v(i) = rng.uniform(-half_width, half_width);
-  return v;
-}
-
-VectorXd tau_of(const RobotModel& robot, const VectorXd& q, const VectorXd& qd, const VectorXd& qdd) {
-  dynkern::RneaWorkspace ws(robot);
-  VectorXd tau(robot.dof());
-  dynkern::rnea(robot, ws, q, qd, qdd, tau);
-  return tau;
-}
 
 // KDL's inverse dynamics of the chain base → tip of a URDF text.
 class KdlReference {
