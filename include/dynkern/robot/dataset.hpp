@@ -16,7 +16,8 @@ namespace dynkern {
 
 /// What goes into the torques.
 struct SimulationOptions {
-  /// Add the robot's friction b_i·q̇_i + c_i·sign(q̇_i) to the rigid-body torques.
+  /// Add the robot's friction b_i·q̇_i + c_i·sign(q̇_i) (and offsets o_i) to
+  /// the rigid-body torques.
   bool friction = false;
   /// Divide each joint's torques by a per-joint scale (SPEC §4): the robot's
   /// stored `torque_scale` when it has one, otherwise the largest |τ_i| of
@@ -59,8 +60,10 @@ struct SimulatedData {
 /// used, so that a test set is normalised exactly like the training set it
 /// was saved from; a stored scale that records whether it included friction
 /// must agree with `options.friction` (`InvalidArgument` otherwise).
-/// Throws `InvalidArgument` for n < 1, a robot with no links or invalid
-/// options. O(n·N) time, O(n·N) memory.
+/// Throws `InvalidArgument` for n < 1, a robot with no links, a robot whose
+/// mass properties are not physical (`RobotModel::check_physical`: a URDF or
+/// an identified robot may load without them) or invalid options. O(n·N)
+/// time, O(n·N) memory.
 SimulatedData simulate(const RobotModel& robot, Index n, std::uint64_t seed, const StateSampling& sampling,
                        const SimulationOptions& options);
 
