@@ -212,6 +212,13 @@ TEST(RobotJson, RejectsBadJointsNamingJointAndField) {
       {[](Json& j) { j["joints"][1]["damping"] = 1; }, "chain.json: joint 2: unknown field 'damping'"},
       {[](Json& j) { j["links"] = Json::array(); }, "chain.json: expected either 'links' (DH) or 'joints', got both"},
       {[](Json& j) { j["joints"] = Json::array(); }, "chain.json: joints: expected a non-empty array of joint objects"},
+      {[](Json& j) { j["joints"][1]["parameters"] = Json::array({1, 0, 0, 0, 1, 0, 0, 1, 0, 1}); },
+       "chain.json: joint 2: expected either 'parameters' or mass, com and inertia, got 'mass' too"},
+      {[](Json& j) {
+         for (const char* f : {"mass", "com", "inertia"}) j["joints"][1].erase(f);
+         j["joints"][1]["parameters"] = Json::array({1, 0, 0});
+       },
+       "chain.json: joint 2: parameters: expected an array of 10 numbers, got [1,0,0]"},
   };
   for (const auto& [mutate, message] : cases) {
     Json j = valid_chain();
