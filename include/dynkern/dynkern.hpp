@@ -39,6 +39,7 @@
 #include "dynkern/solvers/nystrom.hpp"
 #include "dynkern/solvers/random_features.hpp"
 #include "dynkern/solvers/sparse_lowrank.hpp"
+#include "dynkern/solvers/taper.hpp"
 
 // model selection
 #include "dynkern/selection/cv.hpp"
@@ -50,16 +51,21 @@
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model.hpp"
 #include "dynkern/model/model_io.hpp"
+#include "dynkern/model/parts.hpp"
 #include "dynkern/model/predictor.hpp"
 #include "dynkern/model/scaling.hpp"
+#include "dynkern/model/solver.hpp"
 
 // the robot simulator
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/range.hpp"
+#include "dynkern/robot/regressor.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/robot.hpp"
+#include "dynkern/robot/robot_file.hpp"
 #include "dynkern/robot/robot_json.hpp"
+#include "dynkern/robot/robot_urdf.hpp"
 #include "dynkern/robot/sampling.hpp"
 
 // parametric identification: base parameters, least squares, the
