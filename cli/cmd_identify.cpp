@@ -9,11 +9,11 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "robot_options.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/identification/identify.hpp"
 #include "dynkern/io/atomic_file.hpp"
 #include "dynkern/io/csv.hpp"
-#include "dynkern/robot/robot_file.hpp"
 #include "dynkern/robot/robot_urdf.hpp"
 
 namespace dynkern::cli {
@@ -22,11 +22,11 @@ namespace {
 
 struct IdentifyArgs {
   std::string data;
-  std::string robot;
+  RobotOptions robot;
   std::string out;
   std::string urdf_out;
   std::string terms = "rigid,viscous,coulomb,offset";
-  std::string consistency = "physical";
+  std::string consistency = "consistent";
   std::string prior = "none";
   int threads = 0;
 };
@@ -47,7 +47,7 @@ IdentifyOptions parse_options(const IdentifyArgs& a) {
   IdentifyOptions o;
   o.terms = MeanTerms::parse(a.terms, "--mean-terms");
   o.consistency = parse_choice<MeanConsistency>("--mean-consistency", a.consistency,
-                                                {{"physical", MeanConsistency::Physical}, {"none", MeanConsistency::None}});
+                                                {{"consistent", MeanConsistency::Physical}, {"none", MeanConsistency::None}});
   o.prior = parse_choice<MeanPrior>("--mean-prior", a.prior, {{"none", MeanPrior::None}, {"nominal", MeanPrior::Nominal}});
   return o;
 }
@@ -73,12 +73,9 @@ void print_summary(const Identification& id, double seconds) {
 void run_identify(const IdentifyArgs& a) {
   apply_threads(a.threads);
   const IdentifyOptions options = parse_options(a);
-  const RobotModel robot = load_robot(a.robot);
+  const RobotModel robot = load_robot_option(a.robot);
   const Dataset data = read_dataset_csv(a.data, TauColumns::Required);
-  if (data.dof != robot.dof()) {
-    throw DataError(a.data + ": N = " + std::to_string(data.dof) + " joints, but the robot " + a.robot + " has N = " +
-                    std::to_string(robot.dof()));
-  }
+  require_robot_dof(a.robot, robot, data.dof, "the N of " + a.data);
   Stopwatch clock;
   const Identification id = identify(robot, data, options);
   const double seconds = clock.seconds();
@@ -109,15 +106,15 @@ void add_identify_command(CLI::App& app) {
   auto args = std::make_shared<IdentifyArgs>();
   CLI::App* cmd = app.add_subcommand("identify", "Identify a robot's inertial and friction parameters from a data set");
   cmd->add_option("--data", args->data, "CSV with q1..qN, qd1..qdN, qdd1..qddN, tau1..tauN")->required();
-  cmd->add_option("--robot", args->robot, "robot file (dynkern JSON or URDF): the kinematics, and the nominal parameters")
-      ->required();
+  add_robot_options(cmd, args->robot, "robot file (dynkern JSON or URDF): the kinematics, and the nominal parameters");
+  args->robot.robot_opt->required();
   cmd->add_option("--out", args->out, "output JSON: parameters per link, base parameters with standard errors, ...")
       ->required();
   cmd->add_option("--urdf-out", args->urdf_out, "also write the robot with the identified inertials as URDF");
   cmd->add_option("--mean-terms", args->terms, "columns of the model: a subset of rigid,viscous,coulomb,offset")
       ->capture_default_str();
   cmd->add_option("--mean-consistency", args->consistency,
-                  "physical: every link a possible rigid body, friction >= 0; none: plain least squares")
+                  "consistent: every link a possible rigid body, friction >= 0; none: plain least squares")
       ->capture_default_str();
   cmd->add_option("--mean-prior", args->prior,
                   "nominal: regularise towards the robot file's parameters (weight by 5-fold contiguous CV); none")

@@ -42,7 +42,7 @@ BaseLeastSquares fit_base_least_squares(const LeastSquaresProblem& problem, cons
   Vector d(b);
   for (Index k = 0; k < b; ++k) d(k) = g(k, k) > 0.0 ? 1.0 / std::sqrt(g(k, k)) : 1.0;
   const Matrix ge = d.asDiagonal() * g * d.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Matrix> eig_scaled(ge);
+  const Eigen::SelfAdjointEigenSolver<Matrix> eig_scaled(ge, Eigen::EigenvaluesOnly);
   // cond₂(W) = sqrt(cond₂(WᵀW)).
   fit.condition_number = std::sqrt(eigenvalue_ratio(eig_scaled.eigenvalues()));
   fit.condition_number_unscaled =

@@ -9,6 +9,8 @@ target_link_libraries(test_robot_rnea PRIVATE ${orocos_kdl_LIBRARIES})
 
 dynkern_test(test_robot_random_robot test_random_robot.cpp)
 
+dynkern_test(test_robot_model test_robot_model.cpp)
+
 dynkern_test(test_robot_json test_robot_json.cpp)
 target_link_libraries(test_robot_json PRIVATE nlohmann_json::nlohmann_json)
 

@@ -29,8 +29,9 @@ namespace dynkern {
 /// set; work is parallel (OpenMP) over fixed chunks of 4096 rows whose sums
 /// are added in chunk order, so the result is bitwise the same at every
 /// thread count. Throws `InvalidArgument` for mismatched sizes, non-finite
-/// values or an invalid `blocks`. O(n·N·p²) time (p = 13N), O(threads·N·p²)
-/// memory beyond the result.
+/// values or an invalid `blocks`. O(n·N·p²) time (p = 13N; only each joint's
+/// non-zero columns are multiplied), O(max(32, blocks)·N·p²) memory for the
+/// chunks' sums.
 std::vector<NormalEquations> accumulate_normal_equations(const RobotModel& robot, const MatrixCRef& x,
                                                          const MatrixCRef& tau, const RegressorOptions& regressor = {},
                                                          int blocks = 1);

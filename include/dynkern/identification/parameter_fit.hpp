@@ -15,8 +15,7 @@
 ///    pseudo-inertias, by ADMM on the affine set π = π₀ + N·w (N the
 ///    unidentifiable directions) — the constraint acts only through the
 ///    directions the data cannot see, so the predictions Y·π equal Y_B·β̂ to
-///    rounding;
-///    When ADMM has not reached a consistent point within its iterations, a
+///    rounding. When ADMM has not reached a consistent point within its iterations, a
 ///    barrier method's phase I on the same affine set decides: it finds a
 ///    strictly consistent point (then refined towards the reference, every
 ///    iterate in the affine set) or proves that none exists;
@@ -61,7 +60,8 @@ enum class MeanConsistency {
   None,      ///< least squares only; π the base parameters' completion closest to the reference
 };
 
-/// Settings of the consistent fit's ADMM.
+/// Settings of the consistent fit (its ADMM; the barrier method's targets
+/// are fixed, docs/identification.md).
 struct ConsistencyOptions {
   int max_iterations = 5000;  ///< ADMM iterations of the completion before phase I decides, ≥ 1
   /// Relative primal and dual residual at which ADMM stops, in (0, 1).
