@@ -9,4 +9,7 @@ if(TARGET dynkern_cli)
   dynkern_test(test_cli_identify test_identify_cli.cpp)
   add_dependencies(test_cli_identify dynkern_cli)
   target_link_libraries(test_cli_identify PRIVATE nlohmann_json::nlohmann_json)
+  # The CLI's child-process helper, compiled into the test (white box).
+  dynkern_test(test_cli_process test_process.cpp ${PROJECT_SOURCE_DIR}/cli/process.cpp)
+  target_include_directories(test_cli_process PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 endif()
