@@ -14,9 +14,12 @@
 #include <cstdint>
 #include <vector>
 
+#include "dynkern/core/random.hpp"
 #include "dynkern/core/threads.hpp"
 #include "dynkern/model/model.hpp"
 #include "dynkern/model/predictor.hpp"
+#include "dynkern/robot/random_robot.hpp"
+#include "dynkern/robot/rnea.hpp"
 #include "dynkern/solvers/random_features.hpp"
 
 #include "bench_states.hpp"
@@ -245,5 +248,60 @@ BENCHMARK(BM_Model_RefNaiveLoop)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
+
+// The physics mean (a RigidBodyPart alone, N = 7, lumped random π, with
+// input and target scaling): the Predictor's O(N) RNEA with π and the
+// friction, against the plain RNEA of the same chain (the simulator's
+// robot, no friction) on the same states. Goal: ≤ 2 µs per sample.
+dynkern::RobotModel mean_robot() { return dynkern::random_robot(kDof, 1); }
+
+void BM_Model_PredictOneRigidBody(benchmark::State& state) {
+  const dynkern::RobotModel robot = mean_robot();
+  dynkern::Rng rng(3);
+  dynkern::RigidBodyPart part;
+  part.robot = robot;
+  part.parameters = robot.parameters();
+  for (Index k = 0; k < part.parameters.size(); ++k) part.parameters(k) += rng.uniform(-0.1, 0.1);
+  for (int j = 0; j < kDof; ++j) {
+    part.joints.push_back(j);
+    part.lambda.push_back(0.0);
+  }
+  Model model;
+  model.dof = kDof;
+  model.parts.emplace_back(part);
+  model.input.divisor = dynkern::Vector::Constant(3 * kDof, 1.5);
+  model.target.offset = dynkern::Vector::Constant(kDof, 0.1);
+  model.target.scale = dynkern::Vector::Constant(kDof, 2.0);
+  dynkern::set_num_threads(1);
+  dynkern::Predictor predictor(model);
+  const Matrix x = states(256, 9).transpose();  // column i: sample i
+  std::vector<double> tau(kDof);
+  Index i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(predictor.predict(x.col(i).data(), tau.data()));
+    benchmark::ClobberMemory();
+    i = (i + 1) % x.cols();
+  }
+  state.SetLabel("Predictor, rigid-body part (RNEA with lumped pi + friction)");
+}
+BENCHMARK(BM_Model_PredictOneRigidBody)->Unit(benchmark::kMicrosecond);
+
+void BM_Model_RefRnea(benchmark::State& state) {
+  const dynkern::RobotModel dh = mean_robot();
+  const dynkern::RobotModel robot(dh.joints(), dh.gravity());  // the general chain, as the part's
+  dynkern::RneaWorkspace ws(robot);
+  const Matrix x = states(256, 9).transpose();
+  std::vector<double> tau(kDof);
+  Index i = 0;
+  for (auto _ : state) {
+    const double* s = x.col(i).data();
+    dynkern::rnea(robot, ws, s, s + kDof, s + 2 * kDof, tau.data());
+    benchmark::DoNotOptimize(tau.data());
+    benchmark::ClobberMemory();
+    i = (i + 1) % x.cols();
+  }
+  state.SetLabel("plain RNEA of the same chain (reference)");
+}
+BENCHMARK(BM_Model_RefRnea)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

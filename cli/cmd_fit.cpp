@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "commands.hpp"
@@ -17,7 +18,9 @@
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
 #include "dynkern/selection/cv.hpp"
+#include "mean_options.hpp"
 #include "progress.hpp"
+#include "robot_options.hpp"
 
 namespace dynkern::cli {
 
@@ -56,6 +59,10 @@ struct FitArgs {
   std::string sigma_grid, sigma_rbfs_grid, delta_grid, lambda_grid, median_multiples;
   std::uint64_t seed = 0;
   std::string lambda_path = "pcg";
+  // the physics mean
+  std::string mean;
+  RobotOptions robot;
+  MeanArgs mean_args;
   // which options were given explicitly
   bool has_sigma = false, has_sigma_rbfs = false, has_delta = false, has_rank = false, has_taper_radius = false;
 };
@@ -84,9 +91,27 @@ std::vector<double> grid_from(const std::string& grid_option, const std::string&
   return {};
 }
 
+// --kernel none: only the physics mean, so no kernel's flags.
+bool no_kernel(const FitArgs& a) { return a.kernel == "none"; }
+
+// The mean's flags: --mean rbd needs --robot, and its options need --mean.
+void check_mean_flags(const FitArgs& a) {
+  if (!a.mean.empty() && a.mean != "rbd") throw_invalid("--mean", "rbd (the rigid-body dynamics of --robot)", "'" + a.mean + "'");
+  const bool mean = a.mean == "rbd";
+  if (mean && !has_robot(a.robot)) throw_invalid("--mean rbd", "--robot FILE (the robot's URDF or JSON)", "no --robot");
+  if (!mean && has_robot(a.robot)) throw InvalidArgument("--robot needs --mean rbd (fit uses a robot only for its physics mean)");
+  if (!mean && a.mean_args.any_given()) throw InvalidArgument("--mean-terms, --mean-consistency and --mean-prior need --mean rbd");
+  if (!mean && no_kernel(a)) throw InvalidArgument("--kernel none needs --mean rbd (a model of the physics alone)");
+  if (no_kernel(a) && (!a.lambda.empty() || !a.lambda_grid.empty() || !a.sigma_grid.empty() || a.has_sigma ||
+                       a.has_rank || a.solver != "exact")) {
+    throw InvalidArgument("--kernel none takes no kernel or solver options (--lambda, --sigma, --solver, --rank, grids)");
+  }
+}
+
 // Flags that belong to another kernel, solver or mode are refused rather than ignored.
 void check_flag_combinations(const FitArgs& a, KernelType type, SolverKind solver) {
   if (a.cv < 0 || a.cv == 1) throw_invalid("--cv", "a number of folds >= 2 (0 = no cross-validation)", std::to_string(a.cv));
+  if (no_kernel(a)) return;
   const bool mkl = type == KernelType::Mkl;
   if (!mkl && (a.has_delta || !a.delta_grid.empty())) throw InvalidArgument("--delta and --delta-grid need --kernel mkl");
   if (!mkl && (a.has_sigma_rbfs || !a.sigma_rbfs_grid.empty())) {
@@ -228,27 +253,42 @@ void print_fit(const FitResult& r, const Dataset& train, const FitOptions& o, bo
   }
 }
 
+// The physics mean of --mean rbd (the robot checked against the data's N).
+MeanOptions mean_options(const FitArgs& a, const RobotModel& robot, const Dataset& train) {
+  require_robot_dof(a.robot, robot, train.dof, "the N of " + a.data);
+  MeanOptions m;
+  m.robot = robot;
+  m.identify = identify_options(a.mean_args);
+  if (a.cv > 0) m.identify.folds = a.cv;  // the prior's weight: contiguous CV over as many blocks
+  return m;
+}
+
 void run_fit(const FitArgs& a) {
   // Everything is checked before any data are read.
-  const KernelParams kp = kernel_params(a);
+  check_mean_flags(a);
+  const bool kernel = !no_kernel(a);
+  const KernelParams kp = kernel ? kernel_params(a) : KernelParams{};
   FitOptions options = fit_options(a);
   check_flag_combinations(a, kp.type, options.solver);
   const std::vector<double> lambdas = a.lambda.empty() ? std::vector<double>{} : parse_number_list("--lambda", a.lambda);
   CvOptions cv;
   validate_flags([&] {
-    if (a.cv > 0) {
+    if (a.mean == "rbd") (void)identify_options(a.mean_args);
+    if (kernel && a.cv > 0) {
       cv = cv_options(a, kp, lambdas);
     } else {
       for (double l : lambdas) options.joints.push_back({kp, l, a.taper_radius});
     }
     options.validate();
   });
+  const std::optional<RobotModel> robot = a.mean == "rbd" ? std::optional(load_robot_option(a.robot)) : std::nullopt;
   apply_threads(a.threads);
 
   Stopwatch total;
   const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
   const double read_seconds = total.seconds();
-  if (a.cv == 0 && lambdas.size() != 1 && lambdas.size() != static_cast<std::size_t>(train.dof)) {
+  if (robot) options.mean = mean_options(a, *robot, train);
+  if (kernel && a.cv == 0 && lambdas.size() != 1 && lambdas.size() != static_cast<std::size_t>(train.dof)) {
     throw_invalid("--lambda", "1 value or N = " + std::to_string(train.dof) + " values (one per joint)",
                   std::to_string(lambdas.size()) + " values");
   }
@@ -257,7 +297,7 @@ void run_fit(const FitArgs& a) {
   Stopwatch fit_clock;
   FitResult result;
   CvResult cv_result;
-  if (a.cv > 0) {
+  if (kernel && a.cv > 0) {
     Progress progress("cv");
     cv.progress = [&](int done, int all) { progress.update(done, all); };
     result = fit_model_cv(train, cv, options, &cv_result);
@@ -269,10 +309,14 @@ void run_fit(const FitArgs& a) {
   const double fit_seconds = fit_clock.seconds();
   save_model(a.model, result.model);
 
-  if (a.cv > 0) print_cv(cv_result, train.dof, a.ignore_q == "auto");
+  if (kernel && a.cv > 0) print_cv(cv_result, train.dof, a.ignore_q == "auto");
+  if (result.mean) std::printf("%s\n", describe_mean(*result.mean).c_str());
   const std::string seeds = options.solver == SolverKind::Exact ? "" : ", " + a.centres + " centres, seed " + std::to_string(a.seed);
-  print_fit(result, train, options, a.cv > 0, options.solver == SolverKind::RandomFeatures ? ", seed " + std::to_string(a.seed) : seeds);
-  if (a.cv == 0) std::printf("lambda %s\n", a.lambda.c_str());
+  if (kernel) {
+    print_fit(result, train, options, a.cv > 0,
+              options.solver == SolverKind::RandomFeatures ? ", seed " + std::to_string(a.seed) : seeds);
+    if (a.cv == 0) std::printf("lambda %s\n", a.lambda.c_str());
+  }
   std::printf("time: read %.3f s, fit %.3f s, total %.3f s\n", read_seconds, fit_seconds, total.seconds());
   std::printf("model written to %s\n", a.model.c_str());
 }
@@ -283,7 +327,8 @@ void add_fit_command(CLI::App& app) {
   auto args = std::make_shared<FitArgs>();
   CLI::App* cmd = app.add_subcommand("fit", "Fit kernel ridge regression models (one per joint) to a data-set CSV");
   cmd->add_option("--data", args->data, "training CSV: q1..qN, qd1..qdN, qdd1..qddN, tau1..tauN")->required();
-  cmd->add_option("--kernel", args->kernel, "pol | rbf | rbfs | mkl")->required();
+  cmd->add_option("--kernel", args->kernel, "pol | rbf | rbfs | mkl | none (with --mean rbd: the physics alone)")
+      ->required();
   auto* sigma = cmd->add_option("--sigma", args->sigma, "sigma of pol, rbf or rbfs; mkl's pol sigma")->capture_default_str();
   auto* sigma_rbfs = cmd->add_option("--sigma-rbfs", args->sigma_rbfs, "mkl's rbfs sigma")->capture_default_str();
   auto* delta = cmd->add_option("--delta", args->delta, "mkl's weight delta in [0, 1]")->capture_default_str();
@@ -342,6 +387,11 @@ void add_fit_command(CLI::App& app) {
                   "CV grid of mkl's --delta (default " + number_list(kDefaultMklDeltaGrid) + ")");
   cmd->add_option("--lambda-grid", args->lambda_grid, "CV grid of --lambda (default " + number_list(kDefaultLambdaGrid) + ")");
   cmd->add_option("--seed", args->seed, "seed of the CV fold partition, the Nystrom centres or the random features")->capture_default_str();
+  cmd->add_option("--mean", args->mean,
+                  "rbd: add the robot's rigid-body dynamics tau = Y(q, qd, qdd) pi (pi identified first, the kernel "
+                  "fitted to the residual; docs/guide.md)");
+  add_robot_options(cmd, args->robot, "the robot of --mean rbd (dynkern JSON or URDF)");
+  add_mean_options(cmd, args->mean_args, "contiguous CV: --cv K blocks, else 5");
   cmd->add_option("--lambda-path", args->lambda_path, "CV lambda path: pcg (one factorization preconditions CG) | refactor")
       ->capture_default_str();
   cmd->callback([args, sigma, sigma_rbfs, delta, rank, radius] {

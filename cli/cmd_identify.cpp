@@ -3,12 +3,12 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <initializer_list>
 #include <string>
 #include <utility>
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "mean_options.hpp"
 #include "robot_options.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/identification/identify.hpp"
@@ -25,32 +25,11 @@ struct IdentifyArgs {
   RobotOptions robot;
   std::string out;
   std::string urdf_out;
-  std::string terms = "rigid,viscous,coulomb,offset";
-  std::string consistency = "consistent";
-  std::string prior = "none";
+  MeanArgs mean;
   int threads = 0;
 };
 
-// The value named `text` among `choices`; InvalidArgument naming `option` otherwise.
-template <class E>
-E parse_choice(const std::string& option, const std::string& text,
-               std::initializer_list<std::pair<const char*, E>> choices) {
-  std::string names;
-  for (const auto& [name, value] : choices) {
-    if (text == name) return value;
-    names += names.empty() ? name : std::string(" or ") + name;
-  }
-  throw_invalid(option, names, "'" + text + "'");
-}
-
-IdentifyOptions parse_options(const IdentifyArgs& a) {
-  IdentifyOptions o;
-  o.terms = MeanTerms::parse(a.terms, "--mean-terms");
-  o.consistency = parse_choice<MeanConsistency>("--mean-consistency", a.consistency,
-                                                {{"consistent", MeanConsistency::Physical}, {"none", MeanConsistency::None}});
-  o.prior = parse_choice<MeanPrior>("--mean-prior", a.prior, {{"none", MeanPrior::None}, {"nominal", MeanPrior::Nominal}});
-  return o;
-}
+IdentifyOptions parse_options(const IdentifyArgs& a) { return identify_options(a.mean); }
 
 void print_summary(const Identification& id, double seconds) {
   const ParameterFit& f = id.fit;
@@ -111,14 +90,7 @@ void add_identify_command(CLI::App& app) {
   cmd->add_option("--out", args->out, "output JSON: parameters per link, base parameters with standard errors, ...")
       ->required();
   cmd->add_option("--urdf-out", args->urdf_out, "also write the robot with the identified inertials as URDF");
-  cmd->add_option("--mean-terms", args->terms, "columns of the model: a subset of rigid,viscous,coulomb,offset")
-      ->capture_default_str();
-  cmd->add_option("--mean-consistency", args->consistency,
-                  "consistent: every link a possible rigid body, friction >= 0; none: plain least squares")
-      ->capture_default_str();
-  cmd->add_option("--mean-prior", args->prior,
-                  "nominal: regularise towards the robot file's parameters (weight by 5-fold contiguous CV); none")
-      ->capture_default_str();
+  add_mean_options(cmd, args->mean, "5-fold contiguous CV");
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
   cmd->callback([args] { run_identify(*args); });
 }

@@ -49,6 +49,7 @@
 
 // models: fitting, files, real-time prediction
 #include "dynkern/model/fit.hpp"
+#include "dynkern/model/mean.hpp"
 #include "dynkern/model/model.hpp"
 #include "dynkern/model/model_io.hpp"
 #include "dynkern/model/parts.hpp"

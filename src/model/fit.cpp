@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dynkern/solvers/exact.hpp"
+#include "model/mean_fit.hpp"
 
 namespace dynkern {
 
@@ -150,6 +151,15 @@ FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& spec
 
 FitResult fit_model(const Dataset& train, const FitOptions& options) {
   check_training_data(train);
+  if (options.mean) {
+    FitOptions kernels = options;
+    kernels.mean.reset();
+    if (options.joints.empty()) {
+      options.validate();
+      return detail::fit_with_mean(train, *options.mean, {});
+    }
+    return detail::fit_with_mean(train, *options.mean, [&](const Dataset& residual) { return fit_model(residual, kernels); });
+  }
   const int N = train.outputs();
   if (options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(N)) {
     throw_invalid("joint specs", "1 or " + std::to_string(N), std::to_string(options.joints.size()));

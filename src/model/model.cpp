@@ -47,8 +47,11 @@ const std::vector<double>& part_lambda(const ModelPart& part) {
 KernelParams part_kernel(const ModelPart& part) {
   return std::visit(
       [](const auto& p) -> KernelParams {
-        if constexpr (std::is_same_v<std::remove_cvref_t<decltype(p)>, FeaturePart>) {
+        using Kind = std::remove_cvref_t<decltype(p)>;
+        if constexpr (std::is_same_v<Kind, FeaturePart>) {
           return p.map.kernel;
+        } else if constexpr (std::is_same_v<Kind, RigidBodyPart>) {
+          throw_invalid("part_kernel: part", "a kernel part", "the rigid-body mean (it has no kernel)");
         } else {
           return p.kernel.params();
         }
@@ -76,16 +79,23 @@ void Model::finalize() {
                   std::to_string(target.offset.size()) + " offsets, " + std::to_string(target.scale.size()) + " scales");
   }
   if (parts.empty()) throw_invalid("model parts", ">= 1", "0");
-  std::vector<int> covered(static_cast<std::size_t>(dof), 0);
+  // Every joint: exactly one kernel part, or none where an additive part
+  // (the rigid-body mean, at most one) predicts it.
+  std::vector<int> covered(static_cast<std::size_t>(dof), 0), added(static_cast<std::size_t>(dof), 0);
   for (std::size_t p = 0; p < parts.size(); ++p) {
     const std::string where = "model part " + std::to_string(p + 1);
-    detail::visit_part(parts[p], [&](auto& part, auto traits) { decltype(traits)::finalize(part, {dof, inputs}, where); });
-    for (int j : part_joints(parts[p])) ++covered[static_cast<std::size_t>(j)];
+    const bool additive = detail::visit_part(parts[p], [&](auto& part, auto traits) {
+      decltype(traits)::finalize(part, {dof, inputs, &input, &target}, where);
+      return decltype(traits)::additive;
+    });
+    for (int j : part_joints(parts[p])) ++(additive ? added : covered)[static_cast<std::size_t>(j)];
   }
   for (int j = 0; j < dof; ++j) {
-    if (covered[static_cast<std::size_t>(j)] != 1) {
-      throw_invalid("model joint " + std::to_string(j + 1), "predicted by exactly one part",
-                    std::to_string(covered[static_cast<std::size_t>(j)]) + " parts");
+    const int k = covered[static_cast<std::size_t>(j)], a = added[static_cast<std::size_t>(j)];
+    if (a > 1 || k > 1 || (k == 0 && a == 0)) {
+      throw_invalid("model joint " + std::to_string(j + 1),
+                    "predicted by exactly one kernel part, or by none and the rigid-body part",
+                    std::to_string(k) + " kernel parts and " + std::to_string(a) + " rigid-body parts");
     }
   }
 }
@@ -104,8 +114,14 @@ Matrix Model::predict(const MatrixCRef& X, const TileOptions& tiles) const {
   }
   const Matrix scaled = input.apply(X);
   Matrix out = Matrix::Zero(X.rows(), dof);
-  for (const ModelPart& part : parts) {
-    detail::visit_part(part, [&](const auto& p, auto traits) { decltype(traits)::predict(p, scaled, tiles, out); });
+  // Kernel parts write their joints' columns; additive parts (the
+  // rigid-body mean) then add to them.
+  for (const bool additive : {false, true}) {
+    for (const ModelPart& part : parts) {
+      detail::visit_part(part, [&](const auto& p, auto traits) {
+        if (decltype(traits)::additive == additive) decltype(traits)::predict(p, scaled, tiles, out);
+      });
+    }
   }
   target.restore(out);
   return out;

@@ -91,7 +91,7 @@ int json_depth(const char* text, std::size_t size) {
   return max_depth;
 }
 
-Model model_from_payload_v1(const char* payload, std::size_t size) {
+Model model_from_payload(unsigned version, const char* payload, std::size_t size) {
   if (size < 8) throw DataError("payload too short (" + std::to_string(size) + " bytes)");
   const auto json_size = get<std::uint64_t>(payload);
   if (json_size > size - 8) throw DataError("description larger than the payload");
@@ -104,7 +104,15 @@ Model model_from_payload_v1(const char* payload, std::size_t size) {
   if (arrays_at > size) throw DataError("array section missing");
   only_keys(doc, "description",
             {"format", "dof", "inputs", "solver", "input_scaling", "target_scaling", PartTraits<ExpansionPart>::file_key,
-             PartTraits<FeaturePart>::file_key, PartTraits<SparseLowRankPart>::file_key, "arrays", "info"});
+             PartTraits<FeaturePart>::file_key, PartTraits<SparseLowRankPart>::file_key,
+             PartTraits<RigidBodyPart>::file_key, "arrays", "info"});
+  for_each_part_kind([&](auto kind) {
+    using Kind = typename decltype(kind)::type;
+    if (version < PartTraits<Kind>::since_format && doc.contains(PartTraits<Kind>::file_key)) {
+      throw DataError(std::string("description.") + PartTraits<Kind>::file_key + ": not part of format " +
+                      std::to_string(version) + " (since format " + std::to_string(PartTraits<Kind>::since_format) + ")");
+    }
+  });
   if (get_string(member(doc, "description", "format"), "format") != "dynkern-model") {
     throw DataError("format: expected \"dynkern-model\"");
   }
@@ -222,7 +230,7 @@ Model parse_model_payload(unsigned version, std::string_view payload, std::strin
     throw DataError(where + "model format version " + std::to_string(version) + " is not readable by this build");
   }
   try {
-    return model_from_payload_v1(payload.data(), payload.size());
+    return model_from_payload(version, payload.data(), payload.size());
   } catch (const DataError& e) {
     throw DataError(where + "invalid model file (" + e.what() + ")");
   } catch (const json::exception& e) {

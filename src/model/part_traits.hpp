@@ -10,6 +10,8 @@
 // A specialisation provides:
 //   static constexpr const char* kind;      // "expansion", "features", "sparse-lowrank"
 //   static constexpr const char* file_key;  // the description's list key ("parts", ...)
+//   static constexpr unsigned since_format;  // the first model format version with this kind
+//   static constexpr bool additive;         // adds to joints another part covers (the physics mean)
 //   static void finalize(Kind&, PartShape shape, const std::string& where);
 //       validates sizes and values (throws InvalidArgument naming `where`:
 //       joints in [0, dof), one λ each, matrix shapes, finite values)
@@ -30,6 +32,7 @@
 #include <variant>
 
 #include "dynkern/model/parts.hpp"
+#include "dynkern/model/scaling.hpp"
 #include "dynkern/tiles/gram.hpp"
 #include "model/model_io_detail.hpp"
 #include "model/predictor_parts.hpp"
@@ -43,6 +46,8 @@ struct PartTraits;
 struct PartShape {
   int dof = 0;             ///< outputs
   int general_inputs = 0;  ///< `Model::inputs`: d on general data, 0 for the robot layout
+  const InputScaling* input = nullptr;    ///< the model's scalings (finalize only; null when reading)
+  const TargetScaling* target = nullptr;
   /// Columns of an input row.
   Index inputs() const { return general_inputs > 0 ? general_inputs : 3 * static_cast<Index>(dof); }
 };
@@ -50,6 +55,8 @@ struct PartShape {
 template <>
 struct PartTraits<ExpansionPart> {
   static constexpr const char* kind = "expansion";
+  static constexpr unsigned since_format = 1;
+  static constexpr bool additive = false;
   static constexpr const char* file_key = "parts";
   static void finalize(ExpansionPart& part, PartShape shape, const std::string& where);
   static void predict(const ExpansionPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
@@ -61,6 +68,8 @@ struct PartTraits<ExpansionPart> {
 template <>
 struct PartTraits<FeaturePart> {
   static constexpr const char* kind = "features";
+  static constexpr unsigned since_format = 1;
+  static constexpr bool additive = false;
   static constexpr const char* file_key = "feature_parts";
   static void finalize(FeaturePart& part, PartShape shape, const std::string& where);
   static void predict(const FeaturePart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
@@ -72,12 +81,27 @@ struct PartTraits<FeaturePart> {
 template <>
 struct PartTraits<SparseLowRankPart> {
   static constexpr const char* kind = "sparse-lowrank";
+  static constexpr unsigned since_format = 1;
+  static constexpr bool additive = false;
   static constexpr const char* file_key = "sparse_parts";
   static void finalize(SparseLowRankPart& part, PartShape shape, const std::string& where);
   static void predict(const SparseLowRankPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
   static std::unique_ptr<PredictorPart> predictor(const SparseLowRankPart& part);
   static json write(const SparseLowRankPart& part, ArrayWriter& arrays);
   static SparseLowRankPart read(const json& p, const std::string& field, PartShape shape, const ArrayReader& arrays);
+};
+
+template <>
+struct PartTraits<RigidBodyPart> {
+  static constexpr const char* kind = "rigid-body";
+  static constexpr const char* file_key = "rigid_body_parts";
+  static constexpr unsigned since_format = 2;
+  static constexpr bool additive = true;
+  static void finalize(RigidBodyPart& part, PartShape shape, const std::string& where);
+  static void predict(const RigidBodyPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
+  static std::unique_ptr<PredictorPart> predictor(const RigidBodyPart& part);
+  static json write(const RigidBodyPart& part, ArrayWriter& arrays);
+  static RigidBodyPart read(const json& p, const std::string& field, PartShape shape, const ArrayReader& arrays);
 };
 
 /// Calls f(part, traits) with the concrete part and its `PartTraits` (no catch-all).

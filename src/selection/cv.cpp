@@ -15,6 +15,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/random.hpp"
 #include "dynkern/selection/folds.hpp"
+#include "model/mean_fit.hpp"
 
 namespace dynkern {
 
@@ -279,6 +280,13 @@ CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOption
 
 FitResult fit_model_cv(const Dataset& train, const CvOptions& cv, const FitOptions& fit, CvResult* out) {
   if (!train.has_tau()) throw_invalid("training data", "torque columns tau1..tauN", "none");
+  if (fit.mean) {
+    // The mean first, the kernels' CV and refit on its residual (FitOptions::mean).
+    FitOptions kernels = fit;
+    kernels.mean.reset();
+    return detail::fit_with_mean(train, *fit.mean,
+                                 [&](const Dataset& residual) { return fit_model_cv(residual, cv, kernels, out); });
+  }
   if (!fit.joints.empty()) {
     throw_invalid("fit.joints", "empty (fit_model_cv chooses every joint's parameters)",
                   std::to_string(fit.joints.size()) + " specs");

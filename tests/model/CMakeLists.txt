@@ -3,3 +3,4 @@ target_compile_definitions(test_model PRIVATE DYNKERN_FIXTURE_DIR="${PROJECT_SOU
 # Its own binary: it replaces operator new, malloc, pthread_mutex_lock and
 # GOMP_parallel with counting versions (the real-time checks).
 dynkern_test(test_predictor test_predictor.cpp)
+dynkern_test(test_rigid_body_part test_rigid_body_part.cpp)

@@ -2,12 +2,14 @@
 /// \file
 /// Fitting a `Model` from a data set with given hyper-parameters.
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/kernels/kernel.hpp"
+#include "dynkern/model/mean.hpp"
 #include "dynkern/model/model.hpp"
 #include "dynkern/model/solver.hpp"
 
@@ -34,6 +36,12 @@ struct FitOptions : SolverOptions {
   bool scale_inputs = false;
   /// Learn (τ − mean)/std per joint (`TargetScaling::fit`). Off: raw targets.
   bool standardize_targets = false;
+  /// A physics mean (model/mean.hpp): π is identified first (back-fitting:
+  /// `fit_rigid_body_mean` on the training set), the kernel parts are then
+  /// fitted to the residual τ − Y·π (their CV, scaling and solver as without
+  /// a mean), and the model adds both. With `joints` empty (and no CV) the
+  /// model is the mean alone: identification (`--kernel none`).
+  std::optional<MeanOptions> mean;
 
   /// Everything that can be checked before the data are seen: the solver's
   /// options, each joint spec's kernel parameters (dof 0 = from the data)
@@ -51,6 +59,8 @@ struct FitResult {
   /// What each part's fit did, in model order (the failing part last when not successful).
   std::vector<PartSummary> parts;
 
+  /// The fitted physics mean (when `FitOptions::mean` was given).
+  std::optional<MeanFit> mean;
   /// The first part's rank (`PartSummary::rank`; 0 without parts).
   Index rank() const;
   /// The largest jitter over the parts.
@@ -61,6 +71,8 @@ struct FitResult {
 /// solver of `options.solver`; joints with equal kernel parameters share one
 /// part (one Gram matrix, centre set or feature map; sparse + low-rank: also
 /// an equal taper radius, one sparse pattern and symbolic analysis).
+/// With `options.mean`, the physics mean first and the kernel parts on its
+/// residual (`FitOptions::mean`).
 /// Throws `InvalidArgument` for invalid options or data; numerical failure
 /// is a status.
 FitResult fit_model(const Dataset& train, const FitOptions& options);

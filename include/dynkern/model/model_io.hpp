@@ -18,7 +18,7 @@
 namespace dynkern {
 
 /// The format version this build writes; it reads every version from 1 up to it.
-inline constexpr unsigned kModelFormatVersion = 1;
+inline constexpr unsigned kModelFormatVersion = 2;
 
 /// Writes `model` atomically (temporary file + rename). Throws `IoError`
 /// when the file cannot be written. O(model size).

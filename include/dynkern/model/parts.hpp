@@ -12,15 +12,18 @@
 ///
 /// Which solver produces which kind: exact and Nyström KRR → `ExpansionPart`;
 /// random features (and pol's explicit map) → `FeaturePart`; sparse +
-/// low-rank → `SparseLowRankPart`.
+/// low-rank → `SparseLowRankPart`. A physics mean (`FitOptions::mean`,
+/// model/mean.hpp) adds one `RigidBodyPart` on top of them.
 
 #include <string>
 #include <variant>
 #include <vector>
 
 #include "dynkern/core/types.hpp"
+#include "dynkern/identification/parameters.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/kernels/point_set.hpp"
+#include "dynkern/robot/robot.hpp"
 #include "dynkern/solvers/neighbours.hpp"
 #include "dynkern/solvers/random_features.hpp"
 #include "dynkern/solvers/taper.hpp"
@@ -65,16 +68,39 @@ struct SparseLowRankPart {
   RadiusNeighbours neighbours;   ///< index over `prepared_train`, rebuilt by `Model::finalize`
 };
 
+/// The physics mean τ = Y(q, q̇, q̈)·π of a robot (docs/identification.md):
+/// rigid-body dynamics with the lumped parameters π of its links, and
+/// per-joint friction, predicting every joint. It is additive: a model's
+/// joint j is Y_j·π plus the kernel part covering j (if any). Evaluated by
+/// an O(N) RNEA with π (`RobotModel::with_parameters`), never by the
+/// regressor matrix. Only in the robot layout (3N inputs).
+struct RigidBodyPart {
+  /// The robot's kinematics and gravity (its own mass properties are the
+  /// nominal ones, as read from the robot file; the part's dynamics use
+  /// `parameters`).
+  RobotModel robot;
+  MeanTerms terms;             ///< the columns of Y used (a record: the others have π = 0)
+  Vector parameters;           ///< π, 13N entries (`RobotModel::parameters` order), 0 off `terms`
+  double coulomb_smoothing = 0.0;  ///< ε of the Coulomb column (0: sign(q̇))
+  std::vector<int> joints;     ///< every joint 0 … N − 1
+  std::vector<double> lambda;  ///< the ridge μ of the fit of π, per joint (a record)
+  // Rebuilt by `Model::finalize`:
+  RobotModel dynamics;         ///< robot.with_parameters(parameters)
+  Vector input_divisor;        ///< the model's input scaling (empty: none)
+  Vector target_scale;         ///< the model's target scale (empty: none)
+};
+
 /// Any part of a model. Adding a kind: its struct here, one line in this
 /// variant, and its `PartTraits` in a new src/model/parts/<kind>.cpp
 /// (the compiler then lists every place that needs it).
-using ModelPart = std::variant<ExpansionPart, FeaturePart, SparseLowRankPart>;
+using ModelPart = std::variant<ExpansionPart, FeaturePart, SparseLowRankPart, RigidBodyPart>;
 
 /// The 0-based joints a part predicts (ascending).
 const std::vector<int>& part_joints(const ModelPart& part);
 /// The ridge λ of each of the part's joints (a record).
 const std::vector<double>& part_lambda(const ModelPart& part);
-/// The part's kernel parameters (for a feature part: the approximated kernel).
+/// The part's kernel parameters (for a feature part: the approximated
+/// kernel). Throws `InvalidArgument` for a `RigidBodyPart` (no kernel).
 KernelParams part_kernel(const ModelPart& part);
 /// The kind's name as the model file and `describe` spell it: "expansion",
 /// "features" or "sparse-lowrank".

@@ -1,0 +1,100 @@
+// The physics mean: π by identification, the kernel parts on its residual
+// (back-fitting), and the model that adds both (model/mean.hpp).
+#include "dynkern/model/mean.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+
+#include "dynkern/core/error.hpp"
+#include "dynkern/model/fit.hpp"
+#include "model/mean_fit.hpp"
+
+namespace dynkern {
+
+MeanFit fit_rigid_body_mean(const Dataset& train, const MeanOptions& options) {
+  if (train.general()) {
+    throw_invalid("mean", "a robot data set (q, qd, qdd, tau of N joints)", "general data (x1..xd, y1..yk)");
+  }
+  if (options.robot.dof() != train.dof) {
+    throw_invalid("mean robot", std::to_string(train.dof) + " joints (the data's N)",
+                  std::to_string(options.robot.dof()) + " joints");
+  }
+  MeanFit fit;
+  fit.identification = identify(options.robot, train, options.identify);
+  RigidBodyPart& part = fit.part;
+  part.robot = options.robot;
+  part.terms = options.identify.terms;
+  part.coulomb_smoothing = options.identify.regressor.coulomb_smoothing;
+  part.parameters = fit.identification.parameters;
+  for (int j = 0; j < train.dof; ++j) {
+    part.joints.push_back(j);
+    part.lambda.push_back(fit.identification.ridge);
+  }
+  return fit;
+}
+
+Matrix rigid_body_torques(const RigidBodyPart& part, const MatrixCRef& X) {
+  Model mean;
+  mean.dof = part.robot.dof();
+  mean.parts.emplace_back(part);
+  mean.finalize();
+  return mean.predict(X);
+}
+
+std::string describe_mean(const MeanFit& fit) {
+  const Identification& id = fit.identification;
+  const ParameterFit& f = id.fit;
+  int consistent = 0;
+  for (bool b : f.link_consistent) consistent += b ? 1 : 0;
+  const char* outcome = f.outcome == ConsistencyOutcome::Completion    ? "consistent completion"
+                        : f.outcome == ConsistencyOutcome::Constrained ? "constrained consistent fit"
+                                                                       : "least squares (no consistency constraint)";
+  char numbers[96];
+  std::snprintf(numbers, sizeof numbers, "condition number %.3g", f.least_squares.condition_number);
+  return "rigid-body mean (" + fit.part.terms.to_string() + "): " + std::to_string(id.base.rank()) + " of " +
+         std::to_string(id.columns.size()) + " parameters identifiable (base), " + numbers + ", " + outcome + ", " +
+         std::to_string(consistent) + " of " + std::to_string(f.link_consistent.size()) +
+         " links physically consistent, ridge " + format_value(id.ridge);
+}
+
+namespace detail {
+
+FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean,
+                        const std::function<FitResult(const Dataset&)>& kernel_fit) {
+  MeanFit m = fit_rigid_body_mean(train, mean);
+  FitResult result;
+  if (m.identification.status != Status::Successful) {
+    result.status = m.identification.status;
+    result.message = "rigid-body mean: " + m.identification.message;
+    return result;
+  }
+  if (kernel_fit) {
+    Dataset residual = train;
+    residual.tau = train.tau - rigid_body_torques(m.part, train.X);
+    result = kernel_fit(residual);
+    if (result.status != Status::Successful) return result;
+  } else {
+    result.model.dof = train.dof;
+    result.model.solver = "none";
+    result.status = Status::Successful;
+  }
+  Model& model = result.model;
+  model.parts.emplace_back(m.part);
+  model.finalize();
+  nlohmann::json info = nlohmann::json::parse(model.info_json.empty() ? "{}" : model.info_json);
+  info["mean"] = {{"kind", "rbd"},
+                  {"summary", describe_mean(m)},
+                  {"terms", m.part.terms.to_string()},
+                  {"residual_rms", std::sqrt(m.identification.fit.residual_sum_of_squares /
+                                             static_cast<double>(train.size() * train.dof))}};
+  model.info_json = info.dump();
+  result.mean = std::move(m);
+  return result;
+}
+
+}  // namespace detail
+
+}  // namespace dynkern

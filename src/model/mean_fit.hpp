@@ -1,0 +1,16 @@
+#pragma once
+// The one place a physics mean is combined with kernel parts (private):
+// `fit_model` and `fit_model_cv` both call it (model/mean.hpp).
+#include <functional>
+
+#include "dynkern/model/fit.hpp"
+
+namespace dynkern::detail {
+
+/// Fits the mean to `train`, then `kernel_fit` (empty: no kernel, the mean
+/// alone) to the residual τ − Y·π, and returns the model with both (the
+/// rigid-body part last) and the mean's record in `info_json` ("mean").
+FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean,
+                        const std::function<FitResult(const Dataset&)>& kernel_fit);
+
+}  // namespace dynkern::detail
