@@ -21,33 +21,7 @@ using testing::TempDir;
 using testing::wave_dataset;
 using testing::write_text;
 
-Matrix read_predictions(const std::string& path, int N) {
-  std::istringstream in(testing::read_text(path));
-  std::string line;
-  std::getline(in, line);
-  std::string expected;
-  for (int j = 1; j <= N; ++j) expected += (j > 1 ? "," : "") + std::string("tau") + std::to_string(j);
-  EXPECT_EQ(line, expected);
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::size_t pos = 0;
-    while (pos <= line.size()) {
-      const std::size_t comma = std::min(line.find(',', pos), line.size());
-      double v = 0;
-      std::from_chars(line.data() + pos, line.data() + comma, v);
-      row.push_back(v);
-      pos = comma + 1;
-    }
-    rows.push_back(row);
-  }
-  Matrix m(static_cast<Index>(rows.size()), N);
-  for (Index i = 0; i < m.rows(); ++i) {
-    EXPECT_EQ(rows[static_cast<std::size_t>(i)].size(), static_cast<std::size_t>(N));
-    for (int j = 0; j < N; ++j) m(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
-  }
-  return m;
-}
+using testing::read_predictions;
 
 TEST(Cli, FitPredictRoundTrip) {
   TempDir dir;

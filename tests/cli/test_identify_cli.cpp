@@ -1,7 +1,10 @@
 // `dynkern identify` end to end: a 7-DOF arm simulated with friction on slow
 // trajectories (`simulate --trajectory`), identified from 500 samples, whose
 // written parameters predict new trajectories at 3× the speed; the URDF it
-// writes; one-line errors that leave no file behind.
+// writes; one-line errors that leave no file behind. The same for `fit
+// --mean rbd`: with `--kernel none` its model predicts what identify's
+// parameters predict (through the regressor), with a kernel it keeps that
+// accuracy, and its bad input is refused the same way.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -98,6 +101,59 @@ TEST_F(IdentifyCli, BadInputIsOneLineAndWritesNothing) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
     EXPECT_FALSE(fs::exists(path("o.json"))) << args;
     EXPECT_FALSE(fs::exists(path("o.urdf"))) << args;
+  }
+}
+
+// π by name from identify's report (all 91 columns).
+Vector parameters_of(const nlohmann::json& j) {
+  Vector pi(91);
+  for (Index k = 0; k < 91; ++k) pi(k) = j["parameters"][dynkern::standard_parameter_name(7, k)].get<double>();
+  return pi;
+}
+
+TEST_F(IdentifyCli, FitWithTheMeanAlonePredictsWhatIdentifysParametersPredict) {
+  ASSERT_EQ(run("identify --data train.csv --robot robot.json --out params.json").code, 0);
+  const dynkern::testing::CliResult fit =
+      run("fit --data train.csv --robot robot.json --mean rbd --kernel none --model mean.dkm");
+  ASSERT_EQ(fit.code, 0) << fit.err;
+  EXPECT_NE(fit.out.find("rigid-body mean"), std::string::npos) << fit.out;
+  ASSERT_EQ(run("predict --model mean.dkm --data fast.csv --out mean.csv").code, 0);
+  const dynkern::RobotModel robot = dynkern::load_robot(path("robot.json"));
+  const dynkern::Dataset fast = dynkern::read_dataset_csv(path("fast.csv"), dynkern::TauColumns::Required);
+  const Matrix predicted = dynkern::testing::read_predictions(path("mean.csv"), 7);
+  const Vector pi = parameters_of(nlohmann::json::parse(dynkern::testing::read_text(path("params.json"))));
+  const Matrix reference = dynkern::testing::regressor_torques(robot, fast.X, pi);
+  ASSERT_EQ(predicted.rows(), reference.rows());
+  EXPECT_LT(dynkern::testing::relative_rms(predicted, reference), 1e-12);
+  EXPECT_LT(dynkern::testing::relative_rms(predicted, fast.tau), 1e-8);
+
+  // With a cross-validated kernel on the residual the accuracy stays.
+  const dynkern::testing::CliResult both =
+      run("fit --data train.csv --robot robot.json --mean rbd --kernel rbfs --cv 3 --model both.dkm");
+  ASSERT_EQ(both.code, 0) << both.err;
+  ASSERT_EQ(run("predict --model both.dkm --data fast.csv --out both.csv").code, 0);
+  EXPECT_LT(dynkern::testing::relative_rms(dynkern::testing::read_predictions(path("both.csv"), 7), fast.tau), 1e-7);
+}
+
+TEST_F(IdentifyCli, FitMeanBadInputIsOneLineAndWritesNothing) {
+  ASSERT_EQ(run("simulate --dof 6 --robot-seed 1 --samples 50 --seed 3 --robot-out six.json --out six.csv").code, 0);
+  const char* cases[] = {
+      "fit --data train.csv --mean rbd --kernel none --model m.dkm",                       // no --robot
+      "fit --data train.csv --robot six.json --mean rbd --kernel none --model m.dkm",      // N = 6 against 7
+      "fit --data train.csv --robot six.json --mean rbd --kernel rbfs --cv 3 --model m.dkm",
+      "fit --data train.csv --robot robot.json --kernel rbfs --lambda 1e-3 --model m.dkm",  // --robot without --mean
+      "fit --data train.csv --kernel none --model m.dkm",                                  // no kernel, no mean
+      "fit --data train.csv --robot robot.json --mean cad --kernel none --model m.dkm",
+      "fit --data train.csv --robot robot.json --mean rbd --kernel none --mean-terms rigid,foo --model m.dkm",
+      "fit --data train.csv --robot robot.json --mean rbd --kernel none --lambda 1 --model m.dkm",
+      "fit --data train.csv --kernel rbfs --lambda 1e-3 --mean-prior nominal --model m.dkm",
+  };
+  for (const char* args : cases) {
+    const dynkern::testing::CliResult r = run(args);
+    EXPECT_NE(r.code, 0) << args;
+    EXPECT_EQ(r.err.rfind("dynkern fit: error: ", 0), 0u) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+    EXPECT_FALSE(fs::exists(path("m.dkm"))) << args;
   }
 }
 

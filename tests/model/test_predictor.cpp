@@ -19,6 +19,7 @@
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
 #include "dynkern/model/predictor.hpp"
+#include "dynkern/robot/random_robot.hpp"
 #include "dynkern/solvers/random_features.hpp"
 #include "kernels/reference.hpp"
 #include "solvers/feature_row.hpp"
@@ -511,7 +512,17 @@ TEST(Predictor, PredictAllocatesNothingLocksNothingAndStaysOffOpenMp) {
   // The sparse + low-rank and mixed models have N = 4: their own inputs.
   const Model sparse = sparse_model(false), mixed = sparse_model(true);
   const Matrix X4 = random_states(50, 4, 55).array() * 0.5;
-  for (const Model* model : {&expansion, static_cast<const Model*>(&features), &sparse, &mixed}) {
+  // An expansion with the physics mean added (a RigidBodyPart: its RNEA and
+  // friction on every joint, through the model's scalings).
+  Model mean = expansion;
+  RigidBodyPart rigid;
+  rigid.robot = random_robot(N, 56);
+  rigid.parameters = rigid.robot.parameters();
+  for (int j = 0; j < N; ++j) rigid.joints.push_back(j);
+  rigid.lambda.assign(static_cast<std::size_t>(N), 0.0);
+  mean.parts.push_back(rigid);
+  mean.finalize();
+  for (const Model* model : {&expansion, static_cast<const Model*>(&features), &sparse, &mixed, &mean}) {
     const int Nm = model->dof;
     const Matrix& Xm = Nm == N ? X : X4;
     Predictor predictor(*model);

@@ -8,7 +8,8 @@
 /// payload: a JSON description and the binary arrays it refers to. Format 1
 /// is released: files written by any later build that writes format 1 read
 /// back the same, and later formats keep reading format-1 files (the files
-/// of tests/fixtures/ are checked on every build).
+/// of tests/fixtures/ are checked on every build). Format 2 adds the
+/// physics mean (`rigid_body_parts`, docs/model-format.md).
 
 #include <string>
 #include <string_view>
