@@ -22,8 +22,8 @@ cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
 # Hardening: one Clang build with AddressSanitizer + UndefinedBehaviorSanitizer
-# (and libFuzzer coverage) of the core layer (dynkern::core: the robot and
-# experiment layers are not built), the test binaries of the areas that parse
+# (and libFuzzer coverage) of the core layer (dynkern::core with the numerics
+# and robot layers below it; the experiment layer is not built), the test binaries of the areas that parse
 # files and compute — io (test_csv, test_duplicates), kernels (test_kernels),
 # tiles (test_gram), solvers (test_solvers_cholesky: the tiled Cholesky;
 # test_lowrank; test_sparse_lowrank: the CHOLMOD wrapper and the sparse +

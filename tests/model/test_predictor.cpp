@@ -522,7 +522,8 @@ TEST(Predictor, PredictAllocatesNothingLocksNothingAndStaysOffOpenMp) {
   rigid.lambda.assign(static_cast<std::size_t>(N), 0.0);
   mean.parts.push_back(rigid);
   mean.finalize();
-  for (const Model* model : {&expansion, static_cast<const Model*>(&features), &sparse, &mixed, &mean}) {
+  for (const Model* model : {&expansion, static_cast<const Model*>(&features), &sparse, &mixed, static_cast<const Model*>(&mean)}) {
+    SCOPED_TRACE(model == &mean ? "expansion + rigid-body mean" : model == &expansion ? "expansion" : "other");
     const int Nm = model->dof;
     const Matrix& Xm = Nm == N ? X : X4;
     Predictor predictor(*model);
