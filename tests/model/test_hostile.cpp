@@ -145,8 +145,8 @@ TEST(Hostile, DuplicatedSamplesWithoutRidge) {
       const auto expansions = r.model.parts_of<ExpansionPart>();
       ASSERT_EQ(expansions.size(), 1u);
       ASSERT_GT(equal_row_pairs(expansions.front()->centres), 0);
-      EXPECT_GT(r.jitter, 0.0);
-      EXPECT_TRUE(std::isfinite(r.jitter));
+      EXPECT_GT(r.jitter(), 0.0);
+      EXPECT_TRUE(std::isfinite(r.jitter()));
     }
     FitOptions rf = options(t, 2.0, 0.0);
     rf.solver = SolverKind::RandomFeatures;
