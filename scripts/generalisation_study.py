@@ -25,9 +25,11 @@ computed here from the predicted CSV). Models: pol, rbf, rbfs, mkl alone;
 each with `--mean rbd`; `--mean rbd --kernel none` consistent and
 `--mean-consistency none`. A training-size sweep (panda, ideal and noisy:
 rbfs, rbfs + mean, mean alone) and the real Barrett WAM set
-(../shared/data/barrett-wam-ias-real with robots/wam7_ias.urdf) follow.
+(../shared/data/barrett-wam-ias-real with robots/wam7_ias.urdf: the first
+2000 rows of its train.csv train; tests are its test.csv and the last 3000
+rows of train.csv, a later stretch of the same log) follow.
 
-Sizes are small so that the whole study runs in about ten minutes on two
+Sizes are small so that the whole study runs in a few minutes on two
 shared cores: n = 500 in the tables, 100-2000 in the sweep, 2000 WAM
 training rows. `--quick` uses n = 200 and skips mkl (a smoke test).
 Writes DIR/results.csv, the tables of docs/generalisation.md (between its
@@ -45,6 +47,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CLI = os.environ.get("DYNKERN", os.path.join(REPO, "build", "cli", "dynkern"))
 TESTS = ["same", "2x", "3x", "new", "uniform"]
+WAM_TESTS = ["test", "later"]
 NOISE = {"ideal": 0.0, "noisy": 0.5}
 
 
@@ -142,11 +145,17 @@ def fmt(x):
 def table(rows, tests, key_name):
     out = ["| %s | %s | fit (s) |" % (key_name, " | ".join(tests)), "|---|" + "---|" * (len(tests) + 1)]
     for key, scores, seconds in rows:
-        out.append("| %s | %s | %.1f |" % (key, " | ".join(fmt(scores[t]) for t in tests), seconds))
+        out.append("| %s | %s | %s |" % (key, " | ".join(fmt(scores[t]) for t in tests),
+                                         "" if seconds is None else "%.1f" % seconds))
     return "\n".join(out)
 
 
-def plot(results, path):
+def noise_floor(d, noise, tests):
+    """The nMSE of the noise-free torques on each test set: sigma^2 / Var(tau_j), mean over joints."""
+    return {t: float(np.mean(noise ** 2 / read_tau(os.path.join(d, t + ".csv")).var(axis=0))) for t in tests}
+
+
+def plot(results, path, n):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -159,7 +168,7 @@ def plot(results, path):
             for _, _, name, scores, _ in rows:
                 style = "-" if "+" in name else ("--" if name.startswith("rbd") else ":")
                 ax.semilogy(TESTS, [max(scores[t], 1e-16) for t in TESTS], style, marker="o", label=name)
-            ax.set_title("%s, %s (n = train size)" % (robot, cond))
+            ax.set_title("%s, %s (n = %d; values below 1e-16 drawn at 1e-16)" % (robot, cond, n), fontsize=9)
             ax.set_ylabel("nMSE")
             ax.grid(True, which="both", alpha=0.3)
     axes[0][1].legend(fontsize=7, ncol=2)
@@ -188,15 +197,20 @@ def plot_sweep(sweep, path):
 def wam_study(out, data_dir, n):
     d = os.path.join(out, "wam")
     os.makedirs(d, exist_ok=True)
+    # train.csv is a time series (consecutive rows close): its first n rows
+    # train, its last 3000 rows are a later stretch of the log ("later");
+    # test.csv is the published test split (a random split of the same pool).
     head_rows(os.path.join(data_dir, "train.csv"), os.path.join(d, "train.csv"), 0, n)
+    head_rows(os.path.join(data_dir, "train.csv"), os.path.join(d, "later.csv"), 9000, 3000)
     with open(os.path.join(data_dir, "test.csv")) as src, open(os.path.join(d, "test.csv"), "w") as dst:
         dst.write(src.read())
     robot = os.path.join(REPO, "robots", "wam7_ias.urdf")
     rows = []
-    for name in ["rbfs", "rbfs+rbd", "rbd", "rbd-ls"]:
-        scores, seconds = evaluate(d, name, robot, ["test"])
+    for name in ["rbf", "rbfs", "rbf+rbd", "rbfs+rbd", "rbd", "rbd-ls"]:
+        scores, seconds = evaluate(d, name, robot, WAM_TESTS)
         rows.append((name, scores, seconds))
-        print("wam %-10s test nMSE %s (%.1f s)" % (name, fmt(scores["test"]), seconds), flush=True)
+        print("wam %-10s test nMSE %s later %s (%.1f s)" % (name, fmt(scores["test"]), fmt(scores["later"]), seconds),
+              flush=True)
     return rows
 
 
@@ -254,7 +268,7 @@ def main():
         return
     img = os.path.join(REPO, "docs", "img")
     os.makedirs(img, exist_ok=True)
-    plot(results, os.path.join(img, "generalisation-tests.png"))
+    plot(results, os.path.join(img, "generalisation-tests.png"), n)
     plot_sweep(sweep, os.path.join(img, "generalisation-sizes.png"))
     doc_path = os.path.join(REPO, "docs", "generalisation.md")
     doc = open(doc_path).read()
@@ -262,6 +276,8 @@ def main():
     for robot in ["ur5", "panda"]:
         for cond in NOISE:
             rows = [(name, s, sec) for r, c, name, s, sec in results if r == robot and c == cond]
+            if NOISE[cond] > 0:
+                rows.append(("noise floor σ²/Var", noise_floor(os.path.join(a.out, robot, cond), NOISE[cond], TESTS), None))
             tables.append("**%s, %s** (n = %d training samples; nMSE per test set)\n\n%s" %
                           (robot, cond, n, table(rows, TESTS, "model")))
     doc = replace_between(doc, "tables", "\n\n".join(tables))
@@ -272,9 +288,9 @@ def main():
                 s = next(x for x in sweep if x[0] == cond and x[1] == size and x[2] == name)
                 sweep_rows.append(("%s, n = %d, %s" % (cond, size, name), s[3], s[4]))
     doc = replace_between(doc, "sweep", table(sweep_rows, ["new", "3x"], "panda"))
-    doc = replace_between(doc, "wam", table(wam, ["test"], "model") if wam else "(the WAM data were not found)")
-    doc = replace_between(doc, "runtime", "The run that wrote these tables took %.0f s (`uptime` load at the end: %s)." %
-                          (elapsed, os.getloadavg()[0]))
+    doc = replace_between(doc, "wam", table(wam, WAM_TESTS, "model") if wam else "(the WAM data were not found)")
+    doc = replace_between(doc, "runtime", "The run that wrote these tables took %.0f s (load average at the end: %.1f, "
+                          "on 2 cores shared with other sessions)." % (elapsed, os.getloadavg()[0]))
     open(doc_path, "w").write(doc)
 
 
