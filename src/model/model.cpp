@@ -94,7 +94,7 @@ void Model::finalize() {
     const int k = covered[static_cast<std::size_t>(j)], a = added[static_cast<std::size_t>(j)];
     if (a > 1 || k > 1 || (k == 0 && a == 0)) {
       throw_invalid("model joint " + std::to_string(j + 1),
-                    "predicted by exactly one kernel part, or by none and the rigid-body part",
+                    "predicted by exactly one part besides the rigid-body mean (or by the mean alone)",
                     std::to_string(k) + " kernel parts and " + std::to_string(a) + " rigid-body parts");
     }
   }
