@@ -33,20 +33,11 @@ IdentifyOptions parse_options(const IdentifyArgs& a) { return identify_options(a
 
 void print_summary(const Identification& id, double seconds) {
   const ParameterFit& f = id.fit;
-  int consistent = 0;
-  for (bool b : f.link_consistent) consistent += b ? 1 : 0;
-  const char* outcome = f.outcome == ConsistencyOutcome::Completion    ? "consistent completion (least-squares predictions)"
-                        : f.outcome == ConsistencyOutcome::Constrained ? "constrained fit (no consistent completion)"
-                                                                       : "least squares (no consistency constraint)";
-  std::printf("identify: %ld samples, N = %d, %ld of %zu parameters identifiable (base), condition number %s\n",
-              static_cast<long>(id.samples), id.dof, static_cast<long>(id.base.rank()), id.columns.size(),
-              short_number(f.least_squares.condition_number).c_str());
-  std::printf("identify: %s; %d of %zu links physically consistent; residual rms %s (least squares %s); %.3f s\n",
-              outcome, consistent, f.link_consistent.size(),
-              short_number(std::sqrt(f.residual_sum_of_squares / static_cast<double>(id.samples * id.dof))).c_str(),
-              short_number(std::sqrt(f.least_squares.residual_sum_of_squares / static_cast<double>(id.samples * id.dof)))
-                  .c_str(),
-              seconds);
+  const auto rms = [&](double rss) { return short_number(std::sqrt(rss / static_cast<double>(id.samples * id.dof))); };
+  std::printf("identify: %ld samples, N = %d: %s\n", static_cast<long>(id.samples), id.dof,
+              describe_identification(id).c_str());
+  std::printf("identify: residual rms %s (least squares %s); %.3f s\n", rms(f.residual_sum_of_squares).c_str(),
+              rms(f.least_squares.residual_sum_of_squares).c_str(), seconds);
 }
 
 void run_identify(const IdentifyArgs& a) {

@@ -1,6 +1,7 @@
 // The JSON document of `dynkern identify --out` (docs/identification.md,
 // "Reading the output").
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "dynkern/identification/identify.hpp"
@@ -84,6 +85,20 @@ ordered_json base_json(const Identification& id) {
 }
 
 }  // namespace
+
+std::string describe_identification(const Identification& id) {
+  const ParameterFit& f = id.fit;
+  int consistent = 0;
+  for (bool b : f.link_consistent) consistent += b ? 1 : 0;
+  const char* outcome = f.outcome == ConsistencyOutcome::Completion    ? "consistent completion (least-squares predictions)"
+                        : f.outcome == ConsistencyOutcome::Constrained ? "constrained fit (no consistent completion)"
+                                                                       : "least squares (no consistency constraint)";
+  char cond[48];
+  std::snprintf(cond, sizeof cond, "%.4g", f.least_squares.condition_number);
+  return std::to_string(id.base.rank()) + " of " + std::to_string(id.columns.size()) +
+         " parameters identifiable (base), condition number " + cond + ", " + outcome + ", " +
+         std::to_string(consistent) + " of " + std::to_string(f.link_consistent.size()) + " links physically consistent";
+}
 
 std::string identification_to_json(const Identification& id) {
   const ParameterFit& f = id.fit;

@@ -3,7 +3,6 @@
 #include "dynkern/model/mean.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -45,19 +44,8 @@ Matrix rigid_body_torques(const RigidBodyPart& part, const MatrixCRef& X) {
 }
 
 std::string describe_mean(const MeanFit& fit) {
-  const Identification& id = fit.identification;
-  const ParameterFit& f = id.fit;
-  int consistent = 0;
-  for (bool b : f.link_consistent) consistent += b ? 1 : 0;
-  const char* outcome = f.outcome == ConsistencyOutcome::Completion    ? "consistent completion"
-                        : f.outcome == ConsistencyOutcome::Constrained ? "constrained consistent fit"
-                                                                       : "least squares (no consistency constraint)";
-  char numbers[96];
-  std::snprintf(numbers, sizeof numbers, "condition number %.3g", f.least_squares.condition_number);
-  return "rigid-body mean (" + fit.part.terms.to_string() + "): " + std::to_string(id.base.rank()) + " of " +
-         std::to_string(id.columns.size()) + " parameters identifiable (base), " + numbers + ", " + outcome + ", " +
-         std::to_string(consistent) + " of " + std::to_string(f.link_consistent.size()) +
-         " links physically consistent, ridge " + format_value(id.ridge);
+  return "rigid-body mean (" + fit.part.terms.to_string() + "): " + describe_identification(fit.identification) +
+         ", ridge " + format_value(fit.identification.ridge);
 }
 
 namespace detail {

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -43,8 +44,25 @@ class IdentifyCli : public ::testing::Test {
               0);
   }
 
+  // `args` fails with one line "dynkern <command>: error: ..." and leaves none of `files`.
+  void expect_one_line_error(const std::string& args, const std::string& command,
+                             std::initializer_list<const char*> files) {
+    const dynkern::testing::CliResult r = run(args);
+    EXPECT_NE(r.code, 0) << args;
+    EXPECT_EQ(r.err.rfind("dynkern " + command + ": error: ", 0), 0u) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+    for (const char* f : files) EXPECT_FALSE(fs::exists(path(f))) << args << ": " << f;
+  }
+
   dynkern::testing::TempDir dir_;
 };
+
+// π by name from identify's report (all 91 columns).
+Vector parameters_of(const nlohmann::json& j) {
+  Vector pi(91);
+  for (Index k = 0; k < 91; ++k) pi(k) = j["parameters"][dynkern::standard_parameter_name(7, k)].get<double>();
+  return pi;
+}
 
 double relative_rms(const dynkern::RobotModel& robot, const Vector& pi, const dynkern::Dataset& d) {
   return dynkern::testing::relative_rms(dynkern::testing::regressor_torques(robot, d.X, pi), d.tau);
@@ -65,8 +83,7 @@ TEST_F(IdentifyCli, WrittenParametersPredictFastNewTrajectories) {
     EXPECT_TRUE(b.contains("combination") && b.contains("standard_error"));
   }
   // π by name (all 91 columns by default), its predictions on the fast set.
-  Vector pi(91);
-  for (Index k = 0; k < 91; ++k) pi(k) = j["parameters"][dynkern::standard_parameter_name(7, k)].get<double>();
+  const Vector pi = parameters_of(j);
   const dynkern::RobotModel robot = dynkern::load_robot(path("robot.json"));
   const dynkern::Dataset fast = dynkern::read_dataset_csv(path("fast.csv"), dynkern::TauColumns::Required);
   EXPECT_LT(relative_rms(robot, pi, fast), 1e-8);
@@ -94,21 +111,7 @@ TEST_F(IdentifyCli, BadInputIsOneLineAndWritesNothing) {
       "identify --data missing.csv --robot robot.json --out o.json --urdf-out o.urdf",
       "identify --data train.csv --robot missing.json --out o.json --urdf-out o.urdf",
   };
-  for (const char* args : cases) {
-    const dynkern::testing::CliResult r = run(args);
-    EXPECT_NE(r.code, 0) << args;
-    EXPECT_EQ(r.err.rfind("dynkern identify: error: ", 0), 0u) << args << ": " << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
-    EXPECT_FALSE(fs::exists(path("o.json"))) << args;
-    EXPECT_FALSE(fs::exists(path("o.urdf"))) << args;
-  }
-}
-
-// π by name from identify's report (all 91 columns).
-Vector parameters_of(const nlohmann::json& j) {
-  Vector pi(91);
-  for (Index k = 0; k < 91; ++k) pi(k) = j["parameters"][dynkern::standard_parameter_name(7, k)].get<double>();
-  return pi;
+  for (const char* args : cases) expect_one_line_error(args, "identify", {"o.json", "o.urdf"});
 }
 
 TEST_F(IdentifyCli, FitWithTheMeanAlonePredictsWhatIdentifysParametersPredict) {
@@ -148,13 +151,7 @@ TEST_F(IdentifyCli, FitMeanBadInputIsOneLineAndWritesNothing) {
       "fit --data train.csv --robot robot.json --mean rbd --kernel none --lambda 1 --model m.dkm",
       "fit --data train.csv --kernel rbfs --lambda 1e-3 --mean-prior nominal --model m.dkm",
   };
-  for (const char* args : cases) {
-    const dynkern::testing::CliResult r = run(args);
-    EXPECT_NE(r.code, 0) << args;
-    EXPECT_EQ(r.err.rfind("dynkern fit: error: ", 0), 0u) << args << ": " << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
-    EXPECT_FALSE(fs::exists(path("m.dkm"))) << args;
-  }
+  for (const char* args : cases) expect_one_line_error(args, "fit", {"m.dkm"});
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "dynkern/robot/sampling.hpp"
 #include "identification/planar_arm.hpp"
 #include "identification/regressor_torques.hpp"
+#include "identification/seven_dof_arm.hpp"
 
 namespace {
 
@@ -99,19 +100,10 @@ double relative_rms(const dynkern::RobotModel& robot, const Vector& pi, const dy
 // the model predicts new trajectories at 3× the speed (frequencies ×3,
 // velocity and acceleration ranges ×3 and ×9) to 1e-8, consistent or not.
 TEST(Identify, SevenDofModelPredictsFastNewTrajectories) {
-  const dynkern::RobotModel robot = dynkern::random_robot(7, 21);
-  dynkern::SimulationOptions sim;
-  sim.friction = true;
-  dynkern::StateSampling slow;
-  slow.mode = dynkern::SamplingMode::Trajectory;
-  slow.trajectory.count = 5;
-  slow.trajectory.rate = 20.0;
-  const dynkern::SimulatedData train = dynkern::simulate(robot, 500, 22, slow, sim);
-  dynkern::StateSampling fast = slow;
-  fast.trajectory.band = {0.3, 3.0};
-  fast.qd = {-6.0, 6.0};
-  fast.qdd = {-36.0, 36.0};
-  const dynkern::SimulatedData test = dynkern::simulate(robot, 2000, 23, fast, sim);
+  const dynkern::testing::SevenDofArm arm;
+  const dynkern::RobotModel& robot = arm.robot;
+  const dynkern::SimulatedData& train = arm.train;
+  const dynkern::SimulatedData& test = arm.fast;
 
   std::vector<Vector> identified;
   for (auto consistency : {dynkern::MeanConsistency::Physical, dynkern::MeanConsistency::None}) {

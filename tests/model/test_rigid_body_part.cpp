@@ -19,6 +19,7 @@
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/selection/cv.hpp"
 #include "identification/regressor_torques.hpp"
+#include "identification/seven_dof_arm.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -29,29 +30,9 @@ using dynkern::Matrix;
 using dynkern::Model;
 using dynkern::testing::relative_rms;
 
-struct Arm {
-  dynkern::RobotModel robot = dynkern::random_robot(7, 21);
-  dynkern::SimulatedData train, fast;
-  Arm() {
-    dynkern::SimulationOptions sim;
-    sim.friction = true;
-    dynkern::StateSampling slow;
-    slow.mode = dynkern::SamplingMode::Trajectory;
-    slow.trajectory.count = 5;
-    slow.trajectory.rate = 20.0;
-    train = dynkern::simulate(robot, 500, 22, slow, sim);
-    // New trajectories at 3× the speed: frequencies ×3, velocity and
-    // acceleration ranges ×3 and ×9.
-    dynkern::StateSampling quick = slow;
-    quick.trajectory.band = {0.3, 3.0};
-    quick.qd = {-6.0, 6.0};
-    quick.qdd = {-36.0, 36.0};
-    fast = dynkern::simulate(robot, 1000, 23, quick, sim);
-  }
-};
-
-const Arm& arm() {
-  static const Arm a;
+// The arm of tests/identification/seven_dof_arm.hpp, simulated once.
+const dynkern::testing::SevenDofArm& arm() {
+  static const dynkern::testing::SevenDofArm a(1000);
   return a;
 }
 

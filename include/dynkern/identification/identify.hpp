@@ -109,6 +109,11 @@ struct Identification {
 /// numerical failure is `status` with `message`. O(n·N·p² + p³ + fit).
 Identification identify(const RobotModel& robot, const Dataset& data, const IdentifyOptions& options = {});
 
+/// One line for people: "64 of 91 parameters identifiable (base), condition
+/// number 48.1, consistent completion (least-squares predictions), 7 of 7
+/// links physically consistent" (what `identify` and `fit --mean rbd` print).
+std::string describe_identification(const Identification& id);
+
 /// The identification as the JSON document `dynkern identify --out` writes
 /// (docs/identification.md, "Reading the output").
 std::string identification_to_json(const Identification& id);
