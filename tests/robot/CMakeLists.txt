@@ -9,6 +9,8 @@ target_link_libraries(test_robot_rnea PRIVATE ${orocos_kdl_LIBRARIES})
 
 dynkern_test(test_robot_random_robot test_random_robot.cpp)
 
+dynkern_test(test_robot_model test_robot_model.cpp)
+
 dynkern_test(test_robot_json test_robot_json.cpp)
 target_link_libraries(test_robot_json PRIVATE nlohmann_json::nlohmann_json)
 
@@ -21,3 +23,13 @@ dynkern_test(test_robot_pol_end_to_end test_pol_end_to_end.cpp)
 # White-box test of the private trig kernels: compiled like src/robot/.
 dynkern_test(test_robot_trig test_trig.cpp)
 target_compile_options(test_robot_trig PRIVATE -ffp-contract=off)
+
+dynkern_test(test_robot_regressor test_regressor.cpp)
+
+# URDF robots against KDL built from the same file by kdl_parser
+# (libkdl-parser-dev). Its CMake config pulls in ROS 2's ament, so the
+# libraries are linked by name and the headers found on the default path.
+dynkern_test(test_robot_urdf test_urdf.cpp)
+target_include_directories(test_robot_urdf SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(test_robot_urdf PRIVATE ${orocos_kdl_LIBRARIES} kdl_parser urdf urdfdom_model tinyxml tinyxml2)
+target_compile_definitions(test_robot_urdf PRIVATE DYNKERN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
