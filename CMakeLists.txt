@@ -59,7 +59,7 @@ if(DYNKERN_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "DYNKERN_FUZZ needs Clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
 endif()
 
-# ---- the library: layered targets dynkern::core, ::robot, ::experiment and
+# ---- the library: layered targets dynkern::numerics, ::robot, ::core, ::experiment and
 # the aggregate dynkern::dynkern (src/CMakeLists.txt; docs/design.md, "Targets") ----
 # <dynkern/version.hpp> is generated from the project version.
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/dynkern/version.hpp @ONLY)

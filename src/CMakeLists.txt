@@ -1,15 +1,21 @@
 # The library's layers, bottom up (docs/design.md, "Targets"): each a target
 # made of its areas, src/<area>/, whose CMakeLists.txt adds its files to the
-# layer's target: target_sources(dynkern_core PRIVATE …).
+# layer's target: target_sources(dynkern_<layer> PRIVATE …).
 include(DynkernLayer)
 
-# core: data, kernels, the tile engine, solvers, the fitted model, selection.
-dynkern_layer(dynkern_core AREAS core io kernels tiles solvers selection model)
-target_link_libraries(dynkern_core PRIVATE BLAS::BLAS LAPACK::LAPACK CHOLMOD::CHOLMOD
+# numerics: data, kernels, the tile engine, the solvers.
+dynkern_layer(dynkern_numerics AREAS core io kernels tiles solvers)
+target_link_libraries(dynkern_numerics PRIVATE BLAS::BLAS LAPACK::LAPACK CHOLMOD::CHOLMOD
                       $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:nanoflann::nanoflann>)
 
-# robot: the simulator (robot models, RNEA, sampling, simulated data sets).
-dynkern_layer(dynkern_robot AREAS robot DEPENDS dynkern_core)
+# robot: robot models (URDF, JSON), RNEA, the regressor, the simulator, and
+# parametric identification.
+dynkern_layer(dynkern_robot AREAS robot identification DEPENDS dynkern_numerics)
+
+# core: the fitted model (a list of parts, one of them the rigid-body mean,
+# which needs the robot), fitting, selection.
+dynkern_layer(dynkern_core AREAS selection model DEPENDS dynkern_numerics dynkern_robot)
+target_link_libraries(dynkern_core PRIVATE BLAS::BLAS LAPACK::LAPACK $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 
 # experiment: the paper's study over simulated robots.
 dynkern_layer(dynkern_experiment AREAS experiment DEPENDS dynkern_core dynkern_robot)

@@ -52,6 +52,7 @@
 
 // models: fitting, files, real-time prediction
 #include "dynkern/model/fit.hpp"
+#include "dynkern/model/mean.hpp"
 #include "dynkern/model/model.hpp"
 #include "dynkern/model/model_io.hpp"
 #include "dynkern/model/parts.hpp"
@@ -63,10 +64,22 @@
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/range.hpp"
+#include "dynkern/robot/regressor.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/robot.hpp"
+#include "dynkern/robot/robot_file.hpp"
 #include "dynkern/robot/robot_json.hpp"
+#include "dynkern/robot/robot_urdf.hpp"
 #include "dynkern/robot/sampling.hpp"
+
+// parametric identification: base parameters, least squares, the
+// physically consistent fit
+#include "dynkern/identification/base_parameters.hpp"
+#include "dynkern/identification/identify.hpp"
+#include "dynkern/identification/least_squares.hpp"
+#include "dynkern/identification/normal_equations.hpp"
+#include "dynkern/identification/parameter_fit.hpp"
+#include "dynkern/identification/parameters.hpp"
 
 // the paper's experiment
 #include "dynkern/experiment/experiment.hpp"
