@@ -43,6 +43,7 @@
 #include "dynkern/solvers/random_features.hpp"
 #include "dynkern/solvers/sparse_lowrank.hpp"
 #include "dynkern/solvers/taper.hpp"
+#include "dynkern/solvers/variance.hpp"
 
 // model selection
 #include "dynkern/selection/cv.hpp"

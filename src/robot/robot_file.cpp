@@ -15,7 +15,8 @@ namespace dynkern {
 RobotFormat detect_robot_format(std::string_view text, std::string_view source) {
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
   const auto first = text.find_first_not_of(" \t\r\n");
-  if (first != std::string_view::npos && text[first] == '{') return RobotFormat::Json;
+  // '[' too: JSON that is not an object, refused by the JSON reader with its reason.
+  if (first != std::string_view::npos && (text[first] == '{' || text[first] == '[')) return RobotFormat::Json;
   if (first != std::string_view::npos && text[first] == '<') return RobotFormat::Urdf;
   throw DataError(std::string(source) + ": expected a dynkern JSON robot ('{') or a URDF file ('<'), got " +
                   (first == std::string_view::npos ? std::string("an empty file")
