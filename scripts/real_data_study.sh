@@ -145,20 +145,19 @@ run_one() {  # data-set folder, kernel, solver spec
   mv "$dir/$name.metrics.tmp" "$dir/$name.metrics.csv"
 }
 
-scaling_one() {  # data-set folder, kernel, flags label
-  local ds=$1 kernel=$2 label=$3
-  local dir="$out/$ds/scaling" name="$kernel-$label"
+# One Nyström m=1000 side study run: fit on the training rows with the given
+# flags, predict the test rows, keep the metrics (skipped when they exist).
+side_run() {  # data-set folder, sub-folder, run name, what (for the logs), fit flags...
+  local ds=$1 dir="$out/$1/$2" name=$3 what=$4
+  shift 4
   [[ -f "$dir/$name.metrics.csv" ]] && return 0
   mkdir -p "$dir"
-  local flags=()
-  [[ "$label" == *inputs* ]] && flags+=(--scale-inputs) || flags+=(--raw)
-  [[ "$label" == *targets* ]] && flags+=(--standardize-targets)
   local grid_args=()
   [[ -n "$lambda_grid_lowrank" ]] && grid_args=(--lambda-grid "$lambda_grid_lowrank")
-  echo "[$(date -u +%H:%M:%S)] $ds scaling: $name" >&2
-  if ! nice "$D" fit --data "$data_dir/$ds/train.csv" --kernel "$kernel" --solver nystrom --rank 1000 --cv "$folds" \
-    --cv-split "$cv_split" "${grid_args[@]}" "${flags[@]}" --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" 2> "$dir/$name.fit.err"; then
-    echo "$ds scaling $name failed: $(tail -n 1 "$dir/$name.fit.err")" >> "$out/study.log"
+  echo "[$(date -u +%H:%M:%S)] $ds $what: $name" >&2
+  if ! nice "$D" fit --data "$data_dir/$ds/train.csv" --solver nystrom --rank 1000 --cv "$folds" "${grid_args[@]}" "$@" \
+    --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" 2> "$dir/$name.fit.err"; then
+    echo "$ds $what $name failed: $(tail -n 1 "$dir/$name.fit.err")" >> "$out/study.log"
     return 0
   fi
   nice "$D" predict --model "$dir/$name.dkm" --data "$data_dir/$ds/test.csv" --out "$dir/$name.pred.csv" \
@@ -167,24 +166,18 @@ scaling_one() {  # data-set folder, kernel, flags label
   mv "$dir/$name.metrics.tmp" "$dir/$name.metrics.csv"
 }
 
+scaling_one() {  # data-set folder, kernel, flags label
+  local ds=$1 kernel=$2 label=$3
+  local flags=(--kernel "$kernel" --cv-split "$cv_split")
+  [[ "$label" == *inputs* ]] && flags+=(--scale-inputs) || flags+=(--raw)
+  [[ "$label" == *targets* ]] && flags+=(--standardize-targets)
+  side_run "$ds" scaling "$kernel-$label" scaling "${flags[@]}"
+}
+
 split_one() {  # data-set folder, kernel, fold layout
   local ds=$1 kernel=$2 split=$3
-  local dir="$out/$ds/split" name="$kernel-$split-k$folds"
-  [[ -f "$dir/$name.metrics.csv" ]] && return 0
-  mkdir -p "$dir"
-  local grid_args=()
-  [[ -n "$lambda_grid_lowrank" ]] && grid_args=(--lambda-grid "$lambda_grid_lowrank")
-  echo "[$(date -u +%H:%M:%S)] $ds split: $name" >&2
-  if ! nice "$D" fit --data "$data_dir/$ds/train.csv" --kernel "$kernel" --sigma-grid-median "$sigma_median" \
-    --solver nystrom --rank 1000 --cv "$folds" --cv-split "$split" "${grid_args[@]}" --scale-inputs \
-    --standardize-targets --threads "$threads" --model "$dir/$name.dkm" > "$dir/$name.fit.log" 2> "$dir/$name.fit.err"; then
-    echo "$ds split $name failed: $(tail -n 1 "$dir/$name.fit.err")" >> "$out/study.log"
-    return 0
-  fi
-  nice "$D" predict --model "$dir/$name.dkm" --data "$data_dir/$ds/test.csv" --out "$dir/$name.pred.csv" \
-    --threads "$threads" --metrics-out "$dir/$name.metrics.tmp" > "$dir/$name.predict.log"
-  rm -f "$dir/$name.dkm" "$dir/$name.pred.csv"
-  mv "$dir/$name.metrics.tmp" "$dir/$name.metrics.csv"
+  side_run "$ds" split "$kernel-$split-k$folds" split --kernel "$kernel" --sigma-grid-median "$sigma_median" \
+    --cv-split "$split" --scale-inputs --standardize-targets
 }
 
 if [[ $split_study -eq 1 && $report_only -eq 0 ]]; then
