@@ -89,14 +89,16 @@ void set_range(const std::optional<Range>& given, Range& range, std::vector<Rang
   joints.clear();
 }
 
-// The ranges given on the command line (per-joint defaults come from the robot).
-struct GivenRanges {
+// The sampling options given on the command line: ranges (per-joint
+// defaults come from the robot) and the sampling mode.
+struct GivenSampling {
   std::optional<Range> q, qd, qdd;
+  SamplingMode mode = SamplingMode::Uniform;
+  TrajectoryOptions trajectory;
 };
 
-// The options, checked before any file is touched; returns the sampling
-// mode, the trajectory options and the given ranges.
-StateSampling check_options(const SimulateArgs& a, GivenRanges& ranges) {
+// The options, checked before any file is touched; returns the given sampling options.
+GivenSampling check_options(const SimulateArgs& a) {
   if (a.out_opt->count() == 0) throw_invalid("--out", "the output data file (required)", "nothing");
   if (a.samples_opt->count() == 0) throw_invalid("--samples", "the number of samples (required)", "nothing");
   if (a.seed_opt->count() == 0) throw_invalid("--seed", "the seed of the states and the noise (required)", "nothing");
@@ -119,10 +121,10 @@ StateSampling check_options(const SimulateArgs& a, GivenRanges& ranges) {
   if (a.normalize && is_urdf_path(a.robot_out)) {
     throw_invalid("--robot-out", "a .json file (a URDF cannot hold the torque_scale of --normalize)", "'" + a.robot_out + "'");
   }
-  StateSampling sampling;
-  ranges.q = given_range(a.q_range, "--q-range");
-  ranges.qd = given_range(a.qd_range, "--qd-range");
-  ranges.qdd = given_range(a.qdd_range, "--qdd-range");
+  GivenSampling sampling;
+  sampling.q = given_range(a.q_range, "--q-range");
+  sampling.qd = given_range(a.qd_range, "--qd-range");
+  sampling.qdd = given_range(a.qdd_range, "--qdd-range");
   for (const CLI::Option* o : {a.harmonics_opt, a.band_opt, a.rate_opt, a.count_opt}) {
     if (o->count() > 0 && !a.trajectory) throw_invalid(o->get_name(), "--trajectory as well", "no --trajectory");
   }
@@ -174,8 +176,7 @@ RobotModel simulated_robot(const SimulateArgs& a) {
 }
 
 void run_simulate(const SimulateArgs& a) {
-  GivenRanges ranges;
-  const StateSampling mode = check_options(a, ranges);
+  const GivenSampling given = check_options(a);
   CommandFiles()
       .input("--robot", a.robot.robot)
       .output("--out", a.out)
@@ -188,11 +189,11 @@ void run_simulate(const SimulateArgs& a) {
   // Per-joint ranges from the robot's limits and joint types; a given range
   // applies to every joint.
   StateSampling sampling = joint_sampling(robot);
-  set_range(ranges.q, sampling.q, sampling.q_joints);
-  set_range(ranges.qd, sampling.qd, sampling.qd_joints);
-  set_range(ranges.qdd, sampling.qdd, sampling.qdd_joints);
-  sampling.mode = mode.mode;
-  sampling.trajectory = mode.trajectory;
+  set_range(given.q, sampling.q, sampling.q_joints);
+  set_range(given.qd, sampling.qd, sampling.qd_joints);
+  set_range(given.qdd, sampling.qdd, sampling.qdd_joints);
+  sampling.mode = given.mode;
+  sampling.trajectory = given.trajectory;
   check_memory(a, robot.dof(), sampling);
 
   SimulationOptions options;
