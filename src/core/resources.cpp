@@ -10,12 +10,12 @@
 #include <limits>
 
 #include "dynkern/core/error.hpp"
+#include "core/numbers.hpp"
 
 namespace dynkern {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // "MemAvailable:   21576128 kB" lines of /proc/meminfo, in bytes; +inf when unreadable.
 double meminfo_bytes() {

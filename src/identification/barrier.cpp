@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "identification/packing.hpp"
+#include "core/numbers.hpp"
 
 namespace dynkern::detail {
 
@@ -18,7 +19,6 @@ constexpr double kCentered = 1e-7;
 constexpr int kMaxCentering = 50;         // Newton steps per t at most
 constexpr double kArmijo = 0.25;          // sufficient-decrease fraction
 constexpr int kMaxHalvings = 80;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Index degree(const BarrierProblem& p) { return 4 * p.blocks + p.scalars; }
 

@@ -1,4 +1,5 @@
 #include "dynkern/identification/least_squares.hpp"
+#include "core/numbers.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -10,7 +11,6 @@ namespace dynkern {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // Beyond this the solve has no correct digit left.
 constexpr double kSingularCondition = 1e15;
 

@@ -6,6 +6,10 @@
 
 namespace dynkern::detail {
 
+/// pol and mkl: below this, (1+σ)^{N_a} is far from overflow and the
+/// product is scaled once.
+inline constexpr double kMinInvPow = 1e-250;
+
 /// Throws `InvalidArgument` unless X has 3·dof columns and only finite
 /// entries (a NaN sample would otherwise poison a whole row and column of
 /// every kernel matrix and, through the solve, the whole model).

@@ -108,7 +108,6 @@ struct MklBody {
   }
 };
 
-constexpr double kMinInvPow = 1e-250;
 }  // namespace
 
 MklKernel::MklKernel(int dof, double sigma_pol, double sigma_rbfs, double delta, JointSelection joints,
@@ -150,7 +149,7 @@ void MklKernel::tile(const PointSet& a, Index i0, Index i1, const PointSet& b, I
   const double neg_scale = -0.5 / rbfs_.sigma();
   const double w_pol = delta_ * trace_scale_;
   const double w_rbfs = 1.0 - delta_;
-  if (inv_pow >= kMinInvPow) {
+  if (inv_pow >= detail::kMinInvPow) {
     const MklBody<false> body{na, dof(), sigma, inv_1ps, inv_pow, constant, 1.0 / dof(), neg_scale, w_pol, w_rbfs};
     detail::run_tile(a, i0, i1, b, j0, j1, out, ld, body);
   } else {

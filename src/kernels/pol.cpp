@@ -70,8 +70,6 @@ struct PolBody {
   }
 };
 
-// Below this, (1+σ)^{N_a} is far from overflow and the product is scaled once.
-constexpr double kMinInvPow = 1e-250;
 }  // namespace
 
 PolKernel::PolKernel(int dof, double sigma, JointSelection joints) : joints_(std::move(joints)), sigma_(sigma) {
@@ -98,7 +96,7 @@ void PolKernel::tile(const PointSet& a, Index i0, Index i1, const PointSet& b, I
   const double inv_1ps = 1.0 / (1.0 + sigma_);
   const double inv_pow = inv_pow_;
   const double constant = constant_;
-  if (inv_pow >= kMinInvPow) {
+  if (inv_pow >= detail::kMinInvPow) {
     const PolBody<false> body{na, dof(), sigma_, inv_1ps, inv_pow, constant, 1.0 / dof()};
     detail::run_tile(a, i0, i1, b, j0, j1, out, ld, body);
   } else {

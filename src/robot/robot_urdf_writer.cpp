@@ -13,13 +13,13 @@ namespace dynkern {
 namespace {
 
 // Shortest decimal form that reads back as the same double.
-std::string num(double v) {
+std::string urdf_number(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
 }
 
-std::string triple(const Eigen::Vector3d& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+std::string triple(const Eigen::Vector3d& v) { return urdf_number(v.x()) + " " + urdf_number(v.y()) + " " + urdf_number(v.z()); }
 
 std::string escaped(const std::string& s) {
   std::string out;
@@ -46,8 +46,8 @@ std::string unique_name(const std::string& name, const std::string& fallback, st
 
 std::string limit_element(const Joint& j) {
   const JointLimits& l = j.limits;
-  const std::string rates = " effort=\"" + num(l.effort.value_or(0.0)) + "\" velocity=\"" + num(l.velocity.value_or(0.0)) + "\"";
-  if (l.has_position()) return "    <limit lower=\"" + num(*l.lower) + "\" upper=\"" + num(*l.upper) + "\"" + rates + "/>\n";
+  const std::string rates = " effort=\"" + urdf_number(l.effort.value_or(0.0)) + "\" velocity=\"" + urdf_number(l.velocity.value_or(0.0)) + "\"";
+  if (l.has_position()) return "    <limit lower=\"" + urdf_number(*l.lower) + "\" upper=\"" + urdf_number(*l.upper) + "\"" + rates + "/>\n";
   if (j.type == JointType::Prismatic || l.effort || l.velocity) return "    <limit" + rates + "/>\n";
   return "";
 }
@@ -58,9 +58,9 @@ std::string inertial_element(const Inertial& in, int index) {
                   "a centre of mass (URDF cannot hold a first moment without mass)", "mass 0");
   }
   const Eigen::Matrix3d& i = in.inertia;
-  return "    <inertial>\n      <origin xyz=\"" + triple(in.com) + "\" rpy=\"0 0 0\"/>\n      <mass value=\"" + num(in.mass) +
-         "\"/>\n      <inertia ixx=\"" + num(i(0, 0)) + "\" ixy=\"" + num(i(0, 1)) + "\" ixz=\"" + num(i(0, 2)) +
-         "\" iyy=\"" + num(i(1, 1)) + "\" iyz=\"" + num(i(1, 2)) + "\" izz=\"" + num(i(2, 2)) + "\"/>\n    </inertial>\n";
+  return "    <inertial>\n      <origin xyz=\"" + triple(in.com) + "\" rpy=\"0 0 0\"/>\n      <mass value=\"" + urdf_number(in.mass) +
+         "\"/>\n      <inertia ixx=\"" + urdf_number(i(0, 0)) + "\" ixy=\"" + urdf_number(i(0, 1)) + "\" ixz=\"" + urdf_number(i(0, 2)) +
+         "\" iyy=\"" + urdf_number(i(1, 1)) + "\" iyz=\"" + urdf_number(i(1, 2)) + "\" izz=\"" + urdf_number(i(2, 2)) + "\"/>\n    </inertial>\n";
 }
 
 }  // namespace
@@ -69,7 +69,7 @@ std::string robot_to_urdf(const RobotModel& robot, std::string_view name) {
   if (robot.gravity() != RobotModel::standard_gravity()) {
     const Eigen::Vector3d& g = robot.gravity();
     throw_invalid("gravity", "(0, 0, -9.81) m/s^2 (URDF has no gravity)",
-                  "(" + num(g.x()) + ", " + num(g.y()) + ", " + num(g.z()) + ")");
+                  "(" + urdf_number(g.x()) + ", " + urdf_number(g.y()) + ", " + urdf_number(g.z()) + ")");
   }
   std::set<std::string> links, joints;
   std::string parent = unique_name(robot.base_link(), "base", links);
@@ -85,9 +85,9 @@ std::string robot_to_urdf(const RobotModel& robot, std::string_view name) {
            "\"/>\n    <child link=\"" + escaped(link_name) + "\"/>\n    <origin xyz=\"" + triple(j.origin.translation()) +
            "\" rpy=\"" + triple(j.origin.rpy()) + "\"/>\n    <axis xyz=\"" + triple(j.axis) + "\"/>\n" + limit_element(j);
     if (j.viscous != 0.0 || j.coulomb != 0.0) {
-      out += "    <dynamics damping=\"" + num(j.viscous) + "\" friction=\"" + num(j.coulomb) + "\"/>\n";
+      out += "    <dynamics damping=\"" + urdf_number(j.viscous) + "\" friction=\"" + urdf_number(j.coulomb) + "\"/>\n";
     }
-    if (j.offset != 0.0) out += "    <!-- dynkern: torque offset " + num(j.offset) + " (not part of URDF) -->\n";
+    if (j.offset != 0.0) out += "    <!-- dynkern: torque offset " + urdf_number(j.offset) + " (not part of URDF) -->\n";
     out += "  </joint>\n  <link name=\"" + escaped(link_name) + "\">\n" + inertial_element(j.inertial, i + 1) + "  </link>\n";
     parent = link_name;
   }

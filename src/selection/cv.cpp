@@ -16,12 +16,12 @@
 #include "dynkern/core/random.hpp"
 #include "dynkern/selection/folds.hpp"
 #include "model/mean_fit.hpp"
+#include "core/numbers.hpp"
 
 namespace dynkern {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The data checks of every solver's CV; returns N (0 on general inputs).
 int check_cv_data(const MatrixCRef& X, const MatrixCRef& Y, const CvOptions& o) {

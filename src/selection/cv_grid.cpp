@@ -8,12 +8,12 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/random.hpp"
 #include "dynkern/selection/cv.hpp"
+#include "core/numbers.hpp"
 
 namespace dynkern {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Median of ‖φ(x) − φ(x')‖²/2 over the pairs of a fixed, seeded subsample
 // (the "median heuristic" bandwidth of a Gaussian kernel).

@@ -8,6 +8,7 @@
 
 #include "dynkern/core/resources.hpp"
 #include "dynkern/solvers/cholesky.hpp"
+#include "solvers/products.hpp"
 
 namespace dynkern::detail {
 
@@ -16,13 +17,16 @@ namespace {
 using Block = Eigen::Map<Matrix, 0, Eigen::OuterStride<>>;
 using ConstBlock = Eigen::Map<const Matrix, 0, Eigen::OuterStride<>>;
 
-// Rows per task of the triangular solve and of the row-partitioned products:
-// a fixed partition, so every row is computed by the same single-threaded
-// Eigen code whatever the thread count. (OpenBLAS dgemm with a thin output,
-// and dtrsm, are not bitwise reproducible across thread counts here.)
-constexpr Index kRowChunk = 512;
 
 }  // namespace
+
+void check_training_targets(const PointSet& train, const MatrixCRef& targets) {
+  const Index n = train.size();
+  if (n < 1) throw_invalid("training set", ">= 1 sample", "0");
+  if (targets.rows() != n) throw_invalid("targets rows", std::to_string(n), std::to_string(targets.rows()));
+  if (targets.cols() < 1) throw_invalid("targets columns", ">= 1", "0");
+  if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
+}
 
 void solve_right_lower_transposed(const MatrixCRef& l, MatrixRef b) {
   if (l.rows() != l.cols() || b.cols() != l.rows()) {

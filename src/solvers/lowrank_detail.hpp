@@ -18,6 +18,10 @@
 
 namespace dynkern::detail {
 
+/// The training-data checks of the Nyström and sparse + low-rank fits: n ≥ 1
+/// samples, targets n × k with k ≥ 1, all finite (InvalidArgument otherwise).
+void check_training_targets(const PointSet& train, const MatrixCRef& targets);
+
 /// B ← B·L^{-T}, i.e. solves X·Lᵀ = B for X, with L the lower triangle of the
 /// m × m matrix `l` and B r × m. The rows are independent: fixed chunks of
 /// 512 rows are solved in parallel, each by Eigen's blocked (single-threaded)

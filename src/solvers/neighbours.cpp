@@ -50,7 +50,7 @@ struct RowMajorPoints {
 };
 
 // Collects candidate indices (the tree's own distance only pre-selects).
-struct Candidates {
+struct RadiusCandidates {
   double radius;
   std::vector<Index>* out;
   std::size_t size() const { return out->size(); }
@@ -107,7 +107,7 @@ struct RadiusNeighbours::Impl {
       for (Index j = 0; j < points.n; ++j) out.push_back(j);
       return;
     }
-    Candidates found{r2 * (1.0 + kCandidateSlack), &out};
+    RadiusCandidates found{r2 * (1.0 + kCandidateSlack), &out};
     tree->findNeighbors(found, query, nanoflann::SearchParams(32, 0.0f, false));
     const double* base = points.data.data();
     auto far = [&](Index j) { return !(canonical_squared_distance(query, 1, base + j * d, 1, d) < r2); };

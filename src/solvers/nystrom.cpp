@@ -94,13 +94,6 @@ detail::FeatureRidge accumulate_and_evaluate(const Kernel& kernel, const PointSe
   return ridge;
 }
 
-void check_data(const PointSet& train, const MatrixCRef& targets) {
-  const Index n = train.size();
-  if (n < 1) throw_invalid("training set", ">= 1 sample", "0");
-  if (targets.rows() != n) throw_invalid("targets rows", std::to_string(n), std::to_string(targets.rows()));
-  if (targets.cols() < 1) throw_invalid("targets columns", ">= 1", "0");
-  if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
-}
 
 std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, const std::vector<double>& lambda,
                                   const NystromOptions& options) {
@@ -136,7 +129,7 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
                                     const NystromOptions& options) {
   if (options.block_rows < 0) throw_invalid("block_rows", ">= 0", std::to_string(options.block_rows));
   options.tiles.validate();
-  check_data(train, targets);
+  detail::check_training_targets(train, targets);
   const std::vector<double> lam = expand_lambda(lambda, targets.cols());
   NystromFit fit;
   fit.centres = centres;
@@ -180,7 +173,7 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
 NystromFit fit_nystrom(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
                        const std::vector<double>& lambda, const NystromOptions& options) {
   options.validate();
-  check_data(train, targets);
+  detail::check_training_targets(train, targets);
   const std::vector<double> lam = expand_lambda(lambda, targets.cols());
   return fit_nystrom_with_centres(kernel, train, targets, lam, choose_centres(kernel, train, lam, options), options);
 }
@@ -190,7 +183,7 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const Point
                                                const std::vector<Index>& centres, const NystromOptions& options) {
   if (options.block_rows < 0) throw_invalid("block_rows", ">= 0", std::to_string(options.block_rows));
   options.tiles.validate();
-  check_data(train, targets);
+  detail::check_training_targets(train, targets);
   if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
   expand_lambda(lambdas, static_cast<Index>(lambdas.size()));  // each finite and >= 0
   const int F = detail::check_folds(folds, train.size());
@@ -227,7 +220,7 @@ NystromCvErrors nystrom_cv_errors(const Kernel& kernel, const PointSet& train, c
                                   const std::vector<int>& folds, const std::vector<double>& lambdas,
                                   const NystromOptions& options) {
   options.validate();
-  check_data(train, targets);
+  detail::check_training_targets(train, targets);
   if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
   expand_lambda(lambdas, static_cast<Index>(lambdas.size()));
   detail::check_folds(folds, train.size());

@@ -6,9 +6,6 @@
 namespace dynkern::detail {
 
 namespace {
-// Rows per task: a fixed partition, so every row is computed by the same
-// single-threaded Eigen code whatever the thread count.
-constexpr Index kRowChunk = 512;
 // Output rows per task of the transposed product AᵀB.
 constexpr Index kColChunk = 64;
 // Columns of G per task of the symmetric update ZᵀZ: about a quarter of G

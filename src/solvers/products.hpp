@@ -8,6 +8,12 @@
 
 namespace dynkern::detail {
 
+/// Rows per task of the triangular solve and of the row-partitioned products:
+/// a fixed partition, so every row is computed by the same single-threaded
+/// Eigen code whatever the thread count. (OpenBLAS dgemm with a thin output,
+/// and dtrsm, are not bitwise reproducible across thread counts here.)
+inline constexpr Index kRowChunk = 512;
+
 /// C += α·A·B (C r × k, A r × p, B p × k), parallel over fixed chunks of rows.
 void add_product_nn(MatrixRef c, const MatrixCRef& a, const MatrixCRef& b, double alpha);
 

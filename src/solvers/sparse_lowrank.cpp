@@ -15,6 +15,7 @@
 #include "solvers/products.hpp"
 #include "solvers/sparse_cholesky.hpp"
 #include "solvers/sparse_lowrank_detail.hpp"
+#include "core/numbers.hpp"
 
 namespace dynkern {
 
@@ -25,7 +26,6 @@ using detail::SparseSymmetric;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Columns of S per parallel task (neighbour search and assembly), columns of
 // U per task of the capacitance matrix, test rows per prediction task: fixed
@@ -43,13 +43,6 @@ double integer_power(double x, int e) {
   return r;
 }
 
-void check_data(const PointSet& train, const MatrixCRef& targets) {
-  const Index n = train.size();
-  if (n < 1) throw_invalid("training set", ">= 1 sample", "0");
-  if (targets.rows() != n) throw_invalid("targets rows", std::to_string(n), std::to_string(targets.rows()));
-  if (targets.cols() < 1) throw_invalid("targets columns", ">= 1", "0");
-  if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
-}
 
 // Every option but the rank, which only the variants that choose centres read.
 bool settings_valid(const SparseLowRankOptions& o, std::string* why) {
@@ -69,7 +62,7 @@ void validate_solver_options(const SparseLowRankOptions& o) {
   if (!settings_valid(o, &why)) throw InvalidArgument(why);
 }
 
-void check_radius(double radius) {
+void check_taper_radius(double radius) {
   if (!(radius > 0.0) || !std::isfinite(radius)) throw_invalid("taper radius", "a finite value > 0", format_value(radius));
 }
 
@@ -429,8 +422,8 @@ SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const Poi
                                                  double taper_radius, const SparseLowRankOptions& options) {
   const auto start = Clock::now();
   validate_solver_options(options);
-  check_radius(taper_radius);
-  check_data(train, targets);
+  check_taper_radius(taper_radius);
+  detail::check_training_targets(train, targets);
   const std::vector<double> lam = expand_lambda(lambda, targets.cols());
   SparseLowRankFit fit;
   fit.centres = centres;
@@ -500,8 +493,8 @@ SparseLowRankFit fit_sparse_lowrank(const Kernel& kernel, const PointSet& train,
                                     const SparseLowRankOptions& options) {
   const auto start = Clock::now();
   options.validate();
-  check_radius(taper_radius);
-  check_data(train, targets);
+  check_taper_radius(taper_radius);
+  detail::check_training_targets(train, targets);
   const std::vector<double> lam = expand_lambda(lambda, targets.cols());
   const std::vector<Index> centres =
       detail::choose_centres(kernel, train, options.rank, options.centres, lam, options.tiles);
@@ -826,7 +819,7 @@ SparseLowRankCvErrors sparse_lowrank_cv_errors_with_centres(const Kernel& kernel
                                                             const std::vector<Index>& centres,
                                                             const SparseLowRankOptions& options, bool center_targets) {
   validate_solver_options(options);
-  check_data(train, targets);
+  detail::check_training_targets(train, targets);
   if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
   expand_lambda(lambdas, static_cast<Index>(lambdas.size()));
   check_radii(radii);
@@ -899,7 +892,7 @@ SparseLowRankCvErrors sparse_lowrank_cv_errors(const Kernel& kernel, const Point
                                                const std::vector<double>& radii, const SparseLowRankOptions& options,
                                                bool center_targets) {
   options.validate();
-  check_data(train, targets);
+  detail::check_training_targets(train, targets);
   if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
   expand_lambda(lambdas, static_cast<Index>(lambdas.size()));
   check_radii(radii);
@@ -915,7 +908,7 @@ SparseLowRankCvErrors sparse_lowrank_cv_errors(const Kernel& kernel, const Point
 SparseSymmetric detail::tapered_residual(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
                                          double taper_radius, const SparseLowRankOptions& options) {
   validate_solver_options(options);
-  check_radius(taper_radius);
+  check_taper_radius(taper_radius);
   const LowRank lr = low_rank_basis(kernel, train, centres, options);
   if (lr.chol.status != Status::Successful) throw InvalidArgument("tapered_residual: " + lr.chol.message);
   const WendlandTaper taper{taper_radius, std::max(1, static_cast<int>(train.features.cols())), options.taper_smoothness};

@@ -16,7 +16,7 @@
 namespace dynkern {
 namespace {
 
-Dataset make_data(Index n, int N, unsigned long long seed) { return testing::random_dataset(n, N, seed, 1.0, 1.0); }
+Dataset make_unit_data(Index n, int N, unsigned long long seed) { return testing::random_dataset(n, N, seed, 1.0, 1.0); }
 
 FitOptions sparse_options(double sigma, double radius, Index rank) {
   FitOptions o;
@@ -44,8 +44,8 @@ Vector phi(const Matrix& X, Index i, int N) {
 
 TEST(SparseLowRankModel, PredictsTheNystromPartPlusTheTaperedResidualTermByTerm) {
   const int N = 2;
-  const Dataset train = make_data(500, N, 1);
-  const Dataset test = make_data(37, N, 2);
+  const Dataset train = make_unit_data(500, N, 1);
+  const Dataset test = make_unit_data(37, N, 2);
   const double sigma = 2.0, radius = 1.1;
   FitOptions o = sparse_options(sigma, radius, 40);
   o.standardize_targets = true;
@@ -96,8 +96,8 @@ TEST(SparseLowRankModel, PredictsTheNystromPartPlusTheTaperedResidualTermByTerm)
 
 TEST(SparseLowRankModel, FileRoundTripKeepsPredictionsBitwiseWithPerJointRadii) {
   const int N = 3;
-  const Dataset train = make_data(350, N, 3);
-  const Dataset test = make_data(60, N, 4);
+  const Dataset train = make_unit_data(350, N, 3);
+  const Dataset test = make_unit_data(60, N, 4);
   testing::TempDir dir;
   FitOptions o = sparse_options(3.0, 1.0, 30);
   o.scale_inputs = true;
@@ -126,7 +126,7 @@ TEST(SparseLowRankModel, FileRoundTripKeepsPredictionsBitwiseWithPerJointRadii) 
 }
 
 TEST(SparseLowRankModel, InvalidSparsePartsAreRejected) {
-  const Dataset train = make_data(120, 2, 5);
+  const Dataset train = make_unit_data(120, 2, 5);
   const FitResult r = fit_model(train, sparse_options(2.0, 1.0, 15));
   ASSERT_EQ(r.status, Status::Successful) << r.message;
   Model m = r.model;
@@ -154,7 +154,7 @@ TEST(SparseLowRankModel, InvalidSparsePartsAreRejected) {
 
 TEST(SparseLowRankModel, CrossValidatedFitRefitsEachJointsArgmin) {
   const int N = 2;
-  const Dataset train = make_data(400, N, 6);
+  const Dataset train = make_unit_data(400, N, 6);
   CvOptions cv;
   cv.kernel = KernelType::Rbfs;
   cv.grid.sigma = {1.0, 4.0};

@@ -10,12 +10,12 @@
 #include "dynkern/selection/folds.hpp"
 #include "model/solvers/solvers.hpp"
 #include "solvers/products.hpp"
+#include "core/numbers.hpp"
 
 namespace dynkern::detail {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // out(i, j) = w1·A(rows_i, cols_j) + w2·B(rows_i, cols_j) (B optional).
 void gather(const Matrix& a, double w1, const Matrix* b, double w2, const std::vector<Index>& rows,
