@@ -29,6 +29,7 @@ find_package(LAPACK REQUIRED)
 find_package(CHOLMOD REQUIRED)
 find_package(nanoflann REQUIRED CONFIG)  # header-only k-d tree (libnanoflann-dev), private
 find_package(nlohmann_json 3 REQUIRED)
+include(DynkernMpi)  # option DYNKERN_MPI: MPI, ScaLAPACK, parallel HDF5 (docs/distributed.md)
 
 # ---- internal flag targets (never global CMAKE_CXX_FLAGS edits) ----
 add_library(dynkern_warnings INTERFACE)
