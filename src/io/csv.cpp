@@ -16,6 +16,7 @@
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/io/atomic_file.hpp"
+#include "io/csv_lines.hpp"
 
 namespace dynkern {
 
@@ -112,50 +113,16 @@ void append_number(std::string& out, double v) {
   out.append(buffer, r.ptr);
 }
 
-}  // namespace
+// The header's columns: their names and where each column's values go
+// ((matrix, column) with X → 0, tau → 1).
+struct Layout {
+  int dof = 0;
+  bool any_tau = false;
+  std::vector<std::string> names;
+  std::vector<std::pair<int, Index>> dest;
+};
 
-std::vector<std::string> dataset_header(int dof, bool with_tau) {
-  std::vector<std::string> header;
-  for (const char* prefix : {"q", "qd", "qdd"}) {
-    for (int i = 1; i <= dof; ++i) header.push_back(prefix + std::to_string(i));
-  }
-  if (with_tau) {
-    for (int i = 1; i <= dof; ++i) header.push_back("tau" + std::to_string(i));
-  }
-  return header;
-}
-
-Dataset read_dataset_csv(const std::string& path, TauColumns tau_mode) {
-  MappedFile file(path);
-  return parse_dataset_csv(file.view(), path, tau_mode);
-}
-
-Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauColumns tau_mode) {
-  const std::string path(source);
-  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte-order mark
-  if (is_blank(text)) throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN])");
-
-  // Line starts (file offsets); the header is line 1.
-  std::vector<std::size_t> starts;
-  starts.reserve(text.size() / 64 + 2);
-  starts.push_back(0);
-  for (std::size_t pos = 0;;) {
-    const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
-    if (nl == nullptr) break;
-    pos = static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) + 1;
-    if (pos < text.size()) starts.push_back(pos);
-  }
-  auto line_at = [&](std::size_t i) {
-    const std::size_t begin = starts[i];
-    std::size_t end = i + 1 < starts.size() ? starts[i + 1] - 1 : text.size();
-    if (end > begin && text[end - 1] == '\n') --end;  // the last line's newline
-    return text.substr(begin, end - begin);
-  };
-  std::size_t line_count = starts.size();
-  while (line_count > 1 && is_blank(line_at(line_count - 1))) --line_count;  // trailing blank lines
-
-  // Header.
-  const std::string_view header_line = line_at(0);
+Layout parse_header(std::string_view header_line, const std::string& path, TauColumns tau_mode) {
   std::vector<std::pair<Kind, int>> columns;
   std::vector<std::string> names;
   for (std::size_t pos = 0;;) {
@@ -225,34 +192,81 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
   if (tau_mode == TauColumns::Required && !any_tau) {
     throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(dof) + " (needed to fit)");
   }
-  if (line_count < 2) throw DataError(path + ": no data rows after the header");
-
-  const Index n = static_cast<Index>(line_count - 1);
-  const std::size_t ncols = columns.size();
-  Dataset data;
-  data.dof = dof;
-  data.X.resize(n, 3 * dof);
-  if (any_tau) data.tau.resize(n, dof);
+  Layout layout;
+  layout.dof = dof;
+  layout.any_tau = any_tau;
+  layout.names = std::move(names);
   // Destination of each column: (matrix, column) with tau → matrix 1.
-  std::vector<std::pair<int, Index>> dest(ncols);
-  for (std::size_t c = 0; c < ncols; ++c) {
+  layout.dest.resize(columns.size());
+  for (std::size_t c = 0; c < columns.size(); ++c) {
     const auto [kind, index] = columns[c];
     if (kind == Kind::Tau) {
-      dest[c] = {1, index - 1};
+      layout.dest[c] = {1, index - 1};
     } else {
-      dest[c] = {0, static_cast<Index>(kind) * dof + index - 1};
+      layout.dest[c] = {0, static_cast<Index>(kind) * dof + index - 1};
     }
   }
+  return layout;
+}
 
+// The lines of a text (the last one's newline, if any, excluded).
+class Lines {
+ public:
+  explicit Lines(std::string_view text) : text_(text) {
+    if (text.empty()) return;
+    starts_.reserve(text.size() / 64 + 2);
+    starts_.push_back(0);
+    for (std::size_t pos = 0;;) {
+      const void* nl = std::memchr(text.data() + pos, '\n', text.size() - pos);
+      if (nl == nullptr) break;
+      pos = static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) + 1;
+      if (pos < text.size()) starts_.push_back(pos);
+    }
+  }
+  std::size_t size() const { return starts_.size(); }
+  std::string_view operator[](std::size_t i) const {
+    const std::size_t begin = starts_[i];
+    std::size_t end = i + 1 < starts_.size() ? starts_[i + 1] - 1 : text_.size();
+    if (end > begin && text_[end - 1] == '\n') --end;  // the last line's newline
+    return text_.substr(begin, end - begin);
+  }
+  /// Lines left after dropping trailing blank ones, keeping at least `keep`.
+  std::size_t without_trailing_blank(std::size_t keep) const {
+    std::size_t count = size();
+    while (count > keep && is_blank((*this)[count - 1])) --count;
+    return count;
+  }
+
+ private:
+  std::string_view text_;
+  std::vector<std::size_t> starts_;
+};
+
+Dataset empty_dataset(const Layout& layout, Index n) {
+  Dataset data;
+  data.dof = layout.dof;
+  data.X.resize(n, 3 * layout.dof);
+  if (layout.any_tau) data.tau.resize(n, layout.dof);
+  return data;
+}
+
+// Parses lines[first + r] for r in [0, n) into row r of `data` (sized by
+// `empty_dataset`); error messages number lines[first] as file line `line0`.
+// In parallel over lines; the error of the first failing line is thrown.
+void parse_rows(const Lines& lines, std::size_t first, Index n, std::size_t line0, const Layout& layout,
+                const std::string& path, Dataset& data) {
+  const std::size_t ncols = layout.names.size();
+  const std::vector<std::string>& names = layout.names;
+  const std::vector<std::pair<int, Index>>& dest = layout.dest;
   ParseError first_error;
 #pragma omp parallel
   {
     ParseError local;
 #pragma omp for schedule(static) nowait
     for (Index r = 0; r < n; ++r) {
-      const std::size_t line_no = static_cast<std::size_t>(r) + 2;
+      const std::size_t line_no = static_cast<std::size_t>(r) + line0;
       if (line_no >= local.line) continue;  // this thread already failed earlier
-      const std::string_view line = line_at(static_cast<std::size_t>(r) + 1);
+      const std::string_view line = lines[static_cast<std::size_t>(r) + first];
       std::size_t pos = 0;
       std::size_t c = 0;
       for (;; ++c) {
@@ -294,8 +308,81 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
     if (local.line < first_error.line) first_error = std::move(local);
   }
   if (first_error.line != SIZE_MAX) throw DataError(first_error.message);
+}
+
+}  // namespace
+
+std::vector<std::string> dataset_header(int dof, bool with_tau) {
+  std::vector<std::string> header;
+  for (const char* prefix : {"q", "qd", "qdd"}) {
+    for (int i = 1; i <= dof; ++i) header.push_back(prefix + std::to_string(i));
+  }
+  if (with_tau) {
+    for (int i = 1; i <= dof; ++i) header.push_back("tau" + std::to_string(i));
+  }
+  return header;
+}
+
+Dataset read_dataset_csv(const std::string& path, TauColumns tau_mode) {
+  MappedFile file(path);
+  return parse_dataset_csv(file.view(), path, tau_mode);
+}
+
+Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauColumns tau_mode) {
+  const std::string path(source);
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte-order mark
+  if (is_blank(text)) throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN])");
+  const Lines lines(text);  // the header is line 1
+  const std::size_t line_count = lines.without_trailing_blank(1);
+  const Layout layout = parse_header(lines[0], path, tau_mode);
+  if (line_count < 2) throw DataError(path + ": no data rows after the header");
+  const Index n = static_cast<Index>(line_count - 1);
+  Dataset data = empty_dataset(layout, n);
+  parse_rows(lines, 1, n, 2, layout, path, data);
   return data;
 }
+
+namespace detail {
+
+std::string csv_header_line(const std::vector<std::string>& header) {
+  std::string line;
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    if (c > 0) line.push_back(',');
+    line += header[c];
+  }
+  line.push_back('\n');
+  return line;
+}
+
+void append_csv_rows(const MatrixCRef& values, Index r0, Index r1, std::string& out) {
+  for (Index r = r0; r < r1; ++r) {
+    for (Index c = 0; c < values.cols(); ++c) {
+      if (c > 0) out.push_back(',');
+      append_number(out, values(r, c));
+    }
+    out.push_back('\n');
+  }
+}
+
+CsvLineCount count_csv_lines(std::string_view body) {
+  const Lines lines(body);
+  return {lines.size(), lines.without_trailing_blank(0)};
+}
+
+Dataset parse_dataset_csv_lines(std::string_view header, std::string_view body, std::size_t rows,
+                                std::size_t first_line, std::string_view source, TauColumns tau) {
+  const std::string path(source);
+  if (header.starts_with("\xEF\xBB\xBF")) header.remove_prefix(3);
+  if (header.ends_with('\n')) header.remove_suffix(1);
+  const Layout layout = parse_header(header, path, tau);
+  const Lines lines(body);
+  if (rows > lines.size()) throw_invalid("CSV rows", "at most " + std::to_string(lines.size()), std::to_string(rows));
+  Dataset data = empty_dataset(layout, static_cast<Index>(rows));
+  parse_rows(lines, 0, static_cast<Index>(rows), first_line, layout, path, data);
+  return data;
+}
+
+}  // namespace detail
 
 void write_csv(const std::string& path, const std::vector<std::string>& header, const MatrixCRef& values) {
   if (static_cast<Index>(header.size()) != values.cols()) {
@@ -303,11 +390,7 @@ void write_csv(const std::string& path, const std::vector<std::string>& header, 
   }
   AtomicOutputFile file(path);
   std::ofstream& out = file.stream();
-  for (std::size_t c = 0; c < header.size(); ++c) {
-    if (c > 0) out << ',';
-    out << header[c];
-  }
-  out << '\n';
+  out << detail::csv_header_line(header);
   // Rows are formatted in parallel, a batch of chunks at a time, and written in order.
   const Index rows = values.rows();
   const Index chunk = 2048;
@@ -320,14 +403,7 @@ void write_csv(const std::string& path, const std::vector<std::string>& header, 
     for (Index b = b0; b < b1; ++b) {
       std::string& s = text[static_cast<std::size_t>(b - b0)];
       s.clear();
-      const Index r1 = std::min(rows, (b + 1) * chunk);
-      for (Index r = b * chunk; r < r1; ++r) {
-        for (Index c = 0; c < values.cols(); ++c) {
-          if (c > 0) s.push_back(',');
-          append_number(s, values(r, c));
-        }
-        s.push_back('\n');
-      }
+      detail::append_csv_rows(values, b * chunk, std::min(rows, (b + 1) * chunk), s);
     }
     for (Index b = b0; b < b1; ++b) out << text[static_cast<std::size_t>(b - b0)];
   }
