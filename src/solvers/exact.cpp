@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "distributed/scalapack.hpp"
 #include "solvers/pivot_check.hpp"
 
 namespace dynkern {
@@ -86,6 +87,17 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
   }
   fit.status = Status::Successful;
   return fit;
+}
+
+ExactFit fit_exact(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                   const MatrixCRef& targets, const std::vector<double>& lambda, const ExactOptions& options) {
+  rows.validate();
+  if (rows.comm->size() == 1 && !distributed::detail::scalapack_available(*rows.comm)) {
+    ExactFit fit;
+    rows.comm->run([&] { fit = fit_exact(kernel, train, targets, lambda, options); });
+    return fit;
+  }
+  return distributed::detail::fit_exact_scalapack(rows, kernel, train, targets, lambda, options);
 }
 
 }  // namespace dynkern

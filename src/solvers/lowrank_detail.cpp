@@ -5,7 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <cstdint>
 
+#include "distributed/scalapack.hpp"
 #include "dynkern/solvers/cholesky.hpp"
 
 namespace dynkern::detail {
@@ -132,23 +134,47 @@ void for_each_whitened_block(const Kernel& kernel, const PointSet& x, const Poin
       tiles);
 }
 
-std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, Index rank, const CentreOptions& options,
-                                  const std::vector<double>& lambda, const TileOptions& tiles) {
-  const Index n = train.size();
-  if (rank < 1) throw_invalid("rank", ">= 1", std::to_string(rank));
-  if (rank > n) {
-    throw_invalid("rank", "<= n = " + std::to_string(n) + " (the number of training samples)", std::to_string(rank));
-  }
+std::vector<Index> choose_centres(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                                  Index rank, const CentreOptions& options, const std::vector<double>& lambda,
+                                  const TileOptions& tiles) {
+  const Index n = rows.total;
+  rows.comm->run([&] {
+    if (rank < 1) throw_invalid("rank", ">= 1", std::to_string(rank));
+    if (rank > n) {
+      throw_invalid("rank", "<= n = " + std::to_string(n) + " (the number of training samples)", std::to_string(rank));
+    }
+  });
   CentreOptions c = options;
   c.tiles = tiles;
   if (c.method == CentreSelection::Leverage && c.leverage_lambda == 0.0) {
     const double smallest = lambda.empty() ? 0.0 : *std::min_element(lambda.begin(), lambda.end());
-    double mean_diag = 0.0;
-    for (Index i = 0; i < n; ++i) mean_diag += kernel.diagonal(train, i);
-    mean_diag /= static_cast<double>(n);
+    const double mean_diag = diagonal_sum(rows, kernel, train) / static_cast<double>(n);
     c.leverage_lambda = smallest > 0.0 ? smallest : 1e-6 * mean_diag;
   }
-  return select_centres(kernel, train, rank, c);
+  return select_centres(rows, kernel, train, rank, c);
+}
+
+std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, Index rank, const CentreOptions& options,
+                                  const std::vector<double>& lambda, const TileOptions& tiles) {
+  return choose_centres(distributed::Partition::local(train.size()), kernel, train, rank, options, lambda, tiles);
+}
+
+double diagonal_sum(const distributed::Partition& rows, const Kernel& kernel, const PointSet& points) {
+  double sum = 0.0;
+  for (Index i = 0; i < points.size(); ++i) sum += kernel.diagonal(points, i);
+  rows.comm->sum(&sum, 1);
+  return sum;
+}
+
+PointSet select_rows(const distributed::Partition& rows, const PointSet& points, const std::vector<Index>& global) {
+  if (rows.comm->size() == 1) {
+    PointSet out;
+    rows.comm->run([&] { out = select_rows(points, global); });
+    return out;
+  }
+  PointSet out;
+  out.features = distributed::gather_rows(rows, points.features, global);
+  return out;
 }
 
 PointSet select_rows(const PointSet& points, const std::vector<Index>& rows) {
@@ -284,56 +310,152 @@ FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::
 }
 
 FeatureRidge::Solution FeatureRidge::solve(const std::vector<double>& lambda) const {
-  if (static_cast<Index>(lambda.size()) != outputs_) {
-    throw_invalid("lambda", std::to_string(outputs_) + " values (one per output)", std::to_string(lambda.size()));
-  }
-  if (g_.size() == 1) return solve_ridge(g_[0], c_[0], lambda);
+  return solve(lambda, distributed::self(), 0);
+}
+
+FeatureRidge::Solution FeatureRidge::solve(const std::vector<double>& lambda, const distributed::Communicator& comm,
+                                           Index scalapack_min_dim) const {
+  const bool grid = comm.size() > 1 && dim_ >= scalapack_min_dim && distributed::detail::scalapack_available(comm);
+  Solution sol;
+  comm.run([&] {
+    if (static_cast<Index>(lambda.size()) != outputs_) {
+      throw_invalid("lambda", std::to_string(outputs_) + " values (one per output)", std::to_string(lambda.size()));
+    }
+    if (!grid && g_.size() == 1) sol = solve_ridge(g_[0], c_[0], lambda);
+  });
+  if (!grid && g_.size() == 1) return sol;
   Matrix g = g_[0];
   Matrix c = c_[0];
   for (std::size_t f = 1; f < g_.size(); ++f) {
     g.triangularView<Eigen::Lower>() += g_[f];
     c += c_[f];
   }
-  return solve_ridge(g, c, lambda);
+  if (grid) return distributed::detail::solve_ridge_scalapack(comm, g, c, lambda);
+  comm.run([&] { sol = solve_ridge(g, c, lambda); });
+  return sol;
 }
 
-std::vector<Matrix> FeatureRidge::cv_errors(const std::vector<double>& lambdas, int* failures) const {
+void FeatureRidge::sum_over(const distributed::Communicator& comm) {
+  if (comm.size() == 1) return;
+  // One buffer: every part's lower triangle of G, C, yᵀy and count.
+  std::vector<double> buffer;
+  buffer.reserve(g_.size() * static_cast<std::size_t>(dim_ * (dim_ + 1) / 2 + dim_ * outputs_ + outputs_ + 1));
+  for (std::size_t f = 0; f < g_.size(); ++f) {
+    for (Index j = 0; j < dim_; ++j) buffer.insert(buffer.end(), &g_[f](j, j), &g_[f](j, j) + (dim_ - j));
+    buffer.insert(buffer.end(), c_[f].data(), c_[f].data() + c_[f].size());
+    buffer.insert(buffer.end(), yy_[f].data(), yy_[f].data() + yy_[f].size());
+    buffer.push_back(static_cast<double>(count_[f]));  // exact below 2^53 samples
+  }
+  comm.sum(buffer.data(), buffer.size());
+  const double* at = buffer.data();
+  for (std::size_t f = 0; f < g_.size(); ++f) {
+    for (Index j = 0; j < dim_; ++j) {
+      std::copy(at, at + (dim_ - j), &g_[f](j, j));
+      at += dim_ - j;
+    }
+    std::copy(at, at + c_[f].size(), c_[f].data());
+    at += c_[f].size();
+    std::copy(at, at + yy_[f].size(), yy_[f].data());
+    at += yy_[f].size();
+    count_[f] = static_cast<Index>(*at++);
+  }
+}
+
+std::vector<Matrix> FeatureRidge::cv_errors(const std::vector<double>& lambdas, int* failures,
+                                            const distributed::Communicator& comm) const {
   if (folds_ < 2) throw_invalid("cross-validation folds", ">= 2", std::to_string(folds_));
+  // System (f, l) is solved by rank (f·L + l) mod P.
+  auto mine = [&](int f, std::size_t l) {
+    return (static_cast<std::size_t>(f) * lambdas.size() + l) % static_cast<std::size_t>(comm.size()) ==
+           static_cast<std::size_t>(comm.rank());
+  };
   int failed = 0;
   std::vector<Matrix> mse(static_cast<std::size_t>(folds_),
                           Matrix::Constant(static_cast<Index>(lambdas.size()), outputs_, 0.0));
-  Matrix g(dim_, dim_);
-  Matrix c(dim_, outputs_);
-  for (int f = 0; f < folds_; ++f) {
-    const auto pf = static_cast<std::size_t>(f);
-    // The training system of fold f: the sum of the other folds' parts
-    // (the same as "total − fold f", without the cancellation).
-    g.setZero();
-    c.setZero();
-    for (int h = 0; h < folds_; ++h) {
-      if (h == f) continue;
-      g.triangularView<Eigen::Lower>() += g_[static_cast<std::size_t>(h)];
-      c += c_[static_cast<std::size_t>(h)];
-    }
-    const double nf = static_cast<double>(count_[pf]);
-    for (std::size_t l = 0; l < lambdas.size(); ++l) {
-      const std::vector<double> lam(static_cast<std::size_t>(outputs_), lambdas[l]);
-      const Solution s = solve_ridge(g, c, lam);
-      if (s.status != Status::Successful) {
-        ++failed;
-        mse[pf].row(static_cast<Index>(l)).setConstant(std::numeric_limits<double>::infinity());
-        continue;
+  comm.run([&] {
+    Matrix g(dim_, dim_);
+    Matrix c(dim_, outputs_);
+    for (int f = 0; f < folds_; ++f) {
+      const auto pf = static_cast<std::size_t>(f);
+      bool any = false;
+      for (std::size_t l = 0; l < lambdas.size(); ++l) any = any || mine(f, l);
+      if (!any) continue;
+      // The training system of fold f: the sum of the other folds' parts
+      // (the same as "total − fold f", without the cancellation).
+      g.setZero();
+      c.setZero();
+      for (int h = 0; h < folds_; ++h) {
+        if (h == f) continue;
+        g.triangularView<Eigen::Lower>() += g_[static_cast<std::size_t>(h)];
+        c += c_[static_cast<std::size_t>(h)];
       }
-      // Σ_{i∈f} (y_i − z_iᵀw)² = yᵀy − 2wᵀZᵀy + wᵀZᵀZw over fold f.
-      const Matrix gw = g_[pf].selfadjointView<Eigen::Lower>() * s.w;
-      for (Index j = 0; j < outputs_; ++j) {
-        const double sse = yy_[pf][j] - 2.0 * s.w.col(j).dot(c_[pf].col(j)) + s.w.col(j).dot(gw.col(j));
-        mse[pf](static_cast<Index>(l), j) = std::max(sse, 0.0) / nf;
+      const double nf = static_cast<double>(count_[pf]);
+      for (std::size_t l = 0; l < lambdas.size(); ++l) {
+        if (!mine(f, l)) continue;
+        const std::vector<double> lam(static_cast<std::size_t>(outputs_), lambdas[l]);
+        const Solution s = solve_ridge(g, c, lam);
+        if (s.status != Status::Successful) {
+          ++failed;
+          mse[pf].row(static_cast<Index>(l)).setConstant(std::numeric_limits<double>::infinity());
+          continue;
+        }
+        // Σ_{i∈f} (y_i − z_iᵀw)² = yᵀy − 2wᵀZᵀy + wᵀZᵀZw over fold f.
+        const Matrix gw = g_[pf].selfadjointView<Eigen::Lower>() * s.w;
+        for (Index j = 0; j < outputs_; ++j) {
+          const double sse = yy_[pf][j] - 2.0 * s.w.col(j).dot(c_[pf].col(j)) + s.w.col(j).dot(gw.col(j));
+          mse[pf](static_cast<Index>(l), j) = std::max(sse, 0.0) / nf;
+        }
       }
     }
+  });
+  if (comm.size() > 1) {  // every system's result from the rank that solved it (the others hold 0)
+    std::vector<double> all;
+    for (const Matrix& m : mse) all.insert(all.end(), m.data(), m.data() + m.size());
+    comm.sum(all.data(), all.size());
+    const double* at = all.data();
+    for (Matrix& m : mse) {
+      std::copy(at, at + m.size(), m.data());
+      at += m.size();
+    }
+    std::int64_t count = failed;
+    comm.sum(&count, 1);
+    failed = static_cast<int>(count);
   }
   if (failures != nullptr) *failures = failed;
   return mse;
+}
+
+int check_folds(const distributed::Partition& rows, const std::vector<int>& folds) {
+  const distributed::Communicator& comm = *rows.comm;
+  if (comm.size() == 1) {
+    int count = 0;
+    comm.run([&] { count = check_folds(folds, rows.count); });
+    return count;
+  }
+  double most = 0.0;  // F: the largest fold id + 1 over all ranks
+  comm.run([&] {
+    if (static_cast<Index>(folds.size()) != rows.count) {
+      throw_invalid("folds", std::to_string(rows.count) + " fold ids (one per sample)", std::to_string(folds.size()));
+    }
+    for (int f : folds) {
+      if (f < 0) throw_invalid("fold id", ">= 0", std::to_string(f));
+      most = std::max(most, static_cast<double>(f) + 1.0);
+    }
+  });
+  comm.max(&most, 1);
+  const auto count = static_cast<int>(most);
+  std::vector<std::int64_t> sizes(static_cast<std::size_t>(count), 0);
+  for (int f : folds) ++sizes[static_cast<std::size_t>(f)];
+  comm.sum(sizes.data(), sizes.size());
+  comm.run([&] {
+    if (count < 2) throw_invalid("folds", ">= 2 distinct fold ids", std::to_string(count));
+    for (int f = 0; f < count; ++f) {
+      if (sizes[static_cast<std::size_t>(f)] == 0) {
+        throw_invalid("folds", "ids 0 .. F-1 each used at least once", "fold " + std::to_string(f) + " empty");
+      }
+    }
+  });
+  return count;
 }
 
 int check_folds(const std::vector<int>& folds, Index n) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/solvers/centres.hpp"
 #include "dynkern/tiles/gram.hpp"
@@ -73,8 +74,24 @@ void for_each_whitened_block(const Kernel& kernel, const PointSet& x, const Poin
 std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, Index rank, const CentreOptions& options,
                                   const std::vector<double>& lambda, const TileOptions& tiles);
 
+/// As above for a training set spread over ranks (`train`: this rank's rows
+/// of `rows`); the result (global row indices) is the same on every rank.
+/// Collective.
+std::vector<Index> choose_centres(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                                  Index rank, const CentreOptions& options, const std::vector<double>& lambda,
+                                  const TileOptions& tiles);
+
 /// Rows `rows` of a point set (a copy).
 PointSet select_rows(const PointSet& points, const std::vector<Index>& rows);
+
+/// Rows `global` (indices into the whole set) of a point set spread over
+/// ranks as `rows` says (`points`: this rank's rows), on every rank: exact
+/// copies (`distributed::gather_rows`). With one rank, `select_rows`. Collective.
+PointSet select_rows(const distributed::Partition& rows, const PointSet& points, const std::vector<Index>& global);
+
+/// Σᵢ k(xᵢ, xᵢ) over this rank's points, summed over the ranks (in rank
+/// order); with one rank the sequential sum over the points. Collective.
+double diagonal_sum(const distributed::Partition& rows, const Kernel& kernel, const PointSet& points);
 
 /// Ridge regression in a feature space of dimension D, accumulated from
 /// streamed blocks of features Z (rows = samples): G = ZᵀZ (lower triangle,
@@ -98,11 +115,27 @@ class FeatureRidge {
     Matrix w;  ///< D × outputs
   };
   Solution solve(const std::vector<double>& lambda) const;
+  /// As above, the same on every rank of `comm` (the parts must be, after
+  /// `sum_over`): replicated, or on a ScaLAPACK grid over the ranks when
+  /// P > 1 and D ≥ `scalapack_min_dim` (MPI builds). Collective.
+  Solution solve(const std::vector<double>& lambda, const distributed::Communicator& comm,
+                 Index scalapack_min_dim) const;
 
   /// Validation mean squared error of fold f for every λ and output, from the
   /// model fitted on the other folds: mse[f](l, j). A λ whose system is not
-  /// positive definite gets +inf. `failures` counts those.
-  std::vector<Matrix> cv_errors(const std::vector<double>& lambdas, int* failures) const;
+  /// positive definite gets +inf. `failures` counts those. The parts must be
+  /// the same on every rank of `comm` (after `sum_over`): the (fold, λ)
+  /// systems are then shared out round-robin over the ranks and the results
+  /// gathered, every system solved by the same code whichever rank it falls
+  /// to (so the result is the same bits at every P). Collective.
+  std::vector<Matrix> cv_errors(const std::vector<double>& lambdas, int* failures,
+                                const distributed::Communicator& comm = distributed::self()) const;
+
+  /// Replaces every part by its sum over the ranks of `comm` (in rank order:
+  /// `Communicator::sum`), so that each rank's accumulation of its own rows
+  /// becomes the accumulation of all rows; one collective call. Nothing
+  /// changes with one rank.
+  void sum_over(const distributed::Communicator& comm);
 
   /// Replaces every accumulated G by L⁻¹·G·L⁻ᵀ and C by L⁻¹·C (L lower
   /// triangular D × D): turns the accumulation of K_nmᵀK_nm, K_nmᵀY into that
@@ -133,5 +166,10 @@ FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::
 /// Checks a fold assignment: `folds.size() == n`, ids in [0, F), every fold
 /// non-empty and F ≥ 2; returns F. Throws `InvalidArgument` otherwise.
 int check_folds(const std::vector<int>& folds, Index n);
+
+/// As above for the fold ids of this rank's rows of `rows` (n = rows.count):
+/// F and the non-empty folds are checked over all ranks. Collective; throws
+/// agreed.
+int check_folds(const distributed::Partition& rows, const std::vector<int>& folds);
 
 }  // namespace dynkern::detail

@@ -13,6 +13,8 @@ namespace dynkern {
 
 namespace {
 
+using distributed::Partition;
+
 // The factorized centres: their features, L with K_mm + εI = L·Lᵀ, the
 // estimated condition number of L·Lᵀ and the formulation it decides.
 struct Factored {
@@ -22,18 +24,24 @@ struct Factored {
   NystromFormulation formulation = NystromFormulation::Whitened;
 };
 
-Factored factor_centres(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
-                        const NystromOptions& options) {
-  if (centres.empty()) throw_invalid("centres", ">= 1", "0");
+// The centres' rows are gathered on every rank, and every rank factorizes
+// the same K_mm: the factor is the same bits everywhere.
+Factored factor_centres(const Partition& rows, const Kernel& kernel, const PointSet& train,
+                        const std::vector<Index>& centres, const NystromOptions& options) {
+  rows.comm->run([&] {
+    if (centres.empty()) throw_invalid("centres", ">= 1", "0");
+  });
   Factored f;
-  f.centres = detail::select_rows(train, centres);
-  const auto m = static_cast<Index>(centres.size());
-  Matrix kmm(m, m);
-  gram_symmetric_into(kernel, f.centres, kmm, false, options.tiles);
-  f.chol = detail::factor_with_jitter(kmm);
-  if (f.chol.status != Status::Successful) return f;
-  f.formulation = options.formulation;
-  if (f.formulation == NystromFormulation::Auto) f.condition = detail::condition_estimate(f.chol.l);
+  f.centres = detail::select_rows(rows, train, centres);
+  rows.comm->run([&] {
+    const auto m = static_cast<Index>(centres.size());
+    Matrix kmm(m, m);
+    gram_symmetric_into(kernel, f.centres, kmm, false, options.tiles);
+    f.chol = detail::factor_with_jitter(kmm);
+    if (f.chol.status != Status::Successful) return;
+    f.formulation = options.formulation;
+    if (f.formulation == NystromFormulation::Auto) f.condition = detail::condition_estimate(f.chol.l);
+  });
   return f;
 }
 
@@ -41,22 +49,23 @@ Factored factor_centres(const Kernel& kernel, const PointSet& train, const std::
 // rounding in the whitened Gram G is about u·κ·‖G‖ with ‖G‖ ≤ trace G ≤
 // Σᵢ k(xᵢ, xᵢ) (since B·Bᵀ ≤ K); it is taken when κ ≤ kNystromNormalMaxCondition
 // and that bound is at most 10⁻³ of the smallest λ (so never for λ = 0).
-NystromFormulation resolve_formulation(const Factored& f, const Kernel& kernel, const PointSet& train,
-                                       const std::vector<double>& lambdas) {
+// (f is the same on every rank, so every rank reaches the collective sum or none.)
+NystromFormulation resolve_formulation(const Partition& rows, const Factored& f, const Kernel& kernel,
+                                       const PointSet& train, const std::vector<double>& lambdas) {
   if (f.formulation != NystromFormulation::Auto) return f.formulation;
   if (!(f.condition <= kNystromNormalMaxCondition)) return NystromFormulation::Whitened;
-  double diag_sum = 0.0;
-  for (Index i = 0; i < train.size(); ++i) diag_sum += kernel.diagonal(train, i);
+  const double diag_sum = detail::diagonal_sum(rows, kernel, train);
   const double min_lambda = *std::min_element(lambdas.begin(), lambdas.end());
   const double perturbation = std::numeric_limits<double>::epsilon() * f.condition * diag_sum;
   return perturbation <= 1e-3 * min_lambda ? NystromFormulation::Normal : NystromFormulation::Whitened;
 }
 
-// Streams the training rows into `ridge` (with the rows' fold ids when
-// `folds` is not null) so that it holds BᵀB and BᵀY, B = K_nm·L⁻ᵀ, in the
+// Streams this rank's training rows into `ridge` (with the rows' fold ids
+// when `folds` is not null), sums the parts over the ranks (one collective
+// call) so that it holds BᵀB and BᵀY over all rows, B = K_nm·L⁻ᵀ, in the
 // formulation `f` chose.
-void accumulate(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets, const int* folds,
-                const Factored& f, const NystromOptions& options, detail::FeatureRidge& ridge) {
+void accumulate(const Partition& rows, const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                const int* folds, const Factored& f, const NystromOptions& options, detail::FeatureRidge& ridge) {
   const Index m = f.centres.size();
   const Index block_rows = options.block_rows > 0 ? options.block_rows : detail::default_block_rows(m);
   auto add = [&](Index first, const MatrixCRef& b) {
@@ -66,47 +75,80 @@ void accumulate(const Kernel& kernel, const PointSet& train, const MatrixCRef& t
       ridge.add(b, targets.middleRows(first, b.rows()));
     }
   };
-  if (f.formulation == NystromFormulation::Whitened) {
-    detail::for_each_whitened_block(
-        kernel, train, f.centres, f.chol.l, block_rows, [&](Index first, MatrixRef b) { add(first, b); },
-        options.tiles);
-  } else {
-    for_each_row_block(kernel, train, f.centres, block_rows, add, options.tiles);
-    ridge.whiten(f.chol.l);
-  }
+  rows.comm->run([&] {
+    if (f.formulation == NystromFormulation::Whitened) {
+      detail::for_each_whitened_block(
+          kernel, train, f.centres, f.chol.l, block_rows, [&](Index first, MatrixRef b) { add(first, b); },
+          options.tiles);
+    } else {
+      for_each_row_block(kernel, train, f.centres, block_rows, add, options.tiles);
+    }
+  });
+  ridge.sum_over(*rows.comm);
+  if (f.formulation == NystromFormulation::Normal) rows.comm->run([&] { ridge.whiten(f.chol.l); });
 }
 
 // Accumulates the ridge parts (F folds, 0 = none) in the formulation `f`
 // chose and evaluates them with `evaluate`, which stores its result and says
 // whether the system failed. Auto's bound is an estimate: when its normal form
 // fails, the parts are accumulated again whitened (f.formulation updated).
+// `evaluate`'s verdict must be the same on every rank.
 template <class Evaluate>
-detail::FeatureRidge accumulate_and_evaluate(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
-                                             const int* folds, int F, Factored& f, const NystromOptions& options,
-                                             const Evaluate& evaluate) {
+detail::FeatureRidge accumulate_and_evaluate(const Partition& rows, const Kernel& kernel, const PointSet& train,
+                                             const MatrixCRef& targets, const int* folds, int F, Factored& f,
+                                             const NystromOptions& options, const Evaluate& evaluate) {
   detail::FeatureRidge ridge(f.centres.size(), targets.cols(), F);
-  accumulate(kernel, train, targets, folds, f, options, ridge);
+  accumulate(rows, kernel, train, targets, folds, f, options, ridge);
   if (evaluate(ridge) && options.formulation == NystromFormulation::Auto &&
       f.formulation == NystromFormulation::Normal) {
     f.formulation = NystromFormulation::Whitened;
     ridge = detail::FeatureRidge(f.centres.size(), targets.cols(), F);
-    accumulate(kernel, train, targets, folds, f, options, ridge);
+    accumulate(rows, kernel, train, targets, folds, f, options, ridge);
     evaluate(ridge);
   }
   return ridge;
 }
 
-void check_data(const PointSet& train, const MatrixCRef& targets) {
-  const Index n = train.size();
-  if (n < 1) throw_invalid("training set", ">= 1 sample", "0");
-  if (targets.rows() != n) throw_invalid("targets rows", std::to_string(n), std::to_string(targets.rows()));
-  if (targets.cols() < 1) throw_invalid("targets columns", ">= 1", "0");
-  if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
+// This rank's rows: as many targets as points, finite; the whole set: ≥ 1 row.
+void check_data(const Partition& rows, const PointSet& train, const MatrixCRef& targets) {
+  rows.comm->run([&] {
+    const Index n = train.size();
+    if (rows.total < 1) throw_invalid("training set", ">= 1 sample", "0");
+    if (n != rows.count) throw_invalid("training points", std::to_string(rows.count), std::to_string(n));
+    if (targets.rows() != n) throw_invalid("targets rows", std::to_string(n), std::to_string(targets.rows()));
+    if (targets.cols() < 1) throw_invalid("targets columns", ">= 1", "0");
+    if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
+  });
 }
 
-std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, const std::vector<double>& lambda,
-                                  const NystromOptions& options) {
-  return detail::choose_centres(kernel, train, options.rank, options.centres, lambda, options.tiles);
+// The options (all of them, or the streaming ones of the calls with given
+// centres), on every rank alike.
+void check_options(const Partition& rows, const NystromOptions& options, bool all_options) {
+  rows.comm->run([&] {
+    if (all_options) options.validate();
+    if (options.block_rows < 0) throw_invalid("block_rows", ">= 0", std::to_string(options.block_rows));
+    options.tiles.validate();
+  });
+}
+
+// One λ per target column (from one or one per column), or a grid (`grid`).
+std::vector<double> check_lambda(const Partition& rows, const std::vector<double>& lambda, Index columns, bool grid) {
+  std::vector<double> lam;
+  rows.comm->run([&] {
+    if (grid) {
+      if (lambda.empty()) throw_invalid("lambdas", ">= 1 value", "none");
+      expand_lambda(lambda, static_cast<Index>(lambda.size()));  // each finite and >= 0
+      lam = lambda;
+    } else {
+      lam = expand_lambda(lambda, columns);
+    }
+  });
+  return lam;
+}
+
+std::vector<Index> choose_centres(const Partition& rows, const Kernel& kernel, const PointSet& train,
+                                  const std::vector<double>& lambda, const NystromOptions& options) {
+  return detail::choose_centres(rows, kernel, train, options.rank, options.centres, lambda, options.tiles);
 }
 
 }  // namespace
@@ -140,16 +182,16 @@ void NystromOptions::validate() const {
   if (!is_valid(&why)) throw InvalidArgument(why);
 }
 
-NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
-                                    const std::vector<double>& lambda, const std::vector<Index>& centres,
-                                    const NystromOptions& options) {
-  if (options.block_rows < 0) throw_invalid("block_rows", ">= 0", std::to_string(options.block_rows));
-  options.tiles.validate();
-  check_data(train, targets);
-  const std::vector<double> lam = expand_lambda(lambda, targets.cols());
+NystromFit fit_nystrom_with_centres(const Partition& rows, const Kernel& kernel, const PointSet& train,
+                                    const MatrixCRef& targets, const std::vector<double>& lambda,
+                                    const std::vector<Index>& centres, const NystromOptions& options) {
+  rows.validate();
+  check_options(rows, options, false);
+  check_data(rows, train, targets);
+  const std::vector<double> lam = check_lambda(rows, lambda, targets.cols(), false);
   NystromFit fit;
   fit.centres = centres;
-  Factored f = factor_centres(kernel, train, centres, options);
+  Factored f = factor_centres(rows, kernel, train, centres, options);
   if (f.chol.status != Status::Successful) {
     fit.status = f.chol.status;
     fit.message = f.chol.message;
@@ -157,12 +199,13 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
   }
   fit.jitter = f.chol.jitter;
   fit.condition_estimate = f.condition;
-  f.formulation = resolve_formulation(f, kernel, train, lam);
+  f.formulation = resolve_formulation(rows, f, kernel, train, lam);
   detail::FeatureRidge::Solution sol;
-  accumulate_and_evaluate(kernel, train, targets, nullptr, 0, f, options, [&](const detail::FeatureRidge& ridge) {
-    sol = ridge.solve(lam);
-    return sol.status != Status::Successful;
-  });
+  accumulate_and_evaluate(rows, kernel, train, targets, nullptr, 0, f, options,
+                          [&](const detail::FeatureRidge& ridge) {
+                            sol = ridge.solve(lam, *rows.comm, options.scalapack_min_rank);  // the same on every rank
+                            return sol.status != Status::Successful;
+                          });
   fit.formulation = f.formulation;
   if (sol.status != Status::Successful) {
     fit.status = sol.status;
@@ -181,26 +224,39 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
   return fit;
 }
 
-NystromFit fit_nystrom(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
-                       const std::vector<double>& lambda, const NystromOptions& options) {
-  options.validate();
-  check_data(train, targets);
-  const std::vector<double> lam = expand_lambda(lambda, targets.cols());
-  return fit_nystrom_with_centres(kernel, train, targets, lam, choose_centres(kernel, train, lam, options), options);
+NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                                    const std::vector<double>& lambda, const std::vector<Index>& centres,
+                                    const NystromOptions& options) {
+  return fit_nystrom_with_centres(Partition::local(train.size()), kernel, train, targets, lambda, centres, options);
 }
 
-NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
-                                               const std::vector<int>& folds, const std::vector<double>& lambdas,
-                                               const std::vector<Index>& centres, const NystromOptions& options) {
-  if (options.block_rows < 0) throw_invalid("block_rows", ">= 0", std::to_string(options.block_rows));
-  options.tiles.validate();
-  check_data(train, targets);
-  if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
-  expand_lambda(lambdas, static_cast<Index>(lambdas.size()));  // each finite and >= 0
-  const int F = detail::check_folds(folds, train.size());
+NystromFit fit_nystrom(const Partition& rows, const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                       const std::vector<double>& lambda, const NystromOptions& options) {
+  rows.validate();
+  check_options(rows, options, true);
+  check_data(rows, train, targets);
+  const std::vector<double> lam = check_lambda(rows, lambda, targets.cols(), false);
+  return fit_nystrom_with_centres(rows, kernel, train, targets, lam, choose_centres(rows, kernel, train, lam, options),
+                                  options);
+}
+
+NystromFit fit_nystrom(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                       const std::vector<double>& lambda, const NystromOptions& options) {
+  return fit_nystrom(Partition::local(train.size()), kernel, train, targets, lambda, options);
+}
+
+NystromCvErrors nystrom_cv_errors_with_centres(const Partition& rows, const Kernel& kernel, const PointSet& train,
+                                               const MatrixCRef& targets, const std::vector<int>& folds,
+                                               const std::vector<double>& lambdas, const std::vector<Index>& centres,
+                                               const NystromOptions& options) {
+  rows.validate();
+  check_options(rows, options, false);
+  check_data(rows, train, targets);
+  check_lambda(rows, lambdas, targets.cols(), true);
+  const int F = detail::check_folds(rows, folds);
   NystromCvErrors out;
   out.centres = centres;
-  Factored f = factor_centres(kernel, train, centres, options);
+  Factored f = factor_centres(rows, kernel, train, centres, options);
   if (f.chol.status != Status::Successful) {
     out.status = f.chol.status;
     out.message = f.chol.message;
@@ -208,10 +264,10 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const Point
   }
   out.jitter = f.chol.jitter;
   out.condition_estimate = f.condition;
-  f.formulation = resolve_formulation(f, kernel, train, lambdas);
-  const detail::FeatureRidge ridge =
-      accumulate_and_evaluate(kernel, train, targets, folds.data(), F, f, options, [&](const detail::FeatureRidge& r) {
-        out.mse = r.cv_errors(lambdas, &out.failures);
+  f.formulation = resolve_formulation(rows, f, kernel, train, lambdas);
+  const detail::FeatureRidge ridge = accumulate_and_evaluate(
+      rows, kernel, train, targets, folds.data(), F, f, options, [&](const detail::FeatureRidge& r) {
+        out.mse = r.cv_errors(lambdas, &out.failures, *rows.comm);  // failures summed over the ranks
         return out.failures > 0;
       });
   out.formulation = f.formulation;
@@ -219,7 +275,7 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const Point
   for (int h = 0; h < F; ++h) {
     out.mean_mse += static_cast<double>(ridge.count(h)) * out.mse[static_cast<std::size_t>(h)];
   }
-  out.mean_mse /= static_cast<double>(train.size());
+  out.mean_mse /= static_cast<double>(rows.total);
   out.status = Status::Successful;
   if (out.failures > 0) {
     out.message = std::to_string(out.failures) + " (fold, lambda) systems were not positive definite (lambda = 0?)";
@@ -227,16 +283,29 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const Point
   return out;
 }
 
+NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                                               const std::vector<int>& folds, const std::vector<double>& lambdas,
+                                               const std::vector<Index>& centres, const NystromOptions& options) {
+  return nystrom_cv_errors_with_centres(Partition::local(train.size()), kernel, train, targets, folds, lambdas,
+                                        centres, options);
+}
+
+NystromCvErrors nystrom_cv_errors(const Partition& rows, const Kernel& kernel, const PointSet& train,
+                                  const MatrixCRef& targets, const std::vector<int>& folds,
+                                  const std::vector<double>& lambdas, const NystromOptions& options) {
+  rows.validate();
+  check_options(rows, options, true);
+  check_data(rows, train, targets);
+  check_lambda(rows, lambdas, targets.cols(), true);
+  detail::check_folds(rows, folds);
+  return nystrom_cv_errors_with_centres(rows, kernel, train, targets, folds, lambdas,
+                                        choose_centres(rows, kernel, train, lambdas, options), options);
+}
+
 NystromCvErrors nystrom_cv_errors(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
                                   const std::vector<int>& folds, const std::vector<double>& lambdas,
                                   const NystromOptions& options) {
-  options.validate();
-  check_data(train, targets);
-  if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
-  expand_lambda(lambdas, static_cast<Index>(lambdas.size()));
-  detail::check_folds(folds, train.size());
-  return nystrom_cv_errors_with_centres(kernel, train, targets, folds, lambdas,
-                                        choose_centres(kernel, train, lambdas, options), options);
+  return nystrom_cv_errors(Partition::local(train.size()), kernel, train, targets, folds, lambdas, options);
 }
 
 double nystrom_kernel_error(const Kernel& kernel, const PointSet& centres, const PointSet& sample,

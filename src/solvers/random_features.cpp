@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "dynkern/core/random.hpp"
@@ -160,7 +161,8 @@ void draw_nonzero(Rng& rng, double p0, int na, double* out) {
   }
 }
 
-void make_pol_block(FeatureMap& map, const KernelParams& p, const MatrixCRef& train, Index pairs, double weight,
+// `av_mean_square`: the mean over the training rows of ‖a‖², a = av_features.
+void make_pol_block(FeatureMap& map, const KernelParams& p, double av_mean_square, Index pairs, double weight,
                     PolFeatures mode, std::uint64_t seed) {
   const int na = active_count(p);
   const Index exact_dim = pol_exact_dimension(p.dof, na);
@@ -174,8 +176,8 @@ void make_pol_block(FeatureMap& map, const KernelParams& p, const MatrixCRef& tr
   }
   if (pairs < 2) throw_invalid("pol random features", ">= 4 features (2 pairs)", std::to_string(2 * pairs));
   const double C = pol_constant(p);
-  const Matrix a = av_features(train, p.dof);
-  const double s1 = a.rowwise().squaredNorm().mean() * (2.0 - C) * (2.0 - C);
+  const Index p_av = p.dof + p.dof * (p.dof + 1) / 2;  // columns of a
+  const double s1 = av_mean_square * (2.0 - C) * (2.0 - C);
   const double s2 = 1.0 - C;
   Index r2 = na == 0 ? 0 : std::llround(static_cast<double>(pairs) * s2 / (s1 + s2));
   if (na > 0) r2 = std::clamp<Index>(r2, 1, pairs - 1);
@@ -193,9 +195,9 @@ void make_pol_block(FeatureMap& map, const KernelParams& p, const MatrixCRef& tr
     }
   }
   Rng signs(seed, kSignStream);
-  map.pol_product_signs.resize(a.cols(), r1);
+  map.pol_product_signs.resize(p_av, r1);
   for (Index k = 0; k < r1; ++k) {
-    for (Index i = 0; i < a.cols(); ++i) map.pol_product_signs(i, k) = (signs.next_u64() >> 63) != 0 ? 1.0 : -1.0;
+    for (Index i = 0; i < p_av; ++i) map.pol_product_signs(i, k) = (signs.next_u64() >> 63) != 0 ? 1.0 : -1.0;
   }
   map.pol_product_scale = (2.0 - C) * std::sqrt(weight / static_cast<double>(r1));
   if (r2 > 0) {
@@ -233,13 +235,57 @@ Index block_rows_for(Index rows_option, Index dim) {
   return rows_option > 0 ? rows_option : detail::default_block_rows(dim);
 }
 
-void check_fit_data(const MatrixCRef& X, const MatrixCRef& targets, int dof) {
-  if (X.rows() < 1) throw_invalid("training set", ">= 1 sample", "0");
-  if (X.cols() != 3 * dof) throw_invalid("input columns", "3N = " + std::to_string(3 * dof), std::to_string(X.cols()));
-  if (targets.rows() != X.rows()) throw_invalid("targets rows", std::to_string(X.rows()), std::to_string(targets.rows()));
-  if (targets.cols() < 1) throw_invalid("targets columns", ">= 1", "0");
-  if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
-  if (!X.allFinite()) throw_invalid("inputs", "finite values", "NaN or Inf");
+// This rank's rows (any number, 0 included) and the whole set (≥ 1 row).
+void check_fit_data(const distributed::Partition& rows, const MatrixCRef& X, const MatrixCRef& targets, int dof) {
+  rows.comm->run([&] {
+    if (rows.total < 1) throw_invalid("training set", ">= 1 sample", "0");
+    if (X.rows() != rows.count) throw_invalid("training rows", std::to_string(rows.count), std::to_string(X.rows()));
+    if (X.cols() != 3 * dof) throw_invalid("input columns", "3N = " + std::to_string(3 * dof), std::to_string(X.cols()));
+    if (targets.rows() != X.rows()) {
+      throw_invalid("targets rows", std::to_string(X.rows()), std::to_string(targets.rows()));
+    }
+    if (targets.cols() < 1) throw_invalid("targets columns", ">= 1", "0");
+    if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
+    if (!X.allFinite()) throw_invalid("inputs", "finite values", "NaN or Inf");
+  });
+}
+
+// The mean over all training rows of ‖a‖² (a = av_features), which splits the
+// randomised pol map between its terms; summed in blocks of rows on each
+// rank, then over the ranks (rank order).
+double av_mean_square(const distributed::Partition& rows, const MatrixCRef& train, int dof) {
+  constexpr Index kBlock = 4096;
+  double sum = 0.0;
+  rows.comm->run([&] {
+    for (Index r0 = 0; r0 < train.rows(); r0 += kBlock) {
+      const Index r = std::min(kBlock, train.rows() - r0);
+      sum += av_features(train.middleRows(r0, r), dof).rowwise().squaredNorm().sum();
+    }
+  });
+  rows.comm->sum(&sum, 1);
+  return sum / static_cast<double>(rows.total);
+}
+
+// Streams this rank's rows' features into `ridge` (with fold ids when
+// `folds` is not null) and sums the parts over the ranks: one collective call.
+void accumulate_features(const distributed::Partition& rows, const FeatureMap& map, const MatrixCRef& X,
+                         const MatrixCRef& targets, const int* folds, Index block_option, detail::FeatureRidge& ridge) {
+  const Index D = map.dimension();
+  const Index block = block_rows_for(block_option, D);
+  rows.comm->run([&] {
+    Matrix z;
+    for (Index r0 = 0; r0 < X.rows(); r0 += block) {
+      const Index r = std::min(block, X.rows() - r0);
+      z.resize(r, D);
+      evaluate_features(map, X.middleRows(r0, r), z);
+      if (folds != nullptr) {
+        ridge.add(z, targets.middleRows(r0, r), folds + r0);
+      } else {
+        ridge.add(z, targets.middleRows(r0, r));
+      }
+    }
+  });
+  ridge.sum_over(*rows.comm);
 }
 
 }  // namespace
@@ -333,20 +379,18 @@ void FeatureMap::validate() const {
   }
 }
 
-FeatureMap make_feature_map(const Kernel& kernel, const MatrixCRef& train, const RandomFeatureOptions& options) {
-  options.validate();
+namespace {
+
+// The map of `kernel` given the training rows' mean ‖a‖² (`av`).
+FeatureMap make_feature_map_from(const Kernel& kernel, double av, const RandomFeatureOptions& options) {
   const KernelParams p = kernel.params();
-  if (train.rows() < 1 || train.cols() != 3 * p.dof) {
-    throw_invalid("training inputs", "n >= 1 rows of 3N = " + std::to_string(3 * p.dof) + " columns",
-                  std::to_string(train.rows()) + " x " + std::to_string(train.cols()));
-  }
   FeatureMap map;
   map.kernel = p;
   const Index pairs = pairs_of(options.features);
   switch (p.type) {
     case KernelType::Rbf:
     case KernelType::Rbfs: make_gaussian_block(map, gaussian_kernel(p), p.sigma, pairs, 1.0, options.seed); break;
-    case KernelType::Pol: make_pol_block(map, p, train, pairs, 1.0, options.pol, options.seed); break;
+    case KernelType::Pol: make_pol_block(map, p, av, pairs, 1.0, options.pol, options.seed); break;
     case KernelType::Mkl: {
       const double wp = p.delta * p.trace_scale;
       const double wr = 1.0 - p.delta;
@@ -364,12 +408,35 @@ FeatureMap make_feature_map(const Kernel& kernel, const MatrixCRef& train, const
         }
       }
       if (wr > 0.0 && rbf_pairs > 0) make_gaussian_block(map, gaussian_kernel(p), p.sigma_rbfs, rbf_pairs, wr, options.seed);
-      if (wp > 0.0) make_pol_block(map, p, train, pol_pairs, wp, options.pol, options.seed);
+      if (wp > 0.0) make_pol_block(map, p, av, pol_pairs, wp, options.pol, options.seed);
       break;
     }
   }
   map.validate();
   return map;
+}
+
+}  // namespace
+
+FeatureMap make_feature_map(const distributed::Partition& rows, const Kernel& kernel, const MatrixCRef& train,
+                            const RandomFeatureOptions& options) {
+  const KernelParams p = kernel.params();
+  rows.comm->run([&] {
+    options.validate();
+    if (rows.total < 1 || train.rows() != rows.count || train.cols() != 3 * p.dof) {
+      throw_invalid("training inputs", "n >= 1 rows of 3N = " + std::to_string(3 * p.dof) + " columns",
+                    std::to_string(rows.total) + " x " + std::to_string(train.cols()));
+    }
+  });
+  const bool has_pol = p.type == KernelType::Pol || p.type == KernelType::Mkl;
+  const double av = has_pol ? av_mean_square(rows, train, p.dof) : 0.0;
+  FeatureMap map;
+  rows.comm->run([&] { map = make_feature_map_from(kernel, av, options); });
+  return map;
+}
+
+FeatureMap make_feature_map(const Kernel& kernel, const MatrixCRef& train, const RandomFeatureOptions& options) {
+  return make_feature_map(distributed::Partition::local(train.rows()), kernel, train, options);
 }
 
 void evaluate_features(const FeatureMap& map, const MatrixCRef& X, MatrixRef Z) {
@@ -436,57 +503,61 @@ Matrix evaluate_features(const FeatureMap& map, const MatrixCRef& X) {
   return Z;
 }
 
-RandomFeatureFit fit_random_features(const Kernel& kernel, const MatrixCRef& X, const MatrixCRef& targets,
-                                     const std::vector<double>& lambda, const RandomFeatureOptions& options) {
-  options.validate();
-  check_fit_data(X, targets, kernel.dof());
-  const std::vector<double> lam = expand_lambda(lambda, targets.cols());
+RandomFeatureFit fit_random_features(const distributed::Partition& rows, const Kernel& kernel, const MatrixCRef& X,
+                                     const MatrixCRef& targets, const std::vector<double>& lambda,
+                                     const RandomFeatureOptions& options) {
+  rows.validate();
+  rows.comm->run([&] { options.validate(); });
+  check_fit_data(rows, X, targets, kernel.dof());
+  std::vector<double> lam;
+  rows.comm->run([&] { lam = expand_lambda(lambda, targets.cols()); });
   RandomFeatureFit fit;
-  fit.map = make_feature_map(kernel, X, options);
-  const Index D = fit.map.dimension();
-  const Index block = block_rows_for(options.block_rows, D);
-  detail::FeatureRidge ridge(D, targets.cols());
-  Matrix z;
-  for (Index r0 = 0; r0 < X.rows(); r0 += block) {
-    const Index r = std::min(block, X.rows() - r0);
-    z.resize(r, D);
-    evaluate_features(fit.map, X.middleRows(r0, r), z);
-    ridge.add(z, targets.middleRows(r0, r));
-  }
-  detail::FeatureRidge::Solution sol = ridge.solve(lam);
+  fit.map = make_feature_map(rows, kernel, X, options);
+  detail::FeatureRidge ridge(fit.map.dimension(), targets.cols());
+  accumulate_features(rows, fit.map, X, targets, nullptr, options.block_rows, ridge);
+  detail::FeatureRidge::Solution sol;
+  sol = ridge.solve(lam, *rows.comm, std::numeric_limits<Index>::max());  // replicated: the same on every rank
   fit.status = sol.status;
   fit.message = sol.message;
   if (sol.status == Status::Successful) fit.weights = std::move(sol.w);
   return fit;
 }
 
-RandomFeatureCvErrors random_feature_cv_errors(const Kernel& kernel, const MatrixCRef& X, const MatrixCRef& targets,
+RandomFeatureFit fit_random_features(const Kernel& kernel, const MatrixCRef& X, const MatrixCRef& targets,
+                                     const std::vector<double>& lambda, const RandomFeatureOptions& options) {
+  return fit_random_features(distributed::Partition::local(X.rows()), kernel, X, targets, lambda, options);
+}
+
+RandomFeatureCvErrors random_feature_cv_errors(const distributed::Partition& rows, const Kernel& kernel,
+                                               const MatrixCRef& X, const MatrixCRef& targets,
                                                const std::vector<int>& folds, const std::vector<double>& lambdas,
                                                const RandomFeatureOptions& options) {
-  options.validate();
-  check_fit_data(X, targets, kernel.dof());
-  if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
-  expand_lambda(lambdas, static_cast<Index>(lambdas.size()));
-  const int F = detail::check_folds(folds, X.rows());
+  rows.validate();
+  rows.comm->run([&] { options.validate(); });
+  check_fit_data(rows, X, targets, kernel.dof());
+  rows.comm->run([&] {
+    if (lambdas.empty()) throw_invalid("lambdas", ">= 1 value", "none");
+    expand_lambda(lambdas, static_cast<Index>(lambdas.size()));
+  });
+  const int F = detail::check_folds(rows, folds);
   RandomFeatureCvErrors out;
-  out.map = make_feature_map(kernel, X, options);
-  const Index D = out.map.dimension();
-  const Index block = block_rows_for(options.block_rows, D);
-  detail::FeatureRidge ridge(D, targets.cols(), F);
-  Matrix z;
-  for (Index r0 = 0; r0 < X.rows(); r0 += block) {
-    const Index r = std::min(block, X.rows() - r0);
-    z.resize(r, D);
-    evaluate_features(out.map, X.middleRows(r0, r), z);
-    ridge.add(z, targets.middleRows(r0, r), folds.data() + r0);
-  }
-  out.mse = ridge.cv_errors(lambdas, &out.failures);
+  out.map = make_feature_map(rows, kernel, X, options);
+  detail::FeatureRidge ridge(out.map.dimension(), targets.cols(), F);
+  accumulate_features(rows, out.map, X, targets, folds.data(), options.block_rows, ridge);
+  out.mse = ridge.cv_errors(lambdas, &out.failures, *rows.comm);
   out.mean_mse = Matrix::Zero(static_cast<Index>(lambdas.size()), targets.cols());
   for (int h = 0; h < F; ++h) out.mean_mse += static_cast<double>(ridge.count(h)) * out.mse[static_cast<std::size_t>(h)];
-  out.mean_mse /= static_cast<double>(X.rows());
+  out.mean_mse /= static_cast<double>(rows.total);
   out.status = Status::Successful;
   if (out.failures > 0) out.message = std::to_string(out.failures) + " (fold, lambda) systems were not positive definite";
   return out;
+}
+
+RandomFeatureCvErrors random_feature_cv_errors(const Kernel& kernel, const MatrixCRef& X, const MatrixCRef& targets,
+                                               const std::vector<int>& folds, const std::vector<double>& lambdas,
+                                               const RandomFeatureOptions& options) {
+  return random_feature_cv_errors(distributed::Partition::local(X.rows()), kernel, X, targets, folds, lambdas,
+                                  options);
 }
 
 double feature_kernel_error(const FeatureMap& map, const MatrixCRef& sample) {

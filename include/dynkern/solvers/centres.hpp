@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dynkern/core/types.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/tiles/gram.hpp"
 
@@ -95,5 +96,43 @@ std::vector<Index> pivoted_cholesky_centres(const Kernel& kernel, const PointSet
 /// The centres of `options.method` (leverage_lambda must be > 0 for Leverage).
 std::vector<Index> select_centres(const Kernel& kernel, const PointSet& points, Index m,
                                   const CentreOptions& options);
+
+// ---- distributed variants (docs/distributed.md) ----
+// `points` holds this rank's rows of a point set spread over the ranks of
+// rows.comm as `rows` says; the calls are collective, return global row
+// indices (the same on every rank) and equal the single-process calls on the
+// whole set when the partition is `Partition::local(n)` (bit for bit).
+// Errors are agreed: every rank throws the lowest failing rank's.
+
+/// `approximate_leverage_scores` over all rows; returns this rank's scores
+/// (rows.count of them). The sketch is the same global sample; its rows are
+/// gathered on every rank.
+Vector approximate_leverage_scores(const distributed::Partition& rows, const Kernel& kernel, const PointSet& points,
+                                   double lambda, Index sketch, std::uint64_t seed, const TileOptions& tiles = {});
+
+/// `leverage_score_centres` over all rows: each rank draws the keys of its
+/// own rows from the one seeded stream (skipping the draws of the rows
+/// before its own); the m smallest keys of every rank are merged. The same
+/// centres as on one process unless two keys tie to within the rounding of
+/// the scores (which differ from one P to another in the last bits).
+std::vector<Index> leverage_score_centres(const distributed::Partition& rows, const Kernel& kernel,
+                                          const PointSet& points, Index m, double lambda, std::uint64_t seed,
+                                          Index sketch = 0, const TileOptions& tiles = {});
+
+/// `pivoted_cholesky_centres` over all rows: the pool is the same global
+/// sample; each rank holds the pool members among its rows and their rows of
+/// the factor (memory 8·m·pool/P bytes). Per panel the ranks' largest
+/// residuals are merged into the candidate set, the candidates' features and
+/// factor rows are gathered and the panel's pivots chosen on every rank
+/// alike; the owner of each pivot then sends its factor row. P = 1 gives the
+/// single-process selection bit for bit; other P the same unless two
+/// residuals tie to within rounding.
+std::vector<Index> pivoted_cholesky_centres(const distributed::Partition& rows, const Kernel& kernel,
+                                            const PointSet& points, Index m, Index pool = 20000,
+                                            std::uint64_t seed = 0, const TileOptions& tiles = {});
+
+/// `select_centres` over all rows (uniform: `uniform_centres(rows.total, m, seed)`).
+std::vector<Index> select_centres(const distributed::Partition& rows, const Kernel& kernel, const PointSet& points,
+                                  Index m, const CentreOptions& options);
 
 }  // namespace dynkern

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/solvers/cholesky.hpp"
 #include "dynkern/tiles/gram.hpp"
@@ -38,6 +39,22 @@ struct ExactFit {
 /// factorization failure is reported in `ExactFit::status`.
 ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
                    const std::vector<double>& lambda, const ExactOptions& options = {});
+
+/// Distributed exact KRR (docs/distributed.md, "Exact KRR"): `train` and
+/// `targets` hold this rank's rows of a training set spread over the ranks of
+/// rows.comm as `rows` says. With `Partition::local(n)` this is the call
+/// above. Over MPI ranks (builds with DYNKERN_MPI) K + λI lives in
+/// ScaLAPACK's 2-D block-cyclic layout (128 × 128 blocks on a process grid as
+/// square as P allows): each rank computes the lower part of its own blocks
+/// with the tile engine — no rank holds the whole matrix (memory n²/P + n·d
+/// doubles per rank: every rank holds all points' features) — and
+/// pdpotrf/pdpotrs factor and solve it, once per distinct λ (the blocks
+/// recomputed for each λ after the first). α (n × k, global row order) is
+/// returned on every rank; it equals the single-process α up to rounding
+/// (a different factorization order). Collective; errors agreed; `backend`
+/// is not used over MPI.
+ExactFit fit_exact(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                   const MatrixCRef& targets, const std::vector<double>& lambda, const ExactOptions& options = {});
 
 /// Checks λ values (finite, ≥ 0; one or `outputs` of them) and returns one per output.
 std::vector<double> expand_lambda(const std::vector<double>& lambda, Index outputs);

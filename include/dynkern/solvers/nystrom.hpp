@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/solvers/centres.hpp"
 #include "dynkern/tiles/gram.hpp"
@@ -70,6 +71,11 @@ struct NystromOptions {
   /// Training rows per streamed block (0: about 16 MiB of B per block).
   /// Results do not depend on it beyond the summation grouping of BᵀB.
   Index block_rows = 0;
+  /// Distributed fits (P > 1 MPI ranks) solve the m × m system on a
+  /// ScaLAPACK grid over the ranks from this rank m on, and replicated on
+  /// every rank below it (docs/distributed.md, "Nyström"). Single-process
+  /// fits ignore it.
+  Index scalapack_min_rank = 20000;
   TileOptions tiles;
 
   /// True when usable; otherwise false with the reason in `why`.
@@ -144,6 +150,42 @@ NystromCvErrors nystrom_cv_errors(const Kernel& kernel, const PointSet& train, c
 
 /// As `nystrom_cv_errors` with given centres.
 NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
+                                               const std::vector<int>& folds, const std::vector<double>& lambdas,
+                                               const std::vector<Index>& centres,
+                                               const NystromOptions& options = {});
+
+// ---- distributed variants (docs/distributed.md) ----
+// `train`, `targets` and `folds` hold this rank's rows of a training set
+// spread over the ranks of rows.comm as `rows` says (a rank may hold none).
+// The calls are collective; the results (centres as global row indices,
+// α, CV errors) are the same on every rank. Each rank streams its own rows
+// in blocks; the accumulated BᵀB, BᵀY (per fold for CV) are summed over the
+// ranks in rank order, one collective sum per pass; the m × m solves are
+// replicated, the CV's (fold, λ) systems shared out over the ranks. With
+// `Partition::local(n)` they are the single-process calls (bit for bit); the
+// same P, thread count and seed give the same bits; other P differ in the
+// summation order only (relative differences of order 1e-15·cond). Errors
+// are agreed: every rank throws the lowest failing rank's.
+
+/// `fit_nystrom` over all rows of `rows`.
+NystromFit fit_nystrom(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                       const MatrixCRef& targets, const std::vector<double>& lambda,
+                       const NystromOptions& options = {});
+
+/// `fit_nystrom_with_centres` with centres given as global row indices.
+NystromFit fit_nystrom_with_centres(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                                    const MatrixCRef& targets, const std::vector<double>& lambda,
+                                    const std::vector<Index>& centres, const NystromOptions& options = {});
+
+/// `nystrom_cv_errors` over all rows (`folds`: this rank's rows' fold ids;
+/// F and the non-empty folds are checked over all ranks).
+NystromCvErrors nystrom_cv_errors(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                                  const MatrixCRef& targets, const std::vector<int>& folds,
+                                  const std::vector<double>& lambdas, const NystromOptions& options = {});
+
+/// `nystrom_cv_errors_with_centres` with centres given as global row indices.
+NystromCvErrors nystrom_cv_errors_with_centres(const distributed::Partition& rows, const Kernel& kernel,
+                                               const PointSet& train, const MatrixCRef& targets,
                                                const std::vector<int>& folds, const std::vector<double>& lambdas,
                                                const std::vector<Index>& centres,
                                                const NystromOptions& options = {});

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/kernel.hpp"
 
 namespace dynkern {
@@ -151,6 +152,33 @@ struct RandomFeatureCvErrors {
 
 /// k-fold CV for every λ and output from one pass; `folds[i]` ∈ [0, F).
 RandomFeatureCvErrors random_feature_cv_errors(const Kernel& kernel, const MatrixCRef& X, const MatrixCRef& targets,
+                                               const std::vector<int>& folds, const std::vector<double>& lambdas,
+                                               const RandomFeatureOptions& options = {});
+
+// ---- distributed variants (docs/distributed.md) ----
+// `X`, `targets` and `folds` hold this rank's rows of a training set spread
+// over the ranks of rows.comm as `rows` says (a rank may hold none). The calls
+// are collective and their results the same on every rank: the map is drawn
+// from the seed alone (pol's random split from the mean of ‖a‖² over all
+// rows, summed over the ranks), each rank streams its own rows' features in
+// blocks, ZᵀZ and ZᵀY (per fold) are summed over the ranks in rank order —
+// one collective sum per pass — and the D × D solves are replicated (the
+// CV's (fold, λ) systems shared out over the ranks). With
+// `Partition::local(n)` they are the single-process calls. Errors are
+// agreed: every rank throws the lowest failing rank's.
+
+/// `make_feature_map` over all rows of `rows`.
+FeatureMap make_feature_map(const distributed::Partition& rows, const Kernel& kernel, const MatrixCRef& train,
+                            const RandomFeatureOptions& options);
+
+/// `fit_random_features` over all rows of `rows`.
+RandomFeatureFit fit_random_features(const distributed::Partition& rows, const Kernel& kernel, const MatrixCRef& X,
+                                     const MatrixCRef& targets, const std::vector<double>& lambda,
+                                     const RandomFeatureOptions& options = {});
+
+/// `random_feature_cv_errors` over all rows (`folds`: this rank's rows' fold ids).
+RandomFeatureCvErrors random_feature_cv_errors(const distributed::Partition& rows, const Kernel& kernel,
+                                               const MatrixCRef& X, const MatrixCRef& targets,
                                                const std::vector<int>& folds, const std::vector<double>& lambdas,
                                                const RandomFeatureOptions& options = {});
 
