@@ -4,6 +4,7 @@
 // runs it; errors are thrown and turned into one-line messages by main.
 
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace dynkern::cli {
 
@@ -13,5 +14,14 @@ void add_rank_study_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);
 void add_check_invariance_command(CLI::App& app);
+void add_convert_command(CLI::App& app);
+
+/// The first argument that names a sub-command of `app`, or "".
+std::string subcommand_in(const CLI::App& app, int argc, char** argv);
+
+/// Under mpirun with more than one process: throws (agreed on every rank)
+/// unless the sub-command `name` runs distributed (convert, predict;
+/// docs/distributed.md). Does nothing with one process.
+void require_distributed_support(const std::string& name);
 
 }  // namespace dynkern::cli

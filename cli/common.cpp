@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <algorithm>
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/threads.hpp"
@@ -60,8 +62,27 @@ void require_in_range(const std::string& option, double value, double lo, double
   }
 }
 
+namespace {
+// Processes of this job on this node (OpenMPI, MPICH/Hydra), 1 otherwise.
+int local_processes() {
+  for (const char* name : {"OMPI_COMM_WORLD_LOCAL_SIZE", "MPI_LOCALNRANKS"}) {
+    if (const char* v = std::getenv(name)) {
+      const int n = std::atoi(v);
+      if (n > 0) return n;
+    }
+  }
+  return 1;
+}
+}  // namespace
+
 void apply_threads(int threads) {
   if (threads < 0) throw_invalid("--threads", ">= 0 (0 = all cores)", std::to_string(threads));
+  // 0 = all cores: shared by the processes mpirun started on this node.
+  const int local = local_processes();
+  if (threads == 0 && local > 1) {
+    set_num_threads(0);
+    threads = std::max(1, num_threads() / local);
+  }
   set_num_threads(threads);
 }
 

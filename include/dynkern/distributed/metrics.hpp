@@ -1,0 +1,19 @@
+#pragma once
+/// \file
+/// Prediction errors (dynkern/core/metrics.hpp) over rows spread across ranks.
+
+#include "dynkern/core/metrics.hpp"
+#include "dynkern/distributed/communicator.hpp"
+
+namespace dynkern::distributed {
+
+/// `prediction_errors` of every rank's rows together (this rank's: the
+/// n_r × N `predicted` and `target`, n_r ≥ 0), the same on every rank. With
+/// one process it is `prediction_errors` itself; otherwise the per-joint sums
+/// (Σe², Σt, Σ(t − t̄)²) are summed over the ranks in rank order and the peaks
+/// maximised, so the values equal the single-process ones up to the order of
+/// the sums (relative 1e-15). Collective; throws `InvalidArgument` (agreed)
+/// on mismatched shapes or when no rank has a row.
+ErrorSummary prediction_errors(const Communicator& comm, const MatrixCRef& predicted, const MatrixCRef& target);
+
+}  // namespace dynkern::distributed
