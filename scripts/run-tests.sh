@@ -27,13 +27,15 @@ ctest --test-dir build --output-on-failure -j"$jobs"
 # fuzz targets. -O1 keeps the build and the run short; the CLI, experiment,
 # selection and robot test binaries, the benchmarks and the package test are
 # left to the Release run above (build time). LowrankMemory measures peak RSS,
-# meaningless under ASan.
+# meaningless under ASan. DYNKERN_MPI is off there: OpenMPI's own allocations
+# would be reported as leaks, and the build then checks the single-process
+# (no MPI) variant of the library too.
 hard=build-hardening
 if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ] || [ "$fuzz_seconds" != 0 ]; then
   step "Clang ASan + UBSan build (tests and fuzz targets)"
   cmake -S . -B "$hard" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDYNKERN_FUZZ=ON \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-    -DDYNKERN_BUILD_CLI=OFF -DDYNKERN_BUILD_BENCH=OFF -DDYNKERN_BUILD_EXAMPLES=OFF "${launcher[@]}"
+    -DDYNKERN_BUILD_CLI=OFF -DDYNKERN_BUILD_BENCH=OFF -DDYNKERN_BUILD_EXAMPLES=OFF -DDYNKERN_MPI=OFF "${launcher[@]}"
   cmake --build "$hard" -j"$jobs" --target test_csv test_kernels test_gram test_lowrank test_model test_predictor \
     fuzz_model fuzz_csv
 fi

@@ -24,12 +24,13 @@ inline std::string cli_path() {
   return p;
 }
 
-/// Runs `dynkern <args>` in a shell inside `dir` (args are shell words).
-inline CliResult run_cli(const TempDir& dir, const std::string& args) {
+/// Runs `<launcher> dynkern <args>` in a shell inside `dir` (shell words;
+/// `launcher` e.g. "mpiexec -n 2", or empty).
+inline CliResult run_cli_with(const TempDir& dir, const std::string& launcher, const std::string& args) {
   const std::string out = dir.file(".stdout");
   const std::string err = dir.file(".stderr");
-  const std::string command = "cd '" + dir.path().string() + "' && '" + cli_path() + "' " + args + " > '" + out +
-                              "' 2> '" + err + "'";
+  const std::string command = "cd '" + dir.path().string() + "' && " + launcher + " '" + cli_path() + "' " + args +
+                              " > '" + out + "' 2> '" + err + "'";
   const int status = std::system(command.c_str());
   CliResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -39,5 +40,8 @@ inline CliResult run_cli(const TempDir& dir, const std::string& args) {
   std::remove(err.c_str());
   return r;
 }
+
+/// Runs `dynkern <args>` in a shell inside `dir` (args are shell words).
+inline CliResult run_cli(const TempDir& dir, const std::string& args) { return run_cli_with(dir, "", args); }
 
 }  // namespace dynkern::testing
