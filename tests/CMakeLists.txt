@@ -21,7 +21,7 @@ function(dynkern_test name)
 endfunction()
 
 # One directory per library area (tests/<area>/ mirrors src/<area>/).
-foreach(area core io kernels tiles solvers selection robot model cli experiment package)
+foreach(area core io kernels tiles solvers selection robot model cli experiment package distributed)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -64,3 +64,8 @@
 
 // the paper's experiment
 #include "dynkern/experiment/experiment.hpp"
+
+// distributed runs (MPI-free API; docs/distributed.md)
+#include "dynkern/distributed/communicator.hpp"
+#include "dynkern/distributed/data.hpp"
+#include "dynkern/distributed/metrics.hpp"
