@@ -15,14 +15,23 @@ ErrorSummary prediction_errors(const MatrixCRef& predicted, const MatrixCRef& ta
   }
   if (target.rows() == 0) throw_invalid("prediction rows", ">= 1", "0");
   const Matrix e = predicted - target;
-  ErrorSummary s;
-  s.mse = e.array().square().colwise().mean().transpose();
-  s.rms = s.mse.array().sqrt();
-  s.peak = e.array().abs().colwise().maxCoeff().transpose();
-  s.nmse.resize(s.mse.size());
+  Vector variance(target.cols());
   for (Index j = 0; j < target.cols(); ++j) {
     const double mean = target.col(j).mean();
-    const double var = (target.col(j).array() - mean).square().mean();
+    variance[j] = (target.col(j).array() - mean).square().mean();
+  }
+  return error_summary(e.array().square().colwise().mean().transpose(), variance,
+                       e.array().abs().colwise().maxCoeff().transpose());
+}
+
+ErrorSummary error_summary(const Vector& mse, const Vector& variance, const Vector& peak) {
+  ErrorSummary s;
+  s.mse = mse;
+  s.rms = s.mse.array().sqrt();
+  s.peak = peak;
+  s.nmse.resize(s.mse.size());
+  for (Index j = 0; j < s.mse.size(); ++j) {
+    const double var = variance[j];
     const double m = s.mse[j];
     s.nmse[j] = var > 0.0 ? m / var : (m > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
   }

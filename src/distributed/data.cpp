@@ -2,8 +2,6 @@
 // dispatch to HDF5 and to the collective writers (src/distributed/data_io.hpp).
 #include "dynkern/distributed/data.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,16 +19,7 @@ namespace {
 // A regular file read with pread (a rank reads only the bytes it needs).
 class InputFile {
  public:
-  explicit InputFile(const std::string& path) : path_(path) {
-    fd_ = ::open(path.c_str(), O_RDONLY);
-    if (fd_ < 0) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
-    struct stat st {};
-    if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
-      ::close(fd_);
-      throw IoError("cannot read '" + path + "': not a regular file");
-    }
-    size_ = static_cast<std::size_t>(st.st_size);
-  }
+  explicit InputFile(const std::string& path) : path_(path) { fd_ = dynkern::detail::open_regular_file(path, size_); }
   ~InputFile() { ::close(fd_); }
   InputFile(const InputFile&) = delete;
   InputFile& operator=(const InputFile&) = delete;

@@ -46,20 +46,7 @@ ErrorSummary prediction_errors(const Communicator& comm, const MatrixCRef& predi
   Vector squares(N);
   for (Index j = 0; j < N; ++j) squares[j] = (target.col(j).array() - mean[j]).square().sum();
   comm.sum(squares.data(), static_cast<std::size_t>(squares.size()));
-  ErrorSummary s;
-  s.mse = sums.head(N) / n;
-  s.rms = s.mse.array().sqrt();
-  s.peak = peaks;
-  s.nmse.resize(N);
-  for (Index j = 0; j < N; ++j) {
-    const double var = squares[j] / n;
-    const double m = s.mse[j];
-    s.nmse[j] = var > 0.0 ? m / var : (m > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
-  }
-  s.nmse_mean = s.nmse.mean();
-  s.rms_all = std::sqrt(s.mse.mean());
-  s.peak_all = s.peak.maxCoeff();
-  return s;
+  return error_summary(sums.head(N) / n, squares / n, peaks);
 }
 
 }  // namespace dynkern::distributed

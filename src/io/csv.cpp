@@ -26,14 +26,7 @@ namespace {
 class MappedFile {
  public:
   explicit MappedFile(const std::string& path) {
-    fd_ = ::open(path.c_str(), O_RDONLY);
-    if (fd_ < 0) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
-    struct stat st {};
-    if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
-      ::close(fd_);
-      throw IoError("cannot read '" + path + "': not a regular file");
-    }
-    size_ = static_cast<std::size_t>(st.st_size);
+    fd_ = detail::open_regular_file(path, size_);
     if (size_ > 0) {
       void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
       if (p == MAP_FAILED) {
@@ -343,6 +336,18 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
 }
 
 namespace detail {
+
+int open_regular_file(const std::string& path, std::size_t& size) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw IoError("cannot read '" + path + "': not a regular file");
+  }
+  size = static_cast<std::size_t>(st.st_size);
+  return fd;
+}
 
 std::string csv_header_line(const std::vector<std::string>& header) {
   std::string line;

@@ -13,6 +13,11 @@
 
 namespace dynkern::detail {
 
+/// Opens `path` read-only and returns its descriptor (the caller closes it)
+/// and its size; throws `IoError` ("cannot read 'x': ...") when it cannot be
+/// opened or is not a regular file.
+int open_regular_file(const std::string& path, std::size_t& size);
+
 /// The lines of a run of CSV text (a final line without newline counts).
 struct CsvLineCount {
   std::size_t lines = 0;     ///< all lines, blank ones included

@@ -146,6 +146,18 @@ std::vector<double> check_lambda(const Partition& rows, const std::vector<double
   return lam;
 }
 
+// Every entry point's checks, in the order of the single-process calls: the
+// partition, the options, the data, the λ values (returned one per column,
+// or the grid).
+std::vector<double> check_inputs(const Partition& rows, const NystromOptions& options, bool all_options,
+                                 const PointSet& train, const MatrixCRef& targets, const std::vector<double>& lambda,
+                                 bool grid) {
+  rows.validate();
+  check_options(rows, options, all_options);
+  check_data(rows, train, targets);
+  return check_lambda(rows, lambda, targets.cols(), grid);
+}
+
 std::vector<Index> choose_centres(const Partition& rows, const Kernel& kernel, const PointSet& train,
                                   const std::vector<double>& lambda, const NystromOptions& options) {
   return detail::choose_centres(rows, kernel, train, options.rank, options.centres, lambda, options.tiles);
@@ -185,10 +197,7 @@ void NystromOptions::validate() const {
 NystromFit fit_nystrom_with_centres(const Partition& rows, const Kernel& kernel, const PointSet& train,
                                     const MatrixCRef& targets, const std::vector<double>& lambda,
                                     const std::vector<Index>& centres, const NystromOptions& options) {
-  rows.validate();
-  check_options(rows, options, false);
-  check_data(rows, train, targets);
-  const std::vector<double> lam = check_lambda(rows, lambda, targets.cols(), false);
+  const std::vector<double> lam = check_inputs(rows, options, false, train, targets, lambda, false);
   NystromFit fit;
   fit.centres = centres;
   Factored f = factor_centres(rows, kernel, train, centres, options);
@@ -232,10 +241,7 @@ NystromFit fit_nystrom_with_centres(const Kernel& kernel, const PointSet& train,
 
 NystromFit fit_nystrom(const Partition& rows, const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
                        const std::vector<double>& lambda, const NystromOptions& options) {
-  rows.validate();
-  check_options(rows, options, true);
-  check_data(rows, train, targets);
-  const std::vector<double> lam = check_lambda(rows, lambda, targets.cols(), false);
+  const std::vector<double> lam = check_inputs(rows, options, true, train, targets, lambda, false);
   return fit_nystrom_with_centres(rows, kernel, train, targets, lam, choose_centres(rows, kernel, train, lam, options),
                                   options);
 }
@@ -249,10 +255,7 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Partition& rows, const Kern
                                                const MatrixCRef& targets, const std::vector<int>& folds,
                                                const std::vector<double>& lambdas, const std::vector<Index>& centres,
                                                const NystromOptions& options) {
-  rows.validate();
-  check_options(rows, options, false);
-  check_data(rows, train, targets);
-  check_lambda(rows, lambdas, targets.cols(), true);
+  check_inputs(rows, options, false, train, targets, lambdas, true);
   const int F = detail::check_folds(rows, folds);
   NystromCvErrors out;
   out.centres = centres;
@@ -293,10 +296,7 @@ NystromCvErrors nystrom_cv_errors_with_centres(const Kernel& kernel, const Point
 NystromCvErrors nystrom_cv_errors(const Partition& rows, const Kernel& kernel, const PointSet& train,
                                   const MatrixCRef& targets, const std::vector<int>& folds,
                                   const std::vector<double>& lambdas, const NystromOptions& options) {
-  rows.validate();
-  check_options(rows, options, true);
-  check_data(rows, train, targets);
-  check_lambda(rows, lambdas, targets.cols(), true);
+  check_inputs(rows, options, true, train, targets, lambdas, true);
   detail::check_folds(rows, folds);
   return nystrom_cv_errors_with_centres(rows, kernel, train, targets, folds, lambdas,
                                         choose_centres(rows, kernel, train, lambdas, options), options);

@@ -37,6 +37,9 @@ if(TARGET dynkern_cli)
   target_include_directories(test_distributed_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(test_distributed_cli PRIVATE DYNKERN_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(test_distributed_cli dynkern_cli)
-  gtest_discover_tests(test_distributed_cli DISCOVERY_TIMEOUT 120
-    PROPERTIES ENVIRONMENT "DYNKERN_CLI=$<TARGET_FILE:dynkern_cli>;${_mpi_env}" LABELS "distributed" TIMEOUT 180)
+  # One ctest test for the program (gtest_discover_tests would split the
+  # ENVIRONMENT list).
+  add_test(NAME Distributed.test_distributed_cli COMMAND test_distributed_cli)
+  set_tests_properties(Distributed.test_distributed_cli PROPERTIES
+                       ENVIRONMENT "DYNKERN_CLI=$<TARGET_FILE:dynkern_cli>;${_mpi_env}" LABELS "distributed" TIMEOUT 240)
 endif()

@@ -24,6 +24,12 @@ struct ErrorSummary {
 /// Throws `InvalidArgument` when the shapes differ or there are no rows.
 ErrorSummary prediction_errors(const MatrixCRef& predicted, const MatrixCRef& target);
 
+/// The summary of per-joint mean squared errors `mse`, population variances
+/// of the targets `variance` and peak errors `peak` (all N entries): what
+/// `prediction_errors` computes from them (also used by the distributed
+/// version, dynkern/distributed/metrics.hpp).
+ErrorSummary error_summary(const Vector& mse, const Vector& variance, const Vector& peak);
+
 /// 20·log10(value) (−inf for 0).
 double to_db(double value);
 
