@@ -114,4 +114,31 @@ Kernel Kernel::fitted_to(const PointSet& train) const {
   return *this;
 }
 
+Kernel Kernel::fitted_to(const distributed::Partition& rows, const PointSet& train) const {
+  const auto* mkl = std::get_if<MklKernel>(&kernel_);
+  if (mkl == nullptr) return *this;
+  const distributed::Communicator& comm = *rows.comm;
+  if (comm.size() == 1) {
+    Kernel k = *this;
+    comm.run([&] { k = fitted_to(train); });
+    return k;
+  }
+  double trace = 0.0;
+  comm.run([&] {
+    if (train.features.cols() != mkl->feature_count()) {
+      throw_invalid("mkl training features", std::to_string(mkl->feature_count()) + " columns",
+                    std::to_string(train.features.cols()));
+    }
+    for (Index i = 0; i < train.size(); ++i) trace += mkl->pol().diagonal(train, i);
+  });
+  comm.sum(&trace, 1);
+  Kernel out = *this;
+  comm.run([&] {
+    if (rows.total == 0) throw_invalid("training set size", ">= 1 sample", "0");
+    out = Kernel(MklKernel(mkl->dof(), mkl->sigma_pol(), mkl->sigma_rbfs(), mkl->delta(), mkl->joints(),
+                           static_cast<double>(rows.total) / trace));
+  });
+  return out;
+}
+
 }  // namespace dynkern

@@ -314,9 +314,12 @@ Index apply_panel(const distributed::Communicator& comm, const Kernel& kernel, P
                   const std::vector<Index>& panel, const PointSet& ppts, const Matrix& lp, Index k,
                   std::vector<Index>& pivots, bool& exhausted, const TileOptions& tiles) {
   const auto bp = static_cast<Index>(panel.size());
-  Matrix c(st.count(), bp);
-  gram_cross_into(kernel, *st.pts, ppts, c, tiles);
-  if (k > 0) detail::add_product_nt(c, st.L.leftCols(k), lp, -1.0);
+  Matrix c;
+  comm.run([&] {
+    c.resize(st.count(), bp);
+    gram_cross_into(kernel, *st.pts, ppts, c, tiles);
+    if (k > 0) detail::add_product_nt(c, st.L.leftCols(k), lp, -1.0);
+  });
   std::vector<double> message;
   for (Index j = 0; j < bp; ++j) {
     const Index pos = panel[static_cast<std::size_t>(j)];

@@ -170,6 +170,25 @@ TEST(DistributedNystrom, InvalidTargetsOnOneRankFailOnEveryRank) {
                InvalidArgument);
 }
 
+TEST(DistributedKernel, MklTraceScaleOverRanksEqualsTheWholeSet) {
+  const Problem pb;
+  const Kernel mkl = MklKernel(Problem::kDof, 1.0, 3.0, 0.4);
+  const Kernel single = mkl.fitted_to(mkl.prepare(pb.X));
+  for (const Partition& part : partitions(pb.n)) {
+    const Kernel fitted = mkl.fitted_to(part, mkl.prepare(rows_of(pb.X, part)));
+    const double got = fitted.params().trace_scale;
+    const double want = single.params().trace_scale;
+    if (world().size() == 1) {
+      EXPECT_EQ(got, want);
+    } else {
+      EXPECT_NEAR(got, want, 1e-14 * want);
+    }
+  }
+  const Kernel rbf = RbfKernel(Problem::kDof, 2.0);  // other kernels: unchanged
+  const Partition part = distributed::even_partition(world(), pb.n);
+  EXPECT_EQ(rbf.fitted_to(part, rbf.prepare(rows_of(pb.X, part))).params().sigma, 2.0);
+}
+
 TEST(DistributedRandomFeatures, FitsAndCrossValidationMatchOneProcess) {
   const Problem pb;
   struct Case {

@@ -9,6 +9,7 @@
 #include <variant>
 #include <vector>
 
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/mkl.hpp"
 #include "dynkern/kernels/pol.hpp"
 #include "dynkern/kernels/rbf.hpp"
@@ -80,6 +81,11 @@ class Kernel {
 
   /// For mkl: a copy with the trace scale of `train`; other kernels: a copy.
   Kernel fitted_to(const PointSet& train) const;
+  /// As above for a training set spread over ranks (`train`: this rank's
+  /// rows of `rows`): mkl's scale n / Σᵢ k_pol(xᵢ, xᵢ) over all rows, the
+  /// ranks' sums added in rank order; the same on every rank, and with one
+  /// rank the same bits as `fitted_to(train)`. Collective (docs/distributed.md).
+  Kernel fitted_to(const distributed::Partition& rows, const PointSet& train) const;
 
   /// The concrete kernel.
   const Variant& variant() const { return kernel_; }
