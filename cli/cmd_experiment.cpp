@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "common.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/experiment/experiment.hpp"
@@ -73,13 +74,16 @@ void run_experiment_command(const ExperimentArgs& a) {
   }
   c.validate();
   apply_threads(a.threads);
+  // Under mpirun the (N, robot) groups are dealt to the ranks; rank 0 shows
+  // its own progress, writes the files and plots (docs/distributed.md).
+  const distributed::Communicator& world = distributed::world();
   Stopwatch clock;
   Progress progress("experiment");
-  const auto rows = run_experiment(c, a.out, [&](int done, int total, const std::string& what) {
-    progress.update(done, total, what);
-  });
-  progress.finish();
-  if (!a.no_plots) run_python(embedded::plot_experiment, {a.out}, "plotting");
+  ExperimentProgress report;
+  if (world.rank() == 0) report = [&](int done, int total, const std::string& what) { progress.update(done, total, what); };
+  const auto rows = run_experiment(world, c, a.out, report);
+  if (world.rank() == 0) progress.finish();
+  if (!a.no_plots && world.rank() == 0) run_python(embedded::plot_experiment, {a.out}, "plotting");
   std::printf("experiment: %zu result rows in %.1f s\n", rows.size(), clock.seconds());
   std::printf("tables: %s/summary.md (per-robot rows: %s/results.csv, aggregates: %s/summary.csv)\n", a.out.c_str(),
               a.out.c_str(), a.out.c_str());

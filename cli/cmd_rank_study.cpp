@@ -15,9 +15,11 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "commands.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "common.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/metrics.hpp"
@@ -117,7 +119,7 @@ FitOptions fit_options(const StudyArgs& a, int dof, const std::string& solver, c
   if (o.solver == SolverKind::SparseLowRank) {
     const std::vector<double> r = parse_number_list("--taper-radius", a.taper_radius);
     if (r.size() != 1) throw_invalid("--taper-radius", "one radius per configuration", a.taper_radius);
-    o.sparse.taper_radius = r.front();
+    for (JointSpec& spec : o.joints) spec.taper_radius = r.front();
   }
   return o;
 }
@@ -142,16 +144,7 @@ void run_worker(const StudyArgs& a) {
   const Index s = std::min<Index>(train.size(), a.error_sample);
   const std::vector<Index> idx = uniform_centres(train.size(), s, 0x5eed);
   const Matrix sample = r.model.input.apply(train.X(idx, Eigen::all));
-  double kernel_error = 0.0;
-  if (o.solver == SolverKind::Nystrom) {
-    const ExpansionPart& part = r.model.parts.front();
-    kernel_error = nystrom_kernel_error(part.kernel, part.prepared, part.kernel.prepare(sample));
-  } else if (o.solver == SolverKind::RandomFeatures) {
-    kernel_error = feature_kernel_error(r.model.feature_parts.front().map, sample);
-  } else if (o.solver == SolverKind::SparseLowRank) {
-    const SparseLowRankPart& part = r.model.sparse_parts.front();
-    kernel_error = sparse_lowrank_kernel_error(part.kernel, part.prepared_centres, part.kernel.prepare(sample), part.taper);
-  }
+  const double kernel_error = make_solver(o)->kernel_error(r.model.parts.front(), sample);
   std::printf("%.17g,%.17g,%.17g,%.17g\n", rms, kernel_error, fit_seconds, predict_us);
 }
 
@@ -178,6 +171,16 @@ Row run_child(const std::vector<std::string>& common, const std::string& solver,
   std::vector<char*> argv;
   for (std::string& s : args) argv.push_back(s.data());
   argv.push_back(nullptr);
+  // The worker runs as a process of its own, not as an MPI rank: without the
+  // launcher's variables (built before fork: the child only calls execve).
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string_view v(*e);
+    if (!v.starts_with("OMPI_") && !v.starts_with("PMIX_") && !v.starts_with("PMI_")) env.emplace_back(v);
+  }
+  std::vector<char*> envp;
+  for (std::string& v : env) envp.push_back(v.data());
+  envp.push_back(nullptr);
   int out_pipe[2];
   if (::pipe(out_pipe) != 0) throw IoError(std::string("pipe: ") + std::strerror(errno));
   std::fflush(stdout);
@@ -187,7 +190,7 @@ Row run_child(const std::vector<std::string>& common, const std::string& solver,
     ::dup2(out_pipe[1], STDOUT_FILENO);
     ::close(out_pipe[0]);
     ::close(out_pipe[1]);
-    ::execv("/proc/self/exe", argv.data());
+    ::execve("/proc/self/exe", argv.data(), envp.data());
     std::perror("dynkern rank-study: exec");
     ::_exit(127);
   }
@@ -308,8 +311,8 @@ void run_study(const StudyArgs& a) {
   if (a.taper_smoothness < 0 || a.taper_smoothness > 2) {
     throw_invalid("--taper-smoothness", "0, 1 or 2", std::to_string(a.taper_smoothness));
   }
-  std::filesystem::create_directories(a.out);
-  const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
+  if (distributed::world().rank() == 0) std::filesystem::create_directories(a.out);
+  const Dataset train = read_dataset_csv(a.data, TauColumns::Required);  // (every rank: it checks the ranks)
   for (int r : ranks) {
     if (r > train.size()) {
       throw_invalid("--ranks", "ranks <= n = " + std::to_string(train.size()), std::to_string(r));
@@ -326,16 +329,17 @@ void run_study(const StudyArgs& a) {
   if (a.scale_inputs) common.push_back("--scale-inputs");
   if (a.standardize_targets) common.push_back("--standardize-targets");
 
-  std::vector<Row> rows;
-  auto report = [](const Row& r) {
-    std::printf("%-8s %-9s rank %6ld%s repeat %d: %s, peak %ld KiB\n", r.solver.c_str(), r.centres.c_str(), r.rank,
-                r.radius.empty() ? "" : (" r " + r.radius).c_str(), r.repeat, r.values.c_str(), r.peak_rss_kib);
-    std::fflush(stdout);
+  // The configurations in one fixed order; under mpirun configuration u runs
+  // on rank u mod P (each in its own child process, as always) and the rows
+  // are gathered in that order: the same rows as one process.
+  struct Config {
+    std::string solver, centres;
+    long rank;
+    int repeat;
+    std::string radius;
   };
-  if (train.size() <= a.exact_max) {
-    rows.push_back(run_child(common, "exact", "none", static_cast<long>(train.size()), 0));
-    report(rows.back());
-  }
+  std::vector<Config> configs;
+  if (train.size() <= a.exact_max) configs.push_back({"exact", "none", static_cast<long>(train.size()), 0, ""});
   for (const std::string& solver : solvers) {
     const std::vector<std::string> cs = solver == "rff" ? std::vector<std::string>{"none"} : centres;
     const std::vector<std::string> rs = solver == "sparse-lowrank" ? radii : std::vector<std::string>{""};
@@ -345,14 +349,44 @@ void run_study(const StudyArgs& a) {
           for (int rep = 0; rep < a.repeats; ++rep) {
             long rk = rank;
             if (solver == "rff" && rk % 2 != 0) ++rk;  // cos/sin pairs
-            rows.push_back(run_child(common, solver, c, rk, rep, radius));
-            report(rows.back());
+            configs.push_back({solver, c, rk, rep, radius});
           }
         }
       }
     }
   }
+  const distributed::Communicator& world = distributed::world();
+  std::vector<Row> rows(configs.size());
+  world.run([&] {
+    for (std::size_t u = 0; u < configs.size(); ++u) {
+      if (static_cast<int>(u % static_cast<std::size_t>(world.size())) != world.rank()) continue;
+      const Config& c = configs[u];
+      rows[u] = run_child(common, c.solver, c.centres, c.rank, c.repeat, c.radius);
+      const Row& r = rows[u];
+      std::printf("%-8s %-9s rank %6ld%s repeat %d: %s, peak %ld KiB\n", r.solver.c_str(), r.centres.c_str(), r.rank,
+                  r.radius.empty() ? "" : (" r " + r.radius).c_str(), r.repeat, r.values.c_str(), r.peak_rss_kib);
+      std::fflush(stdout);
+    }
+  });
+  if (world.size() > 1) {  // each row from the rank that ran it
+    std::string mine;
+    for (std::size_t u = world.rank(); u < rows.size(); u += static_cast<std::size_t>(world.size())) {
+      mine += rows[u].values + "\n" + std::to_string(rows[u].peak_rss_kib) + "\n";
+    }
+    const std::vector<std::string> all = world.gather(mine);
+    for (int q = 0; q < world.size(); ++q) {
+      std::istringstream in(all[static_cast<std::size_t>(q)]);
+      for (std::size_t u = static_cast<std::size_t>(q); u < rows.size(); u += static_cast<std::size_t>(world.size())) {
+        const Config& c = configs[u];
+        std::string values, peak;
+        std::getline(in, values);
+        std::getline(in, peak);
+        rows[u] = Row{c.solver, c.centres, c.rank, c.radius, c.repeat, values, std::stol(peak)};
+      }
+    }
+  }
   const std::string csv = (std::filesystem::path(a.out) / "rank_study.csv").string();
+  if (world.rank() != 0) return;  // rank 0 writes the table and the plot
   {
     AtomicOutputFile file(csv);
     file.stream() << "solver,centres,rank,repeat,test_rms,kernel_rel_error,fit_seconds,predict_us_per_sample,peak_rss_kib,"

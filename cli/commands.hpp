@@ -20,7 +20,7 @@ void add_convert_command(CLI::App& app);
 std::string subcommand_in(const CLI::App& app, int argc, char** argv);
 
 /// Under mpirun with more than one process: throws (agreed on every rank)
-/// unless the sub-command `name` runs distributed (convert, predict;
+/// unless the sub-command `name` runs distributed (convert, experiment, fit, predict, rank-study;
 /// docs/distributed.md). Does nothing with one process.
 void require_distributed_support(const std::string& name);
 

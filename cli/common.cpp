@@ -3,8 +3,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <utility>
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/threads.hpp"
@@ -74,6 +76,41 @@ int local_processes() {
   return 1;
 }
 }  // namespace
+
+void validate_flags(const std::function<void()>& check) {
+  // Library parameter names (messages "<name>: expected ...") and their flags.
+  static const std::pair<const char*, const char*> kFlags[] = {
+      {"sigma_rbfs", "--sigma-rbfs"},   {"sigma", "--sigma"},
+      {"delta", "--delta"},             {"lambda", "--lambda"},
+      {"rank", "--rank"},               {"taper radius", "--taper-radius"},
+      {"taper smoothness", "--taper-smoothness"}, {"tile_size", "--tile-size"},
+      {"max_factor_bytes", "--max-factor-mib"},   {"ignore_q", "--ignore-q"},
+      {"features", "--rank"},  // rff's feature count D
+  };
+  // Grid names anywhere in a message and their flags.
+  static const std::pair<const char*, const char*> kGrids[] = {
+      {"median multiples and the sigma grid", "--sigma-grid-median and --sigma/--sigma-grid"},
+      {"median multiples and the sigma_rbfs grid", "--sigma-grid-median and --sigma-rbfs/--sigma-rbfs-grid"},
+      {"sigma_rbfs grid", "--sigma-rbfs-grid"},
+      {"sigma grid", "--sigma-grid"},         {"lambda grid", "--lambda-grid"},
+      {"delta grid", "--delta-grid"},         {"taper radius grid", "--taper-radius-grid"},
+  };
+  try {
+    check();
+  } catch (const InvalidArgument& e) {
+    std::string what = e.what();
+    for (const auto& [name, flag] : kGrids) {
+      if (const std::size_t at = what.find(name); at != std::string::npos) {
+        throw InvalidArgument(what.replace(at, std::strlen(name), flag));
+      }
+    }
+    for (const auto& [name, flag] : kFlags) {
+      const std::string prefix = std::string(name) + ":";
+      if (what.compare(0, prefix.size(), prefix) == 0) throw InvalidArgument(flag + what.substr(std::strlen(name)));
+    }
+    throw;
+  }
+}
 
 void apply_threads(int threads) {
   if (threads < 0) throw_invalid("--threads", ">= 0 (0 = all cores)", std::to_string(threads));

@@ -21,9 +21,11 @@ void require_distributed_support(const std::string& name) {
   const distributed::Communicator& world = distributed::world();
   if (world.size() == 1) return;
   world.run([&] {
-    if (name.empty() || name == "convert" || name == "predict") return;
-    throw InvalidArgument("runs on one process for now (start it without mpirun, or with -np 1); under mpirun with " +
-                          std::to_string(world.size()) + " processes: convert, predict");
+    for (const char* distributed : {"convert", "experiment", "fit", "predict", "rank-study"}) {
+      if (name.empty() || name == distributed) return;
+    }
+    throw InvalidArgument("runs on one process (start it without mpirun, or with -np 1); under mpirun with " +
+                          std::to_string(world.size()) + " processes: convert, experiment, fit, predict, rank-study");
   });
 }
 

@@ -30,6 +30,7 @@ class SelfCommunicator final : public Communicator {
     return std::vector<double>(values, values + count);
   }
   std::vector<std::int64_t> gather(std::int64_t value) const override { return {value}; }
+  std::vector<std::string> gather(const std::string& text) const override { return {text}; }
   void barrier() const override {}
   void check(std::exception_ptr error) const override {
     if (error) std::rethrow_exception(error);

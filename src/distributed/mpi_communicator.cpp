@@ -134,6 +134,23 @@ std::vector<std::int64_t> MpiCommunicator::gather(std::int64_t value) const {
   return all;
 }
 
+std::vector<std::string> MpiCommunicator::gather(const std::string& text) const {
+  const std::vector<std::int64_t> sizes = gather(static_cast<std::int64_t>(text.size()));
+  std::vector<int> n(sizes.size()), displs(sizes.size());
+  std::size_t total = 0;
+  for (std::size_t r = 0; r < sizes.size(); ++r) {
+    n[r] = as_int(static_cast<std::size_t>(sizes[r]), "gather");
+    displs[r] = as_int(total, "gather");
+    total += static_cast<std::size_t>(sizes[r]);
+  }
+  std::string all(total, '\0');
+  MPI_Allgatherv(text.data(), static_cast<int>(text.size()), MPI_CHAR, all.data(), n.data(), displs.data(), MPI_CHAR,
+                 comm_);
+  std::vector<std::string> out;
+  for (std::size_t r = 0; r < sizes.size(); ++r) out.push_back(all.substr(static_cast<std::size_t>(displs[r]), static_cast<std::size_t>(n[r])));
+  return out;
+}
+
 void MpiCommunicator::barrier() const { MPI_Barrier(comm_); }
 
 void MpiCommunicator::check(std::exception_ptr error) const {

@@ -22,6 +22,7 @@ class MpiCommunicator final : public Communicator {
   std::vector<double> gather(const double* values, std::size_t count,
                              std::vector<std::size_t>* counts) const override;
   std::vector<std::int64_t> gather(std::int64_t value) const override;
+  std::vector<std::string> gather(const std::string& text) const override;
   void barrier() const override;
   void check(std::exception_ptr error) const override;
 

@@ -349,6 +349,40 @@ namespace {
 
 // Variants computed side by side (below): as many as there are threads when
 // there are no more threads than variants, else one at a time.
+// A result row as numbers (for the ranks' exchange): its fields in order,
+// each per-joint list as its length and values.
+void append_row(std::vector<double>& out, const ResultRow& r) {
+  out.insert(out.end(), {static_cast<double>(r.condition), static_cast<double>(r.dof), static_cast<double>(r.robot),
+                         static_cast<double>(r.kernel), static_cast<double>(r.variant), r.rms, r.pe, r.rms_clean,
+                         r.pe_clean, r.fit_seconds, r.predict_us_per_sample});
+  for (const std::vector<double>* v : {&r.sigma, &r.sigma_rbfs, &r.delta, &r.lambda}) {
+    out.push_back(static_cast<double>(v->size()));
+    out.insert(out.end(), v->begin(), v->end());
+  }
+}
+
+ResultRow row_from(const std::vector<double>& in, std::size_t& at) {
+  ResultRow r;
+  r.condition = static_cast<Condition>(static_cast<int>(in[at]));
+  r.dof = static_cast<int>(in[at + 1]);
+  r.robot = static_cast<int>(in[at + 2]);
+  r.kernel = static_cast<KernelType>(static_cast<int>(in[at + 3]));
+  r.variant = static_cast<KernelVariant>(static_cast<int>(in[at + 4]));
+  r.rms = in[at + 5];
+  r.pe = in[at + 6];
+  r.rms_clean = in[at + 7];
+  r.pe_clean = in[at + 8];
+  r.fit_seconds = in[at + 9];
+  r.predict_us_per_sample = in[at + 10];
+  at += 11;
+  for (std::vector<double>* v : {&r.sigma, &r.sigma_rbfs, &r.delta, &r.lambda}) {
+    const auto count = static_cast<std::size_t>(in[at++]);
+    v->assign(in.begin() + static_cast<std::ptrdiff_t>(at), in.begin() + static_cast<std::ptrdiff_t>(at + count));
+    at += count;
+  }
+  return r;
+}
+
 int variant_lanes(const ExperimentConfig& config) {
   const int variants = static_cast<int>(config.variants.size());
   const int threads = num_threads();
@@ -359,226 +393,259 @@ int variant_lanes(const ExperimentConfig& config) {
 
 std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std::string& out_dir,
                                       const ExperimentProgress& progress) {
-  config.validate();
-  std::filesystem::create_directories(out_dir);
+  return run_experiment(distributed::self(), config, out_dir, progress);
+}
+
+std::vector<ResultRow> run_experiment(const distributed::Communicator& comm, const ExperimentConfig& config,
+                                      const std::string& out_dir, const ExperimentProgress& progress) {
   const std::string results_path = out_dir + "/results.csv";
   const std::string config_path = out_dir + "/config.json";
   const std::string identity = config.describe();
   std::vector<ResultRow> rows;
-  if (std::filesystem::exists(results_path)) {
-    std::ifstream in(config_path);
-    std::string previous((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    while (!previous.empty() && (previous.back() == '\n')) previous.pop_back();
-    if (previous != identity) {
-      throw InvalidArgument(out_dir + " holds results of another configuration (" + config_path +
-                            "): choose another --out directory or remove it");
+  comm.run([&] {
+    config.validate();
+    if (comm.rank() == 0) std::filesystem::create_directories(out_dir);
+  });
+  comm.run([&] {  // every rank sees the directory rank 0 made (a shared file system)
+    if (std::filesystem::exists(results_path)) {
+      std::ifstream in(config_path);
+      std::string previous((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      while (!previous.empty() && (previous.back() == '\n')) previous.pop_back();
+      if (previous != identity) {
+        throw InvalidArgument(out_dir + " holds results of another configuration (" + config_path +
+                              "): choose another --out directory or remove it");
+      }
+      rows = read_results(results_path);
+    } else if (comm.rank() == 0) {
+      AtomicOutputFile file(config_path);
+      file.stream() << identity << '\n';
+      file.commit();
     }
-    rows = read_results(results_path);
-  } else {
-    AtomicOutputFile file(config_path);
-    file.stream() << identity << '\n';
-    file.commit();
-  }
+  });
+  const std::size_t before = rows.size();  // rows[before..] are this rank's new ones
   std::map<Key, bool> done;
   for (const ResultRow& r : rows) done[key_of(r)] = true;
 
-  const int total = static_cast<int>(config.dofs.size()) * config.robots * static_cast<int>(config.kernels.size()) *
-                    static_cast<int>(config.variants.size());
+  // This rank's (N, robot) groups: group g goes to rank g mod P.
+  const auto mine = [&](int group) { return group % comm.size() == comm.rank(); };
+  int groups = 0;
+  for (std::size_t d = 0; d < config.dofs.size(); ++d) {
+    for (int robot = 1; robot <= config.robots; ++robot) groups += mine(static_cast<int>(d) * config.robots + robot - 1);
+  }
+  const int total = groups * static_cast<int>(config.kernels.size()) * static_cast<int>(config.variants.size());
   int units = 0;
-  for (int N : config.dofs) {
-    for (int robot = 1; robot <= config.robots; ++robot) {
-      auto key = [&](Condition c, KernelType k, KernelVariant v) {
-        return Key{static_cast<int>(c), N, robot, static_cast<int>(k), static_cast<int>(v)};
-      };
-      // Which (kernel, variant) units still miss a row for some condition.
-      auto unit_done = [&](KernelType k, KernelVariant v) {
+  int group = -1;
+  std::exception_ptr error;  // this rank's failure, agreed with the others' after the loop
+  try {
+    for (int N : config.dofs) {
+      for (int robot = 1; robot <= config.robots; ++robot) {
+        if (!mine(++group)) continue;
+        auto key = [&](Condition c, KernelType k, KernelVariant v) {
+          return Key{static_cast<int>(c), N, robot, static_cast<int>(k), static_cast<int>(v)};
+        };
+        // Which (kernel, variant) units still miss a row for some condition.
+        auto unit_done = [&](KernelType k, KernelVariant v) {
+          for (Condition c : config.conditions) {
+            if (!done.count(key(c, k, v))) return false;
+          }
+          return true;
+        };
+        bool any = false;
+        for (KernelType k : config.kernels) {
+          for (KernelVariant v : config.variants) any = any || !unit_done(k, v);
+        }
+        if (!any) {
+          units += static_cast<int>(config.kernels.size() * config.variants.size());
+          if (progress) progress(units, total, "N=" + std::to_string(N) + " robot " + std::to_string(robot) + " (done before)");
+          continue;
+        }
+        const RobotModel robot_model = random_robot(N, derived_seed(config.seed, N, robot, 0));
+        const std::uint64_t train_seed = derived_seed(config.seed, N, robot, 1);
+        const std::uint64_t test_seed = derived_seed(config.seed, N, robot, 2);
+        const std::uint64_t fold_seed = derived_seed(config.seed, N, robot, 3);
+        struct Sets {
+          SimulatedData train, test;
+        };
+        std::vector<Sets> sets;
         for (Condition c : config.conditions) {
-          if (!done.count(key(c, k, v))) return false;
+          SimulationOptions so;
+          so.friction = c == Condition::FrictionNoise;
+          so.normalize = true;
+          so.noise = c == Condition::FrictionNoise ? config.noise : 0.0;
+          RobotModel r = robot_model;
+          Sets s;
+          s.train = simulate(r, config.train, train_seed, StateSampling{}, so);
+          r.set_torque_scale(s.train.torque_scale, so.friction);  // the test set is normalised like the training set
+          s.test = simulate(r, config.test, test_seed, StateSampling{}, so);
+          sets.push_back(std::move(s));
         }
-        return true;
-      };
-      bool any = false;
-      for (KernelType k : config.kernels) {
-        for (KernelVariant v : config.variants) any = any || !unit_done(k, v);
-      }
-      if (!any) {
-        units += static_cast<int>(config.kernels.size() * config.variants.size());
-        if (progress) progress(units, total, "N=" + std::to_string(N) + " robot " + std::to_string(robot) + " (done before)");
-        continue;
-      }
-      const RobotModel robot_model = random_robot(N, derived_seed(config.seed, N, robot, 0));
-      const std::uint64_t train_seed = derived_seed(config.seed, N, robot, 1);
-      const std::uint64_t test_seed = derived_seed(config.seed, N, robot, 2);
-      const std::uint64_t fold_seed = derived_seed(config.seed, N, robot, 3);
-      struct Sets {
-        SimulatedData train, test;
-      };
-      std::vector<Sets> sets;
-      for (Condition c : config.conditions) {
-        SimulationOptions so;
-        so.friction = c == Condition::FrictionNoise;
-        so.normalize = true;
-        so.noise = c == Condition::FrictionNoise ? config.noise : 0.0;
-        RobotModel r = robot_model;
-        Sets s;
-        s.train = simulate(r, config.train, train_seed, StateSampling{}, so);
-        r.set_torque_scale(s.train.torque_scale, so.friction);  // the test set is normalised like the training set
-        s.test = simulate(r, config.test, test_seed, StateSampling{}, so);
-        sets.push_back(std::move(s));
-      }
-      // The conditions share their states: one cross-validation serves them all.
-      const Matrix& X = sets.front().train.data.X;
-      Matrix Y(X.rows(), N * static_cast<Index>(sets.size()));
-      for (std::size_t c = 0; c < sets.size(); ++c) Y.middleCols(static_cast<Index>(c) * N, N) = sets[c].train.data.tau;
+        // The conditions share their states: one cross-validation serves them all.
+        const Matrix& X = sets.front().train.data.X;
+        Matrix Y(X.rows(), N * static_cast<Index>(sets.size()));
+        for (std::size_t c = 0; c < sets.size(); ++c) Y.middleCols(static_cast<Index>(c) * N, N) = sets[c].train.data.tau;
 
-      // pol and rbfs run before mkl: an mkl search without its own σ grids
-      // inherits their choices (docs/results.md, "Grids").
-      std::vector<KernelType> kernels = config.kernels;
-      std::sort(kernels.begin(), kernels.end());
-      std::map<std::pair<int, int>, std::vector<double>> inherited;  // (kernel, variant) → σ values
-      // One variant's kernels, in order (mkl after pol and rbfs, whose choices
-      // it may inherit). Everything shared — rows, done, inherited, units,
-      // results.csv, progress — is touched under `mutex` only.
-      std::mutex mutex;
-      std::atomic<bool> failed{false};  // a lane threw: the other stops at its next unit
-      auto run_variant = [&](KernelVariant v) {
-        for (KernelType k : kernels) {
-          if (failed) return;
-          const std::string what = "N=" + std::to_string(N) + " robot " + std::to_string(robot) + " " + to_string(k) +
-                                   (config.variants.size() > 1 ? std::string(" ") + to_string(v) : "");
-          CvOptions o;
-          std::vector<bool> needed(sets.size(), false);  // conditions still missing a row
-          {
-            const std::lock_guard<std::mutex> lock(mutex);
-            if (unit_done(k, v)) {
-              // What an mkl search inherits from this finished unit, rebuilt from its rows.
-              std::vector<double> sig;
-              for (Condition c : config.conditions) {
-                for (const ResultRow& r : rows) {
-                  if (key_of(r) == key(c, k, v)) {
-                    sig.push_back(mode_of(r.sigma, 0, r.sigma.size()));
+        // pol and rbfs run before mkl: an mkl search without its own σ grids
+        // inherits their choices (docs/results.md, "Grids").
+        std::vector<KernelType> kernels = config.kernels;
+        std::sort(kernels.begin(), kernels.end());
+        std::map<std::pair<int, int>, std::vector<double>> inherited;  // (kernel, variant) → σ values
+        // One variant's kernels, in order (mkl after pol and rbfs, whose choices
+        // it may inherit). Everything shared — rows, done, inherited, units,
+        // results.csv, progress — is touched under `mutex` only.
+        std::mutex mutex;
+        std::atomic<bool> failed{false};  // a lane threw: the other stops at its next unit
+        auto run_variant = [&](KernelVariant v) {
+          for (KernelType k : kernels) {
+            if (failed) return;
+            const std::string what = "N=" + std::to_string(N) + " robot " + std::to_string(robot) + " " + to_string(k) +
+                                     (config.variants.size() > 1 ? std::string(" ") + to_string(v) : "");
+            CvOptions o;
+            std::vector<bool> needed(sets.size(), false);  // conditions still missing a row
+            {
+              const std::lock_guard<std::mutex> lock(mutex);
+              if (unit_done(k, v)) {
+                // What an mkl search inherits from this finished unit, rebuilt from its rows.
+                std::vector<double> sig;
+                for (Condition c : config.conditions) {
+                  for (const ResultRow& r : rows) {
+                    if (key_of(r) == key(c, k, v)) {
+                      sig.push_back(mode_of(r.sigma, 0, r.sigma.size()));
+                    }
+                  }
+                }
+                inherited[{static_cast<int>(k), static_cast<int>(v)}] = sig;
+                ++units;
+                if (progress) progress(units, total, what + " (done before)");
+                continue;
+              }
+              for (std::size_t c = 0; c < sets.size(); ++c) {
+                needed[c] = !done.count(key(config.conditions[c], k, v));
+              }
+              o.kernel = k;
+              if (v == KernelVariant::Invariant) o.ignore_q_options = {{1}};
+              o.grid = config.grids[static_cast<std::size_t>(k)];
+              if (k == KernelType::Mkl && o.grid.sigma.empty() && o.grid.sigma_rbfs.empty()) {
+                // Each condition's (pol σ, rbfs σ) pair: the two kernels' most frequent choices.
+                const auto pol = inherited.find({static_cast<int>(KernelType::Pol), static_cast<int>(v)});
+                const auto rbfs = inherited.find({static_cast<int>(KernelType::Rbfs), static_cast<int>(v)});
+                if (pol != inherited.end() && rbfs != inherited.end() && pol->second.size() == rbfs->second.size()) {
+                  for (std::size_t c = 0; c < pol->second.size(); ++c) {
+                    const std::pair<double, double> pair{pol->second[c], rbfs->second[c]};
+                    if (std::find(o.grid.sigma_pairs.begin(), o.grid.sigma_pairs.end(), pair) == o.grid.sigma_pairs.end()) {
+                      o.grid.sigma_pairs.push_back(pair);
+                    }
                   }
                 }
               }
-              inherited[{static_cast<int>(k), static_cast<int>(v)}] = sig;
-              ++units;
-              if (progress) progress(units, total, what + " (done before)");
-              continue;
             }
+            o.folds = config.folds;
+            o.seed = fold_seed;
+            const auto t0 = Clock::now();
+            const CvResult cv = cross_validate(X, Y, o);
+            const double cv_seconds = since(t0);
+            const std::vector<JointSpec> chosen = cv.chosen();
+            std::vector<ResultRow> unit_rows;
             for (std::size_t c = 0; c < sets.size(); ++c) {
-              needed[c] = !done.count(key(config.conditions[c], k, v));
-            }
-            o.kernel = k;
-            if (v == KernelVariant::Invariant) o.ignore_q_options = {{1}};
-            o.grid = config.grids[static_cast<std::size_t>(k)];
-            if (k == KernelType::Mkl && o.grid.sigma.empty() && o.grid.sigma_rbfs.empty()) {
-              // Each condition's (pol σ, rbfs σ) pair: the two kernels' most frequent choices.
-              const auto pol = inherited.find({static_cast<int>(KernelType::Pol), static_cast<int>(v)});
-              const auto rbfs = inherited.find({static_cast<int>(KernelType::Rbfs), static_cast<int>(v)});
-              if (pol != inherited.end() && rbfs != inherited.end() && pol->second.size() == rbfs->second.size()) {
-                for (std::size_t c = 0; c < pol->second.size(); ++c) {
-                  const std::pair<double, double> pair{pol->second[c], rbfs->second[c]};
-                  if (std::find(o.grid.sigma_pairs.begin(), o.grid.sigma_pairs.end(), pair) == o.grid.sigma_pairs.end()) {
-                    o.grid.sigma_pairs.push_back(pair);
-                  }
+              if (!needed[c]) continue;
+              FitOptions fo;
+              fo.joints.assign(chosen.begin() + static_cast<std::ptrdiff_t>(c) * N,
+                               chosen.begin() + static_cast<std::ptrdiff_t>(c + 1) * N);
+              const auto t1 = Clock::now();
+              const FitResult fit = fit_model(sets[c].train.data, fo);
+              const double refit_seconds = since(t1);
+              if (fit.status != Status::Successful) {
+                throw std::runtime_error(what + ": refit failed: " + fit.message);
+              }
+              const auto t2 = Clock::now();
+              const Matrix pred = fit.model.predict(sets[c].test.data.X);
+              const double predict_seconds = since(t2);
+              const ErrorSummary noisy = prediction_errors(pred, sets[c].test.data.tau);
+              const ErrorSummary clean = prediction_errors(pred, sets[c].test.clean_tau);
+              ResultRow row;
+              row.condition = config.conditions[c];
+              row.dof = N;
+              row.robot = robot;
+              row.kernel = k;
+              row.variant = v;
+              row.rms = noisy.rms_all;
+              row.pe = noisy.peak_all;
+              row.rms_clean = clean.rms_all;
+              row.pe_clean = clean.peak_all;
+              for (const JointSpec& s : fo.joints) {
+                row.sigma.push_back(s.kernel.sigma);
+                if (k == KernelType::Mkl) {
+                  row.sigma_rbfs.push_back(s.kernel.sigma_rbfs);
+                  row.delta.push_back(s.kernel.delta);
                 }
-                // Placeholders for validation; the pairs decide.
-                o.grid.sigma = {o.grid.sigma_pairs.front().first};
-                o.grid.sigma_rbfs = {o.grid.sigma_pairs.front().second};
+                row.lambda.push_back(s.lambda);
               }
+              row.fit_seconds = cv_seconds + refit_seconds;
+              row.predict_us_per_sample = 1e6 * predict_seconds / static_cast<double>(config.test);
+              unit_rows.push_back(std::move(row));
+            }
+            const std::lock_guard<std::mutex> lock(mutex);
+            inherited[{static_cast<int>(k), static_cast<int>(v)}] = inherited_sigmas(chosen, N);
+            for (ResultRow& row : unit_rows) {
+              done[key_of(row)] = true;
+              rows.push_back(std::move(row));
+            }
+            // Keep results.csv complete after every unit: an interrupted run resumes from here.
+            if (comm.rank() == 0) {
+              std::vector<ResultRow> sorted = rows;
+              std::sort(sorted.begin(), sorted.end(), [](const ResultRow& a, const ResultRow& b) { return key_of(a) < key_of(b); });
+              write_results(sorted, results_path);
+            }
+            ++units;
+            if (progress) progress(units, total, what);
+          }
+        };
+        // With no more threads than variants (a small machine), the variants run
+        // side by side, one thread each: the per-fold factorizations and CG
+        // products at n <= 3333 use two cores at 70-95 % (docs/performance.md),
+        // two single-threaded searches at ~100 %. The numbers are the same
+        // either way (every computation is bitwise independent of the thread
+        // count); the fit_seconds and predict_us_per_sample columns are then
+        // single-thread times.
+        const int lanes = variant_lanes(config);
+        if (lanes > 1) {
+          std::vector<std::exception_ptr> errors(config.variants.size());
+  #pragma omp parallel for num_threads(lanes) schedule(static, 1)
+          for (std::size_t i = 0; i < config.variants.size(); ++i) {
+            // One thread per lane, whatever OMP_MAX_ACTIVE_LEVELS allows: the
+            // library's regions inside see a team of one (a per-task setting).
+            omp_set_num_threads(1);
+            try {
+              run_variant(config.variants[i]);
+            } catch (...) {
+              errors[i] = std::current_exception();
+              failed = true;
             }
           }
-          o.folds = config.folds;
-          o.seed = fold_seed;
-          const auto t0 = Clock::now();
-          const CvResult cv = cross_validate(X, Y, o);
-          const double cv_seconds = since(t0);
-          const std::vector<JointSpec> chosen = cv.chosen();
-          std::vector<ResultRow> unit_rows;
-          for (std::size_t c = 0; c < sets.size(); ++c) {
-            if (!needed[c]) continue;
-            FitOptions fo;
-            fo.joints.assign(chosen.begin() + static_cast<std::ptrdiff_t>(c) * N,
-                             chosen.begin() + static_cast<std::ptrdiff_t>(c + 1) * N);
-            const auto t1 = Clock::now();
-            const FitResult fit = fit_model(sets[c].train.data, fo);
-            const double refit_seconds = since(t1);
-            if (fit.status != Status::Successful) {
-              throw std::runtime_error(what + ": refit failed: " + fit.message);
-            }
-            const auto t2 = Clock::now();
-            const Matrix pred = fit.model.predict(sets[c].test.data.X);
-            const double predict_seconds = since(t2);
-            const ErrorSummary noisy = prediction_errors(pred, sets[c].test.data.tau);
-            const ErrorSummary clean = prediction_errors(pred, sets[c].test.clean_tau);
-            ResultRow row;
-            row.condition = config.conditions[c];
-            row.dof = N;
-            row.robot = robot;
-            row.kernel = k;
-            row.variant = v;
-            row.rms = noisy.rms_all;
-            row.pe = noisy.peak_all;
-            row.rms_clean = clean.rms_all;
-            row.pe_clean = clean.peak_all;
-            for (const JointSpec& s : fo.joints) {
-              row.sigma.push_back(s.kernel.sigma);
-              if (k == KernelType::Mkl) {
-                row.sigma_rbfs.push_back(s.kernel.sigma_rbfs);
-                row.delta.push_back(s.kernel.delta);
-              }
-              row.lambda.push_back(s.lambda);
-            }
-            row.fit_seconds = cv_seconds + refit_seconds;
-            row.predict_us_per_sample = 1e6 * predict_seconds / static_cast<double>(config.test);
-            unit_rows.push_back(std::move(row));
+          for (const std::exception_ptr& e : errors) {
+            if (e) std::rethrow_exception(e);
           }
-          const std::lock_guard<std::mutex> lock(mutex);
-          inherited[{static_cast<int>(k), static_cast<int>(v)}] = inherited_sigmas(chosen, N);
-          for (ResultRow& row : unit_rows) {
-            done[key_of(row)] = true;
-            rows.push_back(std::move(row));
-          }
-          // Keep results.csv complete after every unit: an interrupted run resumes from here.
-          std::sort(rows.begin(), rows.end(), [](const ResultRow& a, const ResultRow& b) { return key_of(a) < key_of(b); });
-          write_results(rows, results_path);
-          ++units;
-          if (progress) progress(units, total, what);
+        } else {
+          for (KernelVariant v : config.variants) run_variant(v);
         }
-      };
-      // With no more threads than variants (a small machine), the variants run
-      // side by side, one thread each: the per-fold factorizations and CG
-      // products at n <= 3333 use two cores at 70-95 % (docs/performance.md),
-      // two single-threaded searches at ~100 %. The numbers are the same
-      // either way (every computation is bitwise independent of the thread
-      // count); the fit_seconds and predict_us_per_sample columns are then
-      // single-thread times.
-      const int lanes = variant_lanes(config);
-      if (lanes > 1) {
-        std::vector<std::exception_ptr> errors(config.variants.size());
-#pragma omp parallel for num_threads(lanes) schedule(static, 1)
-        for (std::size_t i = 0; i < config.variants.size(); ++i) {
-          // One thread per lane, whatever OMP_MAX_ACTIVE_LEVELS allows: the
-          // library's regions inside see a team of one (a per-task setting).
-          omp_set_num_threads(1);
-          try {
-            run_variant(config.variants[i]);
-          } catch (...) {
-            errors[i] = std::current_exception();
-            failed = true;
-          }
-        }
-        for (const std::exception_ptr& e : errors) {
-          if (e) std::rethrow_exception(e);
-        }
-      } else {
-        for (KernelVariant v : config.variants) run_variant(v);
       }
     }
+  } catch (...) {
+    error = std::current_exception();
+  }
+  comm.check(error);
+  if (comm.size() > 1) {  // every rank's new rows, in rank order
+    std::vector<double> fresh;
+    for (std::size_t i = before; i < rows.size(); ++i) append_row(fresh, rows[i]);
+    rows.resize(before);
+    const std::vector<double> all = comm.gather(fresh.data(), fresh.size());
+    for (std::size_t at = 0; at < all.size();) rows.push_back(row_from(all, at));
   }
   std::sort(rows.begin(), rows.end(), [](const ResultRow& a, const ResultRow& b) { return key_of(a) < key_of(b); });
-  write_results(rows, results_path);
-  write_summaries(rows, out_dir);
+  comm.run([&] {
+    if (comm.rank() != 0) return;
+    write_results(rows, results_path);
+    write_summaries(rows, out_dir);
+  });
   return rows;
 }
 

@@ -19,6 +19,23 @@ Vector column_std_or_one(const MatrixCRef& X) {
   }
   return s;
 }
+
+// The mean and the standard deviation (1 where 0 or not finite) of each
+// column over every rank's rows: two collective sums.
+void column_mean_std(const distributed::Partition& rows, const MatrixCRef& X, Vector& mean, Vector& sd) {
+  const auto n = static_cast<double>(rows.total);
+  mean = X.colwise().sum().transpose();
+  rows.comm->sum(mean.data(), static_cast<std::size_t>(mean.size()));
+  mean /= n;
+  Vector squares(X.cols());
+  for (Index c = 0; c < X.cols(); ++c) squares[c] = (X.col(c).array() - mean[c]).square().sum();
+  rows.comm->sum(squares.data(), static_cast<std::size_t>(squares.size()));
+  sd.resize(X.cols());
+  for (Index c = 0; c < X.cols(); ++c) {
+    const double s = std::sqrt(squares[c] / n);
+    sd[c] = (s > 0.0 && std::isfinite(s)) ? s : 1.0;
+  }
+}
 }  // namespace
 
 Matrix InputScaling::apply(const MatrixCRef& X) const {
@@ -58,6 +75,44 @@ TargetScaling TargetScaling::fit(const MatrixCRef& tau) {
   s.offset = tau.colwise().mean().transpose();
   s.scale = column_std_or_one(tau);
   return s;
+}
+
+TrainingData preprocess(const distributed::Partition& rows, int dof, const MatrixCRef& X, const MatrixCRef& tau,
+                        bool scale_inputs, bool standardize_targets, KernelType kernel) {
+  TrainingData data;
+  data.dof = dof;
+  data.rows = rows;
+  rows.comm->run([&] {
+    if (rows.total < 1 || X.cols() != 3 * dof || X.rows() != rows.count || tau.rows() != rows.count) {
+      throw_invalid("inputs", "n >= 1 rows of 3N columns (this rank: " + std::to_string(rows.count) + " rows)",
+                    std::to_string(X.rows()) + " x " + std::to_string(X.cols()));
+    }
+  });
+  Vector mean, sd;
+  if (scale_inputs) {
+    column_mean_std(rows, X, mean, sd);
+    data.input.divisor = sd;
+    if (kernel != KernelType::Rbf) data.input.divisor.head(dof).setOnes();  // q stays in radians
+  }
+  if (standardize_targets) {
+    column_mean_std(rows, tau, mean, sd);
+    data.target.offset = mean;
+    data.target.scale = sd;
+  }
+  data.X = data.input.apply(X);
+  data.Y = data.target.standardise(tau);
+  return data;
+}
+
+TrainingData preprocess(int dof, const MatrixCRef& X, const MatrixCRef& tau, bool scale_inputs, bool standardize_targets,
+                        KernelType kernel) {
+  TrainingData data;
+  data.dof = dof;
+  if (scale_inputs) data.input = InputScaling::fit(X, kernel);
+  if (standardize_targets) data.target = TargetScaling::fit(tau);
+  data.X = data.input.apply(X);
+  data.Y = data.target.standardise(tau);
+  return data;
 }
 
 }  // namespace dynkern

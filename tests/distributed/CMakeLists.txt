@@ -27,6 +27,7 @@ endfunction()
 dynkern_mpi_test(test_distributed_communicator test_communicator.cpp)
 dynkern_mpi_test(test_distributed_data test_data.cpp)
 dynkern_mpi_test(test_distributed_solvers test_solvers.cpp)
+dynkern_mpi_test(test_distributed_model test_model.cpp)
 
 # The command line under mpiexec: one ordinary test program that starts
 # `mpiexec -n P dynkern ...` itself.

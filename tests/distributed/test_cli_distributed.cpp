@@ -2,6 +2,7 @@
 // process, and the error every rank must exit with.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -121,13 +122,94 @@ TEST(DistributedCli, PredictOverRanksMatchesOneProcess) {
   }
 }
 
-TEST(DistributedCli, CommandsNotYetDistributedRefuseSeveralProcessesWithOneMessage) {
+TEST(DistributedCli, FitOverRanksPredictsLikeTheSingleProcessModel) {
   TempDir dir;
-  write_dataset_csv(dir.file("train.csv"), testing::random_dataset(20, 2, 8));
-  const CliResult r = run_mpi(dir, 2, "fit --data train.csv --kernel rbfs --sigma 2 --lambda 1e-2 --model m.dkm");
+  write_dataset_csv(dir.file("train.csv"), testing::random_dataset(180, 2, 8));
+  write_dataset_csv(dir.file("test.csv"), testing::random_dataset(40, 2, 9));
+  ASSERT_EQ(run_cli(dir, "convert --data train.csv --out train.h5").code, 0);
+  const std::string rbfs = "--kernel rbfs --sigma 2 --lambda 1e-2";
+  for (const std::string& flags : {"--solver nystrom --rank 50 --centres pivoted " + rbfs, "--solver rff --rank 60 " + rbfs,
+                                  "--solver exact " + rbfs,
+                                  std::string("--solver nystrom --rank 40 --kernel rbfs --cv 3 --lambda-grid 1e-2,1e-1")}) {
+    const CliResult one = run_cli(dir, "fit --data train.csv " + flags + " --model m1.dkm");
+    ASSERT_EQ(one.code, 0) << flags << ": " << one.err;
+    const CliResult three = run_mpi(dir, 3, "fit --data train.h5 " + flags + " --model m3.dkm");
+    ASSERT_EQ(three.code, 0) << flags << ": " << three.err;
+    EXPECT_EQ(count_lines_with(three.out, "model written to m3.dkm"), 1);
+    EXPECT_NE(three.out.find("processes: 3"), std::string::npos);
+    ASSERT_EQ(run_cli(dir, "predict --model m1.dkm --data test.csv --out p1.csv").code, 0);
+    ASSERT_EQ(run_cli(dir, "predict --model m3.dkm --data test.csv --out p3.csv").code, 0);
+    const Matrix p1 = read_matrix(dir.file("p1.csv"));
+    const Matrix p3 = read_matrix(dir.file("p3.csv"));
+    ASSERT_EQ(p3.rows(), p1.rows());
+    EXPECT_LE((p3 - p1).norm() / p1.norm(), 1e-10) << flags;
+  }
+  // Sparse + low-rank stays on one process: every rank stops with one message.
+  const CliResult sparse = run_mpi(dir, 2, "fit --data train.csv --solver sparse-lowrank --rank 20 --taper-radius 1 " +
+                                               rbfs + " --model s.dkm");
+  EXPECT_NE(sparse.code, 0);
+  EXPECT_EQ(count_lines_with(sparse.err, "sparse-lowrank solver runs on one process"), 1) << sparse.err;
+}
+
+// results.csv without its two timing columns (the last two).
+std::string without_timings(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
+    out += line + "\n";
+  }
+  return out;
+}
+
+TEST(DistributedCli, ExperimentOverRanksWritesTheSameRows) {
+  TempDir dir;
+  const std::string config = "experiment --dof 1,2 --robots 2 --train 80 --test 40 --kernels pol,rbfs --conditions ideal "
+                             "--variants paper --no-plots --out ";
+  const CliResult one = run_cli(dir, config + "e1");
+  ASSERT_EQ(one.code, 0) << one.err;
+  const CliResult three = run_mpi(dir, 3, config + "e3");  // 4 (N, robot) groups on 3 ranks
+  ASSERT_EQ(three.code, 0) << three.err;
+  const std::string rows1 = read_text(dir.file("e1/results.csv"));
+  EXPECT_EQ(std::count(rows1.begin(), rows1.end(), '\n'), 1 + 4 * 2);  // header + groups x kernels
+  EXPECT_EQ(without_timings(read_text(dir.file("e3/results.csv"))), without_timings(rows1));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("e3/summary.md")));
+}
+
+// rank_study.csv's solver,centres,rank,repeat,test_rms,kernel_rel_error (the
+// timing and memory columns dropped).
+std::string study_results(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream fields(line);
+    std::string f;
+    for (int k = 0; k < 6 && std::getline(fields, f, ','); ++k) out += f + (k < 5 ? "," : "\n");
+  }
+  return out;
+}
+
+TEST(DistributedCli, RankStudyOverRanksWritesTheSameRows) {
+  TempDir dir;
+  write_dataset_csv(dir.file("train.csv"), testing::random_dataset(120, 2, 8));
+  write_dataset_csv(dir.file("test.csv"), testing::random_dataset(30, 2, 9));
+  const std::string args = "rank-study --data train.csv --test test.csv --kernel rbfs --sigma 2 --lambda 1e-2 "
+                           "--ranks 10,20 --solvers nystrom,rff --centres uniform,pivoted --repeats 1 --out ";
+  const CliResult one = run_cli(dir, args + "s1");
+  ASSERT_EQ(one.code, 0) << one.err;
+  const CliResult three = run_mpi(dir, 3, args + "s3");  // 7 configurations (exact included) on 3 ranks
+  ASSERT_EQ(three.code, 0) << three.err;
+  const std::string rows1 = study_results(read_text(dir.file("s1/rank_study.csv")));
+  EXPECT_EQ(std::count(rows1.begin(), rows1.end(), '\n'), 1 + 7);
+  EXPECT_EQ(study_results(read_text(dir.file("s3/rank_study.csv"))), rows1);
+}
+
+TEST(DistributedCli, CommandsThatRunOnOneProcessRefuseSeveralWithOneMessage) {
+  TempDir dir;
+  const CliResult r = run_mpi(dir, 2, "simulate --dof 2 --samples 10 --out s.csv");
   EXPECT_NE(r.code, 0);
-  EXPECT_EQ(count_lines_with(r.err, "dynkern fit: error: runs on one process for now"), 1) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(dir.file("m.dkm")));
+  EXPECT_EQ(count_lines_with(r.err, "dynkern simulate: error: runs on one process"), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("s.csv")));
 }
 
 }  // namespace

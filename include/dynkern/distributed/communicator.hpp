@@ -63,6 +63,8 @@ class Communicator {
                                      std::vector<std::size_t>* counts = nullptr) const = 0;
   /// One value from every rank, in rank order, on every rank.
   virtual std::vector<std::int64_t> gather(std::int64_t value) const = 0;
+  /// Every rank's text, in rank order, on every rank.
+  virtual std::vector<std::string> gather(const std::string& text) const = 0;
   /// Waits until every rank has called it.
   virtual void barrier() const = 0;
 

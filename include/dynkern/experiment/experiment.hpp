@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/selection/cv.hpp"
 
@@ -91,6 +92,17 @@ using ExperimentProgress = std::function<void(int done, int total, const std::st
 /// times, and the peak memory is about that of two cross-validations.
 std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std::string& out_dir,
                                       const ExperimentProgress& progress = {});
+
+/// `run_experiment` over the ranks of `comm` (docs/distributed.md): the
+/// (N, robot) groups — each with all its kernels, variants and conditions,
+/// which depend on each other (mkl inherits the σ of pol and rbfs) — are
+/// dealt round-robin (group g to rank g mod P); every group's rows are the
+/// bits a single process computes. Rank 0 writes the files: results.csv
+/// after each of its own units and, at the end, with every rank's rows; an
+/// interrupted distributed run therefore resumes from rank 0's units. The
+/// rows returned are all of them, on every rank. Collective; errors agreed.
+std::vector<ResultRow> run_experiment(const distributed::Communicator& comm, const ExperimentConfig& config,
+                                      const std::string& out_dir, const ExperimentProgress& progress = {});
 
 /// Reads the rows of a results.csv (throws `DataError` when malformed).
 std::vector<ResultRow> read_results(const std::string& path);

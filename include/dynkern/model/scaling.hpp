@@ -4,6 +4,7 @@
 /// the model so prediction applies exactly what training did.
 
 #include "dynkern/core/types.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/kernel.hpp"
 
 namespace dynkern {
@@ -37,5 +38,32 @@ struct TargetScaling {
   /// Per-joint training mean and standard deviation (1 for a constant joint).
   static TargetScaling fit(const MatrixCRef& tau);
 };
+
+/// A training set after the model's preprocessing — input scaling and target
+/// standardisation, each fitted once on the training set and recorded in the
+/// model — as the solvers see it.
+struct TrainingData {
+  int dof = 0;
+  InputScaling input;   ///< empty unless requested
+  TargetScaling target; ///< empty unless requested
+  Matrix X;             ///< n × 3N: input.apply(raw inputs)
+  Matrix Y;             ///< n × N: target.standardise(raw torques)
+  /// Distributed training sets: this rank's rows (X and Y hold them); comm
+  /// null when every row is on this process.
+  distributed::Partition rows;
+};
+
+/// Fits the requested scalings on (X, tau) — the input scaling for the
+/// kernel family `kernel` (rbf also scales q) — and applies them. O(n·N).
+TrainingData preprocess(int dof, const MatrixCRef& X, const MatrixCRef& tau, bool scale_inputs, bool standardize_targets,
+                        KernelType kernel);
+
+/// As `preprocess` for a training set spread over ranks (`X`, `tau`: this
+/// rank's rows of `rows`): the scalings fitted on all rows — per-column sums
+/// added over the ranks in rank order, the same two passes (mean, then
+/// squared deviations) as on one process, so equal to its scalings up to
+/// that order — applied to this rank's rows. Collective (docs/distributed.md).
+TrainingData preprocess(const distributed::Partition& rows, int dof, const MatrixCRef& X, const MatrixCRef& tau,
+                        bool scale_inputs, bool standardize_targets, KernelType kernel);
 
 }  // namespace dynkern

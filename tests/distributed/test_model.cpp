@@ -1,0 +1,150 @@
+// The model layer over ranks — fit_model, the CV driver and fit_model_cv on
+// each rank's rows — against the same calls on the whole data set (computed
+// on every rank as the reference): the models predict alike (1e-10
+// relative), the CV chooses the same candidates, the folds and grids are the
+// whole set's.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "distributed/support.hpp"
+#include "dynkern/core/error.hpp"
+#include "dynkern/model/fit.hpp"
+#include "dynkern/selection/cv.hpp"
+#include "support/random_data.hpp"
+
+namespace dynkern {
+namespace {
+
+using distributed::LocalDataset;
+using distributed::Partition;
+using testing::relative;
+using testing::rows_of;
+using testing::world;
+
+constexpr double kTolerance = 1e-10;
+
+LocalDataset share_of(const Dataset& whole, const Partition& part) {
+  LocalDataset local;
+  local.rows = part;
+  local.data.dof = whole.dof;
+  local.data.X = rows_of(whole.X, part);
+  local.data.tau = rows_of(whole.tau, part);
+  return local;
+}
+
+FitOptions options_for(SolverKind solver) {
+  FitOptions o;
+  o.solver = solver;
+  o.nystrom.rank = 60;
+  o.nystrom.centres.method = CentreSelection::Pivoted;
+  o.features.features = 80;
+  o.scale_inputs = true;
+  o.standardize_targets = true;
+  return o;
+}
+
+TEST(DistributedModel, FitModelPredictsLikeTheSingleProcessModel) {
+  const Dataset whole = testing::random_dataset(131, 2, 4);
+  const Matrix test = testing::random_inputs(23, 2, 5);
+  for (const SolverKind solver : {SolverKind::Nystrom, SolverKind::RandomFeatures, SolverKind::Exact}) {
+    FitOptions o = options_for(solver);
+    KernelParams kp;
+    kp.type = KernelType::Rbfs;
+    kp.sigma = 3.0;
+    o.joints = {{kp, 1e-2}, {kp, 1e-3}};  // two λ: one part, two columns
+    const FitResult single = fit_model(whole, o);
+    ASSERT_EQ(single.status, Status::Successful) << single.message;
+    for (const Partition& part : {distributed::even_partition(world(), whole.size()),
+                                  testing::uneven_partition(whole.size())}) {
+      const FitResult fit = fit_model(share_of(whole, part), o);
+      ASSERT_EQ(fit.status, Status::Successful) << fit.message;
+      EXPECT_EQ(fit.parts.size(), single.parts.size());
+      EXPECT_LE(relative(fit.model.predict(test), single.model.predict(test)), kTolerance) << to_string(solver);
+      EXPECT_LE(relative(fit.model.input.divisor, single.model.input.divisor), 1e-14);
+      EXPECT_LE(relative(fit.model.target.scale, single.model.target.scale), 1e-14);
+    }
+  }
+}
+
+TEST(DistributedModel, SparseLowRankIsRefusedOnEveryRank) {
+  if (world().size() < 2) GTEST_SKIP() << "one rank: the single-process path";
+  const Dataset whole = testing::random_dataset(40, 2, 4);
+  FitOptions o = options_for(SolverKind::SparseLowRank);
+  o.sparse.rank = 10;
+  KernelParams kp;
+  kp.type = KernelType::Rbfs;
+  o.joints = {{kp, 1e-2, 1.0}};
+  EXPECT_THROW(fit_model(share_of(whole, distributed::even_partition(world(), whole.size())), o), InvalidArgument);
+}
+
+TEST(DistributedModel, CrossValidationChoosesTheSameCandidatesForRowsAndCandidatesModes) {
+  const Dataset whole = testing::random_dataset(150, 2, 6);
+  for (const SolverKind solver : {SolverKind::Nystrom, SolverKind::Exact}) {
+    for (const CvSplit split : {CvSplit::Random, CvSplit::Contiguous}) {
+      CvOptions cv;
+      cv.kernel = KernelType::Rbfs;
+      cv.folds = 3;
+      cv.seed = 2;
+      cv.split = split;
+      // σ from the median heuristic (its sample gathered from the ranks); λ
+      // where the systems are well conditioned: the scaled inputs differ from
+      // one process's in the last bits (the column sums' order), which the
+      // solves amplify by their condition number.
+      cv.grid.lambda = {1e-2, 1e-1, 1.0};
+      const FitOptions o = options_for(solver);
+      CvResult single_cv;
+      const FitResult single = fit_model_cv(whole, cv, o, &single_cv);
+      ASSERT_EQ(single.status, Status::Successful);
+      const Partition part = testing::uneven_partition(whole.size());
+      CvResult cv_result;
+      const FitResult fit = fit_model_cv(share_of(whole, part), cv, o, &cv_result);
+      ASSERT_EQ(fit.status, Status::Successful);
+      ASSERT_EQ(cv_result.grid.sigma.size(), single_cv.grid.sigma.size());
+      for (std::size_t k = 0; k < single_cv.grid.sigma.size(); ++k) {
+        EXPECT_NEAR(cv_result.grid.sigma[k], single_cv.grid.sigma[k], 1e-13 * single_cv.grid.sigma[k]);
+      }
+      EXPECT_EQ(cv_result.best, single_cv.best) << to_string(solver);
+      ASSERT_EQ(cv_result.candidates.size(), single_cv.candidates.size());
+      // The one-pass CV's errors come from yᵀy − 2wᵀZᵀy + wᵀZᵀZw, which
+      // cancels where the fit is good and the weights large (wide kernels,
+      // small λ): another grouping of the sums (other P) moves them by about
+      // u·wᵀZᵀZw — measured up to 1e-9 of the error here (docs/distributed.md,
+      // "Reproducibility"). The choice and the refit model must agree closely.
+      for (std::size_t c = 0; c < cv_result.candidates.size(); ++c) {
+        EXPECT_LE(relative(cv_result.candidates[c].mse, single_cv.candidates[c].mse), 1e-7);
+      }
+      // The folds: this rank's part of the whole set's (Rows), or all of them (Candidates).
+      const std::vector<int>& all = single_cv.folds;
+      const std::vector<int> mine(all.begin() + part.first, all.begin() + part.first + part.count);
+      EXPECT_EQ(cv_result.folds, solver == SolverKind::Exact ? all : mine);
+      EXPECT_EQ(cv_result.stats.failures, single_cv.stats.failures);
+      const Matrix test = testing::random_inputs(11, 2, 7);
+      EXPECT_LE(relative(fit.model.predict(test), single.model.predict(test)), kTolerance);
+    }
+  }
+}
+
+TEST(DistributedModel, SequenceTestAcrossRankBoundariesEqualsTheWholeSet) {
+  // A trajectory (consecutive rows close) and shuffled rows.
+  const Index n = 301;
+  Matrix trajectory(n, 6);
+  for (Index i = 0; i < n; ++i) {
+    for (Index c = 0; c < 6; ++c) trajectory(i, c) = std::sin(0.01 * static_cast<double>(i) * (c + 1) + c);
+  }
+  const Matrix shuffled = testing::random_inputs(n, 2, 9);
+  for (const Matrix* X : {static_cast<const Matrix*>(&trajectory), &shuffled}) {
+    const SequenceTest single = detect_sequential_rows(*X);
+    for (const Partition& part : {distributed::even_partition(world(), n), testing::uneven_partition(n)}) {
+      const SequenceTest t = detect_sequential_rows(part, rows_of(*X, part));
+      EXPECT_EQ(t.sequential, single.sequential);
+      EXPECT_NEAR(t.consecutive, single.consecutive, 1e-12 * single.consecutive);
+      EXPECT_NEAR(t.random, single.random, 1e-12 * single.random);
+    }
+  }
+  EXPECT_TRUE(detect_sequential_rows(trajectory).sequential);
+  EXPECT_FALSE(detect_sequential_rows(shuffled).sequential);
+}
+
+}  // namespace
+}  // namespace dynkern
