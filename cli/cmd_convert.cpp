@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "dynkern/distributed/data.hpp"
+#include "files.hpp"
 
 namespace dynkern::cli {
 
@@ -18,8 +19,9 @@ struct ConvertArgs {
 };
 
 void run_convert(const ConvertArgs& a) {
-  apply_threads(a.threads);
   const distributed::Communicator& world = distributed::world();
+  world.run([&] { CommandFiles().input("--data", a.data).output("--out", a.out).check(); });  // --out may not be --data
+  apply_threads(a.threads);
   Stopwatch clock;
   const distributed::LocalDataset local = distributed::read_dataset(world, a.data, TauColumns::Optional);
   distributed::write_dataset(world, a.out, local.data);

@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "files.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/distributed/data.hpp"
 #include "dynkern/io/csv.hpp"
@@ -243,12 +244,13 @@ void run_fit(const FitArgs& a) {
     }
     options.validate();
   });
-  apply_threads(a.threads);
-
   // Under mpirun every rank reads its own rows (CSV byte range or HDF5
   // hyperslab) and the fit runs over all ranks; rank 0 prints and writes the
   // model (docs/distributed.md). With one process: the whole file, as always.
   const distributed::Communicator& world = distributed::world();
+  world.run([&] { CommandFiles().input("--data", a.data).output("--model", a.model).check(); });
+  apply_threads(a.threads);
+
   Stopwatch total;
   const distributed::LocalDataset local = distributed::read_dataset(world, a.data, TauColumns::Required);
   const Dataset& train = local.data;

@@ -1,12 +1,15 @@
 // dynkern predict: torques of a fitted model on a data-set CSV.
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "files.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/metrics.hpp"
 #include "dynkern/distributed/data.hpp"
@@ -29,94 +32,158 @@ struct PredictArgs {
   int threads = 0;
 };
 
-void print_errors(const ErrorSummary& e, int dof) {
-  std::printf("%-6s %14s %14s %14s\n", "joint", "rms", "pe", "nmse");
+void print_errors(std::FILE* report, const ErrorSummary& e, int dof) {
+  std::fprintf(report, "%-6s %14s %14s %14s\n", "joint", "rms", "pe", "nmse");
   for (int j = 0; j < dof; ++j) {
-    std::printf("%-6s %14.6e %14.6e %14.6e\n", ("tau" + std::to_string(j + 1)).c_str(), e.rms[j], e.peak[j], e.nmse[j]);
+    std::fprintf(report, "%-6s %14.6e %14.6e %14s\n", ("tau" + std::to_string(j + 1)).c_str(), e.rms[j], e.peak[j],
+                 nmse_text(e.nmse[j]).c_str());
   }
-  std::printf("%-6s %14.6e %14.6e %14.6e\n", "all", e.rms_all, e.peak_all, e.nmse_mean);
+  std::fprintf(report, "%-6s %14.6e %14.6e %14s\n", "all", e.rms_all, e.peak_all, nmse_text(e.nmse_mean).c_str());
 }
 
-// One row per joint and one "mean" row (rms over all, peak over all, mean nMSE).
+// One row per joint and one "mean" row (rms over all, peak over all, mean nMSE);
+// an undefined nMSE (constant target) is an empty field.
 void append_metrics(std::string& csv, const std::string& subset, long n, const ErrorSummary& e) {
+  auto nmse = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return std::isnan(v) ? std::string() : std::string(b);
+  };
   char line[256];
   for (Index j = 0; j < e.mse.size(); ++j) {
-    std::snprintf(line, sizeof line, "%s,%ld,%ld,%.17g,%.17g,%.17g,%.17g\n", subset.c_str(), static_cast<long>(j + 1), n,
-                  e.mse[j], e.nmse[j], e.rms[j], e.peak[j]);
+    std::snprintf(line, sizeof line, "%s,%ld,%ld,%.17g,%s,%.17g,%.17g\n", subset.c_str(), static_cast<long>(j + 1), n,
+                  e.mse[j], nmse(e.nmse[j]).c_str(), e.rms[j], e.peak[j]);
     csv += line;
   }
-  std::snprintf(line, sizeof line, "%s,mean,%ld,%.17g,%.17g,%.17g,%.17g\n", subset.c_str(), n, e.mse.mean(), e.nmse_mean,
-                e.rms_all, e.peak_all);
+  std::snprintf(line, sizeof line, "%s,mean,%ld,%.17g,%s,%.17g,%.17g\n", subset.c_str(), n, e.mse.mean(),
+                nmse(e.nmse_mean).c_str(), e.rms_all, e.peak_all);
   csv += line;
 }
 
-// Under mpirun every rank predicts its own rows of --data; rank 0 prints and
+// The errors of one subset over every rank's rows, checked finite before
+// anything is printed or written (agreed on every rank).
+ErrorSummary subset_errors(const distributed::Communicator& world, const Matrix& predicted, const Matrix& tau,
+                           bool metrics_file) {
+  const ErrorSummary e = distributed::prediction_errors(world, predicted, tau);
+  world.run([&] { require_finite_errors(e, metrics_file); });
+  return e;
+}
+
+// The predictions (--out) and the metrics CSV (--metrics-out, when asked
+// for). One process: both committed together. Under mpirun every rank writes
+// its rows of the predictions (one atomic file), then rank 0 the metrics.
+void write_outputs(const distributed::Communicator& world, const PredictArgs& a, const std::vector<std::string>& header,
+                   const Matrix& predicted, const std::string& csv) {
+  if (world.size() > 1) {
+    distributed::write_csv(world, a.out, header, predicted);
+    world.run([&] {
+      if (world.rank() != 0 || a.metrics_out.empty()) return;
+      AtomicOutputFile file(a.metrics_out);
+      file.stream() << csv;
+      file.commit();
+    });
+    return;
+  }
+  AtomicOutputFile out(a.out);
+  write_csv(out.stream(), header, predicted);
+  std::optional<AtomicOutputFile> metrics;
+  if (!a.metrics_out.empty()) {
+    metrics.emplace(a.metrics_out);
+    metrics->stream() << csv;
+  }
+  commit_all({&out, metrics ? &*metrics : nullptr});
+}
+
+// The reference set of --exclude-rows-of (read whole by every rank): it needs torques.
+Dataset reference_rows(const PredictArgs& a) {
+  Dataset other = read_dataset_csv(a.exclude_rows_of, TauColumns::Optional);
+  if (!other.has_tau()) {
+    throw DataError("--exclude-rows-of " + a.exclude_rows_of + ": no torque columns tau1..tau" +
+                    std::to_string(other.dof) + " (rows are matched on their inputs and torques)");
+  }
+  return other;
+}
+
+// Under mpirun every rank predicts its own rows of --data (CSV byte range or
+// HDF5 rows); the errors are summed over the ranks, rank 0 prints them and
 // writes the metrics, the predictions file is written by all (each its rows).
 void run_predict(const PredictArgs& a) {
-  apply_threads(a.threads);
   const distributed::Communicator& world = distributed::world();
+  // Every file checked, everything computed, then the outputs written together.
+  const CommandFiles files = CommandFiles()
+                                 .input("--model", a.model)
+                                 .input("--data", a.data)
+                                 .input("--exclude-rows-of", a.exclude_rows_of)
+                                 .output("--out", a.out)
+                                 .output("--metrics-out", a.metrics_out);
+  world.run([&] { files.check(); });
+  std::FILE* report = files.writes_standard_output() && world.rank() == 0 ? stderr : stdout;
+  apply_threads(a.threads);
   std::optional<Model> loaded;
   world.run([&] { loaded = load_model(a.model); });  // every rank reads the model
   const Model& model = *loaded;
   const distributed::LocalDataset local = distributed::read_dataset(world, a.data, TauColumns::Optional);
   const Dataset& data = local.data;
   const long total = static_cast<long>(local.rows.total);
-  Matrix predicted;
-  Stopwatch clock;
+  Dataset other;
   world.run([&] {
     if (data.dof != model.dof) {
       throw DataError(a.data + ": N = " + std::to_string(data.dof) + " joints, but the model " + a.model +
                       " has N = " + std::to_string(model.dof));
     }
-    predicted = model.predict(data.X);
-  });
-  double seconds = clock.seconds();
-  world.max(&seconds, 1);  // the slowest rank's
-  std::vector<std::string> header;
-  for (int j = 1; j <= model.dof; ++j) header.push_back("tau" + std::to_string(j));
-  distributed::write_csv(world, a.out, header, predicted);
-  std::printf("predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions written to %s\n", total,
-              model.dof, seconds, 1e6 * seconds / static_cast<double>(total), a.out.c_str());
-  world.run([&] {
     if ((!a.exclude_rows_of.empty() || !a.metrics_out.empty()) && !data.has_tau()) {
       throw InvalidArgument("--exclude-rows-of and --metrics-out need torque columns in " + a.data);
     }
+    if (!a.exclude_rows_of.empty()) other = reference_rows(a);
   });
-  if (!data.has_tau()) return;
+  Stopwatch clock;
+  Matrix predicted;
+  std::vector<std::string> header;
+  for (int j = 1; j <= model.dof; ++j) header.push_back("tau" + std::to_string(j));
+  world.run([&] {
+    predicted = model.predict(data.X);
+    require_finite(predicted, header, "the predictions",
+                   "the model overflows on these inputs (the magnitudes of the inputs or of the model's training "
+                   "torques are too large)");
+  });
+  double seconds = clock.seconds();
+  world.max(&seconds, 1);  // the slowest rank's
+
+  std::optional<ErrorSummary> all, rest;
+  std::vector<Index> keep;
+  std::int64_t kept = 0;
   std::string csv = "subset,joint,n,mse,nmse,rms,pe\n";
-  const ErrorSummary e = distributed::prediction_errors(world, predicted, data.tau);
-  print_errors(e, model.dof);
-  append_metrics(csv, "all", total, e);
-  if (!a.exclude_rows_of.empty()) {
-    // Every rank reads the whole reference set and looks up its own rows.
-    std::vector<Index> keep;
-    world.run([&] {
-      const Dataset other = read_dataset_csv(a.exclude_rows_of, TauColumns::Required);
-      const std::vector<bool> found = rows_found_in(data, other);
-      for (Index i = 0; i < data.size(); ++i) {
-        if (!found[static_cast<std::size_t>(i)]) keep.push_back(i);
+  if (data.has_tau()) {
+    all = subset_errors(world, predicted, data.tau, !a.metrics_out.empty());
+    append_metrics(csv, "all", total, *all);
+    if (!a.exclude_rows_of.empty()) {
+      world.run([&] {  // every rank looks up its own rows
+        const std::vector<bool> found = rows_found_in(data, other);
+        for (Index i = 0; i < data.size(); ++i) {
+          if (!found[static_cast<std::size_t>(i)]) keep.push_back(i);
+        }
+      });
+      kept = static_cast<std::int64_t>(keep.size());
+      world.sum(&kept, 1);
+      if (kept > 0) {
+        rest = subset_errors(world, predicted(keep, Eigen::all), data.tau(keep, Eigen::all), !a.metrics_out.empty());
+        append_metrics(csv, "not-in-reference", static_cast<long>(kept), *rest);
       }
-    });
-    std::int64_t kept = static_cast<std::int64_t>(keep.size());
-    world.sum(&kept, 1);
-    std::printf("rows not in %s: %ld of %ld (%ld rows are exact duplicates)\n", a.exclude_rows_of.c_str(),
-                static_cast<long>(kept), total, total - static_cast<long>(kept));
-    if (kept == 0) {
-      std::printf("(no rows left: no errors to report)\n");
-    } else {
-      const ErrorSummary u =
-          distributed::prediction_errors(world, predicted(keep, Eigen::all), data.tau(keep, Eigen::all));
-      print_errors(u, model.dof);
-      append_metrics(csv, "not-in-reference", static_cast<long>(kept), u);
     }
   }
-  if (!a.metrics_out.empty()) {
-    world.run([&] {
-      if (world.rank() != 0) return;
-      AtomicOutputFile file(a.metrics_out);
-      file.stream() << csv;
-      file.commit();
-    });
+  write_outputs(world, a, header, predicted, csv);
+
+  std::fprintf(report, "predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions written to %s\n", total,
+               model.dof, seconds, 1e6 * seconds / static_cast<double>(total), a.out.c_str());
+  if (all) print_errors(report, *all, model.dof);
+  if (!a.exclude_rows_of.empty()) {
+    std::fprintf(report, "rows not in %s: %ld of %ld (%ld rows are exact duplicates)\n", a.exclude_rows_of.c_str(),
+                 static_cast<long>(kept), total, total - static_cast<long>(kept));
+    if (rest) {
+      print_errors(report, *rest, model.dof);
+    } else {
+      std::fprintf(report, "(no rows left: no errors to report)\n");
+    }
   }
 }
 
@@ -130,11 +197,10 @@ void add_predict_command(CLI::App& app) {
                   "CSV with q1..qN, qd1..qdN, qdd1..qddN (tau1..tauN optional: errors are printed), or HDF5 (.h5: "
                   "datasets q, qd, qdd[, tau])")
       ->required();
-  cmd->add_option("--out", args->out, "output CSV of predicted tau1..tauN")->required();
+  cmd->add_option("--out", args->out, "output CSV of predicted tau1..tauN ('-': standard output; the report then goes to standard error)")->required();
   cmd->add_option("--exclude-rows-of", args->exclude_rows_of,
                   "also report errors on the rows of --data that do not occur (inputs and torques identical) in this CSV, "
-                  "e.g. the training set")
-      ->check(CLI::ExistingFile);
+                  "e.g. the training set");
   cmd->add_option("--metrics-out", args->metrics_out,
                   "write the errors as CSV: subset,joint,n,mse,nmse,rms,pe (nmse = mse / variance of the targets)");
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();

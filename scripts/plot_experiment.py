@@ -65,8 +65,10 @@ def main(directory):
         fig.suptitle(title)
         fig.tight_layout()
         out = os.path.join(directory, name)
-        tmp = out + ".tmp.png"
-        fig.savefig(tmp, dpi=110)
+        # Named like the C++ AtomicOutputFile temporaries (<file>.tmp.<pid of dynkern>.0),
+        # so that a stale one of an interrupted run is removed by the next writer.
+        tmp = out + ".tmp." + str(os.getppid()) + ".0"
+        fig.savefig(tmp, dpi=110, format="png")
         os.replace(tmp, out)
         plt.close(fig)
 

@@ -9,6 +9,11 @@
 
 namespace dynkern::distributed {
 
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
 ErrorSummary prediction_errors(const Communicator& comm, const MatrixCRef& predicted, const MatrixCRef& target) {
   if (comm.size() == 1) {
     ErrorSummary s;
@@ -32,21 +37,50 @@ ErrorSummary prediction_errors(const Communicator& comm, const MatrixCRef& predi
     if (rows == 0) throw_invalid("prediction rows", ">= 1", "0");
   });
   const auto n = static_cast<double>(rows);
-  // Pass 1: Σe², Σt per joint; peaks.
-  Vector sums(2 * N);
-  Vector peaks(N);
+  // The passes of the single-process measures (src/core/metrics.cpp: sums
+  // of values scaled by their largest magnitude), each reduction over the
+  // ranks: the peaks and extremes, the scaled sums, the peak deviations from
+  // the mean, the scaled squared deviations.
   const Matrix e = predicted - target;
-  sums.head(N) = e.array().square().colwise().sum().transpose();
-  sums.tail(N) = target.colwise().sum().transpose();
-  for (Index j = 0; j < N; ++j) peaks[j] = e.rows() > 0 ? e.col(j).cwiseAbs().maxCoeff() : 0.0;
+  const auto col_max = [](const auto& a) { return a.rows() > 0 ? a.maxCoeff() : -kInf; };
+  Vector extremes(4 * N);  // |e| peak, max t, −min t, max |t|
+  for (Index j = 0; j < N; ++j) {
+    extremes[j] = col_max(e.col(j).array().abs());
+    extremes[N + j] = col_max(target.col(j).array());
+    extremes[2 * N + j] = col_max(-target.col(j).array());
+    extremes[3 * N + j] = col_max(target.col(j).array().abs());
+  }
+  comm.max(extremes.data(), static_cast<std::size_t>(extremes.size()));
+  const Vector peak = extremes.head(N);
+  const auto scale_of = [](double m) { return m > 0.0 ? m : 1.0; };  // all-zero columns: any scale
+  Vector sums(2 * N);  // Σ(e/peak)², Σ t/scale
+  for (Index j = 0; j < N; ++j) {
+    sums[j] = (e.col(j).array() / scale_of(peak[j])).square().sum();
+    sums[N + j] = (target.col(j).array() / scale_of(extremes[3 * N + j])).sum();
+  }
   comm.sum(sums.data(), static_cast<std::size_t>(sums.size()));
-  comm.max(peaks.data(), static_cast<std::size_t>(peaks.size()));
-  // Pass 2: Σ(t − t̄)² per joint (the population variance, as on one process).
-  const Vector mean = sums.tail(N) / n;
-  Vector squares(N);
-  for (Index j = 0; j < N; ++j) squares[j] = (target.col(j).array() - mean[j]).square().sum();
+  Vector deviation_peak(N);  // max |t/scale − mean|
+  for (Index j = 0; j < N; ++j) {
+    const double mean = sums[N + j] / n;
+    deviation_peak[j] = col_max((target.col(j).array() / scale_of(extremes[3 * N + j]) - mean).abs());
+  }
+  comm.max(deviation_peak.data(), static_cast<std::size_t>(deviation_peak.size()));
+  Vector squares(N);  // Σ((t/scale − mean)/deviation peak)²
+  for (Index j = 0; j < N; ++j) {
+    const double mean = sums[N + j] / n;
+    squares[j] = ((target.col(j).array() / scale_of(extremes[3 * N + j]) - mean) / scale_of(deviation_peak[j]))
+                     .square()
+                     .sum();
+  }
   comm.sum(squares.data(), static_cast<std::size_t>(squares.size()));
-  return error_summary(sums.head(N) / n, squares / n, peaks);
+  Vector rms(N), sd(N);
+  for (Index j = 0; j < N; ++j) {
+    rms[j] = !std::isfinite(peak[j]) ? kInf : peak[j] == 0.0 ? 0.0 : peak[j] * std::sqrt(sums[j] / n);
+    const bool constant = extremes[N + j] == -extremes[2 * N + j];
+    sd[j] = constant ? kNaN
+                     : extremes[3 * N + j] * (deviation_peak[j] == 0.0 ? 0.0 : deviation_peak[j] * std::sqrt(squares[j] / n));
+  }
+  return error_summary(rms, peak, sd);
 }
 
 }  // namespace dynkern::distributed

@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/limits.hpp"
 #include "dynkern/io/atomic_file.hpp"
 #include "io/csv_lines.hpp"
 
@@ -106,103 +107,28 @@ void append_number(std::string& out, double v) {
   out.append(buffer, r.ptr);
 }
 
-// The header's columns: their names and where each column's values go
-// ((matrix, column) with X → 0, tau → 1).
-struct Layout {
-  int dof = 0;
-  bool any_tau = false;
-  std::vector<std::string> names;
-  std::vector<std::pair<int, Index>> dest;
-};
+}  // namespace
 
-Layout parse_header(std::string_view header_line, const std::string& path, TauColumns tau_mode) {
-  std::vector<std::pair<Kind, int>> columns;
-  std::vector<std::string> names;
-  for (std::size_t pos = 0;;) {
-    const std::size_t comma = header_line.find(',', pos);
-    std::string_view field =
-        trim(header_line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos));
-    if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
-    const auto parsed = parse_column_name(field);
-    if (!parsed) {
-      throw DataError(path + ":1: unknown column '" + std::string(field) +
-                      "' (expected q1..qN, qd1..qdN, qdd1..qddN and optionally tau1..tauN)");
-    }
-    columns.push_back(*parsed);
-    names.emplace_back(field);
-    if (comma == std::string_view::npos) break;
-    pos = comma + 1;
+std::vector<std::string> dataset_header(int dof, bool with_tau) {
+  std::vector<std::string> header;
+  for (const char* prefix : {"q", "qd", "qdd"}) {
+    for (int i = 1; i <= dof; ++i) header.push_back(prefix + std::to_string(i));
   }
-  int dof = 0;
-  for (const auto& [kind, index] : columns) {
-    if (kind == Kind::Q) dof = std::max(dof, index);
+  if (with_tau) {
+    for (int i = 1; i <= dof; ++i) header.push_back("tau" + std::to_string(i));
   }
-  if (dof == 0) throw DataError(path + ":1: no joint-position columns q1..qN in the header");
-  // Every q, qd and qdd column must be present, so a q index beyond a third
-  // of the columns means some are missing: name the first missing one
-  // without sizing anything by N (the index may be huge).
-  if (static_cast<std::size_t>(dof) > columns.size() / 3) {
-    for (const Kind k : {Kind::Q, Kind::Qd, Kind::Qdd}) {
-      std::vector<int> present;
-      for (const auto& [kind, index] : columns) {
-        if (kind == k) present.push_back(index);
-      }
-      std::sort(present.begin(), present.end());
-      int expected = 1;
-      for (const int index : present) {
-        if (index == expected) ++expected;
-        if (index > expected) break;
-      }
-      if (expected <= dof) {
-        throw DataError(path + ":1: missing column '" + kind_prefix(k) + std::to_string(expected) +
-                        "' (N = " + std::to_string(dof) + " from the q columns)");
-      }
-    }
-  }
-  // slot[kind][index-1] = column number
-  std::vector<std::vector<int>> slot(4, std::vector<int>(static_cast<std::size_t>(dof), -1));
-  for (std::size_t c = 0; c < columns.size(); ++c) {
-    const auto [kind, index] = columns[c];
-    if (index > dof) {
-      throw DataError(path + ":1: column '" + names[c] + "' has no matching 'q" + std::to_string(index) +
-                      "' (the header has q1..q" + std::to_string(dof) + ")");
-    }
-    int& s = slot[static_cast<int>(kind)][static_cast<std::size_t>(index - 1)];
-    if (s >= 0) throw DataError(path + ":1: duplicate column '" + names[c] + "'");
-    s = static_cast<int>(c);
-  }
-  bool any_tau = false;
-  for (int i = 0; i < dof; ++i) any_tau = any_tau || slot[3][static_cast<std::size_t>(i)] >= 0;
-  for (int k = 0; k < 4; ++k) {
-    if (k == 3 && !any_tau) continue;
-    for (int i = 0; i < dof; ++i) {
-      if (slot[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] < 0) {
-        throw DataError(path + ":1: missing column '" + kind_prefix(static_cast<Kind>(k)) + std::to_string(i + 1) +
-                        "' (N = " + std::to_string(dof) + " from the q columns)");
-      }
-    }
-  }
-  if (tau_mode == TauColumns::Required && !any_tau) {
-    throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(dof) + " (needed to fit)");
-  }
-  Layout layout;
-  layout.dof = dof;
-  layout.any_tau = any_tau;
-  layout.names = std::move(names);
-  // Destination of each column: (matrix, column) with tau → matrix 1.
-  layout.dest.resize(columns.size());
-  for (std::size_t c = 0; c < columns.size(); ++c) {
-    const auto [kind, index] = columns[c];
-    if (kind == Kind::Tau) {
-      layout.dest[c] = {1, index - 1};
-    } else {
-      layout.dest[c] = {0, static_cast<Index>(kind) * dof + index - 1};
-    }
-  }
-  return layout;
+  return header;
 }
 
-// The lines of a text (the last one's newline, if any, excluded).
+Dataset read_dataset_csv(const std::string& path, TauColumns tau_mode) {
+  MappedFile file(path);
+  return parse_dataset_csv(file.view(), path, tau_mode);
+}
+
+namespace {
+
+// The lines of a text, by their start offsets (the last one's newline, if
+// any, excluded; an empty text has none).
 class Lines {
  public:
   explicit Lines(std::string_view text) : text_(text) {
@@ -235,22 +161,151 @@ class Lines {
   std::vector<std::size_t> starts_;
 };
 
-Dataset empty_dataset(const Layout& layout, Index n) {
-  Dataset data;
-  data.dof = layout.dof;
-  data.X.resize(n, 3 * layout.dof);
-  if (layout.any_tau) data.tau.resize(n, layout.dof);
-  return data;
+// The header row: its columns in file order, N, and whether it has torques.
+struct Header {
+  std::vector<std::pair<Kind, int>> columns;
+  std::vector<std::string> names;
+  int dof = 0;
+  bool any_tau = false;
+};
+
+// Every q, qd and qdd column must be present, so a q index beyond a third of
+// the columns means some are missing: names the first missing one without
+// sizing anything by N (the index may be huge).
+void check_q_index_plausible(const Header& h, const std::string& path) {
+  if (static_cast<std::size_t>(h.dof) <= h.columns.size() / 3) return;
+  for (const Kind k : {Kind::Q, Kind::Qd, Kind::Qdd}) {
+    std::vector<int> present;
+    for (const auto& [kind, index] : h.columns) {
+      if (kind == k) present.push_back(index);
+    }
+    std::sort(present.begin(), present.end());
+    int expected = 1;
+    for (const int index : present) {
+      if (index == expected) ++expected;
+      if (index > expected) break;
+    }
+    if (expected <= h.dof) {
+      throw DataError(path + ":1: missing column '" + kind_prefix(k) + std::to_string(expected) +
+                      "' (N = " + std::to_string(h.dof) + " from the q columns)");
+    }
+  }
 }
 
-// Parses lines[first + r] for r in [0, n) into row r of `data` (sized by
-// `empty_dataset`); error messages number lines[first] as file line `line0`.
-// In parallel over lines; the error of the first failing line is thrown.
-void parse_rows(const Lines& lines, std::size_t first, Index n, std::size_t line0, const Layout& layout,
-                const std::string& path, Dataset& data) {
-  const std::size_t ncols = layout.names.size();
-  const std::vector<std::string>& names = layout.names;
-  const std::vector<std::pair<int, Index>>& dest = layout.dest;
+// Each of q1..qN, qd1..qdN, qdd1..qddN (and tau1..tauN if any) exactly once,
+// no index beyond N; sets `any_tau`.
+void check_columns_complete(Header& h, const std::string& path) {
+  // slot[kind][index-1] = column number
+  std::vector<std::vector<int>> slot(4, std::vector<int>(static_cast<std::size_t>(h.dof), -1));
+  for (std::size_t c = 0; c < h.columns.size(); ++c) {
+    const auto [kind, index] = h.columns[c];
+    if (index > h.dof) {
+      throw DataError(path + ":1: column '" + h.names[c] + "' has no matching 'q" + std::to_string(index) +
+                      "' (the header has q1..q" + std::to_string(h.dof) + ")");
+    }
+    int& s = slot[static_cast<int>(kind)][static_cast<std::size_t>(index - 1)];
+    if (s >= 0) throw DataError(path + ":1: duplicate column '" + h.names[c] + "'");
+    s = static_cast<int>(c);
+  }
+  for (int i = 0; i < h.dof; ++i) h.any_tau = h.any_tau || slot[3][static_cast<std::size_t>(i)] >= 0;
+  for (int k = 0; k < 4; ++k) {
+    if (k == 3 && !h.any_tau) continue;
+    for (int i = 0; i < h.dof; ++i) {
+      if (slot[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] < 0) {
+        throw DataError(path + ":1: missing column '" + kind_prefix(static_cast<Kind>(k)) + std::to_string(i + 1) +
+                        "' (N = " + std::to_string(h.dof) + " from the q columns)");
+      }
+    }
+  }
+}
+
+Header parse_header(std::string_view line, const std::string& path) {
+  Header h;
+  for (std::size_t pos = 0;;) {
+    const std::size_t comma = line.find(',', pos);
+    std::string_view field = trim(line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos));
+    if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
+    const auto parsed = parse_column_name(field);
+    if (!parsed) {
+      throw DataError(path + ":1: unknown column '" + echo_input(field) +
+                      "' (expected q1..qN, qd1..qdN, qdd1..qddN and optionally tau1..tauN)");
+    }
+    h.columns.push_back(*parsed);
+    h.names.emplace_back(field);
+    if (comma == std::string_view::npos) break;
+    pos = comma + 1;
+  }
+  for (const auto& [kind, index] : h.columns) {
+    if (kind == Kind::Q) h.dof = std::max(h.dof, index);
+  }
+  if (h.dof == 0) throw DataError(path + ":1: no joint-position columns q1..qN in the header");
+  if (h.dof > kMaxJoints) {
+    throw DataError(path + ":1: column 'q" + std::to_string(h.dof) + "': at most N = " + std::to_string(kMaxJoints) +
+                    " joints are supported");
+  }
+  check_q_index_plausible(h, path);
+  check_columns_complete(h, path);
+  return h;
+}
+
+// Where each column's values go: (matrix, column), X = 0 and tau = 1.
+std::vector<std::pair<int, Index>> column_destinations(const Header& h) {
+  std::vector<std::pair<int, Index>> dest(h.columns.size());
+  for (std::size_t c = 0; c < h.columns.size(); ++c) {
+    const auto [kind, index] = h.columns[c];
+    dest[c] = kind == Kind::Tau ? std::pair<int, Index>{1, index - 1}
+                                : std::pair<int, Index>{0, static_cast<Index>(kind) * h.dof + index - 1};
+  }
+  return dest;
+}
+
+// The data rows being parsed into a data set, with what every row needs.
+struct RowSink {
+  const Header& header;
+  const std::vector<std::pair<int, Index>>& dest;
+  const std::string& path;
+  Dataset& data;
+};
+
+// Parses file line `line_no` (1-based) into row r; the row's first error, if any.
+std::optional<ParseError> parse_row(std::string_view line, std::size_t line_no, Index r, const RowSink& sink) {
+  const std::size_t ncols = sink.header.columns.size();
+  const auto error = [&](const std::string& what) {  // built on failure only: this is the hot loop
+    return ParseError{line_no, sink.path + ":" + std::to_string(line_no) + ": " + what};
+  };
+  std::size_t pos = 0;
+  std::size_t c = 0;
+  for (;; ++c) {
+    const std::size_t comma = line.find(',', pos);
+    const std::string_view raw = line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
+    if (c >= ncols) return error("too many fields (expected " + std::to_string(ncols) + ")");
+    std::string_view field = trim(raw);
+    if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+    double value = 0.0;
+    const auto res = std::from_chars(field.data(), field.data() + field.size(), value);
+    if (field.empty() || res.ec != std::errc() || res.ptr != field.data() + field.size()) {
+      return error("column '" + sink.header.names[c] + "': " +
+                   (field.empty() ? std::string("empty field") : number_error(parse_number(trim(raw), value), trim(raw))));
+    }
+    if (!std::isfinite(value)) {
+      return error("column '" + sink.header.names[c] + "': " + (std::isnan(value) ? "NaN" : "infinite value") +
+                   " is not allowed");
+    }
+    const auto [m, col] = sink.dest[c];
+    (m == 0 ? sink.data.X : sink.data.tau)(r, col) = value;
+    if (comma == std::string_view::npos) break;
+    pos = comma + 1;
+  }
+  if (c + 1 < ncols) {
+    return error("short row: " + std::to_string(c + 1) + " fields, expected " + std::to_string(ncols));
+  }
+  return std::nullopt;
+}
+
+// Parses lines[first + r] for r in [0, n) into row r of `sink.data` in
+// parallel, numbering lines[first] as file line `line0` in messages; throws
+// the error of the first bad line (in file order, whatever the schedule).
+void parse_rows(const Lines& lines, std::size_t first, Index n, std::size_t line0, const RowSink& sink) {
   ParseError first_error;
 #pragma omp parallel
   {
@@ -259,43 +314,7 @@ void parse_rows(const Lines& lines, std::size_t first, Index n, std::size_t line
     for (Index r = 0; r < n; ++r) {
       const std::size_t line_no = static_cast<std::size_t>(r) + line0;
       if (line_no >= local.line) continue;  // this thread already failed earlier
-      const std::string_view line = lines[static_cast<std::size_t>(r) + first];
-      std::size_t pos = 0;
-      std::size_t c = 0;
-      for (;; ++c) {
-        const std::size_t comma = line.find(',', pos);
-        const std::string_view raw =
-            line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
-        if (c >= ncols) {
-          local = {line_no, path + ":" + std::to_string(line_no) + ": too many fields (expected " +
-                                std::to_string(ncols) + ")"};
-          break;
-        }
-        std::string_view field = trim(raw);
-        if (!field.empty() && field.front() == '+') field.remove_prefix(1);
-        double value = 0.0;
-        const auto res = std::from_chars(field.data(), field.data() + field.size(), value);
-        if (field.empty() || res.ec != std::errc() || res.ptr != field.data() + field.size()) {
-          local = {line_no, path + ":" + std::to_string(line_no) + ": column '" + names[c] + "': " +
-                                (field.empty() ? std::string("empty field")
-                                               : "not a number ('" + std::string(trim(raw)) + "')")};
-          break;
-        }
-        if (!std::isfinite(value)) {
-          local = {line_no, path + ":" + std::to_string(line_no) + ": column '" + names[c] + "': " +
-                                (std::isnan(value) ? "NaN" : "infinite value") + " is not allowed"};
-          break;
-        }
-        const auto [m, col] = dest[c];
-        (m == 0 ? data.X : data.tau)(r, col) = value;
-        if (comma == std::string_view::npos) break;
-        pos = comma + 1;
-      }
-      if (local.line == line_no) continue;
-      if (c + 1 < ncols) {
-        local = {line_no, path + ":" + std::to_string(line_no) + ": short row: " + std::to_string(c + 1) +
-                              " fields, expected " + std::to_string(ncols)};
-      }
+      if (auto e = parse_row(lines[static_cast<std::size_t>(r) + first], line_no, r, sink)) local = std::move(*e);
     }
 #pragma omp critical(dynkern_csv_error)
     if (local.line < first_error.line) first_error = std::move(local);
@@ -303,23 +322,28 @@ void parse_rows(const Lines& lines, std::size_t first, Index n, std::size_t line
   if (first_error.line != SIZE_MAX) throw DataError(first_error.message);
 }
 
-}  // namespace
-
-std::vector<std::string> dataset_header(int dof, bool with_tau) {
-  std::vector<std::string> header;
-  for (const char* prefix : {"q", "qd", "qdd"}) {
-    for (int i = 1; i <= dof; ++i) header.push_back(prefix + std::to_string(i));
-  }
-  if (with_tau) {
-    for (int i = 1; i <= dof; ++i) header.push_back("tau" + std::to_string(i));
+// The header of a data set read in `tau_mode` (the torque columns checked).
+Header parse_dataset_header(std::string_view line, const std::string& path, TauColumns tau_mode) {
+  Header header = parse_header(line, path);
+  if (tau_mode == TauColumns::Required && !header.any_tau) {
+    throw DataError(path + ":1: no torque columns tau1..tau" + std::to_string(header.dof) + " (this command needs them)");
   }
   return header;
 }
 
-Dataset read_dataset_csv(const std::string& path, TauColumns tau_mode) {
-  MappedFile file(path);
-  return parse_dataset_csv(file.view(), path, tau_mode);
+// Parses `n` data lines of `lines` from `first` (file line `line0`) under `header`.
+Dataset parse_data_lines(const Header& header, const Lines& lines, std::size_t first, Index n, std::size_t line0,
+                         const std::string& path) {
+  Dataset data;
+  data.dof = header.dof;
+  data.X.resize(n, 3 * header.dof);
+  if (header.any_tau) data.tau.resize(n, header.dof);
+  const std::vector<std::pair<int, Index>> dest = column_destinations(header);
+  parse_rows(lines, first, n, line0, {header, dest, path, data});
+  return data;
 }
+
+}  // namespace
 
 Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauColumns tau_mode) {
   const std::string path(source);
@@ -327,12 +351,9 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
   if (is_blank(text)) throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN])");
   const Lines lines(text);  // the header is line 1
   const std::size_t line_count = lines.without_trailing_blank(1);
-  const Layout layout = parse_header(lines[0], path, tau_mode);
+  const Header header = parse_dataset_header(lines[0], path, tau_mode);
   if (line_count < 2) throw DataError(path + ": no data rows after the header");
-  const Index n = static_cast<Index>(line_count - 1);
-  Dataset data = empty_dataset(layout, n);
-  parse_rows(lines, 1, n, 2, layout, path, data);
-  return data;
+  return parse_data_lines(header, lines, 1, static_cast<Index>(line_count - 1), 2, path);
 }
 
 namespace detail {
@@ -379,22 +400,24 @@ Dataset parse_dataset_csv_lines(std::string_view header, std::string_view body, 
   const std::string path(source);
   if (header.starts_with("\xEF\xBB\xBF")) header.remove_prefix(3);
   if (header.ends_with('\n')) header.remove_suffix(1);
-  const Layout layout = parse_header(header, path, tau);
+  const Header parsed = parse_dataset_header(header, path, tau);
   const Lines lines(body);
   if (rows > lines.size()) throw_invalid("CSV rows", "at most " + std::to_string(lines.size()), std::to_string(rows));
-  Dataset data = empty_dataset(layout, static_cast<Index>(rows));
-  parse_rows(lines, 0, static_cast<Index>(rows), first_line, layout, path, data);
-  return data;
+  return parse_data_lines(parsed, lines, 0, static_cast<Index>(rows), first_line, path);
 }
 
 }  // namespace detail
 
 void write_csv(const std::string& path, const std::vector<std::string>& header, const MatrixCRef& values) {
+  AtomicOutputFile file(path);
+  write_csv(file.stream(), header, values);
+  file.commit();
+}
+
+void write_csv(std::ostream& out, const std::vector<std::string>& header, const MatrixCRef& values) {
   if (static_cast<Index>(header.size()) != values.cols()) {
     throw_invalid("header", std::to_string(values.cols()) + " names", std::to_string(header.size()));
   }
-  AtomicOutputFile file(path);
-  std::ofstream& out = file.stream();
   out << detail::csv_header_line(header);
   // Rows are formatted in parallel, a batch of chunks at a time, and written in order.
   const Index rows = values.rows();
@@ -412,10 +435,15 @@ void write_csv(const std::string& path, const std::vector<std::string>& header, 
     }
     for (Index b = b0; b < b1; ++b) out << text[static_cast<std::size_t>(b - b0)];
   }
-  file.commit();
 }
 
 void write_dataset_csv(const std::string& path, const Dataset& data) {
+  AtomicOutputFile file(path);
+  write_dataset_csv(file.stream(), data);
+  file.commit();
+}
+
+void write_dataset_csv(std::ostream& out, const Dataset& data) {
   if (data.X.cols() != 3 * data.dof) {
     throw_invalid("Dataset::X columns", std::to_string(3 * data.dof), std::to_string(data.X.cols()));
   }
@@ -424,12 +452,12 @@ void write_dataset_csv(const std::string& path, const Dataset& data) {
                   std::to_string(data.tau.rows()) + " x " + std::to_string(data.tau.cols()));
   }
   if (!data.has_tau()) {
-    write_csv(path, dataset_header(data.dof, false), data.X);
+    write_csv(out, dataset_header(data.dof, false), data.X);
     return;
   }
   Matrix all(data.X.rows(), 4 * data.dof);
   all << data.X, data.tau;
-  write_csv(path, dataset_header(data.dof, true), all);
+  write_csv(out, dataset_header(data.dof, true), all);
 }
 
 }  // namespace dynkern

@@ -77,41 +77,44 @@ TargetScaling TargetScaling::fit(const MatrixCRef& tau) {
   return s;
 }
 
-TrainingData preprocess(const distributed::Partition& rows, int dof, const MatrixCRef& X, const MatrixCRef& tau,
-                        bool scale_inputs, bool standardize_targets, KernelType kernel) {
+TrainingData preprocess(const Dataset& train, bool scale_inputs, bool standardize_targets, KernelType kernel) {
   TrainingData data;
-  data.dof = dof;
+  data.dof = train.outputs();
+  data.inputs = train.general() ? static_cast<int>(train.X.cols()) : 0;
+  if (scale_inputs) data.input = InputScaling::fit(train.X, kernel);
+  if (standardize_targets) data.target = TargetScaling::fit(train.tau);
+  data.X = data.input.apply(train.X);
+  data.Y = data.target.standardise(train.tau);
+  return data;
+}
+
+TrainingData preprocess(const distributed::Partition& rows, const Dataset& local, bool scale_inputs,
+                        bool standardize_targets, KernelType kernel) {
+  TrainingData data;
+  data.dof = local.outputs();
+  data.inputs = local.general() ? static_cast<int>(local.X.cols()) : 0;
   data.rows = rows;
   rows.comm->run([&] {
-    if (rows.total < 1 || X.cols() != 3 * dof || X.rows() != rows.count || tau.rows() != rows.count) {
-      throw_invalid("inputs", "n >= 1 rows of 3N columns (this rank: " + std::to_string(rows.count) + " rows)",
-                    std::to_string(X.rows()) + " x " + std::to_string(X.cols()));
+    const Index width = local.general() ? local.X.cols() : 3 * static_cast<Index>(local.dof);
+    if (rows.total < 1 || local.X.cols() != width || local.X.rows() != rows.count || local.tau.rows() != rows.count) {
+      throw_invalid("inputs", "n >= 1 rows of " + std::to_string(width) + " columns (this rank: " +
+                                  std::to_string(rows.count) + " rows)",
+                    std::to_string(local.X.rows()) + " x " + std::to_string(local.X.cols()));
     }
   });
   Vector mean, sd;
   if (scale_inputs) {
-    column_mean_std(rows, X, mean, sd);
+    column_mean_std(rows, local.X, mean, sd);
     data.input.divisor = sd;
-    if (kernel != KernelType::Rbf) data.input.divisor.head(dof).setOnes();  // q stays in radians
+    if (kernel != KernelType::Rbf && !local.general()) data.input.divisor.head(local.dof).setOnes();  // q in radians
   }
   if (standardize_targets) {
-    column_mean_std(rows, tau, mean, sd);
+    column_mean_std(rows, local.tau, mean, sd);
     data.target.offset = mean;
     data.target.scale = sd;
   }
-  data.X = data.input.apply(X);
-  data.Y = data.target.standardise(tau);
-  return data;
-}
-
-TrainingData preprocess(int dof, const MatrixCRef& X, const MatrixCRef& tau, bool scale_inputs, bool standardize_targets,
-                        KernelType kernel) {
-  TrainingData data;
-  data.dof = dof;
-  if (scale_inputs) data.input = InputScaling::fit(X, kernel);
-  if (standardize_targets) data.target = TargetScaling::fit(tau);
-  data.X = data.input.apply(X);
-  data.Y = data.target.standardise(tau);
+  data.X = data.input.apply(local.X);
+  data.Y = data.target.standardise(local.tau);
   return data;
 }
 

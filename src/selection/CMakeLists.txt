@@ -1,1 +1,1 @@
-target_sources(dynkern PRIVATE cv.cpp cv_grid.cpp folds.cpp invariance.cpp sparse_lowrank_cv.cpp)
+target_sources(dynkern_core PRIVATE cv.cpp cv_grid.cpp folds.cpp invariance.cpp sparse_lowrank_cv.cpp)

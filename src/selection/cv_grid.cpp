@@ -41,9 +41,12 @@ double median_half_sq_distance(const PointSet& sample) {
 }
 
 // The median heuristic s of a kernel family on the sample's input rows
-// (in sample order): rbf on the raw map, rbfs (and mkl's rbfs part) on
-// (cos q, sin q, q̇, q̈).
+// (in sample order): rbf on the raw map (of every column on general data),
+// rbfs (and mkl's rbfs part) on (cos q, sin q, q̇, q̈).
 double median_heuristic_of_sample(KernelType type, const MatrixCRef& sample, const JointSelection& joints) {
+  if (joints.dof() == 0) {
+    return median_half_sq_distance(RbfKernel::general(static_cast<int>(sample.cols()), 1.0).prepare(sample));
+  }
   if (type == KernelType::Rbf) return median_half_sq_distance(RbfKernel(joints.dof(), 1.0, joints).prepare(sample));
   return median_half_sq_distance(RbfsKernel(joints.dof(), 1.0, joints).prepare(sample));
 }
@@ -168,10 +171,12 @@ std::vector<std::pair<double, double>> CvGrid::mkl_pairs() const {
   return pairs;
 }
 
-std::vector<KernelParams> CvGrid::kernel_configs(KernelType type, int dof, const JointSelection& joints) const {
+std::vector<KernelParams> CvGrid::kernel_configs(KernelType type, int dof, const JointSelection& joints,
+                                                 int inputs) const {
   KernelParams base;
   base.type = type;
-  base.dof = dof;
+  base.dof = inputs > 0 ? 0 : dof;
+  base.inputs = inputs;
   base.ignore_q = joints.ignored();
   std::vector<KernelParams> configs;
   if (type == KernelType::Mkl) {

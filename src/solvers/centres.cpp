@@ -347,6 +347,39 @@ Index apply_panel(const distributed::Communicator& comm, const Kernel& kernel, P
   return bp;
 }
 
+// The pivoted Cholesky's start on this rank: the pool (`pool` > 0: that many
+// rows drawn from the seed, `members` their global rows ascending; 0: every
+// row), this rank's members, their diagonals and the tolerance. Collective.
+void start_pivots(const distributed::Partition& rows, const Kernel& kernel, const PointSet& points, Index m,
+                  Index pool, std::uint64_t seed, PivotState& st, std::vector<Index>& members) {
+  const distributed::Communicator& comm = *rows.comm;
+  comm.run([&] {
+    if (pool == 0) {
+      st.pts = &points;
+      st.offset = rows.first;
+    } else {
+      members = permutation_prefix(rows.total, pool, seed, kPoolStream);
+      std::sort(members.begin(), members.end());
+      const auto lo = std::lower_bound(members.begin(), members.end(), rows.first);
+      const auto hi = std::lower_bound(members.begin(), members.end(), rows.first + rows.count);
+      std::vector<Index> local;
+      for (auto it = lo; it != hi; ++it) local.push_back(*it - rows.first);
+      st.offset = lo - members.begin();
+      st.own = detail::select_rows(points, local);
+      st.pts = &st.own;
+    }
+    st.size = pool == 0 ? rows.total : pool;
+    st.d.resize(st.count());
+    for (Index i = 0; i < st.count(); ++i) st.d[i] = kernel.diagonal(*st.pts, i);
+    st.L.resize(st.count(), m);
+  });
+  const std::vector<std::int64_t> offsets = comm.gather(static_cast<std::int64_t>(st.offset));
+  st.starts.assign(offsets.begin(), offsets.end());
+  double max_diag = st.count() > 0 ? st.d.maxCoeff() : -std::numeric_limits<double>::infinity();
+  comm.max(&max_diag, 1);
+  st.tol = 1e-14 * max_diag;
+}
+
 }  // namespace
 
 std::vector<Index> pivoted_cholesky_centres(const distributed::Partition& rows, const Kernel& kernel,
@@ -359,35 +392,11 @@ std::vector<Index> pivoted_cholesky_centres(const distributed::Partition& rows, 
     if (pool < 0) throw_invalid("pivot pool", ">= 0", std::to_string(pool));
     if (pool > 0 && pool < n && pool < m) throw_invalid("pivot pool", ">= rank " + std::to_string(m), std::to_string(pool));
   });
-  // The pool (global rows, ascending) and this rank's members of it.
+  // The pool (global rows, ascending; empty = every row) and this rank's members of it.
   const bool whole = !(pool > 0 && pool < n);
   std::vector<Index> members;
   PivotState st;
-  comm.run([&] {
-    std::vector<Index> local;
-    if (whole) {
-      st.pts = &points;
-      st.offset = rows.first;
-    } else {
-      members = permutation_prefix(n, pool, seed, kPoolStream);
-      std::sort(members.begin(), members.end());
-      const auto lo = std::lower_bound(members.begin(), members.end(), rows.first);
-      const auto hi = std::lower_bound(members.begin(), members.end(), rows.first + rows.count);
-      for (auto it = lo; it != hi; ++it) local.push_back(*it - rows.first);
-      st.offset = lo - members.begin();
-      st.own = detail::select_rows(points, local);
-      st.pts = &st.own;
-    }
-    st.size = whole ? n : pool;
-    st.d.resize(st.count());
-    for (Index i = 0; i < st.count(); ++i) st.d[i] = kernel.diagonal(*st.pts, i);
-    st.L.resize(st.count(), m);
-  });
-  const std::vector<std::int64_t> offsets = comm.gather(static_cast<std::int64_t>(st.offset));
-  st.starts.assign(offsets.begin(), offsets.end());
-  double max_diag = st.count() > 0 ? st.d.maxCoeff() : -std::numeric_limits<double>::infinity();
-  comm.max(&max_diag, 1);
-  st.tol = 1e-14 * max_diag;
+  start_pivots(rows, kernel, points, m, whole ? 0 : pool, seed, st, members);
 
   std::vector<Index> pivots;  // pool positions
   pivots.reserve(static_cast<std::size_t>(m));

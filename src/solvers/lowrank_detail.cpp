@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "distributed/scalapack.hpp"
+#include "dynkern/core/resources.hpp"
 #include "dynkern/solvers/cholesky.hpp"
 
 namespace dynkern::detail {
@@ -74,6 +75,37 @@ JitteredCholesky factor_with_jitter(const MatrixCRef& k) {
                 "mean diagonal (check the inputs and kernel parameters)";
   out.l.resize(0, 0);
   return out;
+}
+
+namespace {
+
+// The jittered factor of the centres' kernel matrix K_mm.
+JitteredCholesky factor_gram(const Kernel& kernel, const PointSet& centres, const TileOptions& tiles) {
+  Matrix kmm(centres.size(), centres.size());
+  gram_symmetric_into(kernel, centres, kmm, false, tiles);
+  return factor_with_jitter(kmm);
+}
+
+}  // namespace
+
+CentreFactor factor_centre_gram(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
+                                const TileOptions& tiles) {
+  if (centres.empty()) throw_invalid("centres", ">= 1", "0");
+  CentreFactor f;
+  f.centres = select_rows(train, centres);
+  f.chol = factor_gram(kernel, f.centres, tiles);
+  return f;
+}
+
+CentreFactor factor_centre_gram(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                                const std::vector<Index>& centres, const TileOptions& tiles) {
+  rows.comm->run([&] {
+    if (centres.empty()) throw_invalid("centres", ">= 1", "0");
+  });
+  CentreFactor f;
+  f.centres = select_rows(rows, train, centres);
+  rows.comm->run([&] { f.chol = factor_gram(kernel, f.centres, tiles); });
+  return f;
 }
 
 double condition_estimate(const MatrixCRef& l) {
@@ -206,6 +238,9 @@ FeatureRidge::FeatureRidge(Index dim, Index outputs, int folds) : dim_(dim), out
   if (outputs < 1) throw_invalid("outputs", ">= 1", std::to_string(outputs));
   if (folds < 0) throw_invalid("folds", ">= 0", std::to_string(folds));
   const std::size_t parts = folds == 0 ? 1 : static_cast<std::size_t>(folds);
+  require_memory("the feature-space normal equations (D = " + std::to_string(dim) + " features" +
+                     (folds > 0 ? ", " + std::to_string(folds) + " folds" : std::string()) + ")",
+                 8.0 * static_cast<double>(parts) * static_cast<double>(dim) * static_cast<double>(dim + outputs));
   g_.assign(parts, Matrix::Zero(dim, dim));
   c_.assign(parts, Matrix::Zero(dim, outputs));
   yy_.assign(parts, Vector::Zero(outputs));

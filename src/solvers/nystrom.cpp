@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "dynkern/solvers/exact.hpp"
 #include "solvers/lowrank_detail.hpp"
@@ -24,24 +25,16 @@ struct Factored {
   NystromFormulation formulation = NystromFormulation::Whitened;
 };
 
-// The centres' rows are gathered on every rank, and every rank factorizes
-// the same K_mm: the factor is the same bits everywhere.
+// Collective (detail::factor_centre_gram): the factor is the same bits on every rank.
 Factored factor_centres(const Partition& rows, const Kernel& kernel, const PointSet& train,
                         const std::vector<Index>& centres, const NystromOptions& options) {
-  rows.comm->run([&] {
-    if (centres.empty()) throw_invalid("centres", ">= 1", "0");
-  });
+  detail::CentreFactor c = detail::factor_centre_gram(rows, kernel, train, centres, options.tiles);
   Factored f;
-  f.centres = detail::select_rows(rows, train, centres);
-  rows.comm->run([&] {
-    const auto m = static_cast<Index>(centres.size());
-    Matrix kmm(m, m);
-    gram_symmetric_into(kernel, f.centres, kmm, false, options.tiles);
-    f.chol = detail::factor_with_jitter(kmm);
-    if (f.chol.status != Status::Successful) return;
-    f.formulation = options.formulation;
-    if (f.formulation == NystromFormulation::Auto) f.condition = detail::condition_estimate(f.chol.l);
-  });
+  f.centres = std::move(c.centres);
+  f.chol = std::move(c.chol);
+  if (f.chol.status != Status::Successful) return f;
+  f.formulation = options.formulation;
+  if (f.formulation == NystromFormulation::Auto) rows.comm->run([&] { f.condition = detail::condition_estimate(f.chol.l); });
   return f;
 }
 

@@ -9,10 +9,12 @@ endif()
 set(_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
 # dynkern_mpi_test(<name> <sources>...): a test program with the MPI main,
-# registered as <name>.np1, .np2 and .np3.
+# registered as <name>.np1, .np2 and .np3; it links the area's layer
+# (dynkern::core, tests/CMakeLists.txt).
 function(dynkern_mpi_test name)
   add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/mpi_main.cpp)
-  target_link_libraries(${name} PRIVATE dynkern::dynkern GTest::gtest dynkern_warnings dynkern_arch dynkern_sanitize)
+  dynkern_test_layer(distributed layer)
+  target_link_libraries(${name} PRIVATE ${layer} GTest::gtest dynkern_warnings dynkern_arch dynkern_sanitize)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O1>
                          $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)

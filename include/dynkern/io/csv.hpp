@@ -7,6 +7,7 @@
 /// Columns may come in any order; missing, extra, duplicated or misnamed
 /// columns are errors. Every value must be a finite number.
 
+#include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,14 +16,20 @@
 
 namespace dynkern {
 
-/// Samples of an N-joint robot: inputs x = (q, q̇, q̈) and, optionally, torques.
+/// Samples of an N-joint robot: inputs x = (q, q̇, q̈) and, optionally,
+/// torques — or, on general data (SPEC §9; `dof` = 0), n rows of d inputs
+/// x1..xd and k outputs y1..yk, for the rbf kernel.
 struct Dataset {
-  int dof = 0;  ///< N, the number of joints
-  Matrix X;     ///< n × 3N: columns q1..qN, qd1..qdN, qdd1..qddN (rad, rad/s, rad/s²)
-  Matrix tau;   ///< n × N joint torques, or 0 × 0 when the file has none
+  int dof = 0;  ///< N, the number of joints; 0 on general data
+  Matrix X;     ///< n × 3N: columns q1..qN, qd1..qdN, qdd1..qddN (rad, rad/s, rad/s²); general: n × d
+  Matrix tau;   ///< n × N joint torques, or 0 × 0 when the file has none; general: n × k outputs
 
   Index size() const { return X.rows(); }
   bool has_tau() const { return tau.cols() > 0; }
+  /// Whether the rows are general data (x1..xd, y1..yk) rather than a robot's.
+  bool general() const { return dof == 0; }
+  /// The number of outputs: N, or k on general data.
+  int outputs() const { return general() ? static_cast<int>(tau.cols()) : dof; }
 };
 
 /// Whether `read_dataset_csv` requires, accepts or rejects the tau columns.
@@ -42,12 +49,19 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
 std::vector<std::string> dataset_header(int dof, bool with_tau);
 
 /// Writes a data set (with tau when present) in the canonical column order,
-/// 17 significant digits, atomically.
+/// 17 significant digits, atomically (`AtomicOutputFile`).
 void write_dataset_csv(const std::string& path, const Dataset& data);
+
+/// As above, to a stream: e.g. an `AtomicOutputFile` that the caller commits
+/// together with its other outputs (`commit_all`).
+void write_dataset_csv(std::ostream& out, const Dataset& data);
 
 /// Writes a matrix under the given header, 17 significant digits, atomically.
 /// Throws `InvalidArgument` when the header size differs from the column count.
 void write_csv(const std::string& path, const std::vector<std::string>& header,
                const MatrixCRef& values);
+
+/// As above, to a stream (the caller checks the stream and commits).
+void write_csv(std::ostream& out, const std::vector<std::string>& header, const MatrixCRef& values);
 
 }  // namespace dynkern
