@@ -18,6 +18,7 @@
 #include "distributed/data_io.hpp"
 #include "distributed/mpi_communicator.hpp"
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/limits.hpp"
 #include "io/csv_lines.hpp"
 
 namespace dynkern::distributed::detail {
@@ -231,6 +232,10 @@ LocalDataset read_hdf5(const Communicator& comm, const std::string& path, TauCol
       if (!sets[k].valid()) throw DataError(path + ": cannot open dataset '" + kNames[k] + "'");
       const auto shape = dataset_shape(sets[k].get(), path, kNames[k]);
       if (n < 0) {
+        if (shape[1] > kMaxJoints) {  // as the CSV reader (core/limits.hpp)
+          throw DataError(path + ": dataset '" + kNames[k] + "' has N = " + std::to_string(shape[1]) +
+                          " columns: at most N = " + std::to_string(kMaxJoints) + " joints are supported");
+        }
         n = shape[0];
         dof = static_cast<int>(shape[1]);
       } else if (shape[0] != n || shape[1] != dof) {

@@ -112,18 +112,33 @@ void MpiCommunicator::broadcast(void* data, std::size_t bytes, int root) const {
   }
 }
 
+namespace {
+
+// The layout of an Allgatherv: every rank's count, its offset, the total.
+struct GatherLayout {
+  std::vector<int> counts, offsets;
+  std::size_t total = 0;
+};
+
+GatherLayout gather_layout(const std::vector<std::int64_t>& sizes) {
+  GatherLayout g;
+  for (const std::int64_t size : sizes) {
+    g.counts.push_back(as_int(static_cast<std::size_t>(size), "gather"));
+    g.offsets.push_back(as_int(g.total, "gather"));
+    g.total += static_cast<std::size_t>(size);
+  }
+  return g;
+}
+
+}  // namespace
+
 std::vector<double> MpiCommunicator::gather(const double* values, std::size_t count,
                                             std::vector<std::size_t>* counts) const {
   const std::vector<std::int64_t> sizes = gather(static_cast<std::int64_t>(count));
-  std::vector<int> n(sizes.size()), displs(sizes.size());
-  std::size_t total = 0;
-  for (std::size_t r = 0; r < sizes.size(); ++r) {
-    n[r] = as_int(static_cast<std::size_t>(sizes[r]), "gather");
-    displs[r] = as_int(total, "gather");
-    total += static_cast<std::size_t>(sizes[r]);
-  }
-  std::vector<double> all(total);
-  MPI_Allgatherv(values, static_cast<int>(count), MPI_DOUBLE, all.data(), n.data(), displs.data(), MPI_DOUBLE, comm_);
+  const GatherLayout g = gather_layout(sizes);
+  std::vector<double> all(g.total);
+  MPI_Allgatherv(values, static_cast<int>(count), MPI_DOUBLE, all.data(), g.counts.data(), g.offsets.data(), MPI_DOUBLE,
+                 comm_);
   if (counts != nullptr) counts->assign(sizes.begin(), sizes.end());
   return all;
 }
@@ -135,19 +150,14 @@ std::vector<std::int64_t> MpiCommunicator::gather(std::int64_t value) const {
 }
 
 std::vector<std::string> MpiCommunicator::gather(const std::string& text) const {
-  const std::vector<std::int64_t> sizes = gather(static_cast<std::int64_t>(text.size()));
-  std::vector<int> n(sizes.size()), displs(sizes.size());
-  std::size_t total = 0;
-  for (std::size_t r = 0; r < sizes.size(); ++r) {
-    n[r] = as_int(static_cast<std::size_t>(sizes[r]), "gather");
-    displs[r] = as_int(total, "gather");
-    total += static_cast<std::size_t>(sizes[r]);
-  }
-  std::string all(total, '\0');
-  MPI_Allgatherv(text.data(), static_cast<int>(text.size()), MPI_CHAR, all.data(), n.data(), displs.data(), MPI_CHAR,
-                 comm_);
+  const GatherLayout g = gather_layout(gather(static_cast<std::int64_t>(text.size())));
+  std::string all(g.total, '\0');
+  MPI_Allgatherv(text.data(), static_cast<int>(text.size()), MPI_CHAR, all.data(), g.counts.data(), g.offsets.data(),
+                 MPI_CHAR, comm_);
   std::vector<std::string> out;
-  for (std::size_t r = 0; r < sizes.size(); ++r) out.push_back(all.substr(static_cast<std::size_t>(displs[r]), static_cast<std::size_t>(n[r])));
+  for (std::size_t r = 0; r < g.counts.size(); ++r) {
+    out.push_back(all.substr(static_cast<std::size_t>(g.offsets[r]), static_cast<std::size_t>(g.counts[r])));
+  }
   return out;
 }
 

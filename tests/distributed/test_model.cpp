@@ -9,6 +9,7 @@
 
 #include "distributed/support.hpp"
 #include "dynkern/core/error.hpp"
+#include "dynkern/distributed/metrics.hpp"
 #include "dynkern/model/fit.hpp"
 #include "dynkern/selection/cv.hpp"
 #include "support/random_data.hpp"
@@ -144,6 +145,88 @@ TEST(DistributedModel, SequenceTestAcrossRankBoundariesEqualsTheWholeSet) {
   }
   EXPECT_TRUE(detect_sequential_rows(trajectory).sequential);
   EXPECT_FALSE(detect_sequential_rows(shuffled).sequential);
+}
+
+TEST(DistributedModel, GeneralInputsFitAndCvOverRanksEqualTheSingleProcess) {
+  // General data (rbf on d = 5 inputs, k = 2 outputs): the layout comes from
+  // the data on every rank, the scalings from all rows.
+  testing::Lcg g{11};
+  Dataset whole;
+  whole.X.resize(97, 5);
+  for (Index i = 0; i < whole.X.rows(); ++i) {
+    for (Index c = 0; c < 5; ++c) whole.X(i, c) = g.uniform(-2.0, 2.0);
+  }
+  whole.tau.resize(whole.X.rows(), 2);
+  whole.tau.col(0) = whole.X.col(0).array().sin() + whole.X.col(3).array() * whole.X.col(4).array();
+  whole.tau.col(1) = (whole.X.col(1).array() - whole.X.col(2).array()).cos();
+  Matrix test(13, 5);
+  for (Index i = 0; i < test.rows(); ++i) {
+    for (Index c = 0; c < 5; ++c) test(i, c) = g.uniform(-2.0, 2.0);
+  }
+  const Partition part = testing::uneven_partition(whole.size());
+  KernelParams kp;
+  kp.type = KernelType::Rbf;
+  kp.sigma = 2.0;
+  for (const SolverKind solver : {SolverKind::Nystrom, SolverKind::RandomFeatures, SolverKind::Exact}) {
+    FitOptions o = options_for(solver);
+    o.joints = {{kp, 1e-2}};
+    const FitResult single = fit_model(whole, o);
+    ASSERT_EQ(single.status, Status::Successful) << single.message;
+    const FitResult fit = fit_model(share_of(whole, part), o);
+    ASSERT_EQ(fit.status, Status::Successful) << fit.message;
+    EXPECT_EQ(fit.model.inputs, 5);
+    EXPECT_LE(relative(fit.model.predict(test), single.model.predict(test)), kTolerance) << to_string(solver);
+  }
+  CvOptions cv;
+  cv.kernel = KernelType::Rbf;
+  cv.folds = 3;
+  cv.grid.lambda = {1e-2, 1e-1};
+  const FitOptions o = options_for(SolverKind::Nystrom);
+  CvResult single_cv, cv_result;
+  const FitResult single = fit_model_cv(whole, cv, o, &single_cv);
+  const FitResult fit = fit_model_cv(share_of(whole, part), cv, o, &cv_result);
+  ASSERT_EQ(single.status, Status::Successful);
+  ASSERT_EQ(fit.status, Status::Successful);
+  EXPECT_EQ(cv_result.best, single_cv.best);
+  EXPECT_LE(relative(fit.model.predict(test), single.model.predict(test)), kTolerance);
+}
+
+TEST(DistributedModel, PredictionErrorsOverRanksEqualTheSingleProcessOnes) {
+  // Joint 1 ordinary, joint 2 a constant target (nMSE undefined: NaN), joint
+  // 3 near 1e300 (the scaled sums stay finite); an uneven split with a rank
+  // that holds no rows.
+  const Index n = 61;
+  testing::Lcg g{5};
+  Matrix target(n, 3), predicted(n, 3);
+  for (Index i = 0; i < n; ++i) {
+    target(i, 0) = g.uniform(-3.0, 3.0);
+    target(i, 1) = 2.5;
+    target(i, 2) = 1e300 * g.uniform(-1.0, 1.0);
+    for (Index j = 0; j < 3; ++j) predicted(i, j) = target(i, j) + (j == 2 ? 1e299 : 0.1) * g.uniform(-1.0, 1.0);
+  }
+  const ErrorSummary single = prediction_errors(predicted, target);
+  const Partition part = testing::uneven_partition(n);
+  const ErrorSummary e = distributed::prediction_errors(world(), rows_of(predicted, part), rows_of(target, part));
+  ASSERT_TRUE(e.finite());
+  EXPECT_TRUE(std::isnan(e.nmse[1]));
+  EXPECT_TRUE(std::isnan(single.nmse[1]));
+  for (Index j : {0, 2}) {
+    EXPECT_NEAR(e.nmse[j], single.nmse[j], 1e-13 * single.nmse[j]);
+    EXPECT_NEAR(e.rms[j], single.rms[j], 1e-13 * single.rms[j]);
+    EXPECT_EQ(e.peak[j], single.peak[j]);
+  }
+  EXPECT_NEAR(e.rms_all, single.rms_all, 1e-13 * single.rms_all);
+  EXPECT_NEAR(e.nmse_mean, single.nmse_mean, 1e-13 * single.nmse_mean);
+  EXPECT_EQ(e.peak_all, single.peak_all);
+  // An independent reference for joint 1: the textbook formulas in long double.
+  long double se = 0, mean = 0, var = 0;
+  for (Index i = 0; i < n; ++i) mean += target(i, 0);
+  mean /= n;
+  for (Index i = 0; i < n; ++i) {
+    se += (predicted(i, 0) - target(i, 0)) * static_cast<long double>(predicted(i, 0) - target(i, 0));
+    var += (target(i, 0) - mean) * (target(i, 0) - mean);
+  }
+  EXPECT_NEAR(e.nmse[0], static_cast<double>(se / var), 1e-13);
 }
 
 }  // namespace
