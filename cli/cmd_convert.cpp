@@ -20,12 +20,14 @@ struct ConvertArgs {
 
 void run_convert(const ConvertArgs& a) {
   const distributed::Communicator& world = distributed::world();
-  world.run([&] { CommandFiles().input("--data", a.data).output("--out", a.out).check(); });  // --out may not be --data
+  const CommandFiles files = CommandFiles().input("--data", a.data).output("--out", a.out);
+  world.run([&] { files.check(); });  // --out may not be --data
+  std::FILE* report = files.writes_standard_output() && world.rank() == 0 ? stderr : stdout;  // --out -
   apply_threads(a.threads);
   Stopwatch clock;
   const distributed::LocalDataset local = distributed::read_dataset(world, a.data, TauColumns::Optional);
   distributed::write_dataset(world, a.out, local.data);
-  std::printf("convert: %ld samples, N = %d%s, %s -> %s (%d process%s, %.3f s)\n", static_cast<long>(local.rows.total),
+  std::fprintf(report, "convert: %ld samples, N = %d%s, %s -> %s (%d process%s, %.3f s)\n", static_cast<long>(local.rows.total),
               local.data.dof, local.data.has_tau() ? ", with tau" : "", a.data.c_str(), a.out.c_str(), world.size(),
               world.size() == 1 ? "" : "es", clock.seconds());
 }

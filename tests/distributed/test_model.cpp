@@ -207,7 +207,8 @@ TEST(DistributedModel, PredictionErrorsOverRanksEqualTheSingleProcessOnes) {
   const ErrorSummary single = prediction_errors(predicted, target);
   const Partition part = testing::uneven_partition(n);
   const ErrorSummary e = distributed::prediction_errors(world(), rows_of(predicted, part), rows_of(target, part));
-  ASSERT_TRUE(e.finite());
+  // (mse = rms² of joint 3 overflows, as on one process; the scaled RMS and nMSE do not.)
+  ASSERT_TRUE(std::isfinite(e.rms[2]) && std::isfinite(e.nmse[2]) && std::isfinite(e.rms_all));
   EXPECT_TRUE(std::isnan(e.nmse[1]));
   EXPECT_TRUE(std::isnan(single.nmse[1]));
   for (Index j : {0, 2}) {
