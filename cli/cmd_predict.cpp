@@ -30,7 +30,68 @@ struct PredictArgs {
   std::string exclude_rows_of;
   std::string metrics_out;
   int threads = 0;
+  bool std = false;                  // --std given
+  std::string std_kind;              // its value: "" (= predictive), "predictive" or "latent"
+  double interval = 0.0;             // --interval P (0: none)
+  bool has_interval = false;
 };
+
+// Φ⁻¹(p), the standard normal quantile: Acklam's rational approximation
+// (relative error < 1.2e-9) refined by one Halley step on erfc (to rounding).
+double normal_quantile(double p) {
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                             1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01,  -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00, 3.754408661907416e+00};
+  double x;
+  if (p < 0.02425) {
+    const double q = std::sqrt(-2.0 * std::log(p));
+    x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  } else if (p <= 1.0 - 0.02425) {
+    const double q = p - 0.5;
+    const double r = q * q;
+    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+        (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+  } else {
+    const double q = std::sqrt(-2.0 * std::log(1.0 - p));
+    x = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  }
+  const double e = 0.5 * std::erfc(-x / std::sqrt(2.0)) - p;
+  const double u = e * std::sqrt(2.0 * M_PI) * std::exp(x * x / 2.0);
+  return x - u / (1.0 + x * u / 2.0);
+}
+
+// The prediction CSV's columns: tau1..tauN, then std1..stdN with --std, then
+// lo1..loN, hi1..hiN with --interval (mean ∓ z·std, z = Φ⁻¹((1 + P)/2)).
+Matrix prediction_table(const PredictArgs& a, int dof, const Matrix& mean, const Matrix* std,
+                        std::vector<std::string>& header) {
+  std::vector<const Matrix*> blocks{&mean};
+  for (int j = 1; j <= dof; ++j) header.push_back("tau" + std::to_string(j));
+  Matrix lo, hi;
+  if (a.std) {
+    for (int j = 1; j <= dof; ++j) header.push_back("std" + std::to_string(j));
+    blocks.push_back(std);
+  }
+  if (a.has_interval) {
+    const double z = normal_quantile(0.5 + a.interval / 2.0);
+    lo = mean - z * *std;
+    hi = mean + z * *std;
+    for (int j = 1; j <= dof; ++j) header.push_back("lo" + std::to_string(j));
+    for (int j = 1; j <= dof; ++j) header.push_back("hi" + std::to_string(j));
+    blocks.push_back(&lo);
+    blocks.push_back(&hi);
+  }
+  Matrix out(mean.rows(), static_cast<Index>(header.size()));
+  Index c = 0;
+  for (const Matrix* b : blocks) {
+    out.middleCols(c, b->cols()) = *b;
+    c += b->cols();
+  }
+  return out;
+}
 
 void print_errors(std::FILE* report, const ErrorSummary& e, int dof) {
   std::fprintf(report, "%-6s %14s %14s %14s\n", "joint", "rms", "pe", "nmse");
@@ -69,13 +130,13 @@ ErrorSummary subset_errors(const distributed::Communicator& world, const Matrix&
   return e;
 }
 
-// The predictions (--out) and the metrics CSV (--metrics-out, when asked
-// for). One process: both committed together. Under mpirun every rank writes
-// its rows of the predictions (one atomic file), then rank 0 the metrics.
+// The predictions table (--out) and the metrics CSV (--metrics-out, when
+// asked for). One process: both committed together. Under mpirun every rank
+// writes its rows of the table (one atomic file), then rank 0 the metrics.
 void write_outputs(const distributed::Communicator& world, const PredictArgs& a, const std::vector<std::string>& header,
-                   const Matrix& predicted, const std::string& csv) {
+                   const Matrix& table, const std::string& csv) {
   if (world.size() > 1) {
-    distributed::write_csv(world, a.out, header, predicted);
+    distributed::write_csv(world, a.out, header, table);
     world.run([&] {
       if (world.rank() != 0 || a.metrics_out.empty()) return;
       AtomicOutputFile file(a.metrics_out);
@@ -85,13 +146,25 @@ void write_outputs(const distributed::Communicator& world, const PredictArgs& a,
     return;
   }
   AtomicOutputFile out(a.out);
-  write_csv(out.stream(), header, predicted);
+  write_csv(out.stream(), header, table);
   std::optional<AtomicOutputFile> metrics;
   if (!a.metrics_out.empty()) {
     metrics.emplace(a.metrics_out);
     metrics->stream() << csv;
   }
   commit_all({&out, metrics ? &*metrics : nullptr});
+}
+
+// The model (read by every rank), refused for --std/--interval without its variance factors.
+Model load_predicting_model(const PredictArgs& a, bool uncertain) {
+  Model model = load_model(a.model);
+  if (uncertain && !model.has_variance()) {
+    const bool record = !model.signal_variance().array().isNaN().all();
+    throw DataError(a.model + ": no predictive variance stored (" +
+                    (record ? "fitted without --store-variance" : "no variance record: a format-1 file, or lambda = 0 with a low-rank solver") +
+                    "): refit it with 'dynkern fit ... --store-variance' to use --std or --interval");
+  }
+  return model;
 }
 
 // The reference set of --exclude-rows-of (read whole by every rank): it needs torques.
@@ -105,9 +178,17 @@ Dataset reference_rows(const PredictArgs& a) {
 }
 
 // Under mpirun every rank predicts its own rows of --data (CSV byte range or
-// HDF5 rows); the errors are summed over the ranks, rank 0 prints them and
+// HDF5 rows); the errors are reduced over the ranks, rank 0 prints them and
 // writes the metrics, the predictions file is written by all (each its rows).
 void run_predict(const PredictArgs& a) {
+  const bool uncertain = a.std || a.has_interval;
+  if (!a.std_kind.empty() && a.std_kind != "latent" && a.std_kind != "predictive") {
+    throw_invalid("--std", "latent or predictive (no value: predictive)", "'" + a.std_kind + "'");
+  }
+  const Uncertainty kind = a.std_kind.empty() ? Uncertainty::Predictive : parse_uncertainty(a.std_kind);
+  if (a.has_interval && !(a.interval > 0.0 && a.interval < 1.0)) {
+    throw_invalid("--interval", "a coverage probability in (0, 1), e.g. 0.95", format_value(a.interval));
+  }
   const distributed::Communicator& world = distributed::world();
   // Every file checked, everything computed, then the outputs written together.
   const CommandFiles files = CommandFiles()
@@ -120,7 +201,7 @@ void run_predict(const PredictArgs& a) {
   std::FILE* report = files.writes_standard_output() && world.rank() == 0 ? stderr : stdout;
   apply_threads(a.threads);
   std::optional<Model> loaded;
-  world.run([&] { loaded = load_model(a.model); });  // every rank reads the model
+  world.run([&] { loaded = load_predicting_model(a, uncertain); });
   const Model& model = *loaded;
   const distributed::LocalDataset local = distributed::read_dataset(world, a.data, TauColumns::Optional);
   const Dataset& data = local.data;
@@ -137,17 +218,26 @@ void run_predict(const PredictArgs& a) {
     if (!a.exclude_rows_of.empty()) other = reference_rows(a);
   });
   Stopwatch clock;
-  Matrix predicted;
+  Matrix predicted, sd, table;
   std::vector<std::string> header;
-  for (int j = 1; j <= model.dof; ++j) header.push_back("tau" + std::to_string(j));
   world.run([&] {
-    predicted = model.predict(data.X);
-    require_finite(predicted, header, "the predictions",
-                   "the model overflows on these inputs (the magnitudes of the inputs or of the model's training "
-                   "torques are too large)");
+    if (uncertain) {
+      PredictionWithStd p = model.predict_with_std(data.X, kind);
+      if (p.status != Status::Successful) throw std::runtime_error(a.model + ": " + p.message);
+      predicted = std::move(p.mean);
+      sd = std::move(p.std);
+    } else {
+      predicted = model.predict(data.X);
+    }
   });
   double seconds = clock.seconds();
   world.max(&seconds, 1);  // the slowest rank's
+  world.run([&] {
+    table = prediction_table(a, model.dof, predicted, uncertain ? &sd : nullptr, header);
+    require_finite(table, header, "the predictions",
+                   "the model overflows on these inputs (the magnitudes of the inputs or of the model's training "
+                   "torques are too large)");
+  });
 
   std::optional<ErrorSummary> all, rest;
   std::vector<Index> keep;
@@ -171,10 +261,11 @@ void run_predict(const PredictArgs& a) {
       }
     }
   }
-  write_outputs(world, a, header, predicted, csv);
+  write_outputs(world, a, header, table, csv);
 
-  std::fprintf(report, "predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions written to %s\n", total,
-               model.dof, seconds, 1e6 * seconds / static_cast<double>(total), a.out.c_str());
+  std::fprintf(report, "predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions%s written to %s\n", total,
+               model.dof, seconds, 1e6 * seconds / static_cast<double>(total),
+               uncertain ? (std::string(" with ") + to_string(kind) + " std").c_str() : "", a.out.c_str());
   if (all) print_errors(report, *all, model.dof);
   if (!a.exclude_rows_of.empty()) {
     std::fprintf(report, "rows not in %s: %ld of %ld (%ld rows are exact duplicates)\n", a.exclude_rows_of.c_str(),
@@ -203,8 +294,20 @@ void add_predict_command(CLI::App& app) {
                   "e.g. the training set");
   cmd->add_option("--metrics-out", args->metrics_out,
                   "write the errors as CSV: subset,joint,n,mse,nmse,rms,pe (nmse = mse / variance of the targets)");
+  auto* std_opt = cmd->add_option("--std", args->std_kind,
+                                  "add std1..stdN: the standard deviation of a new measured torque (predictive, the "
+                                  "default) or, with '--std latent', of the model's function alone; needs a model "
+                                  "fitted with --store-variance")
+                       ->expected(0, 1);
+  auto* interval = cmd->add_option("--interval", args->interval,
+                                   "add lo1..loN, hi1..hiN: the central interval of this probability, e.g. 0.95 "
+                                   "(of a new measurement; of the function with --std latent)");
   cmd->add_option("--threads", args->threads, "threads (0 = all cores)")->capture_default_str();
-  cmd->callback([args] { run_predict(*args); });
+  cmd->callback([args, std_opt, interval] {
+    args->std = std_opt->count() > 0;
+    args->has_interval = interval->count() > 0;
+    run_predict(*args);
+  });
 }
 
 }  // namespace dynkern::cli

@@ -294,6 +294,10 @@ ExactFit fit_exact_scalapack(const Partition& rows, const Kernel& kernel, const 
     }
     lam = expand_lambda(lambda, targets.cols());
     if (!targets.allFinite()) throw_invalid("targets", "finite values", "NaN or Inf");
+    if (options.keep_variance) {
+      throw InvalidArgument("keep_variance: the predictive variance of exact KRR keeps the whole n x n factor on one "
+                            "process; fit it without mpirun (or use the nystrom or rff solver)");
+    }
   });
   const Index n = rows.total;
   // Every rank holds all points' features and all targets (n·(d + k)
@@ -333,6 +337,7 @@ ExactFit fit_exact_scalapack(const Partition& rows, const Kernel& kernel, const 
     }
     for (std::size_t c = 0; c < group.size(); ++c) fit.alpha.col(group[c]) = s.x.col(static_cast<Index>(c));
   }
+  fit.target_quadratic = (y.array() * fit.alpha.array()).colwise().sum().transpose();  // yᵀα, as fit_exact
   fit.status = Status::Successful;
   return fit;
 }

@@ -74,6 +74,10 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
       fit.alpha.resize(0, 0);
       return fit;
     }
+    if (options.keep_variance) {
+      fit.variance.lambdas.push_back(lam[j]);
+      fit.variance.factors.emplace_back(work.triangularView<Eigen::Lower>());
+    }
     Matrix rhs(n, static_cast<Index>(columns.size()));
     for (std::size_t c = 0; c < columns.size(); ++c) rhs.col(static_cast<Index>(c)) = targets.col(columns[c]);
     cholesky_solve_in_place(work, rhs);
@@ -88,6 +92,7 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
       done[static_cast<std::size_t>(columns[c])] = true;
     }
   }
+  fit.target_quadratic = (targets.array() * fit.alpha.array()).colwise().sum().transpose();
   fit.status = Status::Successful;
   return fit;
 }
@@ -95,7 +100,8 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
 ExactFit fit_exact(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
                    const MatrixCRef& targets, const std::vector<double>& lambda, const ExactOptions& options) {
   rows.validate();
-  if (rows.comm->size() == 1 && !distributed::detail::scalapack_available(*rows.comm)) {
+  // One process: the tiled solve (and, asked for, its variance factors).
+  if (rows.comm->size() == 1 && (options.keep_variance || !distributed::detail::scalapack_available(*rows.comm))) {
     ExactFit fit;
     rows.comm->run([&] { fit = fit_exact(kernel, train, targets, lambda, options); });
     return fit;

@@ -46,6 +46,7 @@ Index ipow(Index b, int e) {
 FeatureRow::FeatureRow(const FeatureMap& map) {
   const KernelParams& p = map.kernel;
   dof_ = p.dof;
+  general_inputs_ = p.inputs;
   dimension_ = map.dimension();
   active_ = JointSelection(p.dof, p.ignore_q).active();
   const int na = static_cast<int>(active_.size());

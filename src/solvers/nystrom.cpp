@@ -197,8 +197,9 @@ NystromFit fit_nystrom_with_centres(const Partition& rows, const Kernel& kernel,
   f.formulation = resolve_formulation(rows, f, kernel, train, lam);
   detail::FeatureRidge::Solution sol;
   accumulate_and_evaluate(rows, kernel, train, targets, nullptr, 0, f, options,
-                          [&](const detail::FeatureRidge& ridge) {
-                            sol = ridge.solve(lam, *rows.comm, options.scalapack_min_rank);  // the same on every rank
+                          [&](const detail::FeatureRidge& ridge) {  // the same on every rank
+                            sol = ridge.solve(lam, *rows.comm, options.scalapack_min_rank, options.keep_variance);
+                            if (sol.status == Status::Successful) fit.target_quadratic = ridge.target_quadratic(sol, lam);
                             return sol.status != Status::Successful;
                           });
   fit.formulation = f.formulation;
@@ -215,6 +216,10 @@ NystromFit fit_nystrom_with_centres(const Partition& rows, const Kernel& kernel,
     return fit;
   }
   fit.alpha = std::move(sol.w);
+  if (options.keep_variance) {
+    fit.variance = std::move(sol.factors);
+    fit.variance.prior = f.chol.l.triangularView<Eigen::Lower>();
+  }
   fit.status = Status::Successful;
   return fit;
 }

@@ -528,11 +528,16 @@ RandomFeatureFit fit_random_features(const distributed::Partition& rows, const K
   fit.map = make_feature_map(rows, kernel, X, options);
   detail::FeatureRidge ridge(fit.map.dimension(), targets.cols());
   accumulate_features(rows, fit.map, X, targets, nullptr, options.block_rows, ridge);
-  detail::FeatureRidge::Solution sol;
-  sol = ridge.solve(lam, *rows.comm, std::numeric_limits<Index>::max());  // replicated: the same on every rank
+  // Replicated: the same on every rank.
+  detail::FeatureRidge::Solution sol =
+      ridge.solve(lam, *rows.comm, std::numeric_limits<Index>::max(), options.keep_variance);
   fit.status = sol.status;
   fit.message = sol.message;
-  if (sol.status == Status::Successful) fit.weights = std::move(sol.w);
+  if (sol.status == Status::Successful) {
+    fit.target_quadratic = ridge.target_quadratic(sol, lam);
+    fit.weights = std::move(sol.w);
+    fit.variance = std::move(sol.factors);
+  }
   return fit;
 }
 

@@ -9,6 +9,7 @@
 #include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/solvers/cholesky.hpp"
+#include "dynkern/solvers/variance.hpp"
 #include "dynkern/tiles/gram.hpp"
 
 namespace dynkern {
@@ -17,6 +18,9 @@ namespace dynkern {
 struct ExactOptions {
   TileOptions tiles;
   CholeskyBackend backend = CholeskyBackend::Tiled;
+  /// Keep the Cholesky factor of K + λI of every distinct λ in
+  /// `ExactFit::variance` (n² doubles each) for the predictive variance.
+  bool keep_variance = false;
 };
 
 /// Outcome of an exact fit.
@@ -26,6 +30,10 @@ struct ExactFit {
   std::string message;
   /// n × k coefficients, column j for output j (empty unless successful).
   Matrix alpha;
+  /// yᵀ(K + λI)⁻¹y = yᵀα per output (s² = this / n; solvers/variance.hpp).
+  Vector target_quadratic;
+  /// With `ExactOptions::keep_variance`: F with F·Fᵀ = K + λI per distinct λ.
+  VarianceFactors variance;
 };
 
 /// Solves (K + λ_j·I)·α_j = y_j for every column y_j of `targets`, with
@@ -51,7 +59,9 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
 /// pdpotrf/pdpotrs factor and solve it, once per distinct λ (the blocks
 /// recomputed for each λ after the first). α (n × k, global row order) is
 /// returned on every rank; it equals the single-process α up to rounding
-/// (a different factorization order). Collective; errors agreed; `backend`
+/// (a different factorization order), and so does `target_quadratic`.
+/// `keep_variance` (the n × n factor on one process) is refused over more
+/// than one rank (`InvalidArgument`). Collective; errors agreed; `backend`
 /// is not used over MPI.
 ExactFit fit_exact(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
                    const MatrixCRef& targets, const std::vector<double>& lambda, const ExactOptions& options = {});

@@ -181,7 +181,8 @@ class ExactSolver final : public Solver {
     if (f.status != Status::Successful) return out;
     Matrix inputs = p.rows != nullptr ? distributed::gather_rows(*p.rows, p.X, all_rows(p.rows->total)) : Matrix(p.X);
     out.summary = PartSummary{p.joints, p.kernel.describe(), ExactSummary{inputs.rows()}};
-    out.part = ExpansionPart{p.kernel, p.joints, p.lambda, std::move(inputs), std::move(f.alpha), {}};
+    PartVariance variance{signal_variance(f.target_quadratic, inputs.rows()), std::move(f.variance)};
+    out.part = ExpansionPart{p.kernel, p.joints, p.lambda, std::move(inputs), std::move(f.alpha), {}, std::move(variance)};
     return out;
   }
 
@@ -200,7 +201,9 @@ class ExactSolver final : public Solver {
 }  // namespace
 
 std::unique_ptr<Solver> make_exact_solver(const SolverOptions& options) {
-  return std::make_unique<ExactSolver>(options.exact);
+  ExactOptions o = options.exact;
+  o.keep_variance = options.store_variance;
+  return std::make_unique<ExactSolver>(o);
 }
 
 }  // namespace dynkern::detail

@@ -27,7 +27,9 @@ class NystromSolver final : public Solver {
                               NystromSummary{f.rank(), f.jitter, f.formulation, f.condition_estimate}};
     Matrix centres = p.rows != nullptr ? distributed::gather_rows(*p.rows, p.X, f.centres)  // from their ranks
                                        : Matrix(p.X(f.centres, Eigen::all));
-    out.part = ExpansionPart{p.kernel, p.joints, p.lambda, std::move(centres), std::move(f.alpha), {}};
+    const Index samples = p.rows != nullptr ? p.rows->total : p.X.rows();
+    PartVariance variance{signal_variance(f.target_quadratic, samples), std::move(f.variance)};
+    out.part = ExpansionPart{p.kernel, p.joints, p.lambda, std::move(centres), std::move(f.alpha), {}, std::move(variance)};
     return out;
   }
 
@@ -53,7 +55,9 @@ class NystromSolver final : public Solver {
 }  // namespace
 
 std::unique_ptr<Solver> make_nystrom_solver(const SolverOptions& options) {
-  return std::make_unique<NystromSolver>(options.nystrom);
+  NystromOptions o = options.nystrom;
+  o.keep_variance = options.store_variance;
+  return std::make_unique<NystromSolver>(o);
 }
 
 }  // namespace dynkern::detail
