@@ -234,7 +234,7 @@ void print_fit(const FitResult& r, Index samples, int dof, const FitOptions& o, 
   const Vector s2 = r.model.signal_variance();
   const Vector noise = r.model.noise_variance();
   std::string signal_text, noise_text;
-  for (int j = 0; j < train.dof; ++j) {
+  for (int j = 0; j < dof; ++j) {
     signal_text += (j ? "," : "") + short_number(s2[j]);
     noise_text += (j ? "," : "") + short_number(std::sqrt(noise[j]));
   }
