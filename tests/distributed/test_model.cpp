@@ -167,8 +167,10 @@ TEST(DistributedModel, GeneralInputsFitAndCvOverRanksEqualTheSingleProcess) {
   KernelParams kp;
   kp.type = KernelType::Rbf;
   kp.sigma = 2.0;
+  // (Raw inputs: InputScaling::fit takes 3N columns only, on one process too.)
   for (const SolverKind solver : {SolverKind::Nystrom, SolverKind::RandomFeatures, SolverKind::Exact}) {
     FitOptions o = options_for(solver);
+    o.scale_inputs = false;
     o.joints = {{kp, 1e-2}};
     const FitResult single = fit_model(whole, o);
     ASSERT_EQ(single.status, Status::Successful) << single.message;
@@ -181,7 +183,8 @@ TEST(DistributedModel, GeneralInputsFitAndCvOverRanksEqualTheSingleProcess) {
   cv.kernel = KernelType::Rbf;
   cv.folds = 3;
   cv.grid.lambda = {1e-2, 1e-1};
-  const FitOptions o = options_for(SolverKind::Nystrom);
+  FitOptions o = options_for(SolverKind::Nystrom);
+  o.scale_inputs = false;
   CvResult single_cv, cv_result;
   const FitResult single = fit_model_cv(whole, cv, o, &single_cv);
   const FitResult fit = fit_model_cv(share_of(whole, part), cv, o, &cv_result);
