@@ -23,5 +23,6 @@ std::string subcommand_in(const CLI::App& app, int argc, char** argv);
 /// unless the sub-command `name` runs distributed (convert, experiment, fit, predict, rank-study;
 /// docs/distributed.md). Does nothing with one process.
 void require_distributed_support(const std::string& name);
+void add_identify_command(CLI::App& app);
 
 }  // namespace dynkern::cli

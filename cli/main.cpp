@@ -82,6 +82,7 @@ int run(int argc, char** argv) {
   dynkern::cli::add_experiment_command(app);
   dynkern::cli::add_check_invariance_command(app);
   dynkern::cli::add_convert_command(app);
+  dynkern::cli::add_identify_command(app);
   dynkern::cli::check_option_values(app);
   std::string command = "dynkern";
   const std::string named = dynkern::cli::subcommand_in(app, argc, argv);

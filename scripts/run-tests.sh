@@ -22,9 +22,9 @@ cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
 # Hardening: one Clang build with AddressSanitizer + UndefinedBehaviorSanitizer
-# (and libFuzzer coverage) of the core layer (dynkern::core; of the robot
-# layer only what fuzz_robot needs, the experiment layer is not built), the
-# test binaries of the areas that parse files and compute — io (test_csv,
+# (and libFuzzer coverage) of the core layer (dynkern::core with the numerics
+# and robot layers below it; the experiment layer is not built), the test
+# binaries of the areas that parse files and compute — io (test_csv,
 # test_duplicates, test_atomic_file), kernels (test_kernels),
 # tiles (test_gram), solvers (test_solvers_cholesky: the tiled Cholesky;
 # test_lowrank; test_sparse_lowrank: the CHOLMOD wrapper and the sparse +

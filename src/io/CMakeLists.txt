@@ -1,1 +1,1 @@
-target_sources(dynkern_core PRIVATE atomic_file.cpp csv.cpp duplicates.cpp paths.cpp)
+target_sources(dynkern_numerics PRIVATE atomic_file.cpp csv.cpp duplicates.cpp paths.cpp)

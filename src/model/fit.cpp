@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dynkern/solvers/exact.hpp"
+#include "model/mean_fit.hpp"
 
 namespace dynkern {
 
@@ -161,10 +162,9 @@ FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& spec
 
 namespace {
 
-// fit_model's checks of the data (`samples`: over all ranks) and options, and
-// one spec per joint, fitted to the data's layout.
-std::vector<JointSpec> joint_specs(const Dataset& train, Index samples, const FitOptions& options) {
-  check_training_data(train, samples);
+// fit_model's checks of the options, and one spec per joint, fitted to the
+// data's layout (the data are checked by the caller).
+std::vector<JointSpec> joint_specs(const Dataset& train, const FitOptions& options) {
   const int N = train.outputs();
   if (options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(N)) {
     throw_invalid("joint specs", "1 or " + std::to_string(N), std::to_string(options.joints.size()));
@@ -179,7 +179,17 @@ std::vector<JointSpec> joint_specs(const Dataset& train, Index samples, const Fi
 }  // namespace
 
 FitResult fit_model(const Dataset& train, const FitOptions& options) {
-  const std::vector<JointSpec> specs = joint_specs(train, train.size(), options);
+  check_training_data(train, train.size());
+  if (options.mean) {
+    FitOptions kernels = options;
+    kernels.mean.reset();
+    if (options.joints.empty()) {
+      options.validate();
+      return detail::fit_with_mean(train, *options.mean, {});
+    }
+    return detail::fit_with_mean(train, *options.mean, [&](const Dataset& residual) { return fit_model(residual, kernels); });
+  }
+  const std::vector<JointSpec> specs = joint_specs(train, options);
   const std::unique_ptr<Solver> solver = make_solver(options);
   const TrainingData data =
       preprocess(train, options.scale_inputs, options.standardize_targets, specs.front().kernel.type);
@@ -189,10 +199,13 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
 FitResult fit_model(const distributed::LocalDataset& train, const FitOptions& options) {
   const distributed::Partition& rows = train.rows;
   rows.validate();
+  if (options.mean && rows.comm->size() == 1) return fit_model(train.data, options);
   std::vector<JointSpec> specs;
   std::unique_ptr<Solver> solver;
   rows.comm->run([&] {
-    specs = joint_specs(train.data, rows.total, options);
+    if (options.mean) detail::refuse_distributed_mean();
+    check_training_data(train.data, rows.total);
+    specs = joint_specs(train.data, options);
     solver = make_solver(options);
   });
   const TrainingData data =

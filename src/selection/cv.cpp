@@ -16,6 +16,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/random.hpp"
 #include "dynkern/selection/folds.hpp"
+#include "model/mean_fit.hpp"
 
 namespace dynkern {
 
@@ -514,6 +515,14 @@ FitResult refit(const TrainingData& data, CvResult& r, const CvOptions& o, const
 }  // namespace
 
 FitResult fit_model_cv(const Dataset& train, const CvOptions& cv, const FitOptions& fit, CvResult* out) {
+  if (!train.has_tau()) throw_invalid("training data", "torque columns tau1..tauN", "none");
+  if (fit.mean) {
+    // The mean first, the kernels' CV and refit on its residual (FitOptions::mean).
+    FitOptions kernels = fit;
+    kernels.mean.reset();
+    return detail::fit_with_mean(train, *fit.mean,
+                                 [&](const Dataset& residual) { return fit_model_cv(residual, cv, kernels, out); });
+  }
   check_fit_cv(train, cv, fit);
   const std::unique_ptr<Solver> solver = make_solver(fit);
   const TrainingData data = preprocess(train, fit.scale_inputs, fit.standardize_targets, cv.kernel);
@@ -529,8 +538,10 @@ FitResult fit_model_cv(const distributed::LocalDataset& train, const CvOptions& 
                        CvResult* out) {
   const distributed::Partition& rows = train.rows;
   rows.validate();
+  if (fit.mean && rows.comm->size() == 1) return fit_model_cv(train.data, cv, fit, out);
   std::unique_ptr<Solver> solver;
   rows.comm->run([&] {
+    if (fit.mean) detail::refuse_distributed_mean();
     check_fit_cv(train.data, cv, fit);
     solver = make_solver(fit);
   });

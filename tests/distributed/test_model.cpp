@@ -11,6 +11,8 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/distributed/metrics.hpp"
 #include "dynkern/model/fit.hpp"
+#include "dynkern/robot/dataset.hpp"
+#include "dynkern/robot/random_robot.hpp"
 #include "dynkern/selection/cv.hpp"
 #include "support/random_data.hpp"
 
@@ -66,6 +68,35 @@ TEST(DistributedModel, FitModelPredictsLikeTheSingleProcessModel) {
       EXPECT_LE(relative(fit.model.target.scale, single.model.target.scale), 1e-14);
     }
   }
+}
+
+// The physics mean is identified on one process: over P > 1 ranks fit_model
+// and fit_model_cv refuse it on every rank (an agreed InvalidArgument, no
+// hang); with one rank the LocalDataset overloads give the one-process model.
+TEST(DistributedModel, PhysicsMeanIsRefusedOverRanksAndFittedOnOne) {
+  const RobotModel robot = random_robot(2, 7);
+  const Dataset whole = simulate(robot, 60, 3, StateSampling{}, SimulationOptions{}).data;
+  FitOptions o;
+  o.mean = MeanOptions{robot, {}};
+  CvOptions cv;
+  cv.kernel = KernelType::Rbf;
+  cv.folds = 3;
+  const LocalDataset local = share_of(whole, distributed::even_partition(world(), whole.size()));
+  if (world().size() > 1) {
+    EXPECT_THROW(fit_model(local, o), InvalidArgument);
+    EXPECT_THROW(fit_model_cv(local, cv, o), InvalidArgument);
+    return;
+  }
+  const Matrix test = testing::random_inputs(9, 2, 5);
+  const FitResult single = fit_model(whole, o);
+  ASSERT_EQ(single.status, Status::Successful) << single.message;
+  const FitResult fit = fit_model(local, o);
+  ASSERT_EQ(fit.status, Status::Successful) << fit.message;
+  EXPECT_EQ(fit.model.predict(test), single.model.predict(test));
+  const FitResult single_cv = fit_model_cv(whole, cv, o);
+  const FitResult fit_cv = fit_model_cv(local, cv, o);
+  ASSERT_EQ(fit_cv.status, Status::Successful) << fit_cv.message;
+  EXPECT_EQ(fit_cv.model.predict(test), single_cv.model.predict(test));
 }
 
 TEST(DistributedModel, SparseLowRankIsRefusedOnEveryRank) {

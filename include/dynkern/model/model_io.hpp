@@ -9,7 +9,8 @@
 /// is released: later formats keep reading format-1 files (the files of
 /// tests/fixtures/ are checked on every build). Format 2 adds, per part, the
 /// optional `variance` record (s² per joint and the factors of the predictive
-/// variance); a format-1 model loads without it (`Model::has_variance` false).
+/// variance), and the physics mean (`rigid_body_parts`, docs/model-format.md);
+/// a format-1 model loads without them (`Model::has_variance` false).
 
 #include <string>
 #include <string_view>
