@@ -9,12 +9,12 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/random.hpp"
 #include "dynkern/selection/cv.hpp"
+#include "core/numbers.hpp"
 
 namespace dynkern {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The rows of the fixed, seeded subsample the median heuristic looks at:
 // the first min(n, 256) entries of a permutation of the n rows.
