@@ -13,7 +13,7 @@ set(_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_
 # but the model tests fit models: every program links dynkern::core.
 function(dynkern_mpi_test name)
   add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/mpi_main.cpp)
-  target_link_libraries(${name} PRIVATE dynkern::core GTest::gtest dynkern_warnings dynkern_arch dynkern_sanitize)
+  target_link_libraries(${name} PRIVATE dynkern::core GTest::gtest dynkern_warnings dynkern_arch dynkern_sanitize_runtime)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O1>
                          $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)
@@ -35,7 +35,7 @@ dynkern_mpi_test(test_distributed_model test_model.cpp)
 if(TARGET dynkern_cli)
   add_executable(test_distributed_cli test_cli_distributed.cpp)
   target_link_libraries(test_distributed_cli PRIVATE dynkern::dynkern GTest::gtest GTest::gtest_main dynkern_warnings
-                        dynkern_arch dynkern_sanitize)
+                        dynkern_arch dynkern_sanitize_runtime)
   target_include_directories(test_distributed_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(test_distributed_cli PRIVATE DYNKERN_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(test_distributed_cli dynkern_cli)
