@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "commands.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "common.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/resources.hpp"
@@ -84,25 +85,31 @@ void run_experiment_command(const ExperimentArgs& a) {
     for (const auto& n : split_names(a.variants)) c.variants.push_back(parse_variant(n));
   }
   c.validate();
-  std::error_code ec;
-  if (std::filesystem::exists(a.out, ec) && !std::filesystem::is_directory(a.out, ec)) {
-    throw IoError("--out: cannot write into '" + a.out + "': it is not a directory");
-  }
-  // The largest allocations, before any robot is simulated: the n x n kernel
-  // matrix of the cross-validation and the simulated sets (5N columns per sample).
-  const double n = static_cast<double>(c.train);
-  const double N = static_cast<double>(*std::max_element(c.dofs.begin(), c.dofs.end()));
-  require_memory("experiment --train " + std::to_string(c.train) + " (the n x n kernel matrix of the cross-validation)",
-                 8.0 * n * n + 8.0 * 5.0 * N * (n + static_cast<double>(c.test)));
+  // Under mpirun the (N, robot) groups are dealt to the ranks; rank 0 shows
+  // its own progress, writes the files and plots (docs/distributed.md).
+  const distributed::Communicator& world = distributed::world();
+  world.run([&] {  // every rank's node checked, the outcome agreed
+    std::error_code ec;
+    if (std::filesystem::exists(a.out, ec) && !std::filesystem::is_directory(a.out, ec)) {
+      throw IoError("--out: cannot write into '" + a.out + "': it is not a directory");
+    }
+    // The largest allocations, before any robot is simulated: the n x n kernel
+    // matrix of the cross-validation and the simulated sets (5N columns per sample).
+    const double n = static_cast<double>(c.train);
+    const double N = static_cast<double>(*std::max_element(c.dofs.begin(), c.dofs.end()));
+    require_memory("experiment --train " + std::to_string(c.train) + " (the n x n kernel matrix of the cross-validation)",
+                   8.0 * n * n + 8.0 * 5.0 * N * (n + static_cast<double>(c.test)));
+  });
   apply_threads(a.threads);
   Stopwatch clock;
   Progress progress("experiment");
-  const auto rows = run_experiment(c, a.out, [&](int done, int total, const std::string& what) {
-    progress.update(done, total, what);
-  });
-  progress.finish();
-  const bool plotted = !a.no_plots && run_plot("experiment", embedded::plot_experiment, {a.out},
-                                               a.out + "/fig1_ideal.png, fig2_friction_noise.png", a.python);
+  ExperimentProgress report;
+  if (world.rank() == 0) report = [&](int done, int total, const std::string& what) { progress.update(done, total, what); };
+  const auto rows = run_experiment(world, c, a.out, report);
+  if (world.rank() == 0) progress.finish();
+  const bool plotted = !a.no_plots && world.rank() == 0 &&
+                       run_plot("experiment", embedded::plot_experiment, {a.out},
+                                a.out + "/fig1_ideal.png, fig2_friction_noise.png", a.python);
   std::printf("experiment: %zu result rows in %.1f s\n", rows.size(), clock.seconds());
   std::printf("tables: %s/summary.md (per-robot rows: %s/results.csv, aggregates: %s/summary.csv)\n", a.out.c_str(),
               a.out.c_str(), a.out.c_str());

@@ -16,6 +16,7 @@
 #include "common.hpp"
 #include "files.hpp"
 #include "dynkern/core/error.hpp"
+#include "dynkern/distributed/data.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/model/fit.hpp"
 #include "dynkern/model/model_io.hpp"
@@ -208,8 +209,7 @@ CvOptions cv_options(const FitArgs& a, const KernelParams& kp, const std::vector
 // The CV table: one line per joint with its choice (the columns of the
 // kernel and the solver: sigma [sigma_rbfs delta] lambda [taper_radius]
 // validation_mse [ignore_q]).
-void print_cv(const CvResult& r, int dof, bool general, bool show_ignore) {
-  const int folds = 1 + *std::max_element(r.folds.begin(), r.folds.end());
+void print_cv(const CvResult& r, int dof, int folds, bool general, bool show_ignore) {
   std::string stats;
   const CvStats& s = r.stats;
   if (r.solver == SolverKind::Exact) {
@@ -243,11 +243,12 @@ void print_cv(const CvResult& r, int dof, bool general, bool show_ignore) {
 }
 
 // One line per part (what its solver did), then the preprocessing.
-void print_fit(const FitResult& r, const Dataset& train, const FitOptions& o, bool cv, const std::string& seeds) {
+void print_fit(const FitResult& r, Index samples, const Dataset& train, const FitOptions& o, bool cv,
+               const std::string& seeds) {
   const std::string shape = train.general() ? "d = " + std::to_string(train.X.cols()) + ", k = " +
                                                   std::to_string(train.outputs())
                                             : "N = " + std::to_string(train.dof);
-  std::printf("fit: %ld samples, %s, %s solver%s%s%s%s\n", static_cast<long>(train.size()), shape.c_str(),
+  std::printf("fit: %ld samples, %s, %s solver%s%s%s%s\n", static_cast<long>(samples), shape.c_str(),
               to_string(o.solver), cv ? ", refit with the chosen parameters per joint" : "", seeds.c_str(),
               o.scale_inputs ? ", inputs scaled" : ", raw inputs",
               o.standardize_targets ? ", targets standardised" : ", raw targets");
@@ -301,51 +302,68 @@ void run_fit(const FitArgs& a) {
     }
     options.validate();
   });
-  {
+  // Under mpirun every rank reads its own rows (CSV byte range or HDF5
+  // hyperslab) and the fit runs over all ranks; rank 0 prints and writes the
+  // model (docs/distributed.md). With one process: the whole file, as always.
+  const distributed::Communicator& world = distributed::world();
+  world.run([&] {
     CommandFiles files;
     files.input("--data", a.data).output("--model", a.model);
     if (a.mean == "rbd") files.input("--robot", a.robot.robot);
     files.check();
-  }
-  const std::optional<RobotModel> robot = a.mean == "rbd" ? std::optional(load_robot_option(a.robot)) : std::nullopt;
+  });
+  std::optional<RobotModel> robot;  // every rank reads it; the mean itself is fitted on one process
+  world.run([&] {
+    if (a.mean == "rbd") robot = load_robot_option(a.robot);
+  });
   apply_threads(a.threads);
 
   Stopwatch total;
-  const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
+  const distributed::LocalDataset local = distributed::read_dataset(world, a.data, TauColumns::Required);
+  const Dataset& train = local.data;
+  const Index samples = local.rows.total;
   const double read_seconds = total.seconds();
-  if (kernel) check_kernel_fits_layout(train, a.kernel, !a.ignore_q.empty(), a.data);
-  if (robot) options.mean = mean_options(a, *robot, train);
-  if (kernel && a.cv == 0 && lambdas.size() != 1 && lambdas.size() != static_cast<std::size_t>(train.outputs())) {
-    throw_invalid("--lambda",
-                  "1 value or " + std::string(train.general() ? "k = " : "N = ") + std::to_string(train.outputs()) +
-                      " values (one per " + (train.general() ? "output)" : "joint)"),
-                  std::to_string(lambdas.size()) + " values");
-  }
-  if (a.cv > train.size()) throw_invalid("--cv", "at most n = " + std::to_string(train.size()) + " folds", std::to_string(a.cv));
+  world.run([&] {
+    if (kernel) check_kernel_fits_layout(train, a.kernel, !a.ignore_q.empty(), a.data);
+    if (robot) options.mean = mean_options(a, *robot, train);
+    if (kernel && a.cv == 0 && lambdas.size() != 1 && lambdas.size() != static_cast<std::size_t>(train.outputs())) {
+      throw_invalid("--lambda",
+                    "1 value or " + std::string(train.general() ? "k = " : "N = ") + std::to_string(train.outputs()) +
+                        " values (one per " + (train.general() ? "output)" : "joint)"),
+                    std::to_string(lambdas.size()) + " values");
+    }
+    if (a.cv > samples) throw_invalid("--cv", "at most n = " + std::to_string(samples) + " folds", std::to_string(a.cv));
+  });
 
   Stopwatch fit_clock;
   FitResult result;
   CvResult cv_result;
+  const bool spread = world.size() > 1;
   if (kernel && a.cv > 0) {
     Progress progress("cv");
-    cv.progress = [&](int done, int all) { progress.update(done, all); };
-    result = fit_model_cv(train, cv, options, &cv_result);
-    progress.finish();
+    if (world.rank() == 0) cv.progress = [&](int done, int all) { progress.update(done, all); };
+    result = spread ? fit_model_cv(local, cv, options, &cv_result) : fit_model_cv(train, cv, options, &cv_result);
+    if (world.rank() == 0) progress.finish();
   } else {
-    result = fit_model(train, options);
+    result = spread ? fit_model(local, options) : fit_model(train, options);
   }
-  if (result.status != Status::Successful) throw std::runtime_error(result.message);
+  world.run([&] {  // the same outcome on every rank
+    if (result.status != Status::Successful) throw std::runtime_error(result.message);
+  });
   const double fit_seconds = fit_clock.seconds();
-  save_model(a.model, result.model);
+  world.run([&] {
+    if (world.rank() == 0) save_model(a.model, result.model);
+  });
 
-  if (kernel && a.cv > 0) print_cv(cv_result, train.outputs(), train.general(), a.ignore_q == "auto");
+  if (kernel && a.cv > 0) print_cv(cv_result, train.outputs(), a.cv, train.general(), a.ignore_q == "auto");
   if (result.mean) std::printf("%s\n", describe_mean(*result.mean).c_str());
   const std::string seeds = options.solver == SolverKind::Exact ? "" : ", " + a.centres + " centres, seed " + std::to_string(a.seed);
   if (kernel) {
-    print_fit(result, train, options, a.cv > 0,
+    print_fit(result, samples, train, options, a.cv > 0,
               options.solver == SolverKind::RandomFeatures ? ", seed " + std::to_string(a.seed) : seeds);
     if (a.cv == 0) std::printf("lambda %s\n", a.lambda.c_str());
   }
+  if (spread) std::printf("processes: %d (each its own rows)\n", world.size());
   std::printf("time: read %.3f s, fit %.3f s, total %.3f s\n", read_seconds, fit_seconds, total.seconds());
   std::printf("model written to %s\n", a.model.c_str());
 }
@@ -356,7 +374,8 @@ void add_fit_command(CLI::App& app) {
   auto args = std::make_shared<FitArgs>();
   CLI::App* cmd = app.add_subcommand("fit", "Fit kernel ridge regression models (one per joint) to a data-set CSV");
   cmd->add_option("--data", args->data,
-                  "training CSV: q1..qN, qd1..qdN, qdd1..qddN, tau1..tauN; or general data x1..xd, y1..yk (rbf only)")
+                  "training CSV: q1..qN, qd1..qdN, qdd1..qddN, tau1..tauN, or general data x1..xd, y1..yk (rbf only); "
+                  "or HDF5 (.h5: datasets q, qd, qdd, tau)")
       ->required();
   cmd->add_option("--kernel", args->kernel, "pol | rbf | rbfs | mkl | none (with --mean rbd: the physics alone)")
       ->required();

@@ -1,5 +1,6 @@
 // dynkern predict: torques of a fitted model on a data-set CSV.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -11,6 +12,8 @@
 #include "files.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/metrics.hpp"
+#include "dynkern/distributed/data.hpp"
+#include "dynkern/distributed/metrics.hpp"
 #include "dynkern/io/atomic_file.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/io/duplicates.hpp"
@@ -120,33 +123,43 @@ void append_metrics(std::string& csv, const std::string& subset, long n, const E
   csv += line;
 }
 
-// The errors of one subset, checked finite before anything is printed or written.
-ErrorSummary subset_errors(const Matrix& predicted, const Matrix& tau, bool metrics_file) {
-  const ErrorSummary e = prediction_errors(predicted, tau);
-  require_finite_errors(e, metrics_file);
+// The errors of one subset over every rank's rows, checked finite before
+// anything is printed or written (agreed on every rank).
+ErrorSummary subset_errors(const distributed::Communicator& world, const Matrix& predicted, const Matrix& tau,
+                           bool metrics_file) {
+  const ErrorSummary e = distributed::prediction_errors(world, predicted, tau);
+  world.run([&] { require_finite_errors(e, metrics_file); });
   return e;
 }
 
-void run_predict(const PredictArgs& a) {
-  const bool uncertain = a.std || a.has_interval;
-  if (!a.std_kind.empty() && a.std_kind != "latent" && a.std_kind != "predictive") {
-    throw_invalid("--std", "latent or predictive (no value: predictive)", "'" + a.std_kind + "'");
+// The predictions table (--out) and the metrics CSV (--metrics-out, when
+// asked for). One process: both committed together. Under mpirun every rank
+// writes its rows of the table (one atomic file), then rank 0 the metrics.
+void write_outputs(const distributed::Communicator& world, const PredictArgs& a, const std::vector<std::string>& header,
+                   const Matrix& table, const std::string& csv) {
+  if (world.size() > 1) {
+    distributed::write_csv(world, a.out, header, table);
+    world.run([&] {
+      if (world.rank() != 0 || a.metrics_out.empty()) return;
+      AtomicOutputFile file(a.metrics_out);
+      file.stream() << csv;
+      file.commit();
+    });
+    return;
   }
-  const Uncertainty kind = a.std_kind.empty() ? Uncertainty::Predictive : parse_uncertainty(a.std_kind);
-  if (a.has_interval && !(a.interval > 0.0 && a.interval < 1.0)) {
-    throw_invalid("--interval", "a coverage probability in (0, 1), e.g. 0.95", format_value(a.interval));
+  AtomicOutputFile out(a.out);
+  write_csv(out.stream(), header, table);
+  std::optional<AtomicOutputFile> metrics;
+  if (!a.metrics_out.empty()) {
+    metrics.emplace(a.metrics_out);
+    metrics->stream() << csv;
   }
-  // Every file checked, everything computed, then the outputs written together.
-  const CommandFiles files = CommandFiles()
-                                 .input("--model", a.model)
-                                 .input("--data", a.data)
-                                 .input("--exclude-rows-of", a.exclude_rows_of)
-                                 .output("--out", a.out)
-                                 .output("--metrics-out", a.metrics_out);
-  files.check();
-  std::FILE* report = files.writes_standard_output() ? stderr : stdout;
-  apply_threads(a.threads);
-  const Model model = load_model(a.model);
+  commit_all({&out, metrics ? &*metrics : nullptr});
+}
+
+// The model (read by every rank), refused for --std/--interval without its variance factors.
+Model load_predicting_model(const PredictArgs& a, bool uncertain) {
+  Model model = load_model(a.model);
   if (uncertain && !model.parts_of<RigidBodyPart>().empty()) {
     throw DataError(a.model + ": no predictive variance for a model with the physics mean (--mean rbd): its parameter "
                     "covariance is not stored yet; --std and --interval need a model fitted without --mean");
@@ -157,70 +170,109 @@ void run_predict(const PredictArgs& a) {
                     (record ? "fitted without --store-variance" : "no variance record: a format-1 file, or lambda = 0 with a low-rank solver") +
                     "): refit it with 'dynkern fit ... --store-variance' to use --std or --interval");
   }
-  const Dataset data = read_dataset_csv(a.data, TauColumns::Optional);
-  check_data_fits_model(model, data, a.data, a.model);
-  if ((!a.exclude_rows_of.empty() || !a.metrics_out.empty()) && !data.has_tau()) {
-    throw InvalidArgument("--exclude-rows-of and --metrics-out need torque columns in " + a.data);
+  return model;
+}
+
+// The reference set of --exclude-rows-of (read whole by every rank): it needs torques.
+Dataset reference_rows(const PredictArgs& a) {
+  Dataset other = read_dataset_csv(a.exclude_rows_of, TauColumns::Optional);
+  if (!other.has_tau()) {
+    throw DataError("--exclude-rows-of " + a.exclude_rows_of + ": no torque columns tau1..tau" +
+                    std::to_string(other.dof) + " (rows are matched on their inputs and torques)");
   }
+  return other;
+}
+
+// Under mpirun every rank predicts its own rows of --data (CSV byte range or
+// HDF5 rows); the errors are reduced over the ranks, rank 0 prints them and
+// writes the metrics, the predictions file is written by all (each its rows).
+void run_predict(const PredictArgs& a) {
+  const bool uncertain = a.std || a.has_interval;
+  if (!a.std_kind.empty() && a.std_kind != "latent" && a.std_kind != "predictive") {
+    throw_invalid("--std", "latent or predictive (no value: predictive)", "'" + a.std_kind + "'");
+  }
+  const Uncertainty kind = a.std_kind.empty() ? Uncertainty::Predictive : parse_uncertainty(a.std_kind);
+  if (a.has_interval && !(a.interval > 0.0 && a.interval < 1.0)) {
+    throw_invalid("--interval", "a coverage probability in (0, 1), e.g. 0.95", format_value(a.interval));
+  }
+  const distributed::Communicator& world = distributed::world();
+  // Every file checked, everything computed, then the outputs written together.
+  const CommandFiles files = CommandFiles()
+                                 .input("--model", a.model)
+                                 .input("--data", a.data)
+                                 .input("--exclude-rows-of", a.exclude_rows_of)
+                                 .output("--out", a.out)
+                                 .output("--metrics-out", a.metrics_out);
+  world.run([&] { files.check(); });
+  std::FILE* report = files.writes_standard_output() && world.rank() == 0 ? stderr : stdout;
+  apply_threads(a.threads);
+  std::optional<Model> loaded;
+  world.run([&] { loaded = load_predicting_model(a, uncertain); });
+  const Model& model = *loaded;
+  const distributed::LocalDataset local = distributed::read_dataset(world, a.data, TauColumns::Optional);
+  const Dataset& data = local.data;
+  const long total = static_cast<long>(local.rows.total);
   Dataset other;
-  if (!a.exclude_rows_of.empty()) {
-    other = read_dataset_csv(a.exclude_rows_of, TauColumns::Optional);
-    if (!other.has_tau()) {
-      throw DataError("--exclude-rows-of " + a.exclude_rows_of + ": no torque columns tau1..tau" +
-                      std::to_string(other.dof) + " (rows are matched on their inputs and torques)");
+  world.run([&] {
+    check_data_fits_model(model, data, a.data, a.model);
+    if ((!a.exclude_rows_of.empty() || !a.metrics_out.empty()) && !data.has_tau()) {
+      throw InvalidArgument("--exclude-rows-of and --metrics-out need torque columns in " + a.data);
     }
-  }
+    if (!a.exclude_rows_of.empty()) other = reference_rows(a);
+  });
   Stopwatch clock;
-  Matrix predicted, sd;
-  if (uncertain) {
-    PredictionWithStd p = model.predict_with_std(data.X, kind);
-    if (p.status != Status::Successful) throw std::runtime_error(a.model + ": " + p.message);
-    predicted = std::move(p.mean);
-    sd = std::move(p.std);
-  } else {
-    predicted = model.predict(data.X);
-  }
-  const double seconds = clock.seconds();
+  Matrix predicted, sd, table;
   std::vector<std::string> header;
-  const Matrix table = prediction_table(a, model, predicted, uncertain ? &sd : nullptr, header);
-  require_finite(table, header, "the predictions",
-                 "the model overflows on these inputs (the magnitudes of the inputs or of the model's training "
-                 "torques are too large)");
+  world.run([&] {
+    if (uncertain) {
+      PredictionWithStd p = model.predict_with_std(data.X, kind);
+      if (p.status != Status::Successful) throw std::runtime_error(a.model + ": " + p.message);
+      predicted = std::move(p.mean);
+      sd = std::move(p.std);
+    } else {
+      predicted = model.predict(data.X);
+    }
+  });
+  double seconds = clock.seconds();
+  world.max(&seconds, 1);  // the slowest rank's
+  world.run([&] {
+    table = prediction_table(a, model, predicted, uncertain ? &sd : nullptr, header);
+    require_finite(table, header, "the predictions",
+                   "the model overflows on these inputs (the magnitudes of the inputs or of the model's training "
+                   "torques are too large)");
+  });
 
   std::optional<ErrorSummary> all, rest;
   std::vector<Index> keep;
+  std::int64_t kept = 0;
   std::string csv = "subset,joint,n,mse,nmse,rms,pe\n";
   if (data.has_tau()) {
-    all = subset_errors(predicted, data.tau, !a.metrics_out.empty());
-    append_metrics(csv, "all", static_cast<long>(data.size()), *all);
+    all = subset_errors(world, predicted, data.tau, !a.metrics_out.empty());
+    append_metrics(csv, "all", total, *all);
     if (!a.exclude_rows_of.empty()) {
-      const std::vector<bool> found = rows_found_in(data, other);
-      for (Index i = 0; i < data.size(); ++i) {
-        if (!found[static_cast<std::size_t>(i)]) keep.push_back(i);
-      }
-      if (!keep.empty()) {
-        rest = subset_errors(predicted(keep, Eigen::all), data.tau(keep, Eigen::all), !a.metrics_out.empty());
-        append_metrics(csv, "not-in-reference", static_cast<long>(keep.size()), *rest);
+      world.run([&] {  // every rank looks up its own rows
+        const std::vector<bool> found = rows_found_in(data, other);
+        for (Index i = 0; i < data.size(); ++i) {
+          if (!found[static_cast<std::size_t>(i)]) keep.push_back(i);
+        }
+      });
+      kept = static_cast<std::int64_t>(keep.size());
+      world.sum(&kept, 1);
+      if (kept > 0) {
+        rest = subset_errors(world, predicted(keep, Eigen::all), data.tau(keep, Eigen::all), !a.metrics_out.empty());
+        append_metrics(csv, "not-in-reference", static_cast<long>(kept), *rest);
       }
     }
   }
-  AtomicOutputFile out(a.out);
-  write_csv(out.stream(), header, table);
-  std::optional<AtomicOutputFile> metrics;
-  if (!a.metrics_out.empty()) {
-    metrics.emplace(a.metrics_out);
-    metrics->stream() << csv;
-  }
-  commit_all({&out, metrics ? &*metrics : nullptr});
+  write_outputs(world, a, header, table, csv);
 
-  std::fprintf(report, "predict: %ld samples, %s = %d, %.3f s (%.2f us per sample); predictions%s written to %s\n",
-               static_cast<long>(data.size()), model.inputs > 0 ? "k" : "N", model.dof, seconds,
-               1e6 * seconds / static_cast<double>(data.size()),
+  std::fprintf(report, "predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions%s written to %s\n", total,
+               model.dof, seconds, 1e6 * seconds / static_cast<double>(total),
                uncertain ? (std::string(" with ") + to_string(kind) + " std").c_str() : "", a.out.c_str());
   if (all) print_errors(report, *all, model.dof, data.general());
   if (!a.exclude_rows_of.empty()) {
-    std::fprintf(report, "rows not in %s: %zu of %ld (%ld rows are exact duplicates)\n", a.exclude_rows_of.c_str(),
-                 keep.size(), static_cast<long>(data.size()), static_cast<long>(data.size()) - static_cast<long>(keep.size()));
+    std::fprintf(report, "rows not in %s: %ld of %ld (%ld rows are exact duplicates)\n", a.exclude_rows_of.c_str(),
+                 static_cast<long>(kept), total, total - static_cast<long>(kept));
     if (rest) {
       print_errors(report, *rest, model.dof, data.general());
     } else {
@@ -235,8 +287,9 @@ void add_predict_command(CLI::App& app) {
   auto args = std::make_shared<PredictArgs>();
   CLI::App* cmd = app.add_subcommand("predict", "Predict joint torques with a fitted model");
   cmd->add_option("--model", args->model, "model file written by dynkern fit")->required();
-  cmd->add_option("--data", args->data, "CSV with q1..qN, qd1..qdN, qdd1..qddN (tau1..tauN optional: errors are printed); "
-                  "for a model of general data x1..xd (y1..yk optional)")
+  cmd->add_option("--data", args->data,
+                  "CSV with q1..qN, qd1..qdN, qdd1..qddN (tau1..tauN optional: errors are printed), or HDF5 (.h5: "
+                  "datasets q, qd, qdd[, tau])")
       ->required();
   cmd->add_option("--out", args->out, "output CSV of predicted tau1..tauN (general data: y1..yk; '-': standard output; the report then goes to standard error)")->required();
   cmd->add_option("--exclude-rows-of", args->exclude_rows_of,

@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "files.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/metrics.hpp"
@@ -254,35 +255,18 @@ void write_study_csv(const std::vector<Row>& rows, const std::string& path) {
   file.commit();
 }
 
-void run_study(const StudyArgs& a) {
-  const StudyPlan plan = check_study(a);
-  // The files: none of the outputs may be an input; the test set is read
-  // here too, so that a bad one is reported once, not by every worker.
-  const std::string csv = (std::filesystem::path(a.out) / "rank_study.csv").string();
-  const std::string png = (std::filesystem::path(a.out) / "rank_study.png").string();
-  std::error_code ec;
-  if (std::filesystem::exists(a.out, ec) && !std::filesystem::is_directory(a.out, ec)) {
-    throw IoError("--out: cannot write into '" + a.out + "': it is not a directory");
-  }
-  CommandFiles files;
-  files.input("--data", a.data).input("--test", a.test);
-  if (std::filesystem::is_directory(a.out, ec)) files.output("--out", csv).output("--out", png);
-  files.check();
-  const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
-  const Dataset test = read_dataset_csv(a.test, TauColumns::Required);
-  if (test.dof != train.dof) {
-    throw DataError(a.test + ": N = " + std::to_string(test.dof) + " joints, but --data " + a.data + " has N = " +
-                    std::to_string(train.dof));
-  }
-  std::filesystem::create_directories(a.out);
-  for (int r : plan.ranks) {
-    if (r > train.size()) {
-      throw_invalid("--ranks", "ranks <= n = " + std::to_string(train.size()), std::to_string(r));
-    }
-  }
-  const std::vector<std::string> common = worker_options(a);
-  std::vector<Row> rows;
-  if (train.size() <= a.exact_max) rows.push_back(run_configuration(common, "exact", "none", static_cast<long>(train.size()), 0));
+// One configuration of the study.
+struct StudyConfig {
+  std::string solver, centres;
+  long rank;
+  int repeat;
+  std::string radius;
+};
+
+// The configurations in one fixed order (n: the training set's size).
+std::vector<StudyConfig> study_configs(const StudyArgs& a, const StudyPlan& plan, Index n) {
+  std::vector<StudyConfig> configs;
+  if (n <= a.exact_max) configs.push_back({"exact", "none", static_cast<long>(n), 0, ""});
   for (const std::string& solver : plan.solvers) {
     const std::vector<std::string> cs = solver == "rff" ? std::vector<std::string>{"none"} : plan.centres;
     const std::vector<std::string> rs = solver == "sparse-lowrank" ? plan.radii : std::vector<std::string>{""};
@@ -292,12 +276,83 @@ void run_study(const StudyArgs& a) {
           for (int rep = 0; rep < a.repeats; ++rep) {
             long rk = rank;
             if (solver == "rff" && rk % 2 != 0) ++rk;  // cos/sin pairs
-            rows.push_back(run_configuration(common, solver, c, rk, rep, radius));
+            configs.push_back({solver, c, rk, rep, radius});
           }
         }
       }
     }
   }
+  return configs;
+}
+
+// Runs the configurations: under mpirun configuration u on rank u mod P
+// (each in its own child process, as always), the rows gathered in the
+// configurations' order — the same rows as one process. Collective.
+std::vector<Row> run_configurations(const distributed::Communicator& world, const std::vector<std::string>& common,
+                                    const std::vector<StudyConfig>& configs) {
+  const auto P = static_cast<std::size_t>(world.size());
+  std::vector<Row> rows(configs.size());
+  world.run([&] {
+    for (std::size_t u = static_cast<std::size_t>(world.rank()); u < configs.size(); u += P) {
+      const StudyConfig& c = configs[u];
+      rows[u] = run_configuration(common, c.solver, c.centres, c.rank, c.repeat, c.radius);
+    }
+  });
+  if (P == 1) return rows;
+  std::string mine;  // each row from the rank that ran it: its values and peak, one line each
+  for (std::size_t u = static_cast<std::size_t>(world.rank()); u < rows.size(); u += P) {
+    mine += rows[u].values + "\n" + std::to_string(rows[u].peak_rss_kib) + "\n";
+  }
+  const std::vector<std::string> all = world.gather(mine);
+  for (std::size_t q = 0; q < P; ++q) {
+    std::istringstream in(all[q]);
+    for (std::size_t u = q; u < rows.size(); u += P) {
+      const StudyConfig& c = configs[u];
+      std::string values, peak;
+      std::getline(in, values);
+      std::getline(in, peak);
+      rows[u] = Row{c.solver, c.centres, c.rank, c.radius, c.repeat, values, std::stol(peak)};
+    }
+  }
+  return rows;
+}
+
+// Under mpirun the configurations are dealt to the ranks (docs/distributed.md);
+// rank 0 writes the table and the plot.
+void run_study(const StudyArgs& a) {
+  const distributed::Communicator& world = distributed::world();
+  const std::string csv = (std::filesystem::path(a.out) / "rank_study.csv").string();
+  const std::string png = (std::filesystem::path(a.out) / "rank_study.png").string();
+  StudyPlan plan;
+  Index n = 0;
+  world.run([&] {  // every rank checks (the same files: the outcome agreed)
+    plan = check_study(a);
+    // The files: none of the outputs may be an input; the test set is read
+    // here too, so that a bad one is reported once, not by every worker.
+    std::error_code ec;
+    if (std::filesystem::exists(a.out, ec) && !std::filesystem::is_directory(a.out, ec)) {
+      throw IoError("--out: cannot write into '" + a.out + "': it is not a directory");
+    }
+    CommandFiles files;
+    files.input("--data", a.data).input("--test", a.test);
+    if (std::filesystem::is_directory(a.out, ec)) files.output("--out", csv).output("--out", png);
+    files.check();
+    const Dataset train = read_dataset_csv(a.data, TauColumns::Required);
+    const Dataset test = read_dataset_csv(a.test, TauColumns::Required);
+    if (test.dof != train.dof) {
+      throw DataError(a.test + ": N = " + std::to_string(test.dof) + " joints, but --data " + a.data + " has N = " +
+                      std::to_string(train.dof));
+    }
+    if (world.rank() == 0) std::filesystem::create_directories(a.out);
+    for (int r : plan.ranks) {
+      if (r > train.size()) {
+        throw_invalid("--ranks", "ranks <= n = " + std::to_string(train.size()), std::to_string(r));
+      }
+    }
+    n = train.size();
+  });
+  const std::vector<Row> rows = run_configurations(world, worker_options(a), study_configs(a, plan, n));
+  if (world.rank() != 0) return;
   write_study_csv(rows, csv);
   std::printf("rank study written to %s\n", csv.c_str());
   if (!a.no_plots && run_plot("rank-study", embedded::plot_rank_study, {csv, png}, png, a.python)) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 #include <type_traits>
 #include <cstring>
@@ -72,6 +74,19 @@ void require_in_range(const std::string& option, double value, double lo, double
   }
 }
 
+namespace {
+// Processes of this job on this node (OpenMPI, MPICH/Hydra), 1 otherwise.
+int local_processes() {
+  for (const char* name : {"OMPI_COMM_WORLD_LOCAL_SIZE", "MPI_LOCALNRANKS"}) {
+    if (const char* v = std::getenv(name)) {
+      const int n = std::atoi(v);
+      if (n > 0) return n;
+    }
+  }
+  return 1;
+}
+}  // namespace
+
 void validate_flags(const std::function<void()>& check) {
   // Library parameter names (messages "<name>: expected ...") and their flags.
   static const std::pair<const char*, const char*> kFlags[] = {
@@ -111,6 +126,12 @@ void apply_threads(int threads) {
   if (threads < 0 || threads > kMaxThreads) {
     throw_invalid("--threads", "an integer in [0, " + std::to_string(kMaxThreads) + "] (0 = all cores)",
                   std::to_string(threads));
+  }
+  // 0 = all cores: shared by the processes mpirun started on this node.
+  const int local = local_processes();
+  if (threads == 0 && local > 1) {
+    set_num_threads(0);
+    threads = std::max(1, num_threads() / local);
   }
   start_threads(threads);
 }

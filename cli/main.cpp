@@ -12,6 +12,7 @@
 #include "common.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/resources.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/io/atomic_file.hpp"
 
 namespace {
@@ -25,6 +26,20 @@ std::string one_line(std::string text) {
   }
   if (text.size() > kMaxMessage) text = text.substr(0, kMaxMessage) + "\xE2\x80\xA6";
   return text;
+}
+
+// Reports a failed command: "<command>: error: <message>". An error every
+// rank agreed on (Communicator::check) is printed once, by rank 0, and every
+// rank exits; any other error of one rank, with others possibly waiting in a
+// collective call, is printed by that rank and ends all of them.
+void report_failure(const std::string& command, const std::string& message, bool agreed) {
+  const dynkern::distributed::Communicator& world = dynkern::distributed::world();
+  if (world.size() > 1 && !agreed) {
+    std::fprintf(stderr, "%s: error: %s (rank %d)\n", command.c_str(), message.c_str(), world.rank());
+    std::fflush(stderr);
+    dynkern::distributed::abort_all(1);
+  }
+  if (world.rank() == 0) std::fprintf(stderr, "%s: error: %s\n", command.c_str(), message.c_str());
 }
 
 int run(int argc, char** argv) {
@@ -49,6 +64,14 @@ int run(int argc, char** argv) {
   // "What a failed command leaves behind").
   dynkern::remove_temporary_files_on_signals();
 
+  // Under mpirun/srun (and in a build with DYNKERN_MPI) every process joins
+  // MPI_COMM_WORLD here, after the re-execution; otherwise nothing changes.
+  // Only rank 0 prints (docs/distributed.md).
+  dynkern::distributed::Session session(&argc, &argv);
+  const dynkern::distributed::Communicator& world = dynkern::distributed::world();
+  if (world.rank() != 0) static_cast<void>(std::freopen("/dev/null", "w", stdout));
+  const bool quiet = world.rank() != 0;
+
   CLI::App app{"dynkern: learn robot inverse dynamics (q, qd, qdd -> tau) with kernel ridge regression"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("dynkern 0.1.0"));
@@ -58,29 +81,41 @@ int run(int argc, char** argv) {
   dynkern::cli::add_simulate_command(app);
   dynkern::cli::add_experiment_command(app);
   dynkern::cli::add_check_invariance_command(app);
+  dynkern::cli::add_convert_command(app);
   dynkern::cli::add_identify_command(app);
   dynkern::cli::check_option_values(app);
   std::string command = "dynkern";
+  const std::string named = dynkern::cli::subcommand_in(app, argc, argv);
+  auto name_command = [&] {
+    for (const CLI::App* sub : app.get_subcommands()) command += " " + sub->get_name();
+    if (command == "dynkern" && !named.empty()) command += " " + named;  // failed before parsing
+  };
   try {
+    dynkern::cli::require_distributed_support(named);
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return quiet ? 0 : app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return quiet ? 0 : app.exit(e);
   } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    for (const CLI::App* sub : app.get_subcommands()) command += " " + sub->get_name();
-    std::fprintf(stderr, "%s: error: %s (see %s --help)\n", command.c_str(), one_line(e.what()).c_str(), command.c_str());
+    return quiet ? 0 : app.exit(e);
+  } catch (const CLI::ParseError& e) {  // the same on every rank (the same arguments)
+    name_command();
+    if (!quiet) {
+      std::fprintf(stderr, "%s: error: %s (see %s --help)\n", command.c_str(), one_line(e.what()).c_str(),
+                   command.c_str());
+    }
     return 2;
   } catch (const std::bad_alloc&) {
-    for (const CLI::App* sub : app.get_subcommands()) command += " " + sub->get_name();
-    std::fprintf(stderr, "%s: error: out of memory: an allocation failed (available: %s; docs/guide.md, \"Limits\")\n",
-                 command.c_str(), dynkern::memory_budget().describe().c_str());
+    name_command();
+    report_failure(command,
+                   "out of memory: an allocation failed (available: " + dynkern::memory_budget().describe() +
+                       "; docs/guide.md, \"Limits\")",
+                   false);
     return 1;
   } catch (const std::exception& e) {
-    for (const CLI::App* sub : app.get_subcommands()) command += " " + sub->get_name();
-    std::fprintf(stderr, "%s: error: %s\n", command.c_str(), one_line(e.what()).c_str());
+    name_command();
+    report_failure(command, one_line(e.what()), dynamic_cast<const dynkern::distributed::AgreedError*>(&e) != nullptr);
     return 1;
   }
   return 0;

@@ -11,6 +11,9 @@
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
+#include <string_view>
+
+extern char** environ;
 
 namespace dynkern::cli {
 
@@ -28,15 +31,28 @@ void make_pipe(int fds[2]) {
   if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
 }
 
+// A child's environment: ours without the MPI launcher's variables
+// (OMPI_*, PMIX_*, PMI_*), so that a child of an MPI rank runs as a process
+// of its own, not as a rank (docs/distributed.md). Built before fork: the
+// child only calls exec.
+std::vector<std::string> child_environment() {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string_view v(*e);
+    if (!v.starts_with("OMPI_") && !v.starts_with("PMIX_") && !v.starts_with("PMI_")) env.emplace_back(v);
+  }
+  return env;
+}
+
 // In the child: exec `program`, or report exec's errno on `status_fd`.
-[[noreturn]] void exec_child(const std::string& program, std::vector<char*>& argv, int out_fd, int status_fd,
-                             bool capture_stderr) {
+[[noreturn]] void exec_child(const std::string& program, std::vector<char*>& argv, std::vector<char*>& envp,
+                             int out_fd, int status_fd, bool capture_stderr) {
   ::dup2(out_fd, STDOUT_FILENO);
   if (capture_stderr) ::dup2(out_fd, STDERR_FILENO);
   if (program.find('/') == std::string::npos) {
-    ::execvp(program.c_str(), argv.data());
+    ::execvpe(program.c_str(), argv.data(), envp.data());
   } else {
-    ::execv(program.c_str(), argv.data());
+    ::execve(program.c_str(), argv.data(), envp.data());
   }
   const int error = errno;
   [[maybe_unused]] const ssize_t written = ::write(status_fd, &error, sizeof error);
@@ -69,6 +85,10 @@ ChildExit run_child(const std::string& program, const std::vector<std::string>& 
   std::vector<char*> argv;
   for (std::string& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
+  std::vector<std::string> env = child_environment();
+  std::vector<char*> envp;
+  for (std::string& v : env) envp.push_back(v.data());
+  envp.push_back(nullptr);
   int out[2], status[2];
   make_pipe(out);
   make_pipe(status);
@@ -79,7 +99,7 @@ ChildExit run_child(const std::string& program, const std::vector<std::string>& 
     for (int fd : {out[0], out[1], status[0], status[1]}) ::close(fd);
     throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
   }
-  if (pid == 0) exec_child(program, argv, out[1], status[1], capture_stderr);
+  if (pid == 0) exec_child(program, argv, envp, out[1], status[1], capture_stderr);
   ::close(out[1]);
   ::close(status[1]);
   ChildExit result;

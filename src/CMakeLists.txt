@@ -3,8 +3,10 @@
 # layer's target: target_sources(dynkern_<layer> PRIVATE …).
 include(DynkernLayer)
 
-# numerics: data, kernels, the tile engine, the solvers.
-dynkern_layer(dynkern_numerics AREAS core io kernels tiles solvers)
+# numerics: data, kernels, the tile engine, the solvers, distributed runs (the
+# communicator is in every build; MPI, ScaLAPACK and parallel HDF5 only with
+# DYNKERN_MPI: src/distributed/CMakeLists.txt).
+dynkern_layer(dynkern_numerics AREAS core io kernels tiles solvers distributed)
 target_link_libraries(dynkern_numerics PRIVATE BLAS::BLAS LAPACK::LAPACK CHOLMOD::CHOLMOD
                       $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:nanoflann::nanoflann>)
 

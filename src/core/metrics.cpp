@@ -50,19 +50,27 @@ ErrorSummary prediction_errors(const MatrixCRef& predicted, const MatrixCRef& ta
   if (target.rows() == 0) throw_invalid("prediction rows", ">= 1", "0");
   const Matrix e = predicted - target;
   const Index N = target.cols();
+  Vector rms(N), sd(N);
+  const Vector peak = e.array().abs().colwise().maxCoeff().transpose();
+  for (Index j = 0; j < N; ++j) {
+    rms[j] = root_mean_square(e.col(j).array(), peak[j]);
+    sd[j] = standard_deviation(target.col(j).array());
+  }
+  return error_summary(rms, peak, sd);
+}
+
+ErrorSummary error_summary(const Vector& rms, const Vector& peak, const Vector& sd) {
+  const Index N = rms.size();
   ErrorSummary s;
-  s.rms.resize(N);
-  s.mse.resize(N);
+  s.rms = rms;
+  s.peak = peak;
+  s.mse = rms.array().square();
   s.nmse.resize(N);
-  s.peak = e.array().abs().colwise().maxCoeff().transpose();
   double defined = 0.0, nmse_sum = 0.0;
   for (Index j = 0; j < N; ++j) {
-    s.rms[j] = root_mean_square(e.col(j).array(), s.peak[j]);
-    s.mse[j] = s.rms[j] * s.rms[j];
-    const double sd = standard_deviation(target.col(j).array());
     // (rms/sd)² rather than mse/var: finite whenever the ratio is, even when
     // mse or var alone would overflow.
-    s.nmse[j] = std::isnan(sd) ? kNaN : (s.rms[j] / sd) * (s.rms[j] / sd);
+    s.nmse[j] = std::isnan(sd[j]) ? kNaN : (s.rms[j] / sd[j]) * (s.rms[j] / sd[j]);
     if (!std::isnan(s.nmse[j])) {
       nmse_sum += s.nmse[j];
       defined += 1.0;

@@ -4,12 +4,15 @@
 // and last write the report. The steps live in this directory:
 // results_store (results.csv, config.json, the lock), robot_data (the data-set
 // builder), unit (σ inheritance, cross-validation, refit, rows), lanes (one
-// thread per variant) and report.cpp (summary.csv, summary.md).
+// thread per variant) and report.cpp (summary.csv, summary.md). Under MPI
+// the robots are dealt to the ranks and their rows exchanged at the end.
 #include "dynkern/experiment/experiment.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -137,20 +140,97 @@ void run_robot(const ExperimentConfig& config, int dof, int robot, const UnitSin
   });
 }
 
+// A result row as numbers (for the ranks' exchange): its fields in order,
+// each per-joint list as its length and values.
+void append_row(std::vector<double>& out, const ResultRow& r) {
+  out.insert(out.end(), {static_cast<double>(r.condition), static_cast<double>(r.dof), static_cast<double>(r.robot),
+                         static_cast<double>(r.kernel), static_cast<double>(r.variant), r.rms, r.pe, r.rms_clean,
+                         r.pe_clean, r.fit_seconds, r.predict_us_per_sample});
+  for (const std::vector<double>* v : {&r.sigma, &r.sigma_rbfs, &r.delta, &r.lambda}) {
+    out.push_back(static_cast<double>(v->size()));
+    out.insert(out.end(), v->begin(), v->end());
+  }
+}
+
+ResultRow row_from(const std::vector<double>& in, std::size_t& at) {
+  ResultRow r;
+  r.condition = static_cast<Condition>(static_cast<int>(in[at]));
+  r.dof = static_cast<int>(in[at + 1]);
+  r.robot = static_cast<int>(in[at + 2]);
+  r.kernel = static_cast<KernelType>(static_cast<int>(in[at + 3]));
+  r.variant = static_cast<KernelVariant>(static_cast<int>(in[at + 4]));
+  r.rms = in[at + 5];
+  r.pe = in[at + 6];
+  r.rms_clean = in[at + 7];
+  r.pe_clean = in[at + 8];
+  r.fit_seconds = in[at + 9];
+  r.predict_us_per_sample = in[at + 10];
+  at += 11;
+  for (std::vector<double>* v : {&r.sigma, &r.sigma_rbfs, &r.delta, &r.lambda}) {
+    const auto count = static_cast<std::size_t>(in[at++]);
+    v->assign(in.begin() + static_cast<std::ptrdiff_t>(at), in.begin() + static_cast<std::ptrdiff_t>(at + count));
+    at += count;
+  }
+  return r;
+}
+
+// Adds every other rank's new rows to `store` (one collective gather).
+void exchange_rows(const distributed::Communicator& comm, ResultsStore& store) {
+  std::vector<double> fresh;
+  for (const ResultRow& r : store.added()) append_row(fresh, r);
+  const std::vector<double> all = comm.gather(fresh.data(), fresh.size());
+  std::vector<ResultRow> others;
+  for (std::size_t at = 0; at < all.size();) {
+    ResultRow r = row_from(all, at);
+    if (!store.has(key_of(r))) others.push_back(std::move(r));
+  }
+  comm.run([&] { store.add(std::move(others)); });
+}
+
 }  // namespace
 
 std::vector<ResultRow> run_experiment(const ExperimentConfig& config, const std::string& out_dir,
                                       const ExperimentProgress& progress) {
-  config.validate();
-  ResultsStore store(config.describe(), out_dir);
-  UnitCounter counter(static_cast<int>(config.dofs.size()) * config.robots * static_cast<int>(config.kernels.size()) *
-                          static_cast<int>(config.variants.size()),
+  return run_experiment(distributed::self(), config, out_dir, progress);
+}
+
+std::vector<ResultRow> run_experiment(const distributed::Communicator& comm, const ExperimentConfig& config,
+                                      const std::string& out_dir, const ExperimentProgress& progress) {
+  comm.run([&] { config.validate(); });
+  // Rank 0 opens the store first (creating the directory and config.json),
+  // then the others read it (a shared file system): only rank 0 writes.
+  std::optional<ResultsStore> store;
+  comm.run([&] {
+    if (comm.rank() == 0) store.emplace(config.describe(), out_dir);
+  });
+  comm.run([&] {
+    if (comm.rank() != 0) store.emplace(config.describe(), out_dir, false);
+  });
+  // This rank's robots: (N, robot) group g goes to rank g mod P.
+  const auto mine = [&](int group) { return group % comm.size() == comm.rank(); };
+  const auto groups = static_cast<int>(config.dofs.size()) * config.robots;
+  int own = 0;
+  for (int g = 0; g < groups; ++g) own += mine(g);
+  UnitCounter counter(own * static_cast<int>(config.kernels.size()) * static_cast<int>(config.variants.size()),
                       progress);
-  for (int dof : config.dofs) {
-    for (int robot = 1; robot <= config.robots; ++robot) run_robot(config, dof, robot, {store, counter});
+  std::exception_ptr error;  // this rank's failure, agreed with the others' after the loop
+  try {
+    int group = -1;
+    for (int dof : config.dofs) {
+      for (int robot = 1; robot <= config.robots; ++robot) {
+        if (mine(++group)) run_robot(config, dof, robot, {*store, counter});
+      }
+    }
+  } catch (...) {
+    error = std::current_exception();
   }
-  const std::vector<ResultRow> rows = store.finish();
-  write_summaries(rows, out_dir);
+  comm.check(error);
+  if (comm.size() > 1) exchange_rows(comm, *store);
+  std::vector<ResultRow> rows;
+  comm.run([&] {
+    rows = store->finish();
+    if (comm.rank() == 0) write_summaries(rows, out_dir);
+  });
   return rows;
 }
 

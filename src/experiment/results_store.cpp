@@ -120,9 +120,9 @@ void write_results(const std::vector<ResultRow>& rows, const std::string& path) 
   file.commit();
 }
 
-ResultsStore::ResultsStore(const std::string& identity, const std::string& out_dir)
-    : results_path_(out_dir + "/results.csv") {
-  std::filesystem::create_directories(out_dir);
+ResultsStore::ResultsStore(const std::string& identity, const std::string& out_dir, bool writer)
+    : results_path_(out_dir + "/results.csv"), writer_(writer) {
+  if (writer_) std::filesystem::create_directories(out_dir);
   const std::string config_path = out_dir + "/config.json";
   if (std::filesystem::exists(results_path_)) {
     std::ifstream in(config_path);
@@ -133,7 +133,7 @@ ResultsStore::ResultsStore(const std::string& identity, const std::string& out_d
                             "): choose another --out directory or remove it");
     }
     rows_ = read_results(results_path_);
-  } else {
+  } else if (writer_) {
     AtomicOutputFile file(config_path);
     file.stream() << identity << '\n';
     file.commit();
@@ -159,9 +159,15 @@ void ResultsStore::add(std::vector<ResultRow> rows) {
   const std::lock_guard<std::mutex> lock(mutex_);
   for (ResultRow& row : rows) {
     keys_.insert(key_of(row));
+    added_.push_back(row);
     rows_.push_back(std::move(row));
   }
   write_locked();
+}
+
+std::vector<ResultRow> ResultsStore::added() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return added_;
 }
 
 std::vector<ResultRow> ResultsStore::finish() {
@@ -172,7 +178,7 @@ std::vector<ResultRow> ResultsStore::finish() {
 
 void ResultsStore::write_locked() {
   std::sort(rows_.begin(), rows_.end(), [](const ResultRow& a, const ResultRow& b) { return key_of(a) < key_of(b); });
-  write_results(rows_, results_path_);
+  if (writer_) write_results(rows_, results_path_);
 }
 
 }  // namespace experiment_detail

@@ -31,8 +31,10 @@ class ResultsStore {
   /// Opens `out_dir` (created if needed) for the configuration `identity`
   /// (`ExperimentConfig::describe`): with a results.csv there, its rows are
   /// the finished ones, and a config.json of another identity is refused
-  /// (`InvalidArgument`); else config.json is written.
-  ResultsStore(const std::string& identity, const std::string& out_dir);
+  /// (`InvalidArgument`); else config.json is written. A store that is no
+  /// `writer` (the ranks but 0 of a distributed run) only reads: it creates
+  /// and writes nothing.
+  ResultsStore(const std::string& identity, const std::string& out_dir, bool writer = true);
 
   /// Whether a row with this key is stored.
   bool has(const RowKey& key) const;
@@ -43,13 +45,17 @@ class ResultsStore {
   void add(std::vector<ResultRow> rows);
   /// Rewrites results.csv sorted by key and returns the rows in that order.
   std::vector<ResultRow> finish();
+  /// The rows stored by `add` since the store was opened, in that order.
+  std::vector<ResultRow> added() const;
 
  private:
   void write_locked();
 
   mutable std::mutex mutex_;
   std::string results_path_;
+  bool writer_;
   std::vector<ResultRow> rows_;
+  std::vector<ResultRow> added_;
   std::set<RowKey> keys_;
 };
 

@@ -17,6 +17,7 @@
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/limits.hpp"
 #include "dynkern/io/atomic_file.hpp"
+#include "io/csv_lines.hpp"
 
 namespace dynkern {
 
@@ -26,14 +27,7 @@ namespace {
 class MappedFile {
  public:
   explicit MappedFile(const std::string& path) {
-    fd_ = ::open(path.c_str(), O_RDONLY);
-    if (fd_ < 0) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
-    struct stat st {};
-    if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
-      ::close(fd_);
-      throw IoError("cannot read '" + path + "': not a regular file");
-    }
-    size_ = static_cast<std::size_t>(st.st_size);
+    fd_ = detail::open_regular_file(path, size_);
     if (size_ > 0) {
       void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
       if (p == MAP_FAILED) {
@@ -147,11 +141,12 @@ Dataset read_dataset_csv(const std::string& path, TauColumns tau_mode) {
 
 namespace {
 
-// The lines of a text, by their start offsets; line 0 is the header.
-// Trailing blank lines are not counted.
+// The lines of a text, by their start offsets (the last one's newline, if
+// any, excluded; an empty text has none).
 class Lines {
  public:
   explicit Lines(std::string_view text) : text_(text) {
+    if (text.empty()) return;
     starts_.reserve(text.size() / 64 + 2);
     starts_.push_back(0);
     for (std::size_t pos = 0;;) {
@@ -160,21 +155,24 @@ class Lines {
       pos = static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) + 1;
       if (pos < text.size()) starts_.push_back(pos);
     }
-    count_ = starts_.size();
-    while (count_ > 1 && is_blank((*this)[count_ - 1])) --count_;
   }
-  std::size_t count() const { return count_; }
+  std::size_t size() const { return starts_.size(); }
   std::string_view operator[](std::size_t i) const {
     const std::size_t begin = starts_[i];
     std::size_t end = i + 1 < starts_.size() ? starts_[i + 1] - 1 : text_.size();
     if (end > begin && text_[end - 1] == '\n') --end;  // the last line's newline
     return text_.substr(begin, end - begin);
   }
+  /// Lines left after dropping trailing blank ones, keeping at least `keep`.
+  std::size_t without_trailing_blank(std::size_t keep) const {
+    std::size_t count = size();
+    while (count > keep && is_blank((*this)[count - 1])) --count;
+    return count;
+  }
 
  private:
   std::string_view text_;
   std::vector<std::size_t> starts_;
-  std::size_t count_ = 0;
 };
 
 // The header row: its columns in file order, N (or, on general data, d and
@@ -376,24 +374,48 @@ std::optional<ParseError> parse_row(std::string_view line, std::size_t line_no, 
   return std::nullopt;
 }
 
-// Parses lines 1 … into rows 0 … of `sink.data` in parallel; throws the
-// error of the first bad line (in file order, whatever the schedule).
-void parse_rows(const Lines& lines, const RowSink& sink) {
-  const auto n = static_cast<Index>(lines.count() - 1);
+// Parses lines[first + r] for r in [0, n) into row r of `sink.data` in
+// parallel, numbering lines[first] as file line `line0` in messages; throws
+// the error of the first bad line (in file order, whatever the schedule).
+void parse_rows(const Lines& lines, std::size_t first, Index n, std::size_t line0, const RowSink& sink) {
   ParseError first_error;
 #pragma omp parallel
   {
     ParseError local;
 #pragma omp for schedule(static) nowait
     for (Index r = 0; r < n; ++r) {
-      const std::size_t line_no = static_cast<std::size_t>(r) + 2;
+      const std::size_t line_no = static_cast<std::size_t>(r) + line0;
       if (line_no >= local.line) continue;  // this thread already failed earlier
-      if (auto e = parse_row(lines[static_cast<std::size_t>(r) + 1], line_no, r, sink)) local = std::move(*e);
+      if (auto e = parse_row(lines[static_cast<std::size_t>(r) + first], line_no, r, sink)) local = std::move(*e);
     }
 #pragma omp critical(dynkern_csv_error)
     if (local.line < first_error.line) first_error = std::move(local);
   }
   if (first_error.line != SIZE_MAX) throw DataError(first_error.message);
+}
+
+// The header of a data set read in `tau_mode` (the torque columns checked).
+Header parse_dataset_header(std::string_view line, const std::string& path, TauColumns tau_mode) {
+  Header header = parse_header(line, path);
+  if (tau_mode == TauColumns::Required && !header.any_tau) {
+    throw DataError(path + ":1: " +
+                    (header.general() ? std::string("no output columns y1..yk")
+                                      : "no torque columns tau1..tau" + std::to_string(header.dof)) +
+                    " (this command needs them)");
+  }
+  return header;
+}
+
+// Parses `n` data lines of `lines` from `first` (file line `line0`) under `header`.
+Dataset parse_data_lines(const Header& header, const Lines& lines, std::size_t first, Index n, std::size_t line0,
+                         const std::string& path) {
+  Dataset data;
+  data.dof = header.dof;
+  data.X.resize(n, header.general() ? header.inputs : 3 * header.dof);
+  if (header.any_tau) data.tau.resize(n, header.general() ? header.outputs : header.dof);
+  const std::vector<std::pair<int, Index>> dest = column_destinations(header);
+  parse_rows(lines, first, n, line0, {header, dest, path, data});
+  return data;
 }
 
 }  // namespace
@@ -405,24 +427,64 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
     throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN] or, general "
                            "data, x1..xd[,y1..yk])");
   }
-  const Lines lines(text);
-  const Header header = parse_header(lines[0], path);
-  if (tau_mode == TauColumns::Required && !header.any_tau) {
-    throw DataError(path + ":1: " +
-                    (header.general() ? std::string("no output columns y1..yk")
-                                      : "no torque columns tau1..tau" + std::to_string(header.dof)) +
-                    " (this command needs them)");
-  }
-  if (lines.count() < 2) throw DataError(path + ": no data rows after the header");
-  Dataset data;
-  data.dof = header.dof;
-  const Index rows = static_cast<Index>(lines.count() - 1);
-  data.X.resize(rows, header.general() ? header.inputs : 3 * header.dof);
-  if (header.any_tau) data.tau.resize(rows, header.general() ? header.outputs : header.dof);
-  const std::vector<std::pair<int, Index>> dest = column_destinations(header);
-  parse_rows(lines, {header, dest, path, data});
-  return data;
+  const Lines lines(text);  // the header is line 1
+  const std::size_t line_count = lines.without_trailing_blank(1);
+  const Header header = parse_dataset_header(lines[0], path, tau_mode);
+  if (line_count < 2) throw DataError(path + ": no data rows after the header");
+  return parse_data_lines(header, lines, 1, static_cast<Index>(line_count - 1), 2, path);
 }
+
+namespace detail {
+
+int open_regular_file(const std::string& path, std::size_t& size) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw IoError("cannot read '" + path + "': " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw IoError("cannot read '" + path + "': not a regular file");
+  }
+  size = static_cast<std::size_t>(st.st_size);
+  return fd;
+}
+
+std::string csv_header_line(const std::vector<std::string>& header) {
+  std::string line;
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    if (c > 0) line.push_back(',');
+    line += header[c];
+  }
+  line.push_back('\n');
+  return line;
+}
+
+void append_csv_rows(const MatrixCRef& values, Index r0, Index r1, std::string& out) {
+  for (Index r = r0; r < r1; ++r) {
+    for (Index c = 0; c < values.cols(); ++c) {
+      if (c > 0) out.push_back(',');
+      append_number(out, values(r, c));
+    }
+    out.push_back('\n');
+  }
+}
+
+CsvLineCount count_csv_lines(std::string_view body) {
+  const Lines lines(body);
+  return {lines.size(), lines.without_trailing_blank(0)};
+}
+
+Dataset parse_dataset_csv_lines(std::string_view header, std::string_view body, std::size_t rows,
+                                std::size_t first_line, std::string_view source, TauColumns tau) {
+  const std::string path(source);
+  if (header.starts_with("\xEF\xBB\xBF")) header.remove_prefix(3);
+  if (header.ends_with('\n')) header.remove_suffix(1);
+  const Header parsed = parse_dataset_header(header, path, tau);
+  const Lines lines(body);
+  if (rows > lines.size()) throw_invalid("CSV rows", "at most " + std::to_string(lines.size()), std::to_string(rows));
+  return parse_data_lines(parsed, lines, 0, static_cast<Index>(rows), first_line, path);
+}
+
+}  // namespace detail
 
 void write_csv(const std::string& path, const std::vector<std::string>& header, const MatrixCRef& values) {
   AtomicOutputFile file(path);
@@ -434,11 +496,7 @@ void write_csv(std::ostream& out, const std::vector<std::string>& header, const 
   if (static_cast<Index>(header.size()) != values.cols()) {
     throw_invalid("header", std::to_string(values.cols()) + " names", std::to_string(header.size()));
   }
-  for (std::size_t c = 0; c < header.size(); ++c) {
-    if (c > 0) out << ',';
-    out << header[c];
-  }
-  out << '\n';
+  out << detail::csv_header_line(header);
   // Rows are formatted in parallel, a batch of chunks at a time, and written in order.
   const Index rows = values.rows();
   const Index chunk = 2048;
@@ -451,14 +509,7 @@ void write_csv(std::ostream& out, const std::vector<std::string>& header, const 
     for (Index b = b0; b < b1; ++b) {
       std::string& s = text[static_cast<std::size_t>(b - b0)];
       s.clear();
-      const Index r1 = std::min(rows, (b + 1) * chunk);
-      for (Index r = b * chunk; r < r1; ++r) {
-        for (Index c = 0; c < values.cols(); ++c) {
-          if (c > 0) s.push_back(',');
-          append_number(s, values(r, c));
-        }
-        s.push_back('\n');
-      }
+      detail::append_csv_rows(values, b * chunk, std::min(rows, (b + 1) * chunk), s);
     }
     for (Index b = b0; b < b1; ++b) out << text[static_cast<std::size_t>(b - b0)];
   }

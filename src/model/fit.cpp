@@ -46,8 +46,9 @@ std::vector<std::vector<int>> group_joints(const std::vector<JointSpec>& specs, 
   return groups;
 }
 
-// The training set's layout: a robot's 3N inputs, or general data (rbf only).
-void check_training_data(const Dataset& train) {
+// The training set's layout: a robot's 3N inputs, or general data (rbf
+// only); `samples` rows in all (over every rank when distributed).
+void check_training_data(const Dataset& train, Index samples) {
   if (!train.general() && (train.dof < 1 || train.X.cols() != 3 * train.dof)) {
     throw_invalid("training inputs", "3N columns with N >= 1", std::to_string(train.X.cols()) + " columns");
   }
@@ -55,7 +56,7 @@ void check_training_data(const Dataset& train) {
   if (!train.has_tau()) {
     throw_invalid("training data", train.general() ? "output columns y1..yk" : "torque columns tau1..tauN", "none");
   }
-  if (train.size() < 1) throw_invalid("training data", ">= 1 sample", "0");
+  if (samples < 1) throw_invalid("training data", ">= 1 sample", "0");
 }
 
 // A spec's kernel on this training set: the robot's N, or rbf on its d general inputs.
@@ -117,6 +118,15 @@ FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& spec
   if (specs.size() != static_cast<std::size_t>(N)) {
     throw_invalid("joint specs", std::to_string(N) + " (one per joint)", std::to_string(specs.size()));
   }
+  const distributed::Partition* rows = data.rows.comm != nullptr ? &data.rows : nullptr;
+  if (rows != nullptr) {
+    rows->comm->run([&] {
+      if (solver.cv_distribution() == CvDistribution::None) {
+        throw InvalidArgument(std::string("the ") + to_string(solver.kind()) +
+                              " solver runs on one process (start it without mpirun, or with -np 1)");
+      }
+    });
+  }
   FitResult result;
   Model& model = result.model;
   model.dof = N;
@@ -128,14 +138,15 @@ FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& spec
     const JointSpec& spec = specs[static_cast<std::size_t>(joints.front())];
     const Kernel base(spec.kernel);
     const PointSet points = base.prepare(data.X);
-    const Kernel kernel = base.fitted_to(points);  // mkl: the trace scale of the training inputs
+    // mkl: the trace scale of the training inputs (all ranks' when distributed)
+    const Kernel kernel = rows != nullptr ? base.fitted_to(*rows, points) : base.fitted_to(points);
     std::vector<double> lambda;
     Matrix targets(data.Y.rows(), static_cast<Index>(joints.size()));
     for (std::size_t c = 0; c < joints.size(); ++c) {
       lambda.push_back(specs[static_cast<std::size_t>(joints[c])].lambda);
       targets.col(static_cast<Index>(c)) = data.Y.col(joints[c]);
     }
-    PartFit fit = solver.fit({kernel, points, data.X, targets, joints, lambda, spec.taper_radius});
+    PartFit fit = solver.fit({kernel, points, data.X, targets, joints, lambda, spec.taper_radius, rows});
     if (fit.summary) result.parts.push_back(std::move(*fit.summary));
     if (fit.status != Status::Successful) {
       result.status = fit.status;
@@ -149,8 +160,26 @@ FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& spec
   return result;
 }
 
+namespace {
+
+// fit_model's checks of the options, and one spec per joint, fitted to the
+// data's layout (the data are checked by the caller).
+std::vector<JointSpec> joint_specs(const Dataset& train, const FitOptions& options) {
+  const int N = train.outputs();
+  if (options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(N)) {
+    throw_invalid("joint specs", "1 or " + std::to_string(N), std::to_string(options.joints.size()));
+  }
+  options.validate();
+  std::vector<JointSpec> specs(static_cast<std::size_t>(N), options.joints.front());
+  if (options.joints.size() == static_cast<std::size_t>(N)) specs = options.joints;
+  for (JointSpec& s : specs) fit_kernel_to_data(s.kernel, train);
+  return specs;
+}
+
+}  // namespace
+
 FitResult fit_model(const Dataset& train, const FitOptions& options) {
-  check_training_data(train);
+  check_training_data(train, train.size());
   if (options.mean) {
     FitOptions kernels = options;
     kernels.mean.reset();
@@ -160,17 +189,27 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
     }
     return detail::fit_with_mean(train, *options.mean, [&](const Dataset& residual) { return fit_model(residual, kernels); });
   }
-  const int N = train.outputs();
-  if (options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(N)) {
-    throw_invalid("joint specs", "1 or " + std::to_string(N), std::to_string(options.joints.size()));
-  }
-  options.validate();
-  std::vector<JointSpec> specs(static_cast<std::size_t>(N), options.joints.front());
-  if (options.joints.size() == static_cast<std::size_t>(N)) specs = options.joints;
-  for (JointSpec& s : specs) fit_kernel_to_data(s.kernel, train);
+  const std::vector<JointSpec> specs = joint_specs(train, options);
   const std::unique_ptr<Solver> solver = make_solver(options);
   const TrainingData data =
       preprocess(train, options.scale_inputs, options.standardize_targets, specs.front().kernel.type);
+  return fit_parts(data, specs, *solver);
+}
+
+FitResult fit_model(const distributed::LocalDataset& train, const FitOptions& options) {
+  const distributed::Partition& rows = train.rows;
+  rows.validate();
+  if (options.mean && rows.comm->size() == 1) return fit_model(train.data, options);
+  std::vector<JointSpec> specs;
+  std::unique_ptr<Solver> solver;
+  rows.comm->run([&] {
+    if (options.mean) detail::refuse_distributed_mean();
+    check_training_data(train.data, rows.total);
+    specs = joint_specs(train.data, options);
+    solver = make_solver(options);
+  });
+  const TrainingData data =
+      preprocess(rows, train.data, options.scale_inputs, options.standardize_targets, specs.front().kernel.type);
   return fit_parts(data, specs, *solver);
 }
 

@@ -83,6 +83,11 @@ FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean,
   return result;
 }
 
+void refuse_distributed_mean() {
+  throw InvalidArgument("the physics mean (FitOptions::mean, fit --mean rbd) is fitted on one process: its "
+                        "identification is not distributed (docs/distributed.md)");
+}
+
 }  // namespace detail
 
 }  // namespace dynkern

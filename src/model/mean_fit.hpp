@@ -13,4 +13,8 @@ namespace dynkern::detail {
 FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean,
                         const std::function<FitResult(const Dataset&)>& kernel_fit);
 
+/// Throws InvalidArgument: the mean's identification runs on one process, so
+/// the distributed fits (more than one rank) refuse FitOptions::mean.
+[[noreturn]] void refuse_distributed_mean();
+
 }  // namespace dynkern::detail

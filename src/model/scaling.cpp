@@ -19,6 +19,23 @@ Vector column_std_or_one(const MatrixCRef& X) {
   }
   return s;
 }
+
+// The mean and the standard deviation (1 where 0 or not finite) of each
+// column over every rank's rows: two collective sums.
+void column_mean_std(const distributed::Partition& rows, const MatrixCRef& X, Vector& mean, Vector& sd) {
+  const auto n = static_cast<double>(rows.total);
+  mean = X.colwise().sum().transpose();
+  rows.comm->sum(mean.data(), static_cast<std::size_t>(mean.size()));
+  mean /= n;
+  Vector squares(X.cols());
+  for (Index c = 0; c < X.cols(); ++c) squares[c] = (X.col(c).array() - mean[c]).square().sum();
+  rows.comm->sum(squares.data(), static_cast<std::size_t>(squares.size()));
+  sd.resize(X.cols());
+  for (Index c = 0; c < X.cols(); ++c) {
+    const double s = std::sqrt(squares[c] / n);
+    sd[c] = (s > 0.0 && std::isfinite(s)) ? s : 1.0;
+  }
+}
 }  // namespace
 
 Matrix InputScaling::apply(const MatrixCRef& X) const {
@@ -71,6 +88,36 @@ TrainingData preprocess(const Dataset& train, bool scale_inputs, bool standardiz
   if (standardize_targets) data.target = TargetScaling::fit(train.tau);
   data.X = data.input.apply(train.X);
   data.Y = data.target.standardise(train.tau);
+  return data;
+}
+
+TrainingData preprocess(const distributed::Partition& rows, const Dataset& local, bool scale_inputs,
+                        bool standardize_targets, KernelType kernel) {
+  TrainingData data;
+  data.dof = local.outputs();
+  data.inputs = local.general() ? static_cast<int>(local.X.cols()) : 0;
+  data.rows = rows;
+  rows.comm->run([&] {
+    const Index width = local.general() ? local.X.cols() : 3 * static_cast<Index>(local.dof);
+    if (rows.total < 1 || local.X.cols() != width || local.X.rows() != rows.count || local.tau.rows() != rows.count) {
+      throw_invalid("inputs", "n >= 1 rows of " + std::to_string(width) + " columns (this rank: " +
+                                  std::to_string(rows.count) + " rows)",
+                    std::to_string(local.X.rows()) + " x " + std::to_string(local.X.cols()));
+    }
+  });
+  Vector mean, sd;
+  if (scale_inputs) {
+    column_mean_std(rows, local.X, mean, sd);
+    data.input.divisor = sd;
+    if (kernel != KernelType::Rbf && !local.general()) data.input.divisor.head(local.dof).setOnes();  // q in radians
+  }
+  if (standardize_targets) {
+    column_mean_std(rows, local.tau, mean, sd);
+    data.target.offset = mean;
+    data.target.scale = sd;
+  }
+  data.X = data.input.apply(local.X);
+  data.Y = data.target.standardise(local.tau);
   return data;
 }
 

@@ -2,6 +2,7 @@
 // the enumeration of kernel configurations.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 
@@ -15,20 +16,23 @@ namespace dynkern {
 namespace {
 
 
-// Median of ‖φ(x) − φ(x')‖²/2 over the pairs of a fixed, seeded subsample
-// (the "median heuristic" bandwidth of a Gaussian kernel).
-double median_half_sq_distance(const PointSet& p) {
-  const Index n = p.size();
-  const Index m = std::min<Index>(n, 256);
+// The rows of the fixed, seeded subsample the median heuristic looks at:
+// the first min(n, 256) entries of a permutation of the n rows.
+std::vector<Index> median_sample(Index n) {
   Rng rng(0x6d656469616eULL);  // fixed: the grid must not depend on any user seed
   std::vector<Index> idx = random_permutation(n, rng);
-  idx.resize(static_cast<std::size_t>(m));
+  idx.resize(static_cast<std::size_t>(std::min<Index>(n, 256)));
+  return idx;
+}
+
+// Median of ‖φ(x_a) − φ(x_b)‖²/2 over the pairs a < b of the sample's rows
+// (the "median heuristic" bandwidth of a Gaussian kernel).
+double median_half_sq_distance(const PointSet& sample) {
+  const Index m = sample.size();
   std::vector<double> d;
   d.reserve(static_cast<std::size_t>(m * (m - 1) / 2));
   for (Index a = 0; a < m; ++a) {
-    for (Index b = a + 1; b < m; ++b) {
-      d.push_back(0.5 * (p.features.row(idx[static_cast<std::size_t>(a)]) - p.features.row(idx[static_cast<std::size_t>(b)])).squaredNorm());
-    }
+    for (Index b = a + 1; b < m; ++b) d.push_back(0.5 * (sample.features.row(a) - sample.features.row(b)).squaredNorm());
   }
   if (d.empty()) return 1.0;
   std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
@@ -36,12 +40,19 @@ double median_half_sq_distance(const PointSet& p) {
   return med > 0.0 && std::isfinite(med) ? med : 1.0;
 }
 
-// The median heuristic s of a kernel family: rbf on the raw map, rbfs (and
-// mkl's rbfs part) on (cos q, sin q, q̇, q̈).
+// The median heuristic s of a kernel family on the sample's input rows
+// (in sample order): rbf on the raw map (of every column on general data),
+// rbfs (and mkl's rbfs part) on (cos q, sin q, q̇, q̈).
+double median_heuristic_of_sample(KernelType type, const MatrixCRef& sample, const JointSelection& joints) {
+  if (joints.dof() == 0) {
+    return median_half_sq_distance(RbfKernel::general(static_cast<int>(sample.cols()), 1.0).prepare(sample));
+  }
+  if (type == KernelType::Rbf) return median_half_sq_distance(RbfKernel(joints.dof(), 1.0, joints).prepare(sample));
+  return median_half_sq_distance(RbfsKernel(joints.dof(), 1.0, joints).prepare(sample));
+}
+
 double median_heuristic(KernelType type, const MatrixCRef& X, const JointSelection& joints) {
-  if (joints.dof() == 0) return median_half_sq_distance(RbfKernel::general(static_cast<int>(X.cols()), 1.0).prepare(X));
-  if (type == KernelType::Rbf) return median_half_sq_distance(RbfKernel(joints.dof(), 1.0, joints).prepare(X));
-  return median_half_sq_distance(RbfsKernel(joints.dof(), 1.0, joints).prepare(X));
+  return median_heuristic_of_sample(type, X(median_sample(X.rows()), Eigen::all), joints);
 }
 
 std::vector<double> scaled(const std::vector<double>& multipliers, double s) {
@@ -63,35 +74,40 @@ void check_values(const std::vector<double>& g, const char* name, double lo, boo
 
 }  // namespace
 
-CvGrid CvGrid::defaults(KernelType type, const MatrixCRef& X, const JointSelection& joints) {
+namespace {
+
+// The default grids, the median heuristic from `heuristic()` (called at most
+// once per grid it makes).
+CvGrid defaults_with(KernelType type, const std::function<double()>& heuristic) {
   CvGrid g;
   g.lambda = kDefaultLambdaGrid;
   switch (type) {
     case KernelType::Pol: g.sigma = kDefaultPolSigmaGrid; break;
     case KernelType::Rbf:
-    case KernelType::Rbfs: g.sigma = scaled(kDefaultMedianMultiples, median_heuristic(type, X, joints)); break;
+    case KernelType::Rbfs: g.sigma = scaled(kDefaultMedianMultiples, heuristic()); break;
     case KernelType::Mkl:
       g.sigma = kDefaultMklPolSigmaGrid;
-      g.sigma_rbfs = scaled(kDefaultMklMedianMultiples, median_heuristic(type, X, joints));
+      g.sigma_rbfs = scaled(kDefaultMklMedianMultiples, heuristic());
       g.delta = kDefaultMklDeltaGrid;
       break;
   }
   return g;
 }
 
-CvGrid CvGrid::with_defaults(KernelType type, const MatrixCRef& X, const JointSelection& joints) const {
-  CvGrid g = *this;
+// `with_defaults` with the median heuristic from `heuristic()`.
+CvGrid fill_defaults(const CvGrid& given, KernelType type, const std::function<double()>& heuristic) {
+  CvGrid g = given;
   const bool mkl = type == KernelType::Mkl;
   if (!g.median_multiples.empty() && type != KernelType::Pol) {
     std::vector<double>& target = mkl ? g.sigma_rbfs : g.sigma;
-    if (target.empty()) target = scaled(g.median_multiples, median_heuristic(type, X, joints));
+    if (target.empty()) target = scaled(g.median_multiples, heuristic());
   }
   // mkl's explicit (σ_pol, σ_rbfs) pairs replace both σ grids.
   const bool pairs = mkl && !g.sigma_pairs.empty();
   const bool need = (!pairs && g.sigma.empty()) || g.lambda.empty() ||
                     (mkl && ((!pairs && g.sigma_rbfs.empty()) || g.delta.empty()));
   if (!need) return g;
-  const CvGrid d = defaults(type, X, joints);
+  const CvGrid d = defaults_with(type, heuristic);
   if (!pairs && g.sigma.empty()) g.sigma = d.sigma;
   if (g.lambda.empty()) g.lambda = d.lambda;
   if (mkl) {
@@ -99,6 +115,26 @@ CvGrid CvGrid::with_defaults(KernelType type, const MatrixCRef& X, const JointSe
     if (g.delta.empty()) g.delta = d.delta;
   }
   return g;
+}
+
+}  // namespace
+
+CvGrid CvGrid::defaults(KernelType type, const MatrixCRef& X, const JointSelection& joints) {
+  return defaults_with(type, [&] { return median_heuristic(type, X, joints); });
+}
+
+CvGrid CvGrid::with_defaults(KernelType type, const MatrixCRef& X, const JointSelection& joints) const {
+  return fill_defaults(*this, type, [&] { return median_heuristic(type, X, joints); });
+}
+
+CvGrid CvGrid::with_defaults(KernelType type, const distributed::Partition& rows, const MatrixCRef& X,
+                             const JointSelection& joints) const {
+  // The sample's rows gathered from their ranks (every rank asks alike: the
+  // grids to fill are the same everywhere).
+  return fill_defaults(*this, type, [&] {
+    const Matrix sample = distributed::gather_rows(rows, X, median_sample(rows.total));
+    return median_heuristic_of_sample(type, sample, joints);
+  });
 }
 
 void CvGrid::validate(KernelType type) const {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "distributed/scalapack.hpp"
 #include "dynkern/core/resources.hpp"
 #include "solvers/pivot_check.hpp"
 
@@ -94,6 +95,18 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
   fit.target_quadratic = (targets.array() * fit.alpha.array()).colwise().sum().transpose();
   fit.status = Status::Successful;
   return fit;
+}
+
+ExactFit fit_exact(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                   const MatrixCRef& targets, const std::vector<double>& lambda, const ExactOptions& options) {
+  rows.validate();
+  // One process: the tiled solve (and, asked for, its variance factors).
+  if (rows.comm->size() == 1 && (options.keep_variance || !distributed::detail::scalapack_available(*rows.comm))) {
+    ExactFit fit;
+    rows.comm->run([&] { fit = fit_exact(kernel, train, targets, lambda, options); });
+    return fit;
+  }
+  return distributed::detail::fit_exact_scalapack(rows, kernel, train, targets, lambda, options);
 }
 
 }  // namespace dynkern

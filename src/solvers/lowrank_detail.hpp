@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/solvers/centres.hpp"
 #include "dynkern/solvers/variance.hpp"
@@ -18,8 +19,9 @@
 
 namespace dynkern::detail {
 
-/// The training-data checks of the Nyström and sparse + low-rank fits: n ≥ 1
-/// samples, targets n × k with k ≥ 1, all finite (InvalidArgument otherwise).
+/// The training-data checks of the one-process low-rank fits (the sparse +
+/// low-rank solver; Nyström checks per rank): n ≥ 1 samples, targets n × k
+/// with k ≥ 1, all finite (InvalidArgument otherwise).
 void check_training_targets(const PointSet& train, const MatrixCRef& targets);
 
 /// B ← B·L^{-T}, i.e. solves X·Lᵀ = B for X, with L the lower triangle of the
@@ -53,6 +55,13 @@ struct CentreFactor {
 };
 CentreFactor factor_centre_gram(const Kernel& kernel, const PointSet& train, const std::vector<Index>& centres,
                                 const TileOptions& tiles);
+/// As above for a training set spread over ranks (`train`: this rank's rows
+/// of `rows`; `centres`: global row ids, the same on every rank): the
+/// centres' rows gathered on every rank (exact copies), and every rank
+/// factorizes the same K_mm, so the factor is the same bits everywhere.
+/// Collective; errors agreed.
+CentreFactor factor_centre_gram(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                                const std::vector<Index>& centres, const TileOptions& tiles);
 
 /// Estimated 2-norm condition number of A = L·Lᵀ (L: the lower triangle of
 /// the m × m `l`, nonsingular): trace(A) (≥ λ_max, ≤ m·λ_max) times a
@@ -93,8 +102,24 @@ void for_each_whitened_block(const Kernel& kernel, const PointSet& x, const Poin
 std::vector<Index> choose_centres(const Kernel& kernel, const PointSet& train, Index rank, const CentreOptions& options,
                                   const std::vector<double>& lambda, const TileOptions& tiles);
 
+/// As above for a training set spread over ranks (`train`: this rank's rows
+/// of `rows`); the result (global row indices) is the same on every rank.
+/// Collective.
+std::vector<Index> choose_centres(const distributed::Partition& rows, const Kernel& kernel, const PointSet& train,
+                                  Index rank, const CentreOptions& options, const std::vector<double>& lambda,
+                                  const TileOptions& tiles);
+
 /// Rows `rows` of a point set (a copy).
 PointSet select_rows(const PointSet& points, const std::vector<Index>& rows);
+
+/// Rows `global` (indices into the whole set) of a point set spread over
+/// ranks as `rows` says (`points`: this rank's rows), on every rank: exact
+/// copies (`distributed::gather_rows`). With one rank, `select_rows`. Collective.
+PointSet select_rows(const distributed::Partition& rows, const PointSet& points, const std::vector<Index>& global);
+
+/// Σᵢ k(xᵢ, xᵢ) over this rank's points, summed over the ranks (in rank
+/// order); with one rank the sequential sum over the points. Collective.
+double diagonal_sum(const distributed::Partition& rows, const Kernel& kernel, const PointSet& points);
 
 /// Ridge regression in a feature space of dimension D, accumulated from
 /// streamed blocks of features Z (rows = samples): G = ZᵀZ (lower triangle,
@@ -120,16 +145,34 @@ class FeatureRidge {
     VarianceFactors factors;
   };
   Solution solve(const std::vector<double>& lambda, bool keep_factors = false) const;
+  /// As above, the same on every rank of `comm` (the parts must be, after
+  /// `sum_over`): replicated, or on a ScaLAPACK grid over the ranks when
+  /// P > 1 and D ≥ `scalapack_min_dim` (MPI builds) and the factors are not
+  /// kept (each rank then factorizes G + λI itself). Collective.
+  Solution solve(const std::vector<double>& lambda, const distributed::Communicator& comm, Index scalapack_min_dim,
+                 bool keep_factors = false) const;
 
   /// yᵀ(ZZᵀ + λI)⁻¹y = (yᵀy − Cᵀw)/λ per output for the solution `sol` of
-  /// `solve(lambda)` (push-through identity; over all rows), NaN where λ = 0.
+  /// `solve(lambda)` (push-through identity; over all rows — after
+  /// `sum_over`, every rank's), NaN where λ = 0.
   /// Loses accuracy when yᵀ(ZZᵀ + λI)⁻¹y·λ is below about 1e-13·yᵀy.
   Vector target_quadratic(const Solution& sol, const std::vector<double>& lambda) const;
 
   /// Validation mean squared error of fold f for every λ and output, from the
   /// model fitted on the other folds: mse[f](l, j). A λ whose system is not
-  /// positive definite gets +inf. `failures` counts those.
-  std::vector<Matrix> cv_errors(const std::vector<double>& lambdas, int* failures) const;
+  /// positive definite gets +inf. `failures` counts those. The parts must be
+  /// the same on every rank of `comm` (after `sum_over`): the (fold, λ)
+  /// systems are then shared out round-robin over the ranks and the results
+  /// gathered, every system solved by the same code whichever rank it falls
+  /// to (so the result is the same bits at every P). Collective.
+  std::vector<Matrix> cv_errors(const std::vector<double>& lambdas, int* failures,
+                                const distributed::Communicator& comm = distributed::self()) const;
+
+  /// Replaces every part by its sum over the ranks of `comm` (in rank order:
+  /// `Communicator::sum`), so that each rank's accumulation of its own rows
+  /// becomes the accumulation of all rows; one collective call. Nothing
+  /// changes with one rank.
+  void sum_over(const distributed::Communicator& comm);
 
   /// Replaces every accumulated G by L⁻¹·G·L⁻ᵀ and C by L⁻¹·C (L lower
   /// triangular D × D): turns the accumulation of K_nmᵀK_nm, K_nmᵀY into that
@@ -161,5 +204,10 @@ FeatureRidge::Solution solve_ridge(const Matrix& g, const Matrix& c, const std::
 /// Checks a fold assignment: `folds.size() == n`, ids in [0, F), every fold
 /// non-empty and F ≥ 2; returns F. Throws `InvalidArgument` otherwise.
 int check_folds(const std::vector<int>& folds, Index n);
+
+/// As above for the fold ids of this rank's rows of `rows` (n = rows.count):
+/// F and the non-empty folds are checked over all ranks. Collective; throws
+/// agreed.
+int check_folds(const distributed::Partition& rows, const std::vector<int>& folds);
 
 }  // namespace dynkern::detail

@@ -33,6 +33,12 @@ struct ErrorSummary {
 /// Throws `InvalidArgument` when the shapes differ or there are no rows. O(n·N).
 ErrorSummary prediction_errors(const MatrixCRef& predicted, const MatrixCRef& target);
 
+/// The summary of per-joint RMS errors `rms`, peak errors `peak` and
+/// population standard deviations of the targets `sd` (NaN for a constant
+/// target; all N entries): what `prediction_errors` computes from them (also
+/// used by the distributed version, dynkern/distributed/metrics.hpp). O(N).
+ErrorSummary error_summary(const Vector& rms, const Vector& peak, const Vector& sd);
+
 /// 20·log10(value) (−inf for 0).
 double to_db(double value);
 

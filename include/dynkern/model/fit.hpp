@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/distributed/data.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/model/mean.hpp"
@@ -76,6 +77,15 @@ struct FitResult {
 /// Throws `InvalidArgument` for invalid options or data; numerical failure
 /// is a status.
 FitResult fit_model(const Dataset& train, const FitOptions& options);
+
+/// `fit_model` on a training set spread over MPI ranks (`train`: this rank's
+/// rows, dynkern/distributed/data.hpp): the preprocessing fitted on all rows,
+/// each part fitted collectively by its solver (Nyström and random features
+/// streaming each rank's rows, one sum per pass; exact KRR on ScaLAPACK's
+/// grid; sparse + low-rank refused). The model is the same on every rank and
+/// equals the single-process model up to the order of the sums (1e-10
+/// relative). Collective; errors agreed (docs/distributed.md).
+FitResult fit_model(const distributed::LocalDataset& train, const FitOptions& options);
 
 /// The step of `fit_model` after the preprocessing: the parts of `specs`
 /// (one per joint, dof set) on `data` (inputs and targets already scaled by

@@ -4,6 +4,7 @@
 /// the model so prediction applies exactly what training did.
 
 #include "dynkern/core/types.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/kernels/kernel.hpp"
 
@@ -49,11 +50,22 @@ struct TrainingData {
   TargetScaling target; ///< empty unless requested
   Matrix X;             ///< n × 3N (or n × d): input.apply(raw inputs)
   Matrix Y;             ///< n × N (or n × k): target.standardise(raw torques)
+  /// Distributed training sets: this rank's rows (X and Y hold them); comm
+  /// null when every row is on this process.
+  distributed::Partition rows;
 };
 
 /// Fits the requested scalings on the training set — the input scaling for
 /// the kernel family `kernel` (rbf also scales q; on general data, every
 /// column) — and applies them. O(n·N).
 TrainingData preprocess(const Dataset& train, bool scale_inputs, bool standardize_targets, KernelType kernel);
+
+/// As `preprocess` for a training set spread over ranks (`local`: this
+/// rank's rows of `rows`): the scalings fitted on all rows — per-column sums
+/// added over the ranks in rank order, the same two passes (mean, then
+/// squared deviations) as on one process, so equal to its scalings up to
+/// that order — applied to this rank's rows. Collective (docs/distributed.md).
+TrainingData preprocess(const distributed::Partition& rows, const Dataset& local, bool scale_inputs,
+                        bool standardize_targets, KernelType kernel);
 
 }  // namespace dynkern

@@ -22,6 +22,7 @@
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/types.hpp"
+#include "dynkern/distributed/communicator.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/model/parts.hpp"
 #include "dynkern/solvers/exact.hpp"
@@ -118,6 +119,11 @@ struct PartProblem {
   const std::vector<int>& joints;      ///< the k 0-based joints
   const std::vector<double>& lambda;   ///< k values
   double taper_radius = 0.0;
+  /// Distributed fits (docs/distributed.md): this rank's rows of the
+  /// training set, of which `points`, `X` and `Y` are this rank's; null = all
+  /// rows here. The fit is collective over rows->comm and its part the same
+  /// on every rank.
+  const distributed::Partition* rows = nullptr;
 };
 
 /// Outcome of one part's fit: a part and its summary, or a failure status.
@@ -140,6 +146,16 @@ struct CvData {
   const std::vector<double>& radii;
   bool center_targets = false;
   LambdaPathOptions lambda_path;  ///< the exact solver's λ path
+  /// Distributed CV (solvers whose `cv_distribution` is `Rows`): this rank's
+  /// rows, of which X, Y and folds are this rank's; null = all rows here.
+  const distributed::Partition* rows = nullptr;
+};
+
+/// How a solver's cross-validation runs over MPI ranks (docs/distributed.md).
+enum class CvDistribution {
+  Rows,        ///< every configuration collectively, each rank streaming its own rows (Nyström, random features)
+  Candidates,  ///< every rank holds all rows; the configurations are shared out (exact: the matrix fits one process)
+  None,        ///< one process only (sparse + low-rank)
 };
 
 /// The validation errors of one kernel configuration, in one unit for every
@@ -183,6 +199,9 @@ class Solver {
   virtual SolverKind kind() const = 0;
   /// Whether candidates carry a taper radius (the CV's solver-specific axis).
   virtual bool uses_taper_radius() const { return false; }
+  /// How its cross-validation runs over MPI ranks; its fits take
+  /// `PartProblem::rows` unless this is `None`.
+  virtual CvDistribution cv_distribution() const { return CvDistribution::None; }
   /// The radii the CV searches when the grid gives none (prepared training points).
   virtual std::vector<double> default_taper_radii(const PointSet& points) const;
   /// Fits one part. Throws `InvalidArgument` for invalid sizes or values;

@@ -82,6 +82,11 @@ struct CvGrid {
   /// Fills the empty grids of `*this` from `defaults` (the rbf/rbfs σ or mkl
   /// σ_rbfs grid from `median_multiples` when that is given).
   CvGrid with_defaults(KernelType type, const MatrixCRef& X, const JointSelection& joints) const;
+  /// As above for inputs spread over ranks (`X`: this rank's rows of
+  /// `rows`): the median heuristic's sample rows are gathered from their
+  /// ranks, so the grids are those of the whole set, on every rank. Collective.
+  CvGrid with_defaults(KernelType type, const distributed::Partition& rows, const MatrixCRef& X,
+                       const JointSelection& joints) const;
   /// Checks the values of the grids that are given (empty ones take the
   /// defaults): σ finite > 0, λ finite ≥ 0, δ in [0, 1], radii finite > 0,
   /// `median_multiples` finite > 0 and not with pol, and no grid whose
@@ -127,6 +132,12 @@ struct SequenceTest {
 /// (a fixed seed), every column divided by its standard deviation (constant
 /// columns left out). O(n·d).
 SequenceTest detect_sequential_rows(const MatrixCRef& X);
+/// As above for rows spread over ranks (`X`: this rank's rows of `rows`): the
+/// column scales from sums over the ranks, the consecutive pairs across rank
+/// boundaries included, both medians exact (the consecutive one found by
+/// bisection over the ranks' counts, the random pairs' rows gathered). The
+/// same test as on one process up to the order of the column sums. Collective.
+SequenceTest detect_sequential_rows(const distributed::Partition& rows, const MatrixCRef& X);
 
 /// Options of `cross_validate` (solver-wide CV settings; the solver and its
 /// options come separately, as a `Solver`).
@@ -190,6 +201,16 @@ struct CvResult {
 CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOptions& options, const Solver& solver);
 /// The same with the exact solver (default options).
 CvResult cross_validate(const MatrixCRef& X, const MatrixCRef& Y, const CvOptions& options);
+/// `cross_validate` over MPI ranks (`X`, `Y`: this rank's rows of `rows`),
+/// by the solver's `cv_distribution`: Nyström and random features evaluate
+/// every configuration collectively on the ranks' own rows (one sum per
+/// configuration); exact KRR gathers the whole training set on every rank
+/// (its Gram matrix must fit one process) and shares the configurations out
+/// over the ranks, round-robin; sparse + low-rank is refused. The result is
+/// the same on every rank; `folds` holds this rank's rows' folds (Rows) or
+/// all of them (Candidates). Collective; errors agreed (docs/distributed.md).
+CvResult cross_validate(const distributed::Partition& rows, const MatrixCRef& X, const MatrixCRef& Y,
+                        const CvOptions& options, const Solver& solver);
 
 /// The folds of `options.split` for the rows of X: the assignment, the split
 /// used and why.
@@ -199,6 +220,10 @@ struct FoldLayout {
   std::string reason;
 };
 FoldLayout make_folds(const MatrixCRef& X, const CvOptions& options);
+/// As above for rows spread over ranks: the folds of the whole set (the same
+/// as on one process, the sequence test aside: see `detect_sequential_rows`),
+/// this rank's rows' part of them. Collective.
+FoldLayout make_folds(const distributed::Partition& rows, const MatrixCRef& X, const CvOptions& options);
 
 /// `cross_validate` on the training set (inputs preprocessed once by `fit`'s
 /// scaling flags; folds centred when `fit.standardize_targets`) followed by
@@ -207,5 +232,12 @@ FoldLayout make_folds(const MatrixCRef& X, const CvOptions& options);
 /// are `fit`'s; `fit.joints` must be empty (the CV chooses them). The CV
 /// record goes into the model's `info_json`.
 FitResult fit_model_cv(const Dataset& train, const CvOptions& cv, const FitOptions& fit, CvResult* result = nullptr);
+
+/// `fit_model_cv` on a training set spread over MPI ranks (`train`: this
+/// rank's rows): `preprocess` over the ranks, the distributed
+/// `cross_validate`, the distributed refit. Collective; the model and the
+/// result are the same on every rank (docs/distributed.md).
+FitResult fit_model_cv(const distributed::LocalDataset& train, const CvOptions& cv, const FitOptions& fit,
+                       CvResult* result = nullptr);
 
 }  // namespace dynkern

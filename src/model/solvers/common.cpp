@@ -7,9 +7,17 @@
 
 namespace dynkern::detail {
 
-Matrix centred_targets(const MatrixCRef& Y, bool center) {
+Matrix centred_targets(const MatrixCRef& Y, bool center, const distributed::Partition* rows) {
   Matrix targets = Y;
-  if (center) targets.rowwise() -= Y.colwise().mean();
+  if (!center) return targets;
+  if (rows == nullptr) {
+    targets.rowwise() -= Y.colwise().mean();
+    return targets;
+  }
+  Vector mean = Y.colwise().sum().transpose();  // Σ over this rank's rows, then over the ranks
+  rows->comm->sum(mean.data(), static_cast<std::size_t>(mean.size()));
+  mean /= static_cast<double>(rows->total);
+  targets.rowwise() -= mean.transpose();
   return targets;
 }
 

@@ -39,6 +39,12 @@ void gather(const Matrix& a, double w1, const Matrix* b, double w2, const std::v
   }
 }
 
+std::vector<Index> all_rows(Index n) {
+  std::vector<Index> rows(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) rows[static_cast<std::size_t>(i)] = i;
+  return rows;
+}
+
 Matrix gather_rows(const MatrixCRef& m, const std::vector<Index>& rows) {
   Matrix out(static_cast<Index>(rows.size()), m.cols());
   for (std::size_t i = 0; i < rows.size(); ++i) out.row(static_cast<Index>(i)) = m.row(rows[i]);
@@ -162,15 +168,21 @@ class ExactSolver final : public Solver {
   explicit ExactSolver(const ExactOptions& options) : options_(options) { options_.tiles.validate(); }
   SolverKind kind() const override { return SolverKind::Exact; }
 
+  // Distributed: on ScaLAPACK's grid over the ranks; the part holds every
+  // training input (gathered on every rank), α in global row order.
+  CvDistribution cv_distribution() const override { return CvDistribution::Candidates; }
+
   PartFit fit(const PartProblem& p) const override {
-    ExactFit f = fit_exact(p.kernel, p.points, p.Y, p.lambda, options_);
+    ExactFit f = p.rows != nullptr ? fit_exact(*p.rows, p.kernel, p.points, p.Y, p.lambda, options_)
+                                   : fit_exact(p.kernel, p.points, p.Y, p.lambda, options_);
     PartFit out;
     out.status = f.status;
     out.message = f.message;
     if (f.status != Status::Successful) return out;
-    out.summary = PartSummary{p.joints, p.kernel.describe(), ExactSummary{p.X.rows()}};
-    PartVariance variance{signal_variance(f.target_quadratic, p.X.rows()), std::move(f.variance)};
-    out.part = ExpansionPart{p.kernel, p.joints, p.lambda, Matrix(p.X), std::move(f.alpha), {}, std::move(variance)};
+    Matrix inputs = p.rows != nullptr ? distributed::gather_rows(*p.rows, p.X, all_rows(p.rows->total)) : Matrix(p.X);
+    out.summary = PartSummary{p.joints, p.kernel.describe(), ExactSummary{inputs.rows()}};
+    PartVariance variance{signal_variance(f.target_quadratic, inputs.rows()), std::move(f.variance)};
+    out.part = ExpansionPart{p.kernel, p.joints, p.lambda, std::move(inputs), std::move(f.alpha), {}, std::move(variance)};
     return out;
   }
 

@@ -14,8 +14,9 @@ std::unique_ptr<Solver> make_random_feature_solver(const SolverOptions& options)
 std::unique_ptr<Solver> make_sparse_lowrank_solver(const SolverOptions& options);
 
 /// The targets the one-pass low-rank CV fits: Y, centred by its overall mean
-/// when `center` (as the model's target standardisation centres them).
-Matrix centred_targets(const MatrixCRef& Y, bool center);
+/// when `center` (as the model's target standardisation centres them); with
+/// `rows`, Y is this rank's rows and the mean is over all ranks (collective).
+Matrix centred_targets(const MatrixCRef& Y, bool center, const distributed::Partition* rows = nullptr);
 
 /// One λ × outputs error matrix of a one-pass CV as `CvErrors` (non-finite
 /// entries — overflow — become +inf, as failures).
@@ -29,7 +30,7 @@ template <class Compute>
 class OnePassCv final : public CvSession {
  public:
   OnePassCv(const CvData& data, Compute compute)
-      : data_(data), compute_(std::move(compute)), targets_(centred_targets(data.Y, data.center_targets)) {}
+      : data_(data), compute_(std::move(compute)), targets_(centred_targets(data.Y, data.center_targets, data.rows)) {}
 
   CvErrors errors(const Kernel& kernel, const PointSet& points) override {
     auto e = compute_(kernel, points, data_, targets_);
