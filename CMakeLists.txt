@@ -42,10 +42,18 @@ if(DYNKERN_NATIVE)
   target_compile_options(dynkern_arch INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-march=native>)
 endif()
 
+# dynkern_sanitize instruments what links it (the library's layers, the CLI,
+# the fuzz harnesses); dynkern_sanitize_runtime only links the sanitizer
+# runtimes: the test programs use it, so that the library they call is
+# checked while their own code (naive references, assertions) is compiled
+# without instrumentation — about half of the sanitizer build's time
+# (docs/performance.md, "CI time").
 add_library(dynkern_sanitize INTERFACE)
+add_library(dynkern_sanitize_runtime INTERFACE)
 if(DYNKERN_SANITIZE)
   target_compile_options(dynkern_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(dynkern_sanitize INTERFACE -fsanitize=address,undefined)
+  target_link_options(dynkern_sanitize_runtime INTERFACE -fsanitize=address,undefined)
 endif()
 if(DYNKERN_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "DYNKERN_FUZZ needs Clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")

@@ -16,8 +16,14 @@ launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
 step() { echo "== run-tests: $* ($(date -u +%T), ${SECONDS} s in)"; }
 
+# Both builds are unity builds (CMake's UNITY_BUILD: a target's sources
+# compiled in batches of 8): Eigen's templates are instantiated once per batch
+# instead of once per file, 40 % less compile time (docs/performance.md,
+# "CI time"). Plain builds (the README's) compile file by file.
+unity=(-DCMAKE_UNITY_BUILD=ON)
+
 step "Release build and tests"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${launcher[@]}"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${unity[@]}" "${launcher[@]}"
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
@@ -29,7 +35,10 @@ ctest --test-dir build --output-on-failure -j"$jobs"
 # tiles (test_gram), solvers (test_solvers_cholesky: the tiled Cholesky;
 # test_lowrank; test_sparse_lowrank: the CHOLMOD wrapper and the sparse +
 # low-rank solver), model (test_model, test_predictor) — and the fuzz
-# targets (model files, CSV, robot JSON). -O1 keeps the build and the run short; the CLI, experiment,
+# targets (model files, CSV, robot JSON). The library is instrumented; the
+# test code is not (it links the sanitizer runtimes only: dynkern_sanitize_runtime
+# in CMakeLists.txt). -O1 without debug information keeps the build and the
+# run short (ASan's reports still name the functions); the CLI, experiment,
 # selection and robot test binaries, the benchmarks and the package test are
 # left to the Release run above (build time). LowrankMemory measures peak RSS,
 # meaningless under ASan.
@@ -37,7 +46,7 @@ hard=build-hardening
 if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ] || [ "$fuzz_seconds" != 0 ]; then
   step "Clang ASan + UBSan build (tests and fuzz targets)"
   cmake -S . -B "$hard" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDYNKERN_FUZZ=ON \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1" "${unity[@]}" \
     -DDYNKERN_BUILD_CLI=OFF -DDYNKERN_BUILD_BENCH=OFF -DDYNKERN_BUILD_EXAMPLES=OFF "${launcher[@]}"
   cmake --build "$hard" -j"$jobs" --target test_csv test_duplicates test_atomic_file test_kernels test_gram \
     test_solvers_cholesky test_lowrank test_sparse_lowrank test_model test_predictor fuzz_model fuzz_csv fuzz_robot

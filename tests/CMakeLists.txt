@@ -26,7 +26,7 @@ function(dynkern_test name)
   get_filename_component(area ${CMAKE_CURRENT_SOURCE_DIR} NAME)
   dynkern_test_layer(${area} layer)
   target_link_libraries(${name} PRIVATE ${layer} GTest::gtest GTest::gtest_main
-                        dynkern_warnings dynkern_arch dynkern_sanitize)
+                        dynkern_warnings dynkern_arch dynkern_sanitize_runtime)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
   # The test code itself (naive references, fixtures, assertions) is compiled
   # at -O1 in optimised builds: a quarter less compile time, the largest share
