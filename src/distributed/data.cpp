@@ -111,7 +111,7 @@ LocalDataset read_csv_share(const Communicator& comm, const std::string& path, T
   LocalDataset out;
   comm.run([&] {
     if (part.header_blank && any_nonblank == 0) {
-      throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN])");
+      throw dynkern::detail::empty_dataset_file(path);
     }
     out.data = dynkern::detail::parse_dataset_csv_lines(part.header, part.body, rows, first_line, path, tau);
   });

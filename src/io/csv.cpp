@@ -423,10 +423,7 @@ Dataset parse_data_lines(const Header& header, const Lines& lines, std::size_t f
 Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauColumns tau_mode) {
   const std::string path(source);
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte-order mark
-  if (is_blank(text)) {
-    throw DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN] or, general "
-                           "data, x1..xd[,y1..yk])");
-  }
+  if (is_blank(text)) throw detail::empty_dataset_file(path);
   const Lines lines(text);  // the header is line 1
   const std::size_t line_count = lines.without_trailing_blank(1);
   const Header header = parse_dataset_header(lines[0], path, tau_mode);
@@ -435,6 +432,11 @@ Dataset parse_dataset_csv(std::string_view text, std::string_view source, TauCol
 }
 
 namespace detail {
+
+DataError empty_dataset_file(const std::string& path) {
+  return DataError(path + ": empty file (expected a header row q1..qN,qd1..qdN,qdd1..qddN[,tau1..tauN] or, general "
+                          "data, x1..xd[,y1..yk])");
+}
 
 int open_regular_file(const std::string& path, std::size_t& size) {
   const int fd = ::open(path.c_str(), O_RDONLY);

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dynkern/core/error.hpp"
 #include "dynkern/io/csv.hpp"
 
 namespace dynkern::detail {
@@ -17,6 +18,10 @@ namespace dynkern::detail {
 /// and its size; throws `IoError` ("cannot read 'x': ...") when it cannot be
 /// opened or is not a regular file.
 int open_regular_file(const std::string& path, std::size_t& size);
+
+/// The error of a data-set file with no header row ("x.csv: empty file
+/// (expected a header row ...)"), one wording for every reader.
+DataError empty_dataset_file(const std::string& path);
 
 /// The lines of a run of CSV text (a final line without newline counts).
 struct CsvLineCount {
