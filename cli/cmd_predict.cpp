@@ -145,9 +145,10 @@ void run_predict(const PredictArgs& a) {
   std::FILE* report = files.writes_standard_output() ? stderr : stdout;
   apply_threads(a.threads);
   const Model model = load_model(a.model);
-  if (uncertain && !model.parts_of<RigidBodyPart>().empty()) {
-    throw DataError(a.model + ": no predictive variance for a model with the physics mean (--mean rbd): its parameter "
-                    "covariance is not stored yet; --std and --interval need a model fitted without --mean");
+  if (uncertain && !model.has_variance() && !model.parts_of<RigidBodyPart>().empty() &&
+      model.parts_of<RigidBodyPart>().front()->covariance.size() == 0) {
+    throw DataError(a.model + ": no parameter covariance stored for its physics mean (--mean rbd, fitted without "
+                    "--store-variance): refit it with 'dynkern fit ... --mean rbd --store-variance' to use --std or --interval");
   }
   if (uncertain && !model.has_variance()) {
     const bool record = !model.signal_variance().array().isNaN().all();

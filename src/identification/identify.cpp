@@ -1,5 +1,6 @@
 #include "dynkern/identification/identify.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -120,6 +121,45 @@ double smallest_best(const std::vector<double>& grid, const std::vector<double>&
     if (errors[k] <= best + 1e-12 * target_squares) chosen = std::min(chosen, grid[k]);
   }
   return chosen;
+}
+
+// Identification::base_covariance and joint_residual_variance (their
+// formulas are documented there): per-joint sums of `total` restricted to
+// the base columns, A inverted in the equilibrated form of
+// fit_base_least_squares (D = diag(WᵀW)^(-1/2), A⁻¹ = D (DAD)⁻¹ D).
+void identification_covariance(const NormalEquations& total, const Vector& joint_weights, Identification& id) {
+  const int n = id.dof;
+  const Index b = id.base.rank(), rows = total.samples() * n;
+  if (rows <= b || b < 1 || id.parameters.size() != parameter_count(n)) return;
+  std::vector<Index> cols;
+  for (Index k : id.base.independent) cols.push_back(id.columns[static_cast<std::size_t>(k)]);
+  std::vector<Matrix> g;
+  Vector w2 = Vector::Ones(n), rss(n);
+  if (joint_weights.size() == n) w2 = joint_weights.array().square();
+  Matrix a = Matrix::Zero(b, b);
+  const Vector& pi = id.parameters;
+  for (int j = 0; j < n; ++j) {
+    g.push_back(total.gram(j)(cols, cols));
+    a += w2(j) * g.back();
+    rss(j) = std::max(total.target_squares()(j) - 2.0 * pi.dot(total.rhs().col(j)) + pi.dot(total.gram(j) * pi), 0.0);
+  }
+  const double s = a.trace() > 0.0 ? a.trace() / static_cast<double>(b) : 1.0;
+  Vector d(b);
+  for (Index k = 0; k < b; ++k) d(k) = a(k, k) > 0.0 ? 1.0 / std::sqrt(a(k, k)) : 1.0;
+  a.diagonal().array() += id.ridge * s;
+  const Eigen::LDLT<Matrix> ldlt(d.asDiagonal() * a * d.asDiagonal());
+  const Matrix ainv = d.asDiagonal() * ldlt.solve(Matrix::Identity(b, b)) * d.asDiagonal();
+  Vector sigma2(n);
+  for (int j = 0; j < n; ++j) {
+    const double dof = static_cast<double>(total.samples()) - w2(j) * ainv.cwiseProduct(g[static_cast<std::size_t>(j)]).sum();
+    if (!(dof > 0.0)) return;  // joint j's residual has no degree of freedom left
+    sigma2(j) = rss(j) / dof;
+  }
+  Matrix m = (id.ridge * s * w2.dot(rss) / static_cast<double>(rows - b)) * Matrix::Identity(b, b);
+  for (int j = 0; j < n; ++j) m += (w2(j) * w2(j) * sigma2(j)) * g[static_cast<std::size_t>(j)];
+  const Matrix sigma = ainv * m * ainv;
+  id.base_covariance = 0.5 * (sigma + sigma.transpose());
+  id.joint_residual_variance = sigma2;
 }
 
 }  // namespace
@@ -244,6 +284,7 @@ Identification identify(const RobotModel& robot, const Dataset& data, const Iden
     id.parameters(id.columns) = id.fit.parameters;
     id.robot = robot.with_parameters(id.parameters);
   }
+  if (options.covariance && id.status == Status::Successful) identification_covariance(total, options.joint_weights, id);
   return id;
 }
 

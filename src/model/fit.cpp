@@ -156,9 +156,9 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
     kernels.mean.reset();
     if (options.joints.empty()) {
       options.validate();
-      return detail::fit_with_mean(train, *options.mean, {});
+      return detail::fit_with_mean(train, *options.mean, options.store_variance, {});
     }
-    return detail::fit_with_mean(train, *options.mean, [&](const Dataset& residual) { return fit_model(residual, kernels); });
+    return detail::fit_with_mean(train, *options.mean, options.store_variance, [&](const Dataset& residual) { return fit_model(residual, kernels); });
   }
   const int N = train.outputs();
   if (options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(N)) {

@@ -22,7 +22,9 @@ MeanFit fit_rigid_body_mean(const Dataset& train, const MeanOptions& options) {
                   std::to_string(options.robot.dof()) + " joints");
   }
   MeanFit fit;
-  fit.identification = identify(options.robot, train, options.identify);
+  IdentifyOptions identify_options = options.identify;
+  identify_options.covariance = identify_options.covariance || options.keep_variance;
+  fit.identification = identify(options.robot, train, identify_options);
   RigidBodyPart& part = fit.part;
   part.robot = options.robot;
   part.terms = options.identify.terms;
@@ -31,6 +33,13 @@ MeanFit fit_rigid_body_mean(const Dataset& train, const MeanOptions& options) {
   for (int j = 0; j < train.dof; ++j) {
     part.joints.push_back(j);
     part.lambda.push_back(fit.identification.ridge);
+  }
+  const Identification& id = fit.identification;
+  if (options.keep_variance && id.base_covariance.size() > 0) {
+    for (Index k : id.base.independent) part.covariance_columns.push_back(id.columns[static_cast<std::size_t>(k)]);
+    part.covariance = id.base_covariance;
+    part.residual_variance.assign(id.joint_residual_variance.data(),
+                                  id.joint_residual_variance.data() + id.joint_residual_variance.size());
   }
   return fit;
 }
@@ -50,9 +59,11 @@ std::string describe_mean(const MeanFit& fit) {
 
 namespace detail {
 
-FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean,
+FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean, bool store_variance,
                         const std::function<FitResult(const Dataset&)>& kernel_fit) {
-  MeanFit m = fit_rigid_body_mean(train, mean);
+  MeanOptions options = mean;
+  options.keep_variance = options.keep_variance || store_variance;
+  MeanFit m = fit_rigid_body_mean(train, options);
   FitResult result;
   if (m.identification.status != Status::Successful) {
     result.status = m.identification.status;

@@ -10,7 +10,9 @@ namespace dynkern::detail {
 /// Fits the mean to `train`, then `kernel_fit` (empty: no kernel, the mean
 /// alone) to the residual τ − Y·π, and returns the model with both (the
 /// rigid-body part last) and the mean's record in `info_json` ("mean").
-FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean,
+/// `store_variance` (`SolverOptions::store_variance`) keeps the mean's
+/// parameter covariance as `MeanOptions::keep_variance` does.
+FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean, bool store_variance,
                         const std::function<FitResult(const Dataset&)>& kernel_fit);
 
 }  // namespace dynkern::detail

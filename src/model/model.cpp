@@ -120,18 +120,24 @@ void check_inputs(const Model& model, const MatrixCRef& X) {
   }
 }
 
-// The model's standardised predictions of the scaled inputs: kernel parts
-// write their joints' columns; additive parts (the rigid-body mean) then add
-// to them.
-Matrix standardised_mean(const Model& model, const Matrix& scaled, const TileOptions& tiles) {
-  Matrix out = Matrix::Zero(scaled.rows(), model.dof);
+// Calls f(part, traits) for every kernel part, then for every additive part
+// (the rigid-body mean), which adds to the kernel parts' columns.
+template <class F>
+void visit_kernel_parts_first(const Model& model, F&& f) {
   for (const bool additive : {false, true}) {
     for (const ModelPart& part : model.parts) {
       detail::visit_part(part, [&](const auto& p, auto traits) {
-        if (decltype(traits)::additive == additive) decltype(traits)::predict(p, scaled, tiles, out);
+        if (decltype(traits)::additive == additive) f(p, traits);
       });
     }
   }
+}
+
+// The model's standardised predictions of the scaled inputs: kernel parts
+// write their joints' columns; additive parts then add to them.
+Matrix standardised_mean(const Model& model, const Matrix& scaled, const TileOptions& tiles) {
+  Matrix out = Matrix::Zero(scaled.rows(), model.dof);
+  visit_kernel_parts_first(model, [&](const auto& p, auto traits) { decltype(traits)::predict(p, scaled, tiles, out); });
   return out;
 }
 
@@ -162,15 +168,21 @@ bool Model::has_variance() const {
 
 namespace {
 
-// Per joint, in torque units²: s² (noise = false) or s²λ (noise = true).
+// Per joint, in torque units²: s² (noise = false) or s²λ (noise = true) of
+// the kernel part covering it; of the additive part (the rigid-body mean:
+// its residual variance) only where no kernel part covers the joint.
 Vector joint_variance(const Model& model, bool noise) {
   Vector out = Vector::Constant(model.dof, std::nan(""));
-  for (const ModelPart& part : model.parts) {
-    const detail::JointVariances v =
-        detail::visit_part(part, [](const auto& p, auto traits) { return decltype(traits)::joint_variances(p); });
-    const std::vector<int>& joints = part_joints(part);
-    for (std::size_t c = 0; c < joints.size(); ++c) out[joints[c]] = noise ? v.noise[c] : v.signal[c];
-  }
+  std::vector<bool> covered(static_cast<std::size_t>(model.dof), false);
+  visit_kernel_parts_first(model, [&](const auto& p, auto traits) {
+    const detail::JointVariances v = decltype(traits)::joint_variances(p);
+    for (std::size_t c = 0; c < p.joints.size(); ++c) {
+      const auto j = static_cast<std::size_t>(p.joints[c]);
+      if (covered[j]) continue;
+      out[p.joints[c]] = noise ? v.noise[c] : v.signal[c];
+      covered[j] = !decltype(traits)::additive;
+    }
+  });
   if (!model.target.empty()) out.array() *= model.target.scale.array().square();
   return out;
 }
@@ -192,10 +204,9 @@ PredictionWithStd Model::predict_with_std(const MatrixCRef& X, Uncertainty kind,
   target.restore(out.mean);
   Matrix latent = Matrix::Zero(X.rows(), dof);
   Matrix prior = Matrix::Zero(X.rows(), dof);
-  for (const ModelPart& part : parts) {
-    detail::visit_part(part,
-                       [&](const auto& p, auto traits) { decltype(traits)::variance(p, scaled, tiles, latent, prior); });
-  }
+  // Kernel parts write their columns, the rigid-body mean adds its y_jᵀΣ_β y_j.
+  visit_kernel_parts_first(
+      *this, [&](const auto& p, auto traits) { decltype(traits)::variance(p, scaled, tiles, latent, prior); });
   const Vector noise = noise_variance();  // torque units²
   out.std.resize(X.rows(), dof);
   out.status = Status::Successful;

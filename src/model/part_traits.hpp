@@ -34,12 +34,22 @@
 //       writes the latent variance of its joints (standardised units, before
 //       the clip at -1e-12·prior) and the prior variance that scales the
 //       clip, into its joints' columns (n × N); only when has_variance.
+//       A kernel part assigns its columns; an additive part adds to them,
+//       and the model calls it after every kernel part (as for predict).
 //
-// The variance hook for a new kind (e.g. the rigid-body part of issue 14,
-// τ = Y(x)·π with parameter covariance Σ_π): has_variance says whether Σ_π
-// is stored, variance writes y_j(x)ᵀΣ_π y_j(x) per joint (prior: the same
-// value, nothing to clip), noise_variance the identification's residual
-// variance; its predictor's `variance` does the same for one sample.
+// The variance hook of an additive kind (the rigid-body part of issue 14,
+// τ = Y(x)·π, parts/rigid_body.cpp): has_variance says whether the parameter
+// covariance Σ_β of the base parameters (Y_B·β = Y·π) is stored; variance
+// adds y_j(x)ᵀΣ_β y_j(x) / scale_j² per joint to latent and to prior (the
+// same value: ‖Fᵀy_j‖² with F·Fᵀ = Σ_β is never negative, nothing to clip);
+// joint_variances gives signal NaN (no prior variance) and noise σ̂_j²/scale_j²,
+// the identification's residual variance. `Model::noise_variance` takes a
+// joint's noise from the kernel part that covers it (the kernel was fitted
+// to the mean's residual, so its s²λ is that residual's noise) and from the
+// additive part only where no kernel part covers the joint; the latent
+// variances add (the cross-covariance of π and the kernel part from the
+// back-fitting is ignored). Its predictor's `variance` adds the same for
+// one sample; `Predictor` zeroes the sums and builds the kernel parts' evaluators first.
 //
 #include <memory>
 #include <string>
@@ -143,11 +153,13 @@ struct PartTraits<RigidBodyPart> {
   static void finalize(RigidBodyPart& part, PartShape shape, const std::string& where);
   static void predict(const RigidBodyPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef out);
   static std::unique_ptr<PredictorPart> predictor(const RigidBodyPart& part, bool variance);
-  // The parameter covariance Σ_π is not stored yet: a model with a physics
-  // mean has no predictive variance (predict --std refuses it, naming the model).
-  static bool has_variance(const RigidBodyPart&) { return false; }
+  // Whether Σ_β (its factor) and the residual variances are stored.
+  static bool has_variance(const RigidBodyPart& part);
+  // signal NaN (no prior), noise σ̂_j² / scale_j².
   static JointVariances joint_variances(const RigidBodyPart& part);
-  static void variance(const RigidBodyPart&, const MatrixCRef&, const TileOptions&, MatrixRef, MatrixRef) {}
+  // Adds (+=, after the kernel parts) y_j(x)ᵀΣ_β y_j(x) / scale_j² to latent and prior.
+  static void variance(const RigidBodyPart& part, const MatrixCRef& scaled, const TileOptions& tiles, MatrixRef latent,
+                       MatrixRef prior);
   static json write(const RigidBodyPart& part, ArrayWriter& arrays);
   static RigidBodyPart read(const json& p, const std::string& field, PartShape shape, const ArrayReader& arrays);
 };

@@ -20,9 +20,14 @@ Predictor::Predictor(const Model& model, bool with_variance) {
   x_ = Vector::Zero(inputs_);
   f_ = Vector::Zero(dof_);
   const bool variance = with_variance && checked.has_variance();
-  for (const ModelPart& part : checked.parts) {
-    parts_.push_back(detail::visit_part(
-        part, [&](const auto& p, auto traits) { return decltype(traits)::predictor(p, variance); }));
+  // Kernel parts first: their variance assigns a joint's entry, an additive
+  // part's (the rigid-body mean) adds to it, as in Model::predict_with_std.
+  for (const bool additive : {false, true}) {
+    for (const ModelPart& part : checked.parts) {
+      detail::visit_part(part, [&](const auto& p, auto traits) {
+        if (decltype(traits)::additive == additive) parts_.push_back(decltype(traits)::predictor(p, variance));
+      });
+    }
   }
   variance_ = variance;
   for (const auto& p : parts_) variance_ = variance_ && p->has_variance();
@@ -84,6 +89,8 @@ Status Predictor::predict(const double* x, double* tau, double* std, Uncertainty
   if (!variance_) return Status::NotComputed;
   if (const Status st = scale_input(x); st != Status::Successful) return st;
   f_.setZero();
+  latent_.setZero();
+  prior_.setZero();
   for (const auto& part : parts_) {
     part->evaluate(x_.data(), f_.data());
     part->variance(x_.data(), latent_.data(), prior_.data());

@@ -243,10 +243,10 @@ std::vector<Case> aliasing_cases() {
        {"--out 'train.csv' is the same file as --data"}},
       {"IdentifyUrdfOutIsRobot", "$DK identify --data train.csv --robot robot.json --out p.json --urdf-out ./robot.json", 1,
        {"--urdf-out", "same file as --robot"}, {"p.json"}},
-      {"PredictStdOnPhysicsMean",
+      {"PredictStdOnPhysicsMeanWithoutCovariance",
        "$DK fit --data train.csv --kernel none --mean rbd --robot robot.json --model m.dkm > /dev/null && "
        "$DK predict --model m.dkm --data test.csv --std --out p.csv", 1,
-       {"m.dkm: no predictive variance for a model with the physics mean"}, {"p.csv"}},
+       {"m.dkm: no parameter covariance stored for its physics mean", "--store-variance"}, {"p.csv"}},
       {"FitMeanRobotIsModel", "$DK fit --data train.csv --kernel none --mean rbd --robot robot.json --model robot.json", 1,
        {"--model 'robot.json' is the same file as --robot"}},
       {"PredictBadMetricsDirLeavesNoOut", predict("--out p.csv --metrics-out nodir/m.csv"), 1,

@@ -12,10 +12,13 @@
 #include <filesystem>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "dynkern/identification/parameters.hpp"
 #include "dynkern/io/csv.hpp"
+#include "dynkern/model/model_io.hpp"
 #include "dynkern/robot/robot_file.hpp"
 #include "identification/regressor_torques.hpp"
 #include "support/cli.hpp"
@@ -136,6 +139,54 @@ TEST_F(IdentifyCli, FitWithTheMeanAlonePredictsWhatIdentifysParametersPredict) {
   ASSERT_EQ(both.code, 0) << both.err;
   ASSERT_EQ(run("predict --model both.dkm --data fast.csv --out both.csv").code, 0);
   EXPECT_LT(dynkern::testing::relative_rms(dynkern::testing::read_predictions(path("both.csv"), 7), fast.tau), 1e-7);
+}
+
+// The values of a CSV with a header line, row by row.
+std::vector<std::vector<double>> csv_values(const std::string& text, std::string& header) {
+  std::istringstream in(text);
+  std::getline(in, header);
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::istringstream cells(line);
+    std::string cell;
+    while (std::getline(cells, cell, ',')) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// predict --std / --interval on models with the physics mean fitted with
+// --store-variance (alone and under a kernel) write the library's
+// predict_with_std; the model without it is refused (the hostile CLI row).
+TEST_F(IdentifyCli, PredictStdOnThePhysicsMeanFittedWithStoreVariance) {
+  ASSERT_EQ(run("simulate --robot robot.json --samples 400 --seed 3 --friction --noise 0.05 --out noisy.csv").code, 0);
+  const dynkern::Dataset fast = dynkern::read_dataset_csv(path("fast.csv"), dynkern::TauColumns::Required);
+  for (const char* kernel : {"none", "rbfs --sigma 2 --lambda 1e-2 --scale-inputs --standardize-targets"}) {
+    SCOPED_TRACE(kernel);
+    const dynkern::testing::CliResult fit = run(std::string("fit --data noisy.csv --robot robot.json --mean rbd "
+                                                            "--store-variance --model mv.dkm --kernel ") + kernel);
+    ASSERT_EQ(fit.code, 0) << fit.err;
+    const dynkern::testing::CliResult pred = run("predict --model mv.dkm --data fast.csv --std --interval 0.95 --out mv.csv");
+    ASSERT_EQ(pred.code, 0) << pred.err;
+    std::string header;
+    const std::vector<std::vector<double>> rows = csv_values(dynkern::testing::read_text(path("mv.csv")), header);
+    EXPECT_EQ(header.rfind("tau1,tau2,tau3,tau4,tau5,tau6,tau7,std1,", 0), 0u) << header;
+    EXPECT_NE(header.find(",hi7"), std::string::npos) << header;
+    const dynkern::PredictionWithStd want = dynkern::load_model(path("mv.dkm")).predict_with_std(fast.X);
+    ASSERT_EQ(want.status, dynkern::Status::Successful) << want.message;
+    ASSERT_EQ(rows.size(), static_cast<std::size_t>(fast.size()));
+    for (Index i = 0; i < fast.size(); ++i) {
+      const std::vector<double>& r = rows[static_cast<std::size_t>(i)];
+      ASSERT_EQ(r.size(), 28u);
+      for (int j = 0; j < 7; ++j) {
+        EXPECT_EQ(r[static_cast<std::size_t>(j)], want.mean(i, j));
+        EXPECT_EQ(r[static_cast<std::size_t>(7 + j)], want.std(i, j));
+        EXPECT_GT(want.std(i, j), 0.0);
+      }
+    }
+  }
 }
 
 TEST_F(IdentifyCli, FitMeanBadInputIsOneLineAndWritesNothing) {

@@ -674,6 +674,23 @@ std::vector<Model> variance_models() {
     EXPECT_TRUE(fit.model.has_variance());
     out.push_back(std::move(fit.model));
   }
+  // The physics mean with its parameter covariance, alone and under an exact
+  // part with scaled inputs and standardised targets (its regressor pass).
+  for (const bool kernel : {false, true}) {
+    FitOptions o;
+    o.mean = MeanOptions{random_robot(N, 75), {}};
+    o.mean->identify.consistency = MeanConsistency::None;  // the torques are random, not a robot's
+    o.store_variance = true;
+    if (kernel) {
+      o.scale_inputs = o.standardize_targets = true;
+      o.joints = {{test::all_kernel_params(N)[2], 1e-3, 0.0}};
+    }
+    FitResult fit = fit_model(train, o);
+    EXPECT_EQ(fit.status, Status::Successful) << fit.message;
+    EXPECT_TRUE(fit.model.has_variance());
+    fit.model.solver += kernel ? " + rigid-body mean" : " (rigid-body mean)";
+    out.push_back(std::move(fit.model));
+  }
   return out;
 }
 

@@ -75,6 +75,10 @@ struct IdentifyOptions {
   RobotBaseOptions base;                    ///< how the base parameters are found (its `regressor` is replaced by `regressor`)
   ConsistencyOptions admm;                  ///< length_scale ≤ 0 (the default here) takes the robot's
   RegressorOptions regressor;               ///< Coulomb smoothing
+  /// Also compute `Identification::base_covariance` and
+  /// `joint_residual_variance` (the physics mean's predictive variance,
+  /// docs/uncertainty.md "The physics mean"). O(N·b²·(N + b)) more.
+  bool covariance = false;
 
   IdentifyOptions() { admm.length_scale = 0.0; }
   /// Throws `InvalidArgument` naming the field unless valid.
@@ -100,6 +104,28 @@ struct Identification {
   double ridge = 0.0;             ///< μ used
   std::vector<double> cv_errors;  ///< validation RSS per `ridge_grid` entry (empty without CV)
   double length_scale = 1.0;      ///< L of the consistency metric (m)
+  /// With `IdentifyOptions::covariance`: Σ_β (b × b, torque units² per
+  /// parameter unit², rows and columns in the order of `base.independent`)
+  /// of the base parameters β of Y_B·β = Y·π, the covariance of the
+  /// (ridge) least-squares estimate with each joint's own noise:
+  ///
+  ///     Σ_β = A⁻¹ (Σ_j w_j⁴ σ̂_j² G_j + μ·s·σ̄²·I) A⁻¹,   A = Σ_j w_j² G_j + μ·s·I,
+  ///
+  /// G_j = Y_B,jᵀY_B,j of joint j over the data, w_j the joint weights, μ·s
+  /// the ridge of `BaseLeastSquaresOptions`, σ̂_j² = `joint_residual_variance`
+  /// and σ̄² = Σ_j w_j² RSS_j / (N·n − b) — exactly σ̄²·A⁻¹ (the ridge
+  /// posterior, σ̂²·(WᵀW)⁻¹ at μ = 0) when every joint has the same noise.
+  /// For a physically consistent fit whose constraint moved the predictions
+  /// (`ConsistencyOutcome::Constrained`) it is the unconstrained problem's
+  /// covariance: an approximation. Empty when `joint_residual_variance` is.
+  Matrix base_covariance;
+  /// With `IdentifyOptions::covariance`: σ̂_j² = RSS_j / (n − h_j) per joint
+  /// (torque units², RSS_j = ‖τ_j − Y_j·π‖² over the n rows for the π found,
+  /// h_j = w_j²·tr(A⁻¹G_j) the degrees of freedom the fit spends on joint j:
+  /// Σ_j h_j = b without ridge and weights, so σ̂_j² is unbiased when every
+  /// joint has the same noise and the pooled Σ_j RSS_j / Σ_j (n − h_j) is
+  /// RSS / (N·n − b)). Empty without the option, when N·n ≤ b or some n ≤ h_j.
+  Vector joint_residual_variance;
 };
 
 /// Identifies `robot`'s parameters from `data` (N = robot.dof() joints,

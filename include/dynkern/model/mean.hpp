@@ -24,6 +24,10 @@ struct MeanOptions {
   /// consistent by default), prior (`--mean-prior`, its weight by contiguous
   /// CV over `identify.folds` blocks) and the Coulomb smoothing.
   IdentifyOptions identify;
+  /// Keep the parameter covariance and the residual variance per joint in
+  /// the part, for the predictive variance (`IdentifyOptions::covariance`;
+  /// `fit_model` sets it from `SolverOptions::store_variance`).
+  bool keep_variance = false;
 };
 
 /// The fitted mean: the part and the identification behind it.

@@ -74,22 +74,32 @@ class Model {
   /// Whether every part keeps what its predictive variance needs: a finite
   /// s² per joint and the factors (fitted with `SolverOptions::store_variance`
   /// and saved in format ≥ 2). Format-1 files and fits without it: false.
+  /// A physics mean (`RigidBodyPart`) needs its parameter covariance Σ_β
+  /// (also fitted with `store_variance`).
   bool has_variance() const;
 
   /// s² of each joint in torque units² (scale_j²·s_j²; SPEC §8: the maximum
-  /// likelihood signal variance given λ), NaN where unknown (format-1 files).
+  /// likelihood signal variance given λ), NaN where unknown (format-1 files)
+  /// and on the joints of a model of the physics mean alone (no prior).
   Vector signal_variance() const;
   /// The noise variance s²λ of each joint in torque units², NaN where unknown.
+  /// With a physics mean: the kernel part's s²λ (fitted to the mean's
+  /// residual), or on a model of the mean alone the identification's
+  /// residual variance σ̂_j² (`Identification::joint_residual_variance`).
   Vector noise_variance() const;
 
   /// Predictions and their standard deviations for the rows of X (n × `input_count()` raw
   /// inputs): latent √v(x) or predictive √(v(x) + s²λ), in torque units.
+  /// With a physics mean, v(x) = the kernel part's + y_j(x)ᵀΣ_β y_j(x)
+  /// (the covariance between π and the kernel part is ignored;
+  /// docs/uncertainty.md, "The physics mean").
   /// A latent variance in [−1e-12·s²k(x,x), 0) is rounding and becomes 0; one
   /// below is a numerical failure (status, NaN entry). Throws
   /// `InvalidArgument` for the inputs (as `predict`) or when the model has no
   /// variance (`has_variance`). Cost per row on top of `predict`: exact
   /// O(n²) per distinct λ, Nyström O(m²·(1 + L)), random features O(D²·L),
-  /// sparse + low-rank O(m² + L·(nnz(L_A) + n·m)) (docs/uncertainty.md).
+  /// sparse + low-rank O(m² + L·(nnz(L_A) + n·m)), physics mean O(N²·b)
+  /// (docs/uncertainty.md).
   PredictionWithStd predict_with_std(const MatrixCRef& X, Uncertainty kind = Uncertainty::Predictive,
                                      const TileOptions& tiles = {}) const;
 

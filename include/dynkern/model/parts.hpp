@@ -108,10 +108,22 @@ struct RigidBodyPart {
   double coulomb_smoothing = 0.0;  ///< ε of the Coulomb column (0: sign(q̇))
   std::vector<int> joints;     ///< every joint 0 … N − 1
   std::vector<double> lambda;  ///< the ridge μ of the fit of π, per joint (a record)
+  /// The predictive variance (docs/uncertainty.md, "The physics mean"):
+  /// joint j's latent variance at x is y_j(x)ᵀ·covariance·y_j(x), y_j(x) the
+  /// entries `covariance_columns` of joint j's regressor row (the base
+  /// parameters: Y_B·β = Y·π), and `residual_variance[j]` its noise. All
+  /// three empty: none stored (fitted without `SolverOptions::store_variance`).
+  std::vector<Index> covariance_columns;  ///< b indices into the 13N layout, ascending
+  Matrix covariance;                      ///< Σ_β, b × b symmetric PSD, torque units (`Identification::base_covariance`)
+  std::vector<double> residual_variance;  ///< σ̂_j² per joint, torque units² (`Identification::joint_residual_variance`)
   // Rebuilt by `Model::finalize`:
   RobotModel dynamics;         ///< robot.with_parameters(parameters)
   Vector input_divisor;        ///< the model's input scaling (empty: none)
   Vector target_scale;         ///< the model's target scale (empty: none)
+  /// F (b × r) with F·Fᵀ = `covariance`: its eigenvectors scaled by the
+  /// square roots of its eigenvalues (those below 0 by rounding dropped), so
+  /// that the variance ‖Fᵀy‖² is never negative. Empty without a covariance.
+  Matrix covariance_factor;
 };
 
 /// Any part of a model. Adding a kind: its struct here, one line in this

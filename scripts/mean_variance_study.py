@@ -1,0 +1,134 @@
+#!/usr/bin/python3
+"""The physics mean's predictive variance, measured (docs/uncertainty.md, "The physics mean"):
+rewrites the part of docs/uncertainty.md between <!-- BEGIN MEAN --> and <!-- END MEAN -->.
+
+    /usr/bin/python3 scripts/mean_variance_study.py [--out out/mean-variance] [--threads T] [--no-docs]
+
+A random 7-DOF arm with friction (simulate --dof 7 --robot-seed 5), torques in N·m with
+Gaussian noise of known σ = 0.05 N·m: the mean's model class (rigid body + viscous + Coulomb
++ offset) is exact. Trained on 1000 samples of 5 slow trajectories; tested on 1000 samples of
+(slow) 5 other slow trajectories, (fast) the same kind at 3x speed (q̇ x3, q̈ x9), (uniform)
+uniform states. Models, all fitted with --store-variance: the mean alone (physically
+consistent, and --mean-consistency none), and the mean with rbfs under 3-fold CV on its
+residual. Metrics on the test rows and all joints, with the predictive std: coverage of the
+95 % interval, mean and variance of z = (tau - mean)/std, NLPD; the latent calibration
+z_latent = (tau_clean - mean)/std_latent against the noise-free torques (one training set:
+its errors share one parameter error, so this variance has a larger sampling error than the
+row count suggests); the noise std the model reports (sqrt of std^2 - latent std^2, true
+0.05); the median latent std. DYNKERN names the tool (default build/cli/dynkern).
+"""
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from uncertainty_study import Z95, columns, read_csv, run  # noqa: E402
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BEGIN = "<!-- BEGIN MEAN -->"
+END = "<!-- END MEAN -->"
+SIGMA = 0.05
+ROBOT = ["--dof", "7", "--robot-seed", "5"]
+SLOW = ["--friction", "--trajectory", "--trajectory-count", "5", "--trajectory-rate", "20"]
+FAST = ["--friction", "--trajectory", "--trajectory-count", "5", "--trajectory-rate", "60", "--trajectory-band", "0.3,3",
+        "--qd-range", "-6,6", "--qdd-range", "-36,36"]
+TESTS = {"slow": (SLOW, 2), "fast": (FAST, 3), "uniform": (["--friction"], 4)}
+MODELS = {
+    "mean alone (consistent)": ["--kernel", "none"],
+    "mean alone (--mean-consistency none)": ["--kernel", "none", "--mean-consistency", "none"],
+    "mean + rbfs (CV on the residual)": ["--kernel", "rbfs", "--cv", "3"],
+}
+
+
+def metrics(test_csv, clean_csv, pred_csv, latent_csv):
+    th, tv = read_csv(test_csv)
+    _, cv = read_csv(clean_csv)
+    ph, pv = read_csv(pred_csv)
+    lh, lv = read_csv(latent_csv)
+    y, clean = columns(th, tv, "tau"), columns(th, cv, "tau")
+    mean, sd, lat = columns(ph, pv, "tau"), columns(ph, pv, "std"), columns(lh, lv, "std")
+    z = (y - mean) / sd
+    zl = (clean - mean) / lat
+    return {
+        "coverage": float(np.mean(np.abs(z) <= Z95)),
+        "z_mean": float(np.mean(z)),
+        "z_var": float(np.var(z)),
+        "nlpd": float(np.mean(0.5 * np.log(2 * np.pi * sd**2) + 0.5 * z**2)),
+        "zl_var": float(np.var(zl)),
+        "noise_std": float(np.sqrt(np.mean(sd**2 - lat**2))),
+        "median_latent": float(np.median(lat)),
+        "n": int(z.size),
+    }
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default=os.path.join(REPO, "out", "mean-variance"))
+    parser.add_argument("--threads", type=int, default=0)
+    parser.add_argument("--no-docs", action="store_true")
+    args = parser.parse_args()
+    cli = os.path.abspath(os.environ.get("DYNKERN", os.path.join(REPO, "build/cli/dynkern")))
+    out = os.path.abspath(args.out)
+    os.makedirs(out, exist_ok=True)
+    threads = ["--threads", str(args.threads)]
+    load = [os.getloadavg()[0]]
+    start = time.time()
+
+    def f(name):
+        return os.path.join(out, name)
+
+    def sim(name, flags, seed, robot_out=False):
+        robot = ROBOT + ["--robot-out", f("robot.json")] if robot_out else ["--robot", f("robot.json")]
+        run(["nice", cli, "simulate", *robot, "--samples", "1000", "--seed", str(seed), "--noise", str(SIGMA), *flags,
+             "--out", f(name + ".csv"), "--clean-out", f(name + ".clean.csv")], f(name + ".simulate.log"))
+
+    sim("train", SLOW, 1, robot_out=True)
+    for name, (flags, seed) in TESTS.items():
+        sim(name, flags, seed)
+    results = {}
+    for label, flags in MODELS.items():
+        model = f("model.dkm")
+        run(["nice", cli, "fit", "--data", f("train.csv"), "--robot", f("robot.json"), "--mean", "rbd",
+             "--store-variance", "--model", model, *threads, *flags], f("fit.log"))
+        results[label] = {}
+        for name in TESTS:
+            pred, latent = f(name + ".pred.csv"), f(name + ".latent.csv")
+            run(["nice", cli, "predict", "--model", model, "--data", f(name + ".csv"), "--out", pred, "--std",
+                 "--interval", "0.95", *threads], f("predict.log"))
+            run(["nice", cli, "predict", "--model", model, "--data", f(name + ".csv"), "--out", latent, "--std",
+                 "latent", *threads], f("predict.log"))
+            results[label][name] = metrics(f(name + ".csv"), f(name + ".clean.csv"), pred, latent)
+    load.append(os.getloadavg()[0])
+
+    rows = [f"Generated by `/usr/bin/python3 scripts/mean_variance_study.py` in {time.time() - start:.0f} s "
+            f"(load average {load[0]:.1f}, {load[1]:.1f} on this 2-core machine, start and end; shared).",
+            "",
+            f"Random 7-DOF arm with friction, noise σ = {SIGMA} N·m, 1000 training samples of slow trajectories, "
+            "1000 test samples per set; z = (τ − mean)/std with the predictive std (7000 values per row: "
+            "i.i.d. standard errors 0.012 for the mean and 0.017 for the variance of z, 0.0026 for the coverage), "
+            "z_latent = (τ_clean − mean)/latent std against the noise-free torques (one training set: a larger "
+            "sampling error, its errors share one parameter error).",
+            "",
+            "| model | test set | 95 % coverage | mean of z | variance of z | NLPD | variance of z_latent | "
+            "noise std (true 0.05) | median latent std |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for label, per_test in results.items():
+        for name, m in per_test.items():
+            rows.append(f"| {label} | {name} | {m['coverage']:.3f} | {m['z_mean']:+.3f} | {m['z_var']:.3f} | "
+                        f"{m['nlpd']:.3f} | {m['zl_var']:.2f} | {m['noise_std']:.4f} | {m['median_latent']:.2g} |")
+    text = "\n".join(rows)
+    if args.no_docs:
+        print(text)
+        return
+    doc = os.path.join(REPO, "docs", "uncertainty.md")
+    body = open(doc).read()
+    a, b = body.index(BEGIN) + len(BEGIN), body.index(END)
+    open(doc, "w").write(body[:a] + "\n" + text + "\n" + body[b:])
+    print(f"wrote {doc}")
+
+
+if __name__ == "__main__":
+    main()
