@@ -24,7 +24,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from uncertainty_study import Z95, columns, read_csv, run  # noqa: E402
+from uncertainty_study import Z95, columns, publish, read_csv, run  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BEGIN = "<!-- BEGIN MEAN -->"
@@ -138,14 +138,7 @@ def main():
         ratio = per_test["fast"]["median_latent"] / per_test["slow"]["median_latent"]
         rows.append(f"- {label}: the median latent std grows {ratio:.1f}× from the slow to the fast test set.")
     text = "\n".join(rows)
-    if args.no_docs:
-        print(text)
-        return
-    doc = os.path.join(REPO, "docs", "uncertainty.md")
-    body = open(doc).read()
-    a, b = body.index(BEGIN) + len(BEGIN), body.index(END)
-    open(doc, "w").write(body[:a] + "\n" + text + "\n" + body[b:])
-    print(f"wrote {doc}")
+    publish(text, BEGIN, END, args.no_docs)
 
 
 if __name__ == "__main__":

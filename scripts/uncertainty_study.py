@@ -64,6 +64,18 @@ def run(cmd, log):
         sys.exit(f"uncertainty_study: '{' '.join(cmd)}' failed, see {log}")
 
 
+def publish(text, begin, end, no_docs):
+    """Prints `text` (no_docs), or puts it between the lines `begin` and `end` of docs/uncertainty.md."""
+    if no_docs:
+        print(text)
+        return
+    doc = os.path.join(REPO, "docs", "uncertainty.md")
+    body = open(doc).read()
+    a, b = body.index(begin) + len(begin), body.index(end)
+    open(doc, "w").write(body[:a] + "\n" + text + "\n" + body[b:])
+    print(f"wrote {doc}")
+
+
 def read_csv(path):
     with open(path) as f:
         header = f.readline().strip().split(",")
@@ -267,14 +279,7 @@ def main():
         study.results["run"]["load"] = load
         study.save()
     text = uncertainty_report.report(study.results, study.out, os.path.join(REPO, "docs", "img"))
-    if args.no_docs:
-        print(text)
-        return
-    doc = os.path.join(REPO, "docs", "uncertainty.md")
-    body = open(doc).read()
-    a, b = body.index(BEGIN) + len(BEGIN), body.index(END)
-    open(doc, "w").write(body[:a] + "\n" + text + "\n" + body[b:])
-    print(f"wrote {doc}")
+    publish(text, BEGIN, END, args.no_docs)
 
 
 if __name__ == "__main__":

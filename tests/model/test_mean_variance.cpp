@@ -47,6 +47,19 @@ FitOptions mean_var_options(const RobotModel& robot, bool store = true) {
   return o;
 }
 
+// The mean with an exact rbfs part on its residual, scaled inputs and
+// standardised targets (so that the variance goes through both scalings).
+FitOptions mean_var_kernel_options(const RobotModel& robot) {
+  FitOptions o = mean_var_options(robot);
+  o.scale_inputs = o.standardize_targets = true;
+  JointSpec spec;
+  spec.kernel.type = KernelType::Rbfs;
+  spec.kernel.sigma = 2.0;
+  spec.lambda = 1e-2;
+  o.joints = {spec};
+  return o;
+}
+
 // Joint j's regressor rows (n × 13N) over the rows of X, by the robot module's regressor.
 std::vector<Matrix> mean_var_regressor_rows(const RobotModel& robot, const Matrix& X) {
   const int n = robot.dof();
@@ -180,14 +193,7 @@ Model mean_var_sub_model(const Model& model, Keep keep) {
 TEST(MeanVariance, WithAKernelLatentVariancesAddAndTheNoiseIsTheKernels) {
   const RobotModel robot = random_robot(kMeanVarDof, 36);
   const SimulatedData sim = mean_var_data(robot, 150, 37, 0.05);
-  FitOptions o = mean_var_options(robot);
-  o.scale_inputs = o.standardize_targets = true;
-  JointSpec spec;
-  spec.kernel.type = KernelType::Rbfs;
-  spec.kernel.sigma = 2.0;
-  spec.lambda = 1e-2;
-  o.joints = {spec};
-  const FitResult r = fit_model(sim.data, o);
+  const FitResult r = fit_model(sim.data, mean_var_kernel_options(robot));
   ASSERT_EQ(r.status, Status::Successful) << r.message;
   ASSERT_TRUE(r.model.has_variance());
   ASSERT_FALSE(r.model.target.empty());
@@ -323,15 +329,8 @@ TEST(MeanVariance, ModelFileKeepsTheVarianceAndFilesWithoutItHaveNone) {
 TEST(MeanVariance, PredictorEqualsTheBatchPath) {
   const RobotModel robot = random_robot(kMeanVarDof, 47);
   const SimulatedData train = mean_var_data(robot, 150, 48, 0.05);
-  FitOptions with_kernel = mean_var_options(robot);
-  with_kernel.scale_inputs = with_kernel.standardize_targets = true;
-  JointSpec spec;
-  spec.kernel.type = KernelType::Rbfs;
-  spec.kernel.sigma = 2.0;
-  spec.lambda = 1e-2;
-  with_kernel.joints = {spec};
   const Matrix X = mean_var_data(robot, 30, 49, 0.0, 2.0).data.X;
-  for (const FitOptions& o : {mean_var_options(robot), with_kernel}) {
+  for (const FitOptions& o : {mean_var_options(robot), mean_var_kernel_options(robot)}) {
     const FitResult r = fit_model(train.data, o);
     ASSERT_EQ(r.status, Status::Successful) << r.message;
     Predictor predictor(r.model);
