@@ -17,6 +17,7 @@
 
 #include "dynkern/core/random.hpp"
 #include "dynkern/core/threads.hpp"
+#include "dynkern/identification/identify.hpp"
 #include "dynkern/model/model.hpp"
 #include "dynkern/model/predictor.hpp"
 #include "dynkern/robot/random_robot.hpp"
@@ -339,7 +340,9 @@ BENCHMARK(BM_Model_RefNaiveLoop)
 // robot, no friction) on the same states. Goal: ≤ 2 µs per sample.
 dynkern::RobotModel mean_robot() { return dynkern::random_robot(kDof, 1); }
 
-void BM_Model_PredictOneRigidBody(benchmark::State& state) {
+// The mean's model: lumped random π; with `variance`, a random positive
+// definite Σ_β on the robot's base columns (b = 66 of 91 for this arm).
+Model mean_model(bool variance) {
   const dynkern::RobotModel robot = mean_robot();
   dynkern::Rng rng(3);
   dynkern::RigidBodyPart part;
@@ -350,12 +353,28 @@ void BM_Model_PredictOneRigidBody(benchmark::State& state) {
     part.joints.push_back(j);
     part.lambda.push_back(0.0);
   }
+  if (variance) {
+    const std::vector<Index> columns = dynkern::MeanTerms{}.columns(kDof);
+    for (Index k : dynkern::robot_base_parameters(robot, columns).independent) {
+      part.covariance_columns.push_back(columns[static_cast<std::size_t>(k)]);
+    }
+    const auto b = static_cast<Index>(part.covariance_columns.size());
+    const Matrix g = Matrix::NullaryExpr(b, b, [&](Index, Index) { return rng.uniform(-1.0, 1.0); });
+    part.covariance = 1e-4 * (g * g.transpose() + Matrix::Identity(b, b));
+    part.residual_variance.assign(kDof, 1e-2);
+  }
   Model model;
   model.dof = kDof;
   model.parts.emplace_back(part);
   model.input.divisor = dynkern::Vector::Constant(3 * kDof, 1.5);
   model.target.offset = dynkern::Vector::Constant(kDof, 0.1);
   model.target.scale = dynkern::Vector::Constant(kDof, 2.0);
+  model.finalize();
+  return model;
+}
+
+void BM_Model_PredictOneRigidBody(benchmark::State& state) {
+  const Model model = mean_model(false);
   dynkern::set_num_threads(1);
   dynkern::Predictor predictor(model);
   const Matrix x = states(256, 9).transpose();  // column i: sample i
@@ -369,6 +388,24 @@ void BM_Model_PredictOneRigidBody(benchmark::State& state) {
   state.SetLabel("Predictor, rigid-body part (RNEA with lumped pi + friction)");
 }
 BENCHMARK(BM_Model_PredictOneRigidBody)->Unit(benchmark::kMicrosecond);
+
+// The same with the predictive std: the regressor pass and N quadratic forms in Σ_β.
+void BM_Model_PredictOneStdRigidBody(benchmark::State& state) {
+  const Model model = mean_model(true);
+  dynkern::set_num_threads(1);
+  dynkern::Predictor predictor(model);
+  const Matrix x = states(256, 9).transpose();
+  std::vector<double> tau(kDof), sd(kDof);
+  Index i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(predictor.predict(x.col(i).data(), tau.data(), sd.data()));
+    benchmark::ClobberMemory();
+    i = (i + 1) % x.cols();
+  }
+  state.counters["b"] = static_cast<double>(model.parts_of<dynkern::RigidBodyPart>().front()->covariance_columns.size());
+  state.SetLabel("Predictor, rigid-body part with its std (regressor + N quadratic forms in Sigma_beta)");
+}
+BENCHMARK(BM_Model_PredictOneStdRigidBody)->Unit(benchmark::kMicrosecond);
 
 void BM_Model_RefRnea(benchmark::State& state) {
   const dynkern::RobotModel dh = mean_robot();

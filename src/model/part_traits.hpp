@@ -41,7 +41,7 @@
 // τ = Y(x)·π, parts/rigid_body.cpp): has_variance says whether the parameter
 // covariance Σ_β of the base parameters (Y_B·β = Y·π) is stored; variance
 // adds y_j(x)ᵀΣ_β y_j(x) / scale_j² per joint to latent and to prior (the
-// same value: ‖Fᵀy_j‖² with F·Fᵀ = Σ_β is never negative, nothing to clip);
+// same value: ‖G·y_j‖² with GᵀG = Σ_β is never negative, nothing to clip);
 // joint_variances gives signal NaN (no prior variance) and noise σ̂_j²/scale_j²,
 // the identification's residual variance. `Model::noise_variance` takes a
 // joint's noise from the kernel part that covers it (the kernel was fitted

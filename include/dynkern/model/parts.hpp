@@ -120,9 +120,10 @@ struct RigidBodyPart {
   RobotModel dynamics;         ///< robot.with_parameters(parameters)
   Vector input_divisor;        ///< the model's input scaling (empty: none)
   Vector target_scale;         ///< the model's target scale (empty: none)
-  /// F (b × r) with F·Fᵀ = `covariance`: its eigenvectors scaled by the
-  /// square roots of its eigenvalues (those below 0 by rounding dropped), so
-  /// that the variance ‖Fᵀy‖² is never negative. Empty without a covariance.
+  /// G (r × b) with GᵀG = `covariance`: its eigenvectors (rows) times the
+  /// square roots of its r positive eigenvalues (those ≤ 0 by rounding
+  /// dropped; one zero row when none is positive), so that the variance
+  /// ‖G·y‖² is never negative. Empty without a covariance.
   Matrix covariance_factor;
 };
 

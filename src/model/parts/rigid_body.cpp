@@ -47,18 +47,20 @@ void evaluate_sample(const RigidBodyPart& part, RneaWorkspace& ws, const double*
 }
 
 // The buffers of one sample's variance: the raw inputs (3N), the regressor
-// block (N × 13N, column-major) and one joint's row on the base columns (b).
+// block (N × 13N, column-major) and G·y_j (r).
 struct RigidBodyVarianceBuffers {
   explicit RigidBodyVarianceBuffers(const RigidBodyPart& part)
       : x(Vector::Zero(3 * part.dynamics.dof())),
         y(Vector::Zero(static_cast<Index>(part.dynamics.dof()) * parameter_count(part.dynamics.dof()))),
-        row(Vector::Zero(static_cast<Index>(part.covariance_columns.size()))) {}
-  Vector x, y, row;
+        t(Vector::Zero(part.covariance_factor.rows())) {}
+  Vector x, y, t;
 };
 
 // latent[j] += v_j and prior[j] += v_j for every joint of the scaled sample,
-// v_j = ‖Fᵀ y_j(x)‖² / scale_j² (standardised units; F·Fᵀ = Σ_β, y_j the
-// base columns of joint j's regressor row). The one formula of the batch
+// v_j = ‖G y_j(x)‖² / scale_j² (standardised units; GᵀG = Σ_β, y_j the base
+// columns of joint j's regressor row). G y is summed column by column of G
+// (contiguous axpys, which vectorise), skipping the zeros of y_j (the links
+// before joint j, the other joints' friction). The one formula of the batch
 // path and the predictor. Allocation-free; O(N² + N·b·r).
 void sample_variance(const RigidBodyPart& part, RneaWorkspace& ws, const double* scaled, RigidBodyVarianceBuffers& buf,
                      double* latent, double* prior) noexcept {
@@ -68,17 +70,19 @@ void sample_variance(const RigidBodyPart& part, RneaWorkspace& ws, const double*
   options.coulomb_smoothing = part.coulomb_smoothing;
   const double* x = buf.x.data();
   regressor(part.dynamics, ws, x, x + n, x + 2 * n, buf.y.data(), n, options);
-  const Matrix& f = part.covariance_factor;
-  const Index b = f.rows(), r = f.cols();
+  const Matrix& g = part.covariance_factor;
+  const Index r = g.rows(), b = g.cols();
+  double* t = buf.t.data();
   for (int j = 0; j < n; ++j) {
-    for (Index i = 0; i < b; ++i) buf.row[i] = buf.y[part.covariance_columns[static_cast<std::size_t>(i)] * n + j];
-    double v = 0.0;
-    for (Index k = 0; k < r; ++k) {
-      const double* fk = f.col(k).data();
-      double t = 0.0;
-      for (Index i = 0; i < b; ++i) t += fk[i] * buf.row[i];
-      v += t * t;
+    for (Index k = 0; k < r; ++k) t[k] = 0.0;
+    for (Index i = 0; i < b; ++i) {
+      const double y = buf.y[part.covariance_columns[static_cast<std::size_t>(i)] * n + j];
+      if (y == 0.0) continue;
+      const double* gi = g.col(i).data();
+      for (Index k = 0; k < r; ++k) t[k] += gi[k] * y;
     }
+    double v = 0.0;
+    for (Index k = 0; k < r; ++k) v += t[k] * t[k];
     if (part.target_scale.size() == n) v /= part.target_scale[j] * part.target_scale[j];
     latent[j] += v;
     prior[j] += v;
@@ -96,7 +100,7 @@ class RigidBodyPredictor final : public PredictorPart {
         buffers_(part) {
     if (!variance_) {  // drop what only a variance needs
       part_.covariance = part_.covariance_factor = Matrix();
-      buffers_.y = buffers_.row = Vector();
+      buffers_.y = buffers_.t = Vector();
     }
   }
 
@@ -110,7 +114,7 @@ class RigidBodyPredictor final : public PredictorPart {
     const auto n = static_cast<std::size_t>(part_.dynamics.dof());
     // π and the workspace's per-link spatial quantities, roughly; the robot's own records besides.
     return (13 * n + 4 * n + 64 * n) * sizeof(double) +
-           static_cast<std::size_t>(part_.covariance_factor.size() + buffers_.y.size() + buffers_.row.size()) *
+           static_cast<std::size_t>(part_.covariance_factor.size() + buffers_.y.size() + buffers_.t.size()) *
                sizeof(double);
   }
 
@@ -123,7 +127,7 @@ class RigidBodyPredictor final : public PredictorPart {
   RigidBodyVarianceBuffers buffers_;
 };
 
-// The checks of the variance record and F·Fᵀ = Σ_β (RigidBodyPart::covariance_factor).
+// The checks of the variance record and G with GᵀG = Σ_β (RigidBodyPart::covariance_factor).
 void finalize_covariance(RigidBodyPart& part, const std::string& where) {
   part.covariance_factor = Matrix();
   const std::size_t b = part.covariance_columns.size();
@@ -158,7 +162,14 @@ void finalize_covariance(RigidBodyPart& part, const std::string& where) {
   if (values.minCoeff() < -1e-9 * std::max(values.maxCoeff(), 0.0)) {
     throw_invalid(where + " covariance", "positive semi-definite", "eigenvalue " + format_value(values.minCoeff()));
   }
-  part.covariance_factor = eig.eigenvectors() * values.cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  // G = D^(1/2)·Vᵀ over the positive eigenvalues (GᵀG = Σ_β; those ≤ 0 are rounding).
+  Index r = 0;
+  for (Index k = 0; k < values.size(); ++k) r += values[k] > 0.0;
+  part.covariance_factor = Matrix::Zero(r, static_cast<Index>(b));
+  for (Index k = values.size() - r, row = 0; k < values.size(); ++k, ++row) {
+    part.covariance_factor.row(row) = std::sqrt(values[k]) * eig.eigenvectors().col(k).transpose();
+  }
+  if (r == 0) part.covariance_factor = Matrix::Zero(1, static_cast<Index>(b));  // Σ_β = 0: v = 0, but stored
 }
 
 }  // namespace
