@@ -18,10 +18,18 @@
 ///    rounding. When ADMM has not reached a consistent point within its iterations, a
 ///    barrier method's phase I on the same affine set decides: it finds a
 ///    strictly consistent point (then refined towards the reference, every
-///    iterate in the affine set) or proves that none exists;
+///    iterate in the affine set) or proves that none exists. Before phase I,
+///    the boundary step: when the data fix a friction coefficient at 0 or a
+///    pseudo-inertia singular, least squares returns them to rounding and
+///    only a point on the boundary completes β̂; the face of the cone ADMM's
+///    projection clamps at is solved exactly (equality-constrained least
+///    squares) and accepted when consistent with predictions within 1e-10
+///    of the least-squares ones, relative;
 /// 3. only if no consistent completion exists: the constrained least
 ///    squares min ‖Yπ − τ‖² over consistent π, by a log-det barrier method
-///    on the p × p normal matrix; the predictions then move.
+///    on the p × p normal matrix, then polished onto the face its binding
+///    constraints span (solved exactly, kept when consistent and no worse);
+///    the predictions then move.
 
 #include <array>
 #include <string>
@@ -112,6 +120,10 @@ struct ParameterFit {
   ConsistencyOutcome outcome = ConsistencyOutcome::NotRequested;
   Index iterations = 0;                 ///< ADMM iterations of the completion
   Index newton_steps = 0;               ///< Newton steps of the barrier method (phase I, constrained fit)
+  /// Scalar equations of the face of the constraint set the boundary step
+  /// held (friction coefficients at 0, singular directions of pseudo-
+  /// inertias); 0 when the result is strictly inside.
+  Index active_constraints = 0;
   /// Per link: the smallest eigenvalue of J(π_i), and whether J(π_i) ⪰ 0.
   Vector link_min_eigenvalue;
   std::vector<bool> link_consistent;
