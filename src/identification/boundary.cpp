@@ -26,8 +26,7 @@ constexpr double kRoundingLevel = 1e-14;
 constexpr int kMaxExtensions = 12;
 
 // The packed sym(x·yᵀ): its dot product with pack(J) is xᵀJy.
-Eigen::Matrix<double, kPacked, 1> packed_outer(const Eigen::Vector4d &x,
-                                               const Eigen::Vector4d &y) {
+Eigen::Matrix<double, kPacked, 1> packed_outer(const Eigen::Vector4d& x, const Eigen::Vector4d& y) {
   const Eigen::Matrix4d s = 0.5 * (x * y.transpose() + y * x.transpose());
   Eigen::Matrix<double, kPacked, 1> v;
   pack(s, v.data());
@@ -38,27 +37,24 @@ Eigen::Matrix<double, kPacked, 1> packed_outer(const Eigen::Vector4d &x,
 // null space V, vₐᵀJ̃v_b = 0 (a ≤ b): VᵀJ̃V = 0, the tangent space at J̃ of the
 // matrices of J̃'s rank (J̃·V = 0 would also pin V, which the optimum may
 // turn: fit_on_face re-derives V from each solution instead).
-Matrix face_equations(const ConsistencyGeometry &g, const ConeFace &face) {
+Matrix face_equations(const ConsistencyGeometry& g, const ConeFace& face) {
   Matrix c = Matrix::Zero(face.equations(), g.map.parameters);
   Index row = 0;
-  for (Index k : face.zero_entries)
-    c(row++, g.map.nonnegative[static_cast<std::size_t>(k)]) = 1.0;
+  for (Index k : face.zero_entries) c(row++, g.map.nonnegative[static_cast<std::size_t>(k)]) = 1.0;
   for (std::size_t f = 0; f < face.links.size(); ++f) {
     const auto image = g.m.middleRows(kPacked * face.links[f], kPacked);
-    const Eigen::Matrix4d &q = face.eigenvectors[f];
+    const Eigen::Matrix4d& q = face.eigenvectors[f];
     const int k = face.nullity[f];
     for (int a = 0; a < k; ++a) {
-      for (int b = a; b < k; ++b)
-        c.row(row++) = packed_outer(q.col(a), q.col(b)).transpose() * image;
+      for (int b = a; b < k; ++b) c.row(row++) = packed_outer(q.col(a), q.col(b)).transpose() * image;
     }
   }
   return c;
 }
 
 // An orthonormal basis of {π : C·π = 0}.
-Matrix face_basis(const Matrix &c, Index p) {
-  if (c.rows() == 0)
-    return Matrix::Identity(p, p);
+Matrix face_basis(const Matrix& c, Index p) {
+  if (c.rows() == 0) return Matrix::Identity(p, p);
   Eigen::ColPivHouseholderQR<Matrix> qr(c.transpose());
   qr.setThreshold(kFaceRankTolerance);
   const Index r = qr.rank();
@@ -66,17 +62,14 @@ Matrix face_basis(const Matrix &c, Index p) {
   return q.rightCols(p - r);
 }
 
-bool inside_cone(const ConsistencyGeometry &g, const Vector &s) {
+bool inside_cone(const ConsistencyGeometry& g, const Vector& s) {
   const Index links = static_cast<Index>(g.map.links.size());
   for (Index i = 0; i < links; ++i) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(
-        unpack(s.data() + kPacked * i), Eigen::EigenvaluesOnly);
-    if (!(eig.eigenvalues()(0) > 0.0))
-      return false;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i), Eigen::EigenvaluesOnly);
+    if (!(eig.eigenvalues()(0) > 0.0)) return false;
   }
   for (Index k = 0; k < static_cast<Index>(g.map.nonnegative.size()); ++k) {
-    if (!(s(kPacked * links + k) >= 0.0))
-      return false;
+    if (!(s(kPacked * links + k) >= 0.0)) return false;
   }
   return true;
 }
@@ -86,21 +79,17 @@ bool inside_cone(const ConsistencyGeometry &g, const Vector &s) {
 // with w = L⁻ᵀ(u_ref + δ) (ZᵀH₂Z = LLᵀ, u_ref the target's coordinates) and
 // δ the minimum-norm least-squares solution of a complete orthogonal
 // decomposition, which sees the objective's conditioning, not its square.
-bool solve_on_face(const ConsistencyGeometry &g, const BaseObjective &objective,
-                   const ConeFace &face, const Vector &target, Vector &pi) {
+bool solve_on_face(const ConsistencyGeometry& g, const BaseObjective& objective, const ConeFace& face,
+                   const Vector& target, Vector& pi) {
   const Matrix z = face_basis(face_equations(g, face), g.map.parameters);
-  if (z.cols() == 0)
-    return false;
+  if (z.cols() == 0) return false;
   const Eigen::LLT<Matrix> metric(z.transpose() * g.metric * z);
   const Eigen::LLT<Matrix> curvature(objective.curvature);
-  if (metric.info() != Eigen::Success || curvature.info() != Eigen::Success)
-    return false;
+  if (metric.info() != Eigen::Success || curvature.info() != Eigen::Success) return false;
   const Matrix r = curvature.matrixU();
-  const Vector u_ref =
-      metric.matrixL().solve(z.transpose() * (g.metric * target));
+  const Vector u_ref = metric.matrixL().solve(z.transpose() * (g.metric * target));
   // E·Z·L⁻ᵀ, the base parameters of the face's metric coordinates.
-  const Matrix ezl =
-      metric.matrixU().solve<Eigen::OnTheRight>(objective.combination * z);
+  const Matrix ezl = metric.matrixU().solve<Eigen::OnTheRight>(objective.combination * z);
   Eigen::CompleteOrthogonalDecomposition<Matrix> cod(ezl.rows(), ezl.cols());
   cod.setThreshold(kObjectiveRankTolerance);
   cod.compute(r * ezl);
@@ -114,21 +103,15 @@ bool solve_on_face(const ConsistencyGeometry &g, const BaseObjective &objective,
 // beyond the held ones; turns each held link's V to the point's own null
 // space. Returns whether the face must be solved again: something was added,
 // or a held eigenvalue is below −rounding (V has not settled).
-bool extend_face(const ConsistencyGeometry &g, const Vector &pi,
-                 ConeFace &face) {
+bool extend_face(const ConsistencyGeometry& g, const Vector& pi, ConeFace& face) {
   const Vector s = g.m * pi;
   bool grew = false;
   const Index links = static_cast<Index>(g.map.links.size());
   for (Index i = 0; i < links; ++i) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(
-        unpack(s.data() + kPacked * i));
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i));
     int k = 0;
-    while (k < 4 &&
-           eig.eigenvalues()(k) <=
-               kRoundingLevel * g.link_size[static_cast<std::size_t>(i)])
-      ++k;
-    const double rounding =
-        kRoundingLevel * g.link_size[static_cast<std::size_t>(i)];
+    while (k < 4 && eig.eigenvalues()(k) <= kRoundingLevel * g.link_size[static_cast<std::size_t>(i)]) ++k;
+    const double rounding = kRoundingLevel * g.link_size[static_cast<std::size_t>(i)];
     const auto at = std::find(face.links.begin(), face.links.end(), i);
     const std::size_t f = static_cast<std::size_t>(at - face.links.begin());
     if (at != face.links.end() && k <= face.nullity[f]) {
@@ -136,8 +119,7 @@ bool extend_face(const ConsistencyGeometry &g, const Vector &pi,
       grew = grew || eig.eigenvalues()(0) < -rounding;
       continue;
     }
-    if (k == 0)
-      continue;
+    if (k == 0) continue;
     grew = true;
     if (at == face.links.end()) {
       face.links.push_back(i);
@@ -149,90 +131,70 @@ bool extend_face(const ConsistencyGeometry &g, const Vector &pi,
     }
   }
   for (Index k = 0; k < static_cast<Index>(g.map.nonnegative.size()); ++k) {
-    if (s(kPacked * links + k) >= 0.0)
-      continue;
-    if (std::find(face.zero_entries.begin(), face.zero_entries.end(), k) !=
-        face.zero_entries.end())
-      continue;
+    if (s(kPacked * links + k) >= 0.0) continue;
+    if (std::find(face.zero_entries.begin(), face.zero_entries.end(), k) != face.zero_entries.end()) continue;
     face.zero_entries.push_back(k);
     grew = true;
   }
   return grew;
 }
 
-} // namespace
+}  // namespace
 
 Index ConeFace::equations() const {
   Index n = static_cast<Index>(zero_entries.size());
-  for (int k : nullity)
-    n += k * (k + 1) / 2;
+  for (int k : nullity) n += k * (k + 1) / 2;
   return n;
 }
 
-ConeFace face_of(const ConsistentCone &cone, const VectorCRef &s,
-                 const std::vector<double> &level) {
+ConeFace face_of(const ConsistentCone& cone, const VectorCRef& s, const std::vector<double>& level) {
   ConeFace face;
   for (Index i = 0; i < cone.links; ++i) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(
-        unpack(s.data() + kPacked * i));
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i));
     int k = 0;
-    while (k < 4 && eig.eigenvalues()(k) <= level[static_cast<std::size_t>(i)])
-      ++k;
-    if (k == 0)
-      continue;
+    while (k < 4 && eig.eigenvalues()(k) <= level[static_cast<std::size_t>(i)]) ++k;
+    if (k == 0) continue;
     face.links.push_back(i);
     face.eigenvectors.push_back(eig.eigenvectors());
     face.nullity.push_back(k);
   }
   for (Index k = 0; k < cone.nonnegative; ++k) {
-    if (s(kPacked * cone.links + k) <= 0.0)
-      face.zero_entries.push_back(k);
+    if (s(kPacked * cone.links + k) <= 0.0) face.zero_entries.push_back(k);
   }
   return face;
 }
 
-FacePoint fit_on_face(const ConsistencyGeometry &g,
-                      const BaseObjective &objective, ConeFace face,
-                      const Vector &target, double shift) {
+FacePoint fit_on_face(const ConsistencyGeometry& g, const BaseObjective& objective, ConeFace face, const Vector& target,
+                      double shift) {
   FacePoint out;
   Vector pi;
   // A primal active-set step that only adds: what the face point violates
   // (typically coefficients least squares left at ±rounding) joins the face.
   for (int round = 0;; ++round) {
-    if (!solve_on_face(g, objective, face, target, pi))
-      return out;
-    if (round == kMaxExtensions || !extend_face(g, pi, face))
-      break;
+    if (!solve_on_face(g, objective, face, target, pi)) return out;
+    if (round == kMaxExtensions || !extend_face(g, pi, face)) break;
   }
   // Held eigenvalues (0 to second order in V's last turn) set to
   // shift·(link size): inside, not decided by rounding; held entries exactly 0.
   Vector s = g.m * pi;
   for (std::size_t f = 0; f < face.links.size(); ++f) {
     const Index i = face.links[f];
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(
-        unpack(s.data() + kPacked * i));
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i));
     Eigen::Vector4d lambda = eig.eigenvalues();
-    lambda.head(face.nullity[f])
-        .setConstant(shift * g.link_size[static_cast<std::size_t>(i)]);
-    pack(eig.eigenvectors() * lambda.asDiagonal() *
-             eig.eigenvectors().transpose(),
-         s.data() + kPacked * i);
+    lambda.head(face.nullity[f]).setConstant(shift * g.link_size[static_cast<std::size_t>(i)]);
+    pack(eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose(), s.data() + kPacked * i);
   }
   const Index r0 = kPacked * static_cast<Index>(g.map.links.size());
-  for (Index k : face.zero_entries)
-    s(r0 + k) = 0.0;
+  for (Index k : face.zero_entries) s(r0 + k) = 0.0;
   g.map.assign_from_image(s, pi);
 
   out.consistent = inside_cone(g, g.m * pi);
   out.equations = face.equations();
   const Vector d = objective.combination * pi - objective.beta;
   const double scale = objective.beta.dot(objective.curvature * objective.beta);
-  out.excess =
-      scale > 0.0
-          ? std::sqrt(std::max(d.dot(objective.curvature * d), 0.0) / scale)
-          : 0.0;
+  out.excess = scale > 0.0 ? std::sqrt(std::max(d.dot(objective.curvature * d), 0.0) / scale) : 0.0;
   out.parameters = std::move(pi);
   return out;
 }
 
-} // namespace dynkern::detail
+}  // namespace dynkern::detail

@@ -22,12 +22,10 @@ struct ConsistencyGeometry;
 // A face of 𝒦: non-negative entries held at 0 and links whose scaled
 // pseudo-inertia J̃_i is held singular along V_i (VᵢᵀJ̃ᵢVᵢ = 0 to first order).
 struct ConeFace {
-  std::vector<Index> zero_entries; // positions in ConstraintMap::nonnegative
+  std::vector<Index> zero_entries;  // positions in ConstraintMap::nonnegative
   std::vector<Index> links;
-  std::vector<Eigen::Matrix4d>
-      eigenvectors; // per held link, ascending eigenvalues
-  std::vector<int>
-      nullity; // per held link: the first `nullity` columns are V_i
+  std::vector<Eigen::Matrix4d> eigenvectors;  // per held link, ascending eigenvalues
+  std::vector<int> nullity;                   // per held link: the first `nullity` columns are V_i
 
   // The number of scalar equations the face imposes.
   Index equations() const;
@@ -35,25 +33,24 @@ struct ConeFace {
 
 // The face an image vector s of 𝒦 lies on: the entries at or below 0 and,
 // per link, the eigenvectors whose eigenvalue is at most `level[i]`.
-ConeFace face_of(const ConsistentCone &cone, const VectorCRef &s,
-                 const std::vector<double> &level);
+ConeFace face_of(const ConsistentCone& cone, const VectorCRef& s, const std::vector<double>& level);
 
 // The least-squares objective as a function of the base parameters
 // β = E·π: ½(β − β̂)ᵀA(β − β̂) + const, A = W_BᵀW_B + μ·s·I.
 struct BaseObjective {
-  Matrix combination; // E (b × p)
-  Matrix curvature;   // A (b × b), positive definite
-  Vector beta;        // β̂, its minimiser
-  double ridge = 0;   // μ·s
+  Matrix combination;  // E (b × p)
+  Matrix curvature;    // A (b × b), positive definite
+  Vector beta;         // β̂, its minimiser
+  double ridge = 0;    // μ·s
 };
 
 struct FacePoint {
-  bool consistent = false; // every J̃_i ≻ 0 and every non-negative entry ≥ 0
+  bool consistent = false;  // every J̃_i ≻ 0 and every non-negative entry ≥ 0
   Vector parameters;
   // √((Eπ − β̂)ᵀA(Eπ − β̂) / β̂ᵀAβ̂): how far the predictions moved from the
   // least-squares ones, relative.
   double excess = std::numeric_limits<double>::infinity();
-  Index equations = 0; // of the face finally held
+  Index equations = 0;  // of the face finally held
 };
 
 // On the face: the minimiser of the objective closest to `target` (in the
@@ -63,8 +60,7 @@ struct FacePoint {
 // again (held null spaces turned to the new point's), up to 12 times; then
 // each held pseudo-inertia's held eigenvalues are set to shift·(link size)
 // so that they are not decided by rounding, and the held entries to 0.
-FacePoint fit_on_face(const ConsistencyGeometry &geometry,
-                      const BaseObjective &objective, ConeFace face,
-                      const Vector &target, double shift);
+FacePoint fit_on_face(const ConsistencyGeometry& geometry, const BaseObjective& objective, ConeFace face,
+                      const Vector& target, double shift);
 
-} // namespace dynkern::detail
+}  // namespace dynkern::detail

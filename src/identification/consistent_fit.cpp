@@ -47,52 +47,43 @@ constexpr double kHoldSize = 1e-4;
 // every scalar.
 Vector unit_shift(Index blocks, Index scalars) {
   Vector e = Vector::Zero(kPacked * blocks + scalars);
-  for (Index i = 0; i < blocks; ++i)
-    e.segment(kPacked * i, 4).setOnes();
+  for (Index i = 0; i < blocks; ++i) e.segment(kPacked * i, 4).setOnes();
   e.tail(scalars).setOnes();
   return e;
 }
 
 // The smallest eigenvalue over all blocks and scalars of an image vector.
-double smallest(const ConsistentCone &cone, const Vector &s) {
+double smallest(const ConsistentCone& cone, const Vector& s) {
   double low = std::numeric_limits<double>::infinity();
-  for (Index i = 0; i < cone.links; ++i)
-    low = std::min(low, cone.min_eigenvalue(s, i));
-  for (Index k = 0; k < cone.nonnegative; ++k)
-    low = std::min(low, s(kPacked * cone.links + k));
+  for (Index i = 0; i < cone.links; ++i) low = std::min(low, cone.min_eigenvalue(s, i));
+  for (Index k = 0; k < cone.nonnegative; ++k) low = std::min(low, s(kPacked * cone.links + k));
   return low;
 }
 
-double largest_size(const ConsistencyGeometry &g) {
+double largest_size(const ConsistencyGeometry& g) {
   double big = 1.0;
-  if (!g.link_size.empty())
-    big = *std::max_element(g.link_size.begin(), g.link_size.end());
+  if (!g.link_size.empty()) big = *std::max_element(g.link_size.begin(), g.link_size.end());
   return big;
 }
 
-ConsistentCone make_cone(const ConsistencyGeometry &g, double margin) {
+ConsistentCone make_cone(const ConsistencyGeometry& g, double margin) {
   ConsistentCone cone;
   cone.links = static_cast<Index>(g.map.links.size());
   cone.nonnegative = static_cast<Index>(g.map.nonnegative.size());
-  for (double size : g.link_size)
-    cone.margin.push_back(margin * size);
+  for (double size : g.link_size) cone.margin.push_back(margin * size);
   return cone;
 }
 
-Vector null_coordinates(const AffineSet &set, const Vector &x) {
-  if (set.basis.cols() == 0)
-    return Vector();
-  return (set.basis.transpose() * set.basis)
-      .ldlt()
-      .solve(set.basis.transpose() * (x - set.x0));
+Vector null_coordinates(const AffineSet& set, const Vector& x) {
+  if (set.basis.cols() == 0) return Vector();
+  return (set.basis.transpose() * set.basis).ldlt().solve(set.basis.transpose() * (x - set.x0));
 }
 
 // Phase I on the affine set: min σ s.t. M(π₀ + N·w) + σ·e ∈ 𝒦, from the
 // closest point shifted inside; a strictly consistent point as soon as σ
 // drops below −(margin·largest link), or proof that none exists.
-BarrierResult phase_one(const ConsistencyGeometry &g,
-                        const ConsistentCone &cone, const AffineSet &set,
-                        const Vector &closest, double margin) {
+BarrierResult phase_one(const ConsistencyGeometry& g, const ConsistentCone& cone, const AffineSet& set,
+                        const Vector& closest, double margin) {
   const Index d = set.basis.cols();
   BarrierProblem p;
   p.blocks = cone.links;
@@ -104,7 +95,7 @@ BarrierResult phase_one(const ConsistencyGeometry &g,
   p.hessian = Matrix::Zero(d + 1, d + 1);
   p.centre = Vector::Zero(d + 1);
   p.linear = Vector::Zero(d + 1);
-  p.linear(d) = 1.0; // minimise σ
+  p.linear(d) = 1.0;  // minimise σ
   Vector z(d + 1);
   z.head(d) = null_coordinates(set, closest);
   const double big = largest_size(g);
@@ -119,16 +110,14 @@ BarrierResult phase_one(const ConsistencyGeometry &g,
 // From a strictly consistent point w of the affine set, the barrier method
 // towards the completion closest to the reference; every iterate is
 // strictly consistent and in the affine set.
-BarrierResult refine(const ConsistencyGeometry &g, const ConsistentCone &cone,
-                     const AffineSet &set, const Vector &w,
-                     const Vector &closest) {
+BarrierResult refine(const ConsistencyGeometry& g, const ConsistentCone& cone, const AffineSet& set, const Vector& w,
+                     const Vector& closest) {
   BarrierProblem p;
   p.blocks = cone.links;
   p.scalars = cone.nonnegative;
   p.a = g.m * set.basis;
   p.c = g.m * set.x0;
-  // ½(x − π_ref)ᵀH₂(x − π_ref) about its minimiser on the affine set, the
-  // closest point.
+  // ½(x − π_ref)ᵀH₂(x − π_ref) about its minimiser on the affine set, the closest point.
   p.hessian = set.basis.transpose() * g.metric * set.basis;
   p.centre = null_coordinates(set, closest);
   p.linear = Vector::Zero(w.size());
@@ -141,8 +130,7 @@ BarrierResult refine(const ConsistencyGeometry &g, const ConsistentCone &cone,
 // How much the barrier problem's objective changes when constraint slack
 // `slack` along image direction `direction` (one link's block or one entry)
 // is taken to 0 from z: g·Δπ + ½ΔπᵀQΔπ, Δπ = −slack·M⁻¹·direction.
-double hold_cost(const ConsistencyGeometry &g, const BarrierProblem &p,
-                 const Vector &gradient, const Vector &direction,
+double hold_cost(const ConsistencyGeometry& g, const BarrierProblem& p, const Vector& gradient, const Vector& direction,
                  double slack) {
   Vector dpi = Vector::Zero(g.map.parameters);
   g.map.assign_from_image(-slack * direction, dpi);
@@ -151,27 +139,21 @@ double hold_cost(const ConsistencyGeometry &g, const BarrierProblem &p,
 
 // The face of the barrier's point z whose constraints cost at most `limit`
 // to hold.
-ConeFace cheap_face(const ConsistencyGeometry &g, const BarrierProblem &p,
-                    const Vector &z, double limit) {
+ConeFace cheap_face(const ConsistencyGeometry& g, const BarrierProblem& p, const Vector& z, double limit) {
   const Vector s = g.m * z;
   const Vector gradient = p.hessian * (z - p.centre) + p.linear;
   ConeFace face;
   for (Index i = 0; i < p.blocks; ++i) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(
-        unpack(s.data() + kPacked * i));
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i));
     int k = 0;
     for (; k < 4; ++k) {
       Vector direction = Vector::Zero(s.size());
-      pack(eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose(),
-           direction.data() + kPacked * i);
+      pack(eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose(), direction.data() + kPacked * i);
       const double lambda = eig.eigenvalues()(k);
-      if (lambda > kHoldSize * g.link_size[static_cast<std::size_t>(i)])
-        break;
-      if (hold_cost(g, p, gradient, direction, lambda) > limit)
-        break;
+      if (lambda > kHoldSize * g.link_size[static_cast<std::size_t>(i)]) break;
+      if (hold_cost(g, p, gradient, direction, lambda) > limit) break;
     }
-    if (k == 0)
-      continue;
+    if (k == 0) continue;
     face.links.push_back(i);
     face.eigenvectors.push_back(eig.eigenvectors());
     face.nullity.push_back(k);
@@ -179,9 +161,7 @@ ConeFace cheap_face(const ConsistencyGeometry &g, const BarrierProblem &p,
   for (Index k = 0; k < p.scalars; ++k) {
     Vector direction = Vector::Zero(s.size());
     direction(kPacked * p.blocks + k) = 1.0;
-    if (hold_cost(g, p, gradient, direction, s(kPacked * p.blocks + k)) <=
-        limit)
-      face.zero_entries.push_back(k);
+    if (hold_cost(g, p, gradient, direction, s(kPacked * p.blocks + k)) <= limit) face.zero_entries.push_back(k);
   }
   return face;
 }
@@ -190,10 +170,9 @@ ConeFace cheap_face(const ConsistencyGeometry &g, const BarrierProblem &p,
 // constraints at slacks of order 1/t: the faces its cheapest constraints
 // span are solved exactly and the consistent face point with the least
 // objective replaces the barrier's point if it is no worse.
-void polish_onto_face(const ConsistencyGeometry &g, const BarrierProblem &p,
-                      const BaseObjective &objective, double gap,
-                      Constrained &out) {
-  const auto excess = [&](const Vector &pi) {
+void polish_onto_face(const ConsistencyGeometry& g, const BarrierProblem& p, const BaseObjective& objective, double gap,
+                      Constrained& out) {
+  const auto excess = [&](const Vector& pi) {
     const Vector d = objective.combination * pi - objective.beta;
     return d.dot(objective.curvature * d);
   };
@@ -201,12 +180,9 @@ void polish_onto_face(const ConsistencyGeometry &g, const BarrierProblem &p,
   double best = excess(barrier_point);
   for (double theta : kHoldThresholds) {
     const ConeFace face = cheap_face(g, p, barrier_point, theta * gap);
-    if (face.equations() == 0)
-      continue;
-    const FacePoint b =
-        fit_on_face(g, objective, face, barrier_point, kBoundaryShift);
-    if (!b.consistent)
-      continue;
+    if (face.equations() == 0) continue;
+    const FacePoint b = fit_on_face(g, objective, face, barrier_point, kBoundaryShift);
+    if (!b.consistent) continue;
     const double e = excess(b.parameters);
     if (e <= best) {
       best = e;
@@ -216,10 +192,9 @@ void polish_onto_face(const ConsistencyGeometry &g, const BarrierProblem &p,
   }
 }
 
-} // namespace
+}  // namespace
 
-ConsistencyGeometry make_geometry(const ParameterLayout &layout,
-                                  const ParameterFitOptions &options) {
+ConsistencyGeometry make_geometry(const ParameterLayout& layout, const ParameterFitOptions& options) {
   ConsistencyGeometry g;
   g.map.parameters = layout.parameters;
   g.map.links = layout.links;
@@ -228,22 +203,18 @@ ConsistencyGeometry make_geometry(const ParameterLayout &layout,
   g.m = g.map.matrix();
   g.metric = g.m.transpose() * g.m;
   std::vector<bool> seen(static_cast<std::size_t>(layout.parameters), false);
-  for (const auto &link : layout.links) {
-    for (Index k : link)
-      seen[static_cast<std::size_t>(k)] = true;
+  for (const auto& link : layout.links) {
+    for (Index k : link) seen[static_cast<std::size_t>(k)] = true;
   }
-  for (Index k : layout.nonnegative)
-    seen[static_cast<std::size_t>(k)] = true;
+  for (Index k : layout.nonnegative) seen[static_cast<std::size_t>(k)] = true;
   for (Index k = 0; k < layout.parameters; ++k) {
-    if (!seen[static_cast<std::size_t>(k)])
-      g.metric(k, k) += 1.0;
+    if (!seen[static_cast<std::size_t>(k)]) g.metric(k, k) += 1.0;
   }
-  g.reference = options.nominal.size() > 0 ? options.nominal
-                                           : Vector::Zero(layout.parameters);
+  g.reference = options.nominal.size() > 0 ? options.nominal : Vector::Zero(layout.parameters);
   return g;
 }
 
-AffineSet affine_set(const BaseParameters &base, const Vector &beta) {
+AffineSet affine_set(const BaseParameters& base, const Vector& beta) {
   AffineSet set;
   set.x0 = Vector::Zero(base.parameters);
   set.x0(base.independent) = beta;
@@ -251,12 +222,11 @@ AffineSet affine_set(const BaseParameters &base, const Vector &beta) {
   return set;
 }
 
-Vector closest_point(ConsistencyGeometry &g, const AffineSet &set) {
+Vector closest_point(ConsistencyGeometry& g, const AffineSet& set) {
   Vector x = set.x0;
   if (set.basis.cols() > 0) {
     const Matrix hw = set.basis.transpose() * g.metric * set.basis;
-    x += set.basis * hw.ldlt().solve(set.basis.transpose() *
-                                     (g.metric * (g.reference - set.x0)));
+    x += set.basis * hw.ldlt().solve(set.basis.transpose() * (g.metric * (g.reference - set.x0)));
   }
   ConsistentCone cone;
   cone.links = static_cast<Index>(g.map.links.size());
@@ -270,31 +240,25 @@ Vector closest_point(ConsistencyGeometry &g, const AffineSet &set) {
     g.link_size[static_cast<std::size_t>(i)] = cone.max_eigenvalue(s, i);
     big = std::max(big, g.link_size[static_cast<std::size_t>(i)]);
   }
-  if (!(big > 0.0))
-    big = 1.0;
-  for (double &size : g.link_size)
-    size = std::max(size, kSizeFloor * big);
+  if (!(big > 0.0)) big = 1.0;
+  for (double& size : g.link_size) size = std::max(size, kSizeFloor * big);
   return x;
 }
 
-BaseObjective base_objective(const LeastSquaresProblem &problem,
-                             const BaseParameters &base, const Vector &beta,
+BaseObjective base_objective(const LeastSquaresProblem& problem, const BaseParameters& base, const Vector& beta,
                              double ridge) {
   BaseObjective o;
   o.combination = base.combination();
   o.curvature = problem.gram(base.independent, base.independent);
   const double trace = o.curvature.trace();
-  o.ridge =
-      ridge * (trace > 0.0 ? trace / static_cast<double>(base.rank()) : 1.0);
+  o.ridge = ridge * (trace > 0.0 ? trace / static_cast<double>(base.rank()) : 1.0);
   o.curvature.diagonal().array() += o.ridge;
   o.beta = beta;
   return o;
 }
 
-Completion consistent_completion(const ConsistencyGeometry &g,
-                                 const AffineSet &set, const Vector &closest,
-                                 const ConsistencyOptions &options,
-                                 const BaseObjective &objective) {
+Completion consistent_completion(const ConsistencyGeometry& g, const AffineSet& set, const Vector& closest,
+                                 const ConsistencyOptions& options, const BaseObjective& objective) {
   Completion out;
   const ConsistentCone cone = make_cone(g, options.margin);
   AdmmProblem admm;
@@ -329,12 +293,10 @@ Completion consistent_completion(const ConsistencyGeometry &g,
   std::vector<double> level(cone.margin.size(), -1.0);
   for (int attempt = 0; attempt < 2; ++attempt) {
     if (attempt == 1) {
-      for (std::size_t i = 0; i < level.size(); ++i)
-        level[i] = kClampedFactor * cone.margin[i];
+      for (std::size_t i = 0; i < level.size(); ++i) level[i] = kClampedFactor * cone.margin[i];
     }
     const ConeFace face = face_of(cone, r.s, level);
-    const FacePoint b = fit_on_face(
-        g, objective, face, attempt == 0 ? r.x : g.reference, kBoundaryShift);
+    const FacePoint b = fit_on_face(g, objective, face, attempt == 0 ? r.x : g.reference, kBoundaryShift);
     if (b.consistent && b.excess <= kBoundaryExact) {
       out.found = true;
       out.on_boundary = true;
@@ -350,29 +312,21 @@ Completion consistent_completion(const ConsistencyGeometry &g,
     out.status = Status::NumericalIssue;
     return out;
   }
-  if (one.outcome != BarrierOutcome::FoundFeasible)
-    return out;
+  if (one.outcome != BarrierOutcome::FoundFeasible) return out;
   const Index d = set.basis.cols();
   const BarrierResult fine = refine(g, cone, set, one.z.head(d), closest);
   out.newton_steps += fine.newton_steps;
   out.found = true;
-  out.parameters =
-      set.x0 + set.basis * (fine.outcome == BarrierOutcome::NumericalIssue
-                                ? Vector(one.z.head(d))
-                                : fine.z);
+  out.parameters = set.x0 + set.basis * (fine.outcome == BarrierOutcome::NumericalIssue ? Vector(one.z.head(d)) : fine.z);
   return out;
 }
 
-Constrained constrained_least_squares(const LeastSquaresProblem &problem,
-                                      const BaseParameters &base,
-                                      const ConsistencyGeometry &g,
-                                      const ParameterFitOptions &options,
-                                      const BaseObjective &objective) {
-  const Matrix &e = objective.combination;
+Constrained constrained_least_squares(const LeastSquaresProblem& problem, const BaseParameters& base,
+                                      const ConsistencyGeometry& g, const ParameterFitOptions& options,
+                                      const BaseObjective& objective) {
+  const Matrix& e = objective.combination;
   const double mu = objective.ridge;
-  const double eta = kTieBreak * (problem.gram.trace() > 0.0
-                                      ? problem.gram.trace() / g.metric.trace()
-                                      : 1.0);
+  const double eta = kTieBreak * (problem.gram.trace() > 0.0 ? problem.gram.trace() / g.metric.trace() : 1.0);
   BarrierProblem p;
   p.blocks = static_cast<Index>(g.map.links.size());
   p.scalars = static_cast<Index>(g.map.nonnegative.size());
@@ -380,8 +334,7 @@ Constrained constrained_least_squares(const LeastSquaresProblem &problem,
   p.c = Vector::Zero(g.m.rows());
   p.hessian = problem.gram + mu * e.transpose() * e + eta * g.metric;
   Vector rhs = problem.rhs + eta * (g.metric * g.reference);
-  if (mu > 0.0 && options.nominal.size() > 0)
-    rhs += mu * e.transpose() * base.base_values(options.nominal);
+  if (mu > 0.0 && options.nominal.size() > 0) rhs += mu * e.transpose() * base.base_values(options.nominal);
   // The objective about the unconstrained optimum: ½(π − π_u)ᵀH(π − π_u) is the
   // increase of ½‖Yπ − τ‖² (plus ridge) over its least value.
   p.centre = p.hessian.ldlt().solve(rhs);
@@ -391,8 +344,7 @@ Constrained constrained_least_squares(const LeastSquaresProblem &problem,
   // non-negative entries positive, the rest at the unconstrained optimum.
   Vector x = p.centre;
   Vector s = unit_shift(p.blocks, p.scalars);
-  for (Index i = 0; i < p.blocks; ++i)
-    s.segment(kPacked * i, 4) *= g.link_size[static_cast<std::size_t>(i)];
+  for (Index i = 0; i < p.blocks; ++i) s.segment(kPacked * i, 4) *= g.link_size[static_cast<std::size_t>(i)];
   for (Index k = 0; k < p.scalars; ++k) {
     const double v = x(g.map.nonnegative[static_cast<std::size_t>(k)]);
     s(kPacked * p.blocks + k) = std::max(v, 0.0) + 1e-3 * (1.0 + std::abs(v));
@@ -400,24 +352,19 @@ Constrained constrained_least_squares(const LeastSquaresProblem &problem,
   g.map.assign_from_image(s, x);
 
   BarrierSettings settings;
-  settings.gap =
-      kConstrainedGap * std::max(0.5 * problem.target_squares, 1e-300);
+  settings.gap = kConstrainedGap * std::max(0.5 * problem.target_squares, 1e-300);
   const BarrierResult r = solve_barrier(p, x, settings);
   Constrained out;
   out.parameters = r.z;
   out.newton_steps = r.newton_steps;
-  if (r.outcome == BarrierOutcome::NumericalIssue)
-    out.status = Status::NumericalIssue;
+  if (r.outcome == BarrierOutcome::NumericalIssue) out.status = Status::NumericalIssue;
   // Stopped by rounding close to the target (predictions within ~sqrt(gap)).
-  const bool close = r.outcome == BarrierOutcome::Stalled &&
-                     r.gap <= kStallSlack * settings.gap;
-  if (r.outcome == BarrierOutcome::MaxSteps ||
-      (r.outcome == BarrierOutcome::Stalled && !close)) {
+  const bool close = r.outcome == BarrierOutcome::Stalled && r.gap <= kStallSlack * settings.gap;
+  if (r.outcome == BarrierOutcome::MaxSteps || (r.outcome == BarrierOutcome::Stalled && !close)) {
     out.status = Status::NotConverging;
   }
-  if (r.outcome != BarrierOutcome::NumericalIssue)
-    polish_onto_face(g, p, objective, r.gap, out);
+  if (r.outcome != BarrierOutcome::NumericalIssue) polish_onto_face(g, p, objective, r.gap, out);
   return out;
 }
 
-} // namespace dynkern::detail
+}  // namespace dynkern::detail

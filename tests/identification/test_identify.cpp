@@ -14,8 +14,8 @@
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/regressor.hpp"
-#include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/robot_urdf.hpp"
+#include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/sampling.hpp"
 #include "identification/planar_arm.hpp"
 #include "identification/regressor_torques.hpp"
@@ -27,7 +27,7 @@ using dynkern::Index;
 using dynkern::Matrix;
 using dynkern::Vector;
 
-dynkern::RobotModel planar_dh(const dynkern::testing::PlanarArm &arm) {
+dynkern::RobotModel planar_dh(const dynkern::testing::PlanarArm& arm) {
   std::vector<dynkern::LinkParameters> links(2);
   links[0].a = arm.a1;
   links[1].a = arm.a2;
@@ -46,14 +46,11 @@ TEST(RobotBaseParameters, PlanarArmRegressorIsTheClosedForm) {
   for (Index s = 0; s < x.rows(); ++s) {
     const Eigen::RowVectorXd r = x.row(s);
     Matrix y(2, 26);
-    dynkern::regressor(robot, ws, r.segment(0, 2).transpose(),
-                       r.segment(2, 2).transpose(), r.segment(4, 2).transpose(),
-                       y);
+    dynkern::regressor(robot, ws, r.segment(0, 2).transpose(), r.segment(2, 2).transpose(), r.segment(4, 2).transpose(), y);
     const Matrix closed = arm.regressor(r.data(), r.data() + 2, r.data() + 4);
     EXPECT_LT((y - closed).norm(), 1e-12 * closed.norm()) << "state " << s;
   }
-  const dynkern::BaseParameters base =
-      dynkern::robot_base_parameters(robot, dynkern::MeanTerms{}.columns(2));
+  const dynkern::BaseParameters base = dynkern::robot_base_parameters(robot, dynkern::MeanTerms{}.columns(2));
   EXPECT_EQ(base.rank(), 12);
   // β = E·π spans the closed form's rows on the rigid part.
   const Matrix e = base.combination();
@@ -66,20 +63,16 @@ TEST(AccumulateNormalEquations, EqualsStackingAndIsBitwiseAtAnyThreadCount) {
   const dynkern::RobotModel robot = dynkern::random_robot(4, 5);
   dynkern::SimulationOptions sim;
   sim.friction = true;
-  const dynkern::SimulatedData d =
-      dynkern::simulate(robot, 9000, 6, {}, sim); // > 2 chunks of 4096 rows
+  const dynkern::SimulatedData d = dynkern::simulate(robot, 9000, 6, {}, sim);  // > 2 chunks of 4096 rows
   dynkern::set_num_threads(1);
-  const std::vector<dynkern::NormalEquations> one =
-      dynkern::accumulate_normal_equations(robot, d.data.X, d.data.tau, {}, 3);
+  const std::vector<dynkern::NormalEquations> one = dynkern::accumulate_normal_equations(robot, d.data.X, d.data.tau, {}, 3);
   dynkern::set_num_threads(2);
-  const std::vector<dynkern::NormalEquations> two =
-      dynkern::accumulate_normal_equations(robot, d.data.X, d.data.tau, {}, 3);
+  const std::vector<dynkern::NormalEquations> two = dynkern::accumulate_normal_equations(robot, d.data.X, d.data.tau, {}, 3);
   dynkern::set_num_threads(0);
   ASSERT_EQ(one.size(), 3u);
   for (std::size_t b = 0; b < 3; ++b) {
     EXPECT_EQ(one[b].samples(), two[b].samples());
-    for (int j = 0; j < 4; ++j)
-      EXPECT_TRUE((one[b].gram(j).array() == two[b].gram(j).array()).all());
+    for (int j = 0; j < 4; ++j) EXPECT_TRUE((one[b].gram(j).array() == two[b].gram(j).array()).all());
     EXPECT_TRUE((one[b].rhs().array() == two[b].rhs().array()).all());
   }
   // Block 1 (rows 3000 … 5999) against its explicitly stacked regressor.
@@ -88,27 +81,20 @@ TEST(AccumulateNormalEquations, EqualsStackingAndIsBitwiseAtAnyThreadCount) {
   for (Index s = 0; s < 3000; ++s) {
     const Eigen::RowVectorXd r = d.data.X.row(3000 + s);
     Matrix ys(4, 52);
-    dynkern::regressor(robot, ws, r.segment(0, 4).transpose(),
-                       r.segment(4, 4).transpose(), r.segment(8, 4).transpose(),
-                       ys);
+    dynkern::regressor(robot, ws, r.segment(0, 4).transpose(), r.segment(4, 4).transpose(), r.segment(8, 4).transpose(), ys);
     y.middleRows(4 * s, 4) = ys;
   }
   Vector t(3000 * 4);
-  for (Index s = 0; s < 3000; ++s)
-    t.segment(4 * s, 4) = d.data.tau.row(3000 + s).transpose();
+  for (Index s = 0; s < 3000; ++s) t.segment(4 * s, 4) = d.data.tau.row(3000 + s).transpose();
   const dynkern::LeastSquaresProblem q = one[1].stacked();
   EXPECT_EQ(one[1].samples(), 3000);
   EXPECT_LT((q.gram - y.transpose() * y).norm(), 1e-12 * q.gram.norm());
   EXPECT_LT((q.rhs - y.transpose() * t).norm(), 1e-12 * q.rhs.norm());
-  EXPECT_THROW(
-      dynkern::accumulate_normal_equations(robot, d.data.X, d.data.tau, {}, 0),
-      std::invalid_argument);
+  EXPECT_THROW(dynkern::accumulate_normal_equations(robot, d.data.X, d.data.tau, {}, 0), std::invalid_argument);
 }
 
-double relative_rms(const dynkern::RobotModel &robot, const Vector &pi,
-                    const dynkern::Dataset &data) {
-  return dynkern::testing::relative_rms(
-      dynkern::testing::regressor_torques(robot, data.X, pi), data.tau);
+double relative_rms(const dynkern::RobotModel& robot, const Vector& pi, const dynkern::Dataset& data) {
+  return dynkern::testing::relative_rms(dynkern::testing::regressor_torques(robot, data.X, pi), data.tau);
 }
 
 // 500 noise-free samples of slow trajectories of a 7-DOF arm with friction;
@@ -116,13 +102,12 @@ double relative_rms(const dynkern::RobotModel &robot, const Vector &pi,
 // velocity and acceleration ranges ×3 and ×9) to 1e-8, consistent or not.
 TEST(Identify, SevenDofModelPredictsFastNewTrajectories) {
   const dynkern::testing::SevenDofArm arm;
-  const dynkern::RobotModel &robot = arm.robot;
-  const dynkern::SimulatedData &train = arm.train;
-  const dynkern::SimulatedData &test = arm.fast;
+  const dynkern::RobotModel& robot = arm.robot;
+  const dynkern::SimulatedData& train = arm.train;
+  const dynkern::SimulatedData& test = arm.fast;
 
   std::vector<Vector> identified;
-  for (auto consistency :
-       {dynkern::MeanConsistency::Physical, dynkern::MeanConsistency::None}) {
+  for (auto consistency : {dynkern::MeanConsistency::Physical, dynkern::MeanConsistency::None}) {
     dynkern::IdentifyOptions o;
     o.consistency = consistency;
     const dynkern::Identification id = dynkern::identify(robot, train.data, o);
@@ -133,28 +118,19 @@ TEST(Identify, SevenDofModelPredictsFastNewTrajectories) {
     dynkern::RneaWorkspace ws(id.robot);
     const Eigen::RowVectorXd r = test.data.X.row(0);
     Vector tau(7);
-    dynkern::rnea(id.robot, ws, r.segment(0, 7).transpose(),
-                  r.segment(7, 7).transpose(), r.segment(14, 7).transpose(),
-                  tau);
+    dynkern::rnea(id.robot, ws, r.segment(0, 7).transpose(), r.segment(7, 7).transpose(), r.segment(14, 7).transpose(), tau);
     dynkern::add_friction_torques(id.robot, r.segment(7, 7).transpose(), tau);
-    EXPECT_LT((tau - test.data.tau.row(0).transpose()).norm(),
-              1e-7 * test.data.tau.row(0).norm());
+    EXPECT_LT((tau - test.data.tau.row(0).transpose()).norm(), 1e-7 * test.data.tau.row(0).norm());
     if (consistency == dynkern::MeanConsistency::Physical) {
       EXPECT_EQ(id.fit.outcome, dynkern::ConsistencyOutcome::Completion);
-      for (bool b : id.fit.link_consistent)
-        EXPECT_TRUE(b);
+      for (bool b : id.fit.link_consistent) EXPECT_TRUE(b);
       id.robot.check_physical();
     }
   }
-  // The consistent completion predicts what least squares predicts, to
-  // rounding.
-  const Matrix ls =
-      dynkern::testing::regressor_torques(robot, test.data.X, identified[1]);
-  EXPECT_LT(
-      dynkern::testing::relative_rms(dynkern::testing::regressor_torques(
-                                         robot, test.data.X, identified[0]),
-                                     ls),
-      1e-11);
+  // The consistent completion predicts what least squares predicts, to rounding.
+  const Matrix ls = dynkern::testing::regressor_torques(robot, test.data.X, identified[1]);
+  EXPECT_LT(dynkern::testing::relative_rms(dynkern::testing::regressor_torques(robot, test.data.X, identified[0]), ls),
+            1e-11);
 }
 
 // With noise the least-squares base parameters of a real robot still have a
@@ -165,37 +141,28 @@ TEST(Identify, NoisySevenDofCompletionKeepsLeastSquaresPredictions) {
   dynkern::SimulationOptions sim;
   sim.friction = true;
   sim.noise = 0.05;
-  const dynkern::SimulatedData train =
-      dynkern::simulate(robot, 3000, 25, {}, sim);
-  const dynkern::SimulatedData other =
-      dynkern::simulate(robot, 500, 26, {}, sim);
+  const dynkern::SimulatedData train = dynkern::simulate(robot, 3000, 25, {}, sim);
+  const dynkern::SimulatedData other = dynkern::simulate(robot, 500, 26, {}, sim);
   dynkern::IdentifyOptions o;
-  const dynkern::Identification consistent =
-      dynkern::identify(robot, train.data, o);
+  const dynkern::Identification consistent = dynkern::identify(robot, train.data, o);
   o.consistency = dynkern::MeanConsistency::None;
   const dynkern::Identification plain = dynkern::identify(robot, train.data, o);
   ASSERT_EQ(consistent.fit.outcome, dynkern::ConsistencyOutcome::Completion);
-  for (bool b : consistent.fit.link_consistent)
-    EXPECT_TRUE(b);
-  for (const dynkern::Dataset *d : {&train.data, &other.data}) {
-    const Matrix ls =
-        dynkern::testing::regressor_torques(robot, d->X, plain.parameters);
-    EXPECT_LT(
-        dynkern::testing::relative_rms(dynkern::testing::regressor_torques(
-                                           robot, d->X, consistent.parameters),
-                                       ls),
-        1e-11);
+  for (bool b : consistent.fit.link_consistent) EXPECT_TRUE(b);
+  for (const dynkern::Dataset* d : {&train.data, &other.data}) {
+    const Matrix ls = dynkern::testing::regressor_torques(robot, d->X, plain.parameters);
+    EXPECT_LT(dynkern::testing::relative_rms(dynkern::testing::regressor_torques(robot, d->X, consistent.parameters), ls),
+              1e-11);
   }
 }
 
 // J = [[½tr(I)·1 − I, h], [hᵀ, m]] of link i, written out from the definition.
-double pseudo_inertia_min_eigenvalue(const Vector &pi, int link) {
+double pseudo_inertia_min_eigenvalue(const Vector& pi, int link) {
   const Vector p = pi.segment(10 * link, 10);
   Eigen::Matrix3d inertia;
   inertia << p(4), p(5), p(6), p(5), p(7), p(8), p(6), p(8), p(9);
   Eigen::Matrix4d j;
-  j.topLeftCorner<3, 3>() =
-      0.5 * inertia.trace() * Eigen::Matrix3d::Identity() - inertia;
+  j.topLeftCorner<3, 3>() = 0.5 * inertia.trace() * Eigen::Matrix3d::Identity() - inertia;
   j.block<3, 1>(0, 3) = p.segment(1, 3);
   j.block<1, 3>(3, 0) = p.segment(1, 3).transpose();
   j(3, 3) = p(0);
@@ -204,17 +171,14 @@ double pseudo_inertia_min_eigenvalue(const Vector &pi, int link) {
 
 // Plain least squares, independently of the library's normal equations and
 // base parameters: the minimum-norm solution of the stacked regressor.
-Vector stacked_least_squares(const dynkern::RobotModel &robot,
-                             const dynkern::Dataset &data) {
+Vector stacked_least_squares(const dynkern::RobotModel& robot, const dynkern::Dataset& data) {
   const int n = robot.dof();
   dynkern::RneaWorkspace ws(robot);
-  Matrix y(data.X.rows() * n, dynkern::parameter_count(n)),
-      ys(n, dynkern::parameter_count(n));
+  Matrix y(data.X.rows() * n, dynkern::parameter_count(n)), ys(n, dynkern::parameter_count(n));
   Vector t(data.X.rows() * n);
   for (Index s = 0; s < data.X.rows(); ++s) {
     const Eigen::RowVectorXd r = data.X.row(s);
-    dynkern::regressor(robot, ws, r.segment(0, n).transpose(),
-                       r.segment(n, n).transpose(),
+    dynkern::regressor(robot, ws, r.segment(0, n).transpose(), r.segment(n, n).transpose(),
                        r.segment(2 * n, n).transpose(), ys);
     y.middleRows(n * s, n) = ys;
     t.segment(n * s, n) = data.tau.row(s).transpose();
@@ -229,15 +193,13 @@ Vector stacked_least_squares(const dynkern::RobotModel &robot,
 // its base parameters. The consistent fit must still predict what least
 // squares predicts, to rounding, on the training states and on new ones,
 // with every pseudo-inertia PSD and every friction coefficient ≥ 0.
-class BoundaryRobot : public ::testing::TestWithParam<const char *> {};
+class BoundaryRobot : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(BoundaryRobot, ConsistentFitEqualsLeastSquaresOnTheBoundary) {
   const std::string name = GetParam();
   const dynkern::RobotModel robot =
-      name == "random7"
-          ? dynkern::random_robot(7, 21)
-          : dynkern::load_robot_urdf(std::string(DYNKERN_SOURCE_DIR) +
-                                     "/robots/" + name + ".urdf");
+      name == "random7" ? dynkern::random_robot(7, 21)
+                        : dynkern::load_robot_urdf(std::string(DYNKERN_SOURCE_DIR) + "/robots/" + name + ".urdf");
   const int n = robot.dof();
   dynkern::SimulationOptions sim;
   sim.friction = true;
@@ -248,46 +210,35 @@ TEST_P(BoundaryRobot, ConsistentFitEqualsLeastSquaresOnTheBoundary) {
   slow.trajectory.band = {0.05, 0.5};
   slow.qd = {-0.6, 0.6};
   slow.qdd = {-1.0, 1.0};
-  const dynkern::SimulatedData train =
-      dynkern::simulate(robot, 500, 1, slow, sim);
-  const dynkern::SimulatedData other =
-      dynkern::simulate(robot, 300, 3, dynkern::joint_sampling(robot), sim);
+  const dynkern::SimulatedData train = dynkern::simulate(robot, 500, 1, slow, sim);
+  const dynkern::SimulatedData other = dynkern::simulate(robot, 300, 3, dynkern::joint_sampling(robot), sim);
 
   const dynkern::Identification id = dynkern::identify(robot, train.data);
   ASSERT_EQ(id.status, dynkern::Status::Successful) << id.message;
   EXPECT_EQ(id.fit.outcome, dynkern::ConsistencyOutcome::Completion);
   for (int i = 0; i < n; ++i)
-    EXPECT_GE(pseudo_inertia_min_eigenvalue(id.parameters, i), 0.0)
-        << name << " link " << i + 1;
+    EXPECT_GE(pseudo_inertia_min_eigenvalue(id.parameters, i), 0.0) << name << " link " << i + 1;
   const Vector ls = stacked_least_squares(robot, train.data);
   int zero_friction = 0;
   for (int j = 0; j < n; ++j) {
-    for (auto term :
-         {dynkern::FrictionTerm::Viscous, dynkern::FrictionTerm::Coulomb}) {
+    for (auto term : {dynkern::FrictionTerm::Viscous, dynkern::FrictionTerm::Coulomb}) {
       const Index k = dynkern::friction_parameter_index(n, j, term);
       EXPECT_GE(id.parameters(k), 0.0) << name << " joint " << j + 1;
-      if (std::abs(ls(k)) < 1e-9)
-        ++zero_friction;
+      if (std::abs(ls(k)) < 1e-9) ++zero_friction;
     }
   }
   // The robots with zero friction put least squares on the boundary.
-  if (name == "ur5")
-    EXPECT_EQ(zero_friction, 2 * n);
-  if (name == "panda")
-    EXPECT_EQ(zero_friction, n);
-  for (const dynkern::Dataset *d : {&train.data, &other.data}) {
-    const Matrix expected =
-        dynkern::testing::regressor_torques(robot, d->X, ls);
-    const Matrix got =
-        dynkern::testing::regressor_torques(robot, d->X, id.parameters);
+  if (name == "ur5") EXPECT_EQ(zero_friction, 2 * n);
+  if (name == "panda") EXPECT_EQ(zero_friction, n);
+  for (const dynkern::Dataset* d : {&train.data, &other.data}) {
+    const Matrix expected = dynkern::testing::regressor_torques(robot, d->X, ls);
+    const Matrix got = dynkern::testing::regressor_torques(robot, d->X, id.parameters);
     EXPECT_LT(dynkern::testing::relative_rms(got, expected), 1e-9) << name;
-    EXPECT_LT(dynkern::testing::relative_rms(got, d->tau), 1e-9)
-        << name << " against the simulator";
+    EXPECT_LT(dynkern::testing::relative_rms(got, d->tau), 1e-9) << name << " against the simulator";
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(ZeroAndPositiveFriction, BoundaryRobot,
-                         ::testing::Values("ur5", "panda", "random7"));
+INSTANTIATE_TEST_SUITE_P(ZeroAndPositiveFriction, BoundaryRobot, ::testing::Values("ur5", "panda", "random7"));
 
 // The nominal prior with CV: on noise-free data of the nominal robot the
 // completion closest to the nominal parameters is the robot itself.
@@ -295,8 +246,7 @@ TEST(Identify, NominalPriorRecoversTheRobot) {
   const dynkern::RobotModel robot = dynkern::random_robot(3, 31);
   dynkern::SimulationOptions sim;
   sim.friction = true;
-  const dynkern::SimulatedData train =
-      dynkern::simulate(robot, 400, 32, {}, sim);
+  const dynkern::SimulatedData train = dynkern::simulate(robot, 400, 32, {}, sim);
   dynkern::IdentifyOptions o;
   o.prior = dynkern::MeanPrior::Nominal;
   const dynkern::Identification id = dynkern::identify(robot, train.data, o);
@@ -312,12 +262,11 @@ TEST(Identify, NominalPriorRecoversTheRobot) {
 
 TEST(Identify, RejectsMismatchedData) {
   const dynkern::RobotModel robot = dynkern::random_robot(3, 41);
-  const dynkern::SimulatedData d =
-      dynkern::simulate(dynkern::random_robot(2, 42), 50, 43, {}, {});
+  const dynkern::SimulatedData d = dynkern::simulate(dynkern::random_robot(2, 42), 50, 43, {}, {});
   EXPECT_THROW(dynkern::identify(robot, d.data), std::invalid_argument);
   dynkern::Dataset no_tau = dynkern::simulate(robot, 50, 44, {}, {}).data;
   no_tau.tau.resize(0, 0);
   EXPECT_THROW(dynkern::identify(robot, no_tau), std::invalid_argument);
 }
 
-} // namespace
+}  // namespace
