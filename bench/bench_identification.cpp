@@ -10,7 +10,10 @@
 //   parameters);
 // - Constrained: the same on data of a robot with one impossible link, where
 //   no consistent completion exists (phase I proves it, then the barrier
-//   method solves the constrained least squares).
+//   method solves the constrained least squares, polished onto its face);
+// - Boundary: noise-free data of the consistent robot without friction: the
+//   completion lies on the constraint's boundary (viscous = Coulomb = 0),
+//   found by the boundary step after ADMM.
 //
 // Results and the command: docs/identification.md, "Speed".
 
@@ -38,6 +41,7 @@ struct Problem {
   dynkern::RobotModel robot;
   dynkern::Dataset consistent;    // a random robot with friction, noise σ = 0.01 N·m
   dynkern::Dataset inconsistent;  // the same states, torques of π with link 7's I_zz made negative
+  dynkern::Dataset frictionless;  // the same states, noise-free torques of π without friction
 };
 
 const Problem& problem() {
@@ -51,6 +55,9 @@ const Problem& problem() {
     Vector pi = q.robot.parameters();
     pi(10 * 6 + 9) = -0.5;  // link 7: I_zz about its origin < 0, no rigid body
     q.inconsistent = q.consistent;
+    q.frictionless = q.consistent;
+    Vector rigid = q.robot.parameters();
+    rigid.tail(3 * kDof).setZero();
     dynkern::RneaWorkspace ws(q.robot);
     Matrix y(kDof, dynkern::parameter_count(kDof));
     dynkern::Rng rng(9);
@@ -59,6 +66,7 @@ const Problem& problem() {
       dynkern::regressor(q.robot, ws, r.segment(0, kDof).transpose(), r.segment(kDof, kDof).transpose(),
                          r.segment(2 * kDof, kDof).transpose(), y);
       for (int j = 0; j < kDof; ++j) q.inconsistent.tau(s, j) = y.row(j).dot(pi) + 0.01 * rng.normal();
+      q.frictionless.tau.row(s) = (y * rigid).transpose();
     }
     return q;
   }();
@@ -95,6 +103,7 @@ void run_identify(benchmark::State& state, const dynkern::Dataset& data, dynkern
     }
     state.counters["admm_iterations"] = static_cast<double>(id.fit.iterations);
     state.counters["newton_steps"] = static_cast<double>(id.fit.newton_steps);
+    state.counters["active_constraints"] = static_cast<double>(id.fit.active_constraints);
     benchmark::DoNotOptimize(id.parameters.data());
   }
   set_counters(state);
@@ -113,10 +122,16 @@ void BM_Identification_Constrained(benchmark::State& state) {
                dynkern::ConsistencyOutcome::Constrained);
 }
 
+void BM_Identification_Boundary(benchmark::State& state) {
+  run_identify(state, problem().frictionless, dynkern::MeanConsistency::Physical,
+               dynkern::ConsistencyOutcome::Completion);
+}
+
 BENCHMARK(BM_Identification_Accumulate)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Identification_LeastSquares)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Identification_Consistent)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Identification_Constrained)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Identification_Boundary)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

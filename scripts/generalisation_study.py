@@ -109,30 +109,45 @@ def make_sets(d, robot, n, noise):
     simulate(robot, os.path.join(d, "uniform.csv"), n, 3, noise=noise, uniform=True)
 
 
+# Solvers other than exact KRR, by the suffix of a model name ('rbfs+rbd@rff'):
+# Nystrom with m centres, random features with D features, sparse + low-rank
+# with m centres (taper radius by CV, the CV driver's default grid).
+SOLVERS = {
+    "nystrom": ["--solver", "nystrom", "--rank", "200"],
+    "nystrom1000": ["--solver", "nystrom", "--rank", "1000"],
+    "rff": ["--solver", "rff", "--rank", "1000"],
+    "sparse-lowrank": ["--solver", "sparse-lowrank", "--rank", "200"],
+}
+
+
 def model_args(name, robot):
-    """fit arguments of a model name: 'rbfs', 'rbfs+rbd', 'rbd', 'rbd-ls'."""
+    """fit arguments of a model name: 'rbfs', 'rbfs+rbd', 'rbd', 'rbd-ls', 'rbd-nominal'
+    (the mean with --mean-prior nominal), each kernel optionally '@solver' (SOLVERS)."""
     if name == "rbd":
         return ["--kernel", "none", "--mean", "rbd", "--robot", robot]
     if name == "rbd-ls":
         return ["--kernel", "none", "--mean", "rbd", "--robot", robot, "--mean-consistency", "none"]
+    if name == "rbd-nominal":
+        return ["--kernel", "none", "--mean", "rbd", "--robot", robot, "--mean-prior", "nominal"]
+    name, _, solver = name.partition("@")
     kernel, _, mean = name.partition("+")
-    args = ["--kernel", kernel, "--cv", "3"]
+    args = ["--kernel", kernel, "--cv", "3"] + SOLVERS.get(solver, [])
     if mean:
         args += ["--mean", "rbd", "--robot", robot]
     return args
 
 
-def evaluate(d, name, robot, tests, train="train.csv"):
-    """Fits model `name` on d/train, returns {test: nMSE}."""
-    model = os.path.join(d, name + ".dkm")
+def evaluate(d, name, robot, tests, train="train.csv", tag=""):
+    """Fits model `name` on d/train, returns {test: nMSE}; `tag` prefixes the file names."""
+    model = os.path.join(d, tag + name + ".dkm")
     t0 = time.time()
     run(["fit", "--data", os.path.join(d, train), "--model", model] + model_args(name, robot),
-        log=os.path.join(d, name + ".fit.log"))
+        log=os.path.join(d, tag + name + ".fit.log"))
     fit_seconds = time.time() - t0
     scores = {}
     for t in tests:
         data = os.path.join(d, t + ".csv")
-        pred = os.path.join(d, name + "-" + t + ".pred.csv")
+        pred = os.path.join(d, tag + name + "-" + t + ".pred.csv")
         run(["predict", "--model", model, "--data", data, "--out", pred])
         scores[t] = nmse(read_tau(pred), read_tau(data))
     return scores, fit_seconds
@@ -214,6 +229,33 @@ def wam_study(out, data_dir, n):
     return rows
 
 
+def wrong_urdfs(out):
+    """Two deliberately wrong copies of robots/panda.urdf: 'inertia' (every link
+    mass x1.3, every centre of mass shifted by +2 cm along its link's x axis)
+    and 'kinematics' (the upper arm 3 cm longer: joint 3's origin at y = -0.346 m
+    instead of -0.316 m). The data stay simulated from the true URDF."""
+    import re
+    text = open(os.path.join(REPO, "robots", "panda.urdf")).read()
+    inertia = re.sub(r'<mass value="([-0-9.e]+)"/>', lambda m: '<mass value="%.9g"/>' % (1.3 * float(m.group(1))), text)
+    inertia = re.sub(r'(<inertial>\s*<origin xyz=")([-0-9.e]+)',
+                     lambda m: m.group(1) + "%.9g" % (float(m.group(2)) + 0.02), inertia)
+    kinematics = text.replace('<origin xyz="0 -0.316 0"', '<origin xyz="0 -0.346 0"', 1)
+    assert inertia != text and kinematics != text
+    paths = {}
+    for name, body in [("inertia", inertia), ("kinematics", kinematics)]:
+        paths[name] = os.path.join(out, "panda-wrong-%s.urdf" % name)
+        with open(paths[name], "w") as f:
+            f.write(body)
+    return paths
+
+
+# Models run with each wrong URDF as the mean's robot.
+WRONG_MODELS = {"inertia": ["rbd", "rbd-nominal", "rbfs+rbd"], "kinematics": ["rbd", "rbfs+rbd"]}
+# Solvers under the mean (panda): the kernel alone and on the mean's residual.
+SOLVER_MODELS = ["rbfs@nystrom", "rbfs+rbd@nystrom", "rbfs@rff", "rbfs+rbd@rff", "rbfs@sparse-lowrank",
+                 "rbfs+rbd@sparse-lowrank"]
+
+
 def replace_between(text, tag, body):
     start, end = "<!-- %s -->" % tag, "<!-- /%s -->" % tag
     a, b = text.index(start) + len(start), text.index(end)
@@ -231,6 +273,7 @@ def main():
     kernels = ["pol", "rbf", "rbfs"] + ([] if a.quick else ["mkl"])
     names = kernels + [k + "+rbd" for k in kernels] + ["rbd", "rbd-ls"]
     started = time.time()
+    load_start = os.getloadavg()[0]
     results = []
     for robot in ["ur5", "panda"]:
         urdf = os.path.join(REPO, "robots", robot + ".urdf")
@@ -242,16 +285,34 @@ def main():
                 results.append((robot, cond, name, scores, seconds))
                 print("%s %s %-9s %s (%.1f s)" % (robot, cond, name, " ".join("%s %s" % (t, fmt(scores[t])) for t in TESTS),
                                                     seconds), flush=True)
-    sweep = []
     urdf = os.path.join(REPO, "robots", "panda.urdf")
+    solvers, wrong = [], []
+    for cond in NOISE:
+        d = os.path.join(a.out, "panda", cond)
+        for name in SOLVER_MODELS:
+            scores, seconds = evaluate(d, name, urdf, TESTS)
+            solvers.append((cond, name, scores, seconds))
+            print("solver %s %-24s %s (%.1f s)" % (cond, name, " ".join(fmt(scores[t]) for t in TESTS), seconds), flush=True)
+        for kind, path in wrong_urdfs(a.out).items():
+            for name in WRONG_MODELS[kind]:
+                scores, seconds = evaluate(d, name, path, TESTS, tag="wrong-%s-" % kind)
+                wrong.append((cond, kind, name, scores, seconds))
+                print("wrong %s %s %-12s %s (%.1f s)" % (cond, kind, name, " ".join(fmt(scores[t]) for t in TESTS), seconds),
+                      flush=True)
+    sweep = []
     for cond, noise in NOISE.items():
-        for size in ([100, 200] if a.quick else [100, 300, 1000, 2000]):
+        for size in ([100, 200] if a.quick else [100, 300, 1000, 2000, 5000]):
             d = os.path.join(a.out, "sweep", cond, str(size))
             make_sets(d, urdf, size, noise)
+            # Exact KRR with CV up to 2000 samples; Nystrom with m = 1000 above (exact CV at 5000 would take
+            # several minutes per model on this machine).
+            large = size > 2000
             for name in ["rbfs", "rbfs+rbd", "rbd"]:
-                scores, seconds = evaluate(d, name, urdf, ["new", "3x"])
-                sweep.append((cond, size, name, scores, seconds))
-                print("sweep %s n=%d %-9s new %s 3x %s" % (cond, size, name, fmt(scores["new"]), fmt(scores["3x"])), flush=True)
+                run_name = name + "@nystrom1000" if large and name != "rbd" else name
+                scores, seconds = evaluate(d, run_name, urdf, ["new", "3x"])
+                sweep.append((cond, size, run_name, scores, seconds))
+                print("sweep %s n=%d %-9s new %s 3x %s" % (cond, size, run_name, fmt(scores["new"]), fmt(scores["3x"])),
+                      flush=True)
     data_dir = a.data_dir or next((p for p in [os.path.join(REPO, "..", "shared", "data"), "/work/shared/data"]
                                    if os.path.isdir(os.path.join(p, "barrett-wam-ias-real"))), None)
     wam = wam_study(a.out, os.path.join(data_dir, "barrett-wam-ias-real"), 1000 if a.quick else 2000) if data_dir else []
@@ -264,6 +325,10 @@ def main():
             w.writerow([robot, cond, name, n] + [scores[t] for t in TESTS] + [seconds])
         for cond, size, name, scores, seconds in sweep:
             w.writerow(["panda-sweep", cond, name, size, "", "", scores["3x"], scores["new"], "", seconds])
+        for cond, name, scores, seconds in solvers:
+            w.writerow(["panda-solvers", cond, name, n] + [scores[t] for t in TESTS] + [seconds])
+        for cond, kind, name, scores, seconds in wrong:
+            w.writerow(["panda-wrong-" + kind, cond, name, n] + [scores[t] for t in TESTS] + [seconds])
     if a.no_docs:
         return
     img = os.path.join(REPO, "docs", "img")
@@ -281,16 +346,26 @@ def main():
             tables.append("**%s, %s** (n = %d training samples; nMSE per test set)\n\n%s" %
                           (robot, cond, n, table(rows, TESTS, "model")))
     doc = replace_between(doc, "tables", "\n\n".join(tables))
-    sweep_rows = []
-    for cond in NOISE:
-        for size in sorted({s[1] for s in sweep}):
-            for name in ["rbfs", "rbfs+rbd", "rbd"]:
-                s = next(x for x in sweep if x[0] == cond and x[1] == size and x[2] == name)
-                sweep_rows.append(("%s, n = %d, %s" % (cond, size, name), s[3], s[4]))
+    sweep_rows = [("%s, n = %d, %s" % (c, size, name), sc, sec) for c, size, name, sc, sec in sweep]
     doc = replace_between(doc, "sweep", table(sweep_rows, ["new", "3x"], "panda"))
+    exact = {(c, name): sc for r, c, name, sc, _ in results if r == "panda"}
+    solver_rows = []
+    for cond in NOISE:
+        for kernel in ["rbfs", "rbfs+rbd"]:
+            solver_rows.append(("%s, %s (exact)" % (cond, kernel), exact[(cond, kernel)], None))
+            solver_rows += [("%s, %s" % (cond, name), sc, sec) for c, name, sc, sec in solvers
+                            if c == cond and name.partition("@")[0] == kernel]
+    doc = replace_between(doc, "solvers", table(solver_rows, TESTS, "panda, n = %d" % n))
+    wrong_rows = []
+    for cond in NOISE:
+        wrong_rows.append(("%s, true URDF, rbd" % cond, exact[(cond, "rbd")], None))
+        wrong_rows.append(("%s, true URDF, rbfs+rbd" % cond, exact[(cond, "rbfs+rbd")], None))
+        wrong_rows.append(("%s, rbfs alone" % cond, exact[(cond, "rbfs")], None))
+        wrong_rows += [("%s, wrong %s, %s" % (cond, kind, name), sc, sec) for c, kind, name, sc, sec in wrong if c == cond]
+    doc = replace_between(doc, "wrong", table(wrong_rows, TESTS, "panda, n = %d" % n))
     doc = replace_between(doc, "wam", table(wam, WAM_TESTS, "model") if wam else "(the WAM data were not found)")
-    doc = replace_between(doc, "runtime", "The run that wrote these tables took %.0f s (load average at the end: %.1f, "
-                          "on 2 cores shared with other sessions)." % (elapsed, os.getloadavg()[0]))
+    doc = replace_between(doc, "runtime", "The run that wrote these tables took %.0f s (load average at the start: %.1f, "
+                          "at the end: %.1f, on 2 cores shared with other sessions)." % (elapsed, load_start, os.getloadavg()[0]))
     open(doc_path, "w").write(doc)
 
 

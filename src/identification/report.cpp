@@ -127,6 +127,7 @@ std::string identification_to_json(const Identification& id) {
   j["length_scale"] = number(id.length_scale);
   j["admm_iterations"] = f.iterations;
   j["newton_steps"] = f.newton_steps;
+  j["active_constraints"] = f.active_constraints;
   j["links"] = links_json(id);
   j["friction"] = friction_json(id);
   j["base_parameters"] = base_json(id);
