@@ -23,14 +23,18 @@ contiguous folds on these time series) and scores every test set by the
 normalised MSE (mean over joints of MSE_j / Var(tau_j) of that test set,
 computed here from the predicted CSV). Models: pol, rbf, rbfs, mkl alone;
 each with `--mean rbd`; `--mean rbd --kernel none` consistent and
-`--mean-consistency none`. A training-size sweep (panda, ideal and noisy:
-rbfs, rbfs + mean, mean alone) and the real Barrett WAM set
+`--mean-consistency none`. Then, on panda: the low-rank solvers (Nystrom
+m = 200, random features D = 1000, sparse + low-rank m = 200) alone and under
+the mean; a deliberately wrong URDF as the mean's robot for data of the true
+one (wrong_urdfs: inertias, kinematics); a training-size sweep (ideal and
+noisy: rbfs, rbfs + mean, mean alone; exact KRR up to 2000 samples, Nystrom
+m = 1000 at 5000) and the real Barrett WAM set
 (../shared/data/barrett-wam-ias-real with robots/wam7_ias.urdf: the first
 2000 rows of its train.csv train; tests are its test.csv and the last 3000
 rows of train.csv, a later stretch of the same log) follow.
 
-Sizes are small so that the whole study runs in a few minutes on two
-shared cores: n = 500 in the tables, 100-2000 in the sweep, 2000 WAM
+Sizes are small so that the whole study runs in about ten minutes on two
+shared cores: n = 500 in the tables, 100-5000 in the sweep, 2000 WAM
 training rows. `--quick` uses n = 200 and skips mkl (a smoke test).
 Writes DIR/results.csv, the tables of docs/generalisation.md (between its
 markers) and docs/img/generalisation-*.png.

@@ -18,6 +18,7 @@
 #include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/sampling.hpp"
 #include "identification/planar_arm.hpp"
+#include "identification/pseudo_inertia.hpp"
 #include "identification/regressor_torques.hpp"
 #include "identification/seven_dof_arm.hpp"
 
@@ -156,17 +157,10 @@ TEST(Identify, NoisySevenDofCompletionKeepsLeastSquaresPredictions) {
   }
 }
 
-// J = [[½tr(I)·1 − I, h], [hᵀ, m]] of link i, written out from the definition.
+// The smallest eigenvalue of link i's pseudo-inertia (pseudo_inertia.hpp).
 double pseudo_inertia_min_eigenvalue(const Vector& pi, int link) {
-  const Vector p = pi.segment(10 * link, 10);
-  Eigen::Matrix3d inertia;
-  inertia << p(4), p(5), p(6), p(5), p(7), p(8), p(6), p(8), p(9);
-  Eigen::Matrix4d j;
-  j.topLeftCorner<3, 3>() = 0.5 * inertia.trace() * Eigen::Matrix3d::Identity() - inertia;
-  j.block<3, 1>(0, 3) = p.segment(1, 3);
-  j.block<1, 3>(3, 0) = p.segment(1, 3).transpose();
-  j(3, 3) = p(0);
-  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(j).eigenvalues()(0);
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(dynkern::testing::pseudo_inertia(pi.segment(10 * link, 10)))
+      .eigenvalues()(0);
 }
 
 // Plain least squares, independently of the library's normal equations and
@@ -228,8 +222,11 @@ TEST_P(BoundaryRobot, ConsistentFitEqualsLeastSquaresOnTheBoundary) {
     }
   }
   // The robots with zero friction put least squares on the boundary.
-  if (name == "ur5") EXPECT_EQ(zero_friction, 2 * n);
-  if (name == "panda") EXPECT_EQ(zero_friction, n);
+  if (name == "ur5") {
+    EXPECT_EQ(zero_friction, 2 * n);
+  } else if (name == "panda") {
+    EXPECT_EQ(zero_friction, n);
+  }
   for (const dynkern::Dataset* d : {&train.data, &other.data}) {
     const Matrix expected = dynkern::testing::regressor_torques(robot, d->X, ls);
     const Matrix got = dynkern::testing::regressor_torques(robot, d->X, id.parameters);

@@ -12,6 +12,7 @@
 #include "dynkern/identification/normal_equations.hpp"
 #include "dynkern/identification/parameter_fit.hpp"
 #include "identification/planar_arm.hpp"
+#include "identification/pseudo_inertia.hpp"
 
 namespace {
 
@@ -25,17 +26,7 @@ using dynkern::ParameterLayout;
 using dynkern::Vector;
 using dynkern::testing::PlanarArm;
 
-// J = [[½tr(I)·1 − I, h], [hᵀ, m]] written out from the definition.
-Eigen::Matrix4d pseudo(const Vector& p) {
-  Eigen::Matrix3d i;
-  i << p(4), p(5), p(6), p(5), p(7), p(8), p(6), p(8), p(9);
-  Eigen::Matrix4d j;
-  j.topLeftCorner<3, 3>() = 0.5 * i.trace() * Eigen::Matrix3d::Identity() - i;
-  j.block<3, 1>(0, 3) = p.segment(1, 3);
-  j.block<1, 3>(3, 0) = p.segment(1, 3).transpose();
-  j(3, 3) = p(0);
-  return j;
-}
+Eigen::Matrix4d pseudo(const Vector& p) { return dynkern::testing::pseudo_inertia(p); }
 
 double min_eigenvalue(const Vector& link) {
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(pseudo(link)).eigenvalues()(0);
