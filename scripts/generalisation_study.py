@@ -202,13 +202,37 @@ def plot_sweep(sweep, path):
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
     for k, cond in enumerate(NOISE):
         ax = axes[k]
-        for name in sorted({s[2] for s in sweep}):
-            pts = sorted((s[1], s[3]["new"]) for s in sweep if s[0] == cond and s[2] == name)
+        # One line per model: the kernels' n = 5000 point is Nystrom (m = 1000).
+        for name in sorted({s[2].partition("@")[0] for s in sweep}):
+            pts = sorted((s[1], s[3]["new"]) for s in sweep if s[0] == cond and s[2].partition("@")[0] == name)
             ax.loglog([p[0] for p in pts], [max(p[1], 1e-16) for p in pts], marker="o", label=name)
-        ax.set_title("panda, %s: nMSE on new trajectories" % cond)
+        ax.set_title("panda, %s: nMSE on new trajectories\n(kernels at n = 5000: Nystrom, m = 1000; "
+                     "below 1e-16 drawn at 1e-16)" % cond, fontsize=9)
         ax.set_xlabel("training samples")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+
+
+def plot_wrong(rows, path, n):
+    """rows: (condition, label, scores) of the wrong-URDF table."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for k, cond in enumerate(NOISE):
+        ax = axes[k]
+        for c, label, scores in rows:
+            if c != cond:
+                continue
+            style = ":" if "true" in label else ("--" if "alone" in label else "-")
+            ax.semilogy(TESTS, [max(scores[t], 1e-16) for t in TESTS], style, marker="o", label=label)
+        ax.set_title("panda, %s (n = %d): the mean with a wrong URDF\n(values below 1e-16 drawn at 1e-16)" % (cond, n),
+                     fontsize=9)
+        ax.set_ylabel("nMSE")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
 
@@ -367,6 +391,8 @@ def main():
         wrong_rows.append(("%s, rbfs alone" % cond, exact[(cond, "rbfs")], None))
         wrong_rows += [("%s, wrong %s, %s" % (cond, kind, name), sc, sec) for c, kind, name, sc, sec in wrong if c == cond]
     doc = replace_between(doc, "wrong", table(wrong_rows, TESTS, "panda, n = %d" % n))
+    plot_wrong([(label.split(", ")[0], label.partition(", ")[2], sc) for label, sc, _ in wrong_rows],
+               os.path.join(img, "generalisation-wrong-urdf.png"), n)
     doc = replace_between(doc, "wam", table(wam, WAM_TESTS, "model") if wam else "(the WAM data were not found)")
     doc = replace_between(doc, "runtime", "The run that wrote these tables took %.0f s (load average at the start: %.1f, "
                           "at the end: %.1f, on 2 cores shared with other sessions)." % (elapsed, load_start, os.getloadavg()[0]))
