@@ -106,7 +106,9 @@ struct ParameterFitOptions {
 /// How the consistent fit ended.
 enum class ConsistencyOutcome {
   NotRequested,  ///< `MeanConsistency::None`
-  Completion,    ///< a consistent π with the least-squares predictions (to rounding; within 1e-10 relative when on the boundary)
+  /// a consistent π with the least-squares predictions (to rounding; within
+  /// 1e-10 relative when the boundary step found it)
+  Completion,
   Constrained,   ///< no consistent completion: constrained least squares (predictions moved)
 };
 
