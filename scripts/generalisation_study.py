@@ -23,14 +23,18 @@ contiguous folds on these time series) and scores every test set by the
 normalised MSE (mean over joints of MSE_j / Var(tau_j) of that test set,
 computed here from the predicted CSV). Models: pol, rbf, rbfs, mkl alone;
 each with `--mean rbd`; `--mean rbd --kernel none` consistent and
-`--mean-consistency none`. A training-size sweep (panda, ideal and noisy:
-rbfs, rbfs + mean, mean alone) and the real Barrett WAM set
+`--mean-consistency none`. Then, on panda: the low-rank solvers (Nystrom
+m = 200, random features D = 1000, sparse + low-rank m = 200) alone and under
+the mean; a deliberately wrong URDF as the mean's robot for data of the true
+one (wrong_urdfs: inertias, kinematics); a training-size sweep (ideal and
+noisy: rbfs, rbfs + mean, mean alone; exact KRR up to 2000 samples, Nystrom
+m = 1000 at 5000) and the real Barrett WAM set
 (../shared/data/barrett-wam-ias-real with robots/wam7_ias.urdf: the first
 2000 rows of its train.csv train; tests are its test.csv and the last 3000
 rows of train.csv, a later stretch of the same log) follow.
 
-Sizes are small so that the whole study runs in a few minutes on two
-shared cores: n = 500 in the tables, 100-2000 in the sweep, 2000 WAM
+Sizes are small so that the whole study runs in about ten minutes on two
+shared cores: n = 500 in the tables, 100-5000 in the sweep, 2000 WAM
 training rows. `--quick` uses n = 200 and skips mkl (a smoke test).
 Writes DIR/results.csv, the tables of docs/generalisation.md (between its
 markers) and docs/img/generalisation-*.png.
@@ -109,30 +113,45 @@ def make_sets(d, robot, n, noise):
     simulate(robot, os.path.join(d, "uniform.csv"), n, 3, noise=noise, uniform=True)
 
 
+# Solvers other than exact KRR, by the suffix of a model name ('rbfs+rbd@rff'):
+# Nystrom with m centres, random features with D features, sparse + low-rank
+# with m centres (taper radius by CV, the CV driver's default grid).
+SOLVERS = {
+    "nystrom": ["--solver", "nystrom", "--rank", "200"],
+    "nystrom1000": ["--solver", "nystrom", "--rank", "1000"],
+    "rff": ["--solver", "rff", "--rank", "1000"],
+    "sparse-lowrank": ["--solver", "sparse-lowrank", "--rank", "200"],
+}
+
+
 def model_args(name, robot):
-    """fit arguments of a model name: 'rbfs', 'rbfs+rbd', 'rbd', 'rbd-ls'."""
+    """fit arguments of a model name: 'rbfs', 'rbfs+rbd', 'rbd', 'rbd-ls', 'rbd-nominal'
+    (the mean with --mean-prior nominal), each kernel optionally '@solver' (SOLVERS)."""
     if name == "rbd":
         return ["--kernel", "none", "--mean", "rbd", "--robot", robot]
     if name == "rbd-ls":
         return ["--kernel", "none", "--mean", "rbd", "--robot", robot, "--mean-consistency", "none"]
+    if name == "rbd-nominal":
+        return ["--kernel", "none", "--mean", "rbd", "--robot", robot, "--mean-prior", "nominal"]
+    name, _, solver = name.partition("@")
     kernel, _, mean = name.partition("+")
-    args = ["--kernel", kernel, "--cv", "3"]
+    args = ["--kernel", kernel, "--cv", "3"] + SOLVERS.get(solver, [])
     if mean:
         args += ["--mean", "rbd", "--robot", robot]
     return args
 
 
-def evaluate(d, name, robot, tests, train="train.csv"):
-    """Fits model `name` on d/train, returns {test: nMSE}."""
-    model = os.path.join(d, name + ".dkm")
+def evaluate(d, name, robot, tests, train="train.csv", tag=""):
+    """Fits model `name` on d/train, returns {test: nMSE}; `tag` prefixes the file names."""
+    model = os.path.join(d, tag + name + ".dkm")
     t0 = time.time()
     run(["fit", "--data", os.path.join(d, train), "--model", model] + model_args(name, robot),
-        log=os.path.join(d, name + ".fit.log"))
+        log=os.path.join(d, tag + name + ".fit.log"))
     fit_seconds = time.time() - t0
     scores = {}
     for t in tests:
         data = os.path.join(d, t + ".csv")
-        pred = os.path.join(d, name + "-" + t + ".pred.csv")
+        pred = os.path.join(d, tag + name + "-" + t + ".pred.csv")
         run(["predict", "--model", model, "--data", data, "--out", pred])
         scores[t] = nmse(read_tau(pred), read_tau(data))
     return scores, fit_seconds
@@ -183,13 +202,37 @@ def plot_sweep(sweep, path):
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
     for k, cond in enumerate(NOISE):
         ax = axes[k]
-        for name in sorted({s[2] for s in sweep}):
-            pts = sorted((s[1], s[3]["new"]) for s in sweep if s[0] == cond and s[2] == name)
+        # One line per model: the kernels' n = 5000 point is Nystrom (m = 1000).
+        for name in sorted({s[2].partition("@")[0] for s in sweep}):
+            pts = sorted((s[1], s[3]["new"]) for s in sweep if s[0] == cond and s[2].partition("@")[0] == name)
             ax.loglog([p[0] for p in pts], [max(p[1], 1e-16) for p in pts], marker="o", label=name)
-        ax.set_title("panda, %s: nMSE on new trajectories" % cond)
+        ax.set_title("panda, %s: nMSE on new trajectories\n(kernels at n = 5000: Nystrom, m = 1000; "
+                     "below 1e-16 drawn at 1e-16)" % cond, fontsize=9)
         ax.set_xlabel("training samples")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+
+
+def plot_wrong(rows, path, n):
+    """rows: (condition, label, scores) of the wrong-URDF table."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for k, cond in enumerate(NOISE):
+        ax = axes[k]
+        for c, label, scores in rows:
+            if c != cond:
+                continue
+            style = ":" if "true" in label else ("--" if "alone" in label else "-")
+            ax.semilogy(TESTS, [max(scores[t], 1e-16) for t in TESTS], style, marker="o", label=label)
+        ax.set_title("panda, %s (n = %d): the mean with a wrong URDF\n(values below 1e-16 drawn at 1e-16)" % (cond, n),
+                     fontsize=9)
+        ax.set_ylabel("nMSE")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
 
@@ -214,6 +257,33 @@ def wam_study(out, data_dir, n):
     return rows
 
 
+def wrong_urdfs(out):
+    """Two deliberately wrong copies of robots/panda.urdf: 'inertia' (every link
+    mass x1.3, every centre of mass shifted by +2 cm along its link's x axis)
+    and 'kinematics' (the upper arm 3 cm longer: joint 3's origin at y = -0.346 m
+    instead of -0.316 m). The data stay simulated from the true URDF."""
+    import re
+    text = open(os.path.join(REPO, "robots", "panda.urdf")).read()
+    inertia = re.sub(r'<mass value="([-0-9.e]+)"/>', lambda m: '<mass value="%.9g"/>' % (1.3 * float(m.group(1))), text)
+    inertia = re.sub(r'(<inertial>\s*<origin xyz=")([-0-9.e]+)',
+                     lambda m: m.group(1) + "%.9g" % (float(m.group(2)) + 0.02), inertia)
+    kinematics = text.replace('<origin xyz="0 -0.316 0"', '<origin xyz="0 -0.346 0"', 1)
+    assert inertia != text and kinematics != text
+    paths = {}
+    for name, body in [("inertia", inertia), ("kinematics", kinematics)]:
+        paths[name] = os.path.join(out, "panda-wrong-%s.urdf" % name)
+        with open(paths[name], "w") as f:
+            f.write(body)
+    return paths
+
+
+# Models run with each wrong URDF as the mean's robot.
+WRONG_MODELS = {"inertia": ["rbd", "rbd-nominal", "rbfs+rbd"], "kinematics": ["rbd", "rbfs+rbd"]}
+# Solvers under the mean (panda): the kernel alone and on the mean's residual.
+SOLVER_MODELS = ["rbfs@nystrom", "rbfs+rbd@nystrom", "rbfs@rff", "rbfs+rbd@rff", "rbfs@sparse-lowrank",
+                 "rbfs+rbd@sparse-lowrank"]
+
+
 def replace_between(text, tag, body):
     start, end = "<!-- %s -->" % tag, "<!-- /%s -->" % tag
     a, b = text.index(start) + len(start), text.index(end)
@@ -231,6 +301,7 @@ def main():
     kernels = ["pol", "rbf", "rbfs"] + ([] if a.quick else ["mkl"])
     names = kernels + [k + "+rbd" for k in kernels] + ["rbd", "rbd-ls"]
     started = time.time()
+    load_start = os.getloadavg()[0]
     results = []
     for robot in ["ur5", "panda"]:
         urdf = os.path.join(REPO, "robots", robot + ".urdf")
@@ -242,16 +313,34 @@ def main():
                 results.append((robot, cond, name, scores, seconds))
                 print("%s %s %-9s %s (%.1f s)" % (robot, cond, name, " ".join("%s %s" % (t, fmt(scores[t])) for t in TESTS),
                                                     seconds), flush=True)
-    sweep = []
     urdf = os.path.join(REPO, "robots", "panda.urdf")
+    solvers, wrong = [], []
+    for cond in NOISE:
+        d = os.path.join(a.out, "panda", cond)
+        for name in SOLVER_MODELS:
+            scores, seconds = evaluate(d, name, urdf, TESTS)
+            solvers.append((cond, name, scores, seconds))
+            print("solver %s %-24s %s (%.1f s)" % (cond, name, " ".join(fmt(scores[t]) for t in TESTS), seconds), flush=True)
+        for kind, path in wrong_urdfs(a.out).items():
+            for name in WRONG_MODELS[kind]:
+                scores, seconds = evaluate(d, name, path, TESTS, tag="wrong-%s-" % kind)
+                wrong.append((cond, kind, name, scores, seconds))
+                print("wrong %s %s %-12s %s (%.1f s)" % (cond, kind, name, " ".join(fmt(scores[t]) for t in TESTS), seconds),
+                      flush=True)
+    sweep = []
     for cond, noise in NOISE.items():
-        for size in ([100, 200] if a.quick else [100, 300, 1000, 2000]):
+        for size in ([100, 200] if a.quick else [100, 300, 1000, 2000, 5000]):
             d = os.path.join(a.out, "sweep", cond, str(size))
             make_sets(d, urdf, size, noise)
+            # Exact KRR with CV up to 2000 samples; Nystrom with m = 1000 above (exact CV at 5000 would take
+            # several minutes per model on this machine).
+            large = size > 2000
             for name in ["rbfs", "rbfs+rbd", "rbd"]:
-                scores, seconds = evaluate(d, name, urdf, ["new", "3x"])
-                sweep.append((cond, size, name, scores, seconds))
-                print("sweep %s n=%d %-9s new %s 3x %s" % (cond, size, name, fmt(scores["new"]), fmt(scores["3x"])), flush=True)
+                run_name = name + "@nystrom1000" if large and name != "rbd" else name
+                scores, seconds = evaluate(d, run_name, urdf, ["new", "3x"])
+                sweep.append((cond, size, run_name, scores, seconds))
+                print("sweep %s n=%d %-9s new %s 3x %s" % (cond, size, run_name, fmt(scores["new"]), fmt(scores["3x"])),
+                      flush=True)
     data_dir = a.data_dir or next((p for p in [os.path.join(REPO, "..", "shared", "data"), "/work/shared/data"]
                                    if os.path.isdir(os.path.join(p, "barrett-wam-ias-real"))), None)
     wam = wam_study(a.out, os.path.join(data_dir, "barrett-wam-ias-real"), 1000 if a.quick else 2000) if data_dir else []
@@ -264,6 +353,10 @@ def main():
             w.writerow([robot, cond, name, n] + [scores[t] for t in TESTS] + [seconds])
         for cond, size, name, scores, seconds in sweep:
             w.writerow(["panda-sweep", cond, name, size, "", "", scores["3x"], scores["new"], "", seconds])
+        for cond, name, scores, seconds in solvers:
+            w.writerow(["panda-solvers", cond, name, n] + [scores[t] for t in TESTS] + [seconds])
+        for cond, kind, name, scores, seconds in wrong:
+            w.writerow(["panda-wrong-" + kind, cond, name, n] + [scores[t] for t in TESTS] + [seconds])
     if a.no_docs:
         return
     img = os.path.join(REPO, "docs", "img")
@@ -281,16 +374,28 @@ def main():
             tables.append("**%s, %s** (n = %d training samples; nMSE per test set)\n\n%s" %
                           (robot, cond, n, table(rows, TESTS, "model")))
     doc = replace_between(doc, "tables", "\n\n".join(tables))
-    sweep_rows = []
-    for cond in NOISE:
-        for size in sorted({s[1] for s in sweep}):
-            for name in ["rbfs", "rbfs+rbd", "rbd"]:
-                s = next(x for x in sweep if x[0] == cond and x[1] == size and x[2] == name)
-                sweep_rows.append(("%s, n = %d, %s" % (cond, size, name), s[3], s[4]))
+    sweep_rows = [("%s, n = %d, %s" % (c, size, name), sc, sec) for c, size, name, sc, sec in sweep]
     doc = replace_between(doc, "sweep", table(sweep_rows, ["new", "3x"], "panda"))
+    exact = {(c, name): sc for r, c, name, sc, _ in results if r == "panda"}
+    solver_rows = []
+    for cond in NOISE:
+        for kernel in ["rbfs", "rbfs+rbd"]:
+            solver_rows.append(("%s, %s (exact)" % (cond, kernel), exact[(cond, kernel)], None))
+            solver_rows += [("%s, %s" % (cond, name), sc, sec) for c, name, sc, sec in solvers
+                            if c == cond and name.partition("@")[0] == kernel]
+    doc = replace_between(doc, "solvers", table(solver_rows, TESTS, "panda, n = %d" % n))
+    wrong_rows = []
+    for cond in NOISE:
+        wrong_rows.append(("%s, true URDF, rbd" % cond, exact[(cond, "rbd")], None))
+        wrong_rows.append(("%s, true URDF, rbfs+rbd" % cond, exact[(cond, "rbfs+rbd")], None))
+        wrong_rows.append(("%s, rbfs alone" % cond, exact[(cond, "rbfs")], None))
+        wrong_rows += [("%s, wrong %s, %s" % (cond, kind, name), sc, sec) for c, kind, name, sc, sec in wrong if c == cond]
+    doc = replace_between(doc, "wrong", table(wrong_rows, TESTS, "panda, n = %d" % n))
+    plot_wrong([(label.split(", ")[0], label.partition(", ")[2], sc) for label, sc, _ in wrong_rows],
+               os.path.join(img, "generalisation-wrong-urdf.png"), n)
     doc = replace_between(doc, "wam", table(wam, WAM_TESTS, "model") if wam else "(the WAM data were not found)")
-    doc = replace_between(doc, "runtime", "The run that wrote these tables took %.0f s (load average at the end: %.1f, "
-                          "on 2 cores shared with other sessions)." % (elapsed, os.getloadavg()[0]))
+    doc = replace_between(doc, "runtime", "The run that wrote these tables took %.0f s (load average at the start: %.1f, "
+                          "at the end: %.1f, on 2 cores shared with other sessions)." % (elapsed, load_start, os.getloadavg()[0]))
     open(doc_path, "w").write(doc)
 
 

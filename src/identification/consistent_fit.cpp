@@ -1,6 +1,7 @@
 #include "identification/consistent_fit.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -24,6 +25,23 @@ constexpr double kTieBreak = 1e-10;
 constexpr double kConstrainedGap = 1e-12;
 constexpr double kRefineGap = 1e-10;
 constexpr double kStallSlack = 1e3;
+// The boundary step (boundary.hpp): a face point counts as a completion when
+// its base parameters are β̂ to kBoundaryExact in the objective's metric
+// (predictions within about that of the least-squares ones, relative); held
+// pseudo-inertias are moved kBoundaryShift × the link's size inside; ADMM's
+// projection clamps eigenvalues at the margin ε_i, so an eigenvalue up to
+// kClampedFactor·ε_i marks a held direction.
+constexpr double kBoundaryExact = 1e-10;
+constexpr double kBoundaryShift = 1e-12;
+constexpr double kClampedFactor = 2.0;
+// Faces tried after the constrained barrier: a constraint is held when
+// taking its slack to 0 changes the objective by at most θ times the
+// barrier's final gap ν/t (negative for a binding one), for each θ.
+// Eigen-directions of pseudo-inertias qualify only below kHoldSize × the
+// link's size: holding J̃·v = 0 also fixes J̃'s cross terms with v, which a
+// cheap but large eigenvalue (a direction the data do not see) cannot tell.
+constexpr double kHoldThresholds[] = {1.0, 1e2, 1e4};
+constexpr double kHoldSize = 1e-4;
 
 // The unit shift of phase I: the packed identity in every link block, 1 in
 // every scalar.
@@ -109,6 +127,71 @@ BarrierResult refine(const ConsistencyGeometry& g, const ConsistentCone& cone, c
   return solve_barrier(p, w, settings);
 }
 
+// How much the barrier problem's objective changes when constraint slack
+// `slack` along image direction `direction` (one link's block or one entry)
+// is taken to 0 from z: g·Δπ + ½ΔπᵀQΔπ, Δπ = −slack·M⁻¹·direction.
+double hold_cost(const ConsistencyGeometry& g, const BarrierProblem& p, const Vector& gradient, const Vector& direction,
+                 double slack) {
+  Vector dpi = Vector::Zero(g.map.parameters);
+  g.map.assign_from_image(-slack * direction, dpi);
+  return gradient.dot(dpi) + 0.5 * dpi.dot(p.hessian * dpi);
+}
+
+// The face of the barrier's point z whose constraints cost at most `limit`
+// to hold.
+ConeFace cheap_face(const ConsistencyGeometry& g, const BarrierProblem& p, const Vector& z, double limit) {
+  const Vector s = g.m * z;
+  const Vector gradient = p.hessian * (z - p.centre) + p.linear;
+  ConeFace face;
+  for (Index i = 0; i < p.blocks; ++i) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i));
+    int k = 0;
+    for (; k < 4; ++k) {
+      Vector direction = Vector::Zero(s.size());
+      pack(eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose(), direction.data() + kPacked * i);
+      const double lambda = eig.eigenvalues()(k);
+      if (lambda > kHoldSize * g.link_size[static_cast<std::size_t>(i)]) break;
+      if (hold_cost(g, p, gradient, direction, lambda) > limit) break;
+    }
+    if (k == 0) continue;
+    face.links.push_back(i);
+    face.eigenvectors.push_back(eig.eigenvectors());
+    face.nullity.push_back(k);
+  }
+  for (Index k = 0; k < p.scalars; ++k) {
+    Vector direction = Vector::Zero(s.size());
+    direction(kPacked * p.blocks + k) = 1.0;
+    if (hold_cost(g, p, gradient, direction, s(kPacked * p.blocks + k)) <= limit) face.zero_entries.push_back(k);
+  }
+  return face;
+}
+
+// The barrier stops ν/t short of the constrained optimum, its binding
+// constraints at slacks of order 1/t: the faces its cheapest constraints
+// span are solved exactly and the consistent face point with the least
+// objective replaces the barrier's point if it is no worse.
+void polish_onto_face(const ConsistencyGeometry& g, const BarrierProblem& p, const BaseObjective& objective, double gap,
+                      Constrained& out) {
+  const auto excess = [&](const Vector& pi) {
+    const Vector d = objective.combination * pi - objective.beta;
+    return d.dot(objective.curvature * d);
+  };
+  const Vector barrier_point = out.parameters;
+  double best = excess(barrier_point);
+  for (double theta : kHoldThresholds) {
+    const ConeFace face = cheap_face(g, p, barrier_point, theta * gap);
+    if (face.equations() == 0) continue;
+    const FacePoint b = fit_on_face(g, objective, face, barrier_point, kBoundaryShift);
+    if (!b.consistent) continue;
+    const double e = excess(b.parameters);
+    if (e <= best) {
+      best = e;
+      out.parameters = b.parameters;
+      out.active = b.equations;
+    }
+  }
+}
+
 }  // namespace
 
 ConsistencyGeometry make_geometry(const ParameterLayout& layout, const ParameterFitOptions& options) {
@@ -162,8 +245,20 @@ Vector closest_point(ConsistencyGeometry& g, const AffineSet& set) {
   return x;
 }
 
+BaseObjective base_objective(const LeastSquaresProblem& problem, const BaseParameters& base, const Vector& beta,
+                             double ridge) {
+  BaseObjective o;
+  o.combination = base.combination();
+  o.curvature = problem.gram(base.independent, base.independent);
+  const double trace = o.curvature.trace();
+  o.ridge = ridge * (trace > 0.0 ? trace / static_cast<double>(base.rank()) : 1.0);
+  o.curvature.diagonal().array() += o.ridge;
+  o.beta = beta;
+  return o;
+}
+
 Completion consistent_completion(const ConsistencyGeometry& g, const AffineSet& set, const Vector& closest,
-                                 const ConsistencyOptions& options) {
+                                 const ConsistencyOptions& options, const BaseObjective& objective) {
   Completion out;
   const ConsistentCone cone = make_cone(g, options.margin);
   AdmmProblem admm;
@@ -186,6 +281,30 @@ Completion consistent_completion(const ConsistencyGeometry& g, const AffineSet& 
     out.parameters = r.x;
     return out;
   }
+  // Not strictly inside: the completion may lie on a face of the cone (the
+  // data fix a friction coefficient at 0 or a pseudo-inertia singular, and
+  // least squares returns them to rounding) — the face ADMM's projection
+  // clamps at, solved exactly.
+  // Two faces are tried: the friction entries ADMM's projection clamps at 0,
+  // the tie-break towards ADMM's own iterate (which keeps the links where
+  // ADMM put them, inside; a link the data fix singular comes out at
+  // rounding and joins the face); then every direction the projection
+  // clamps, links at their margin included, towards the reference.
+  std::vector<double> level(cone.margin.size(), -1.0);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (attempt == 1) {
+      for (std::size_t i = 0; i < level.size(); ++i) level[i] = kClampedFactor * cone.margin[i];
+    }
+    const ConeFace face = face_of(cone, r.s, level);
+    const FacePoint b = fit_on_face(g, objective, face, attempt == 0 ? r.x : g.reference, kBoundaryShift);
+    if (b.consistent && b.excess <= kBoundaryExact) {
+      out.found = true;
+      out.on_boundary = true;
+      out.active = b.equations;
+      out.parameters = b.parameters;
+      return out;
+    }
+  }
   // ADMM did not reach a consistent point: phase I decides whether one exists.
   const BarrierResult one = phase_one(g, cone, set, closest, options.margin);
   out.newton_steps = one.newton_steps;
@@ -203,10 +322,10 @@ Completion consistent_completion(const ConsistencyGeometry& g, const AffineSet& 
 }
 
 Constrained constrained_least_squares(const LeastSquaresProblem& problem, const BaseParameters& base,
-                                      const ConsistencyGeometry& g, const ParameterFitOptions& options) {
-  const Matrix e = base.combination();
-  const Matrix gbb = problem.gram(base.independent, base.independent);
-  const double mu = options.ridge * (gbb.trace() > 0.0 ? gbb.trace() / static_cast<double>(base.rank()) : 1.0);
+                                      const ConsistencyGeometry& g, const ParameterFitOptions& options,
+                                      const BaseObjective& objective) {
+  const Matrix& e = objective.combination;
+  const double mu = objective.ridge;
   const double eta = kTieBreak * (problem.gram.trace() > 0.0 ? problem.gram.trace() / g.metric.trace() : 1.0);
   BarrierProblem p;
   p.blocks = static_cast<Index>(g.map.links.size());
@@ -244,6 +363,7 @@ Constrained constrained_least_squares(const LeastSquaresProblem& problem, const 
   if (r.outcome == BarrierOutcome::MaxSteps || (r.outcome == BarrierOutcome::Stalled && !close)) {
     out.status = Status::NotConverging;
   }
+  if (r.outcome != BarrierOutcome::NumericalIssue) polish_onto_face(g, p, objective, r.gap, out);
   return out;
 }
 

@@ -14,7 +14,8 @@ namespace {
 // least squares.
 void fit_consistent(const LeastSquaresProblem& problem, const BaseParameters& base, const detail::ConsistencyGeometry& g,
                     const detail::AffineSet& set, const ParameterFitOptions& options, ParameterFit& fit) {
-  const detail::Completion c = detail::consistent_completion(g, set, fit.parameters, options.admm);
+  const detail::BaseObjective objective = detail::base_objective(problem, base, fit.least_squares.beta, options.ridge);
+  const detail::Completion c = detail::consistent_completion(g, set, fit.parameters, options.admm, objective);
   fit.iterations = c.admm_iterations;
   fit.newton_steps = c.newton_steps;
   if (c.status != Status::Successful) {
@@ -25,11 +26,13 @@ void fit_consistent(const LeastSquaresProblem& problem, const BaseParameters& ba
   if (c.found) {
     fit.outcome = ConsistencyOutcome::Completion;
     fit.parameters = c.parameters;
+    fit.active_constraints = c.active;
     return;
   }
   fit.outcome = ConsistencyOutcome::Constrained;
-  const detail::Constrained k = detail::constrained_least_squares(problem, base, g, options);
+  const detail::Constrained k = detail::constrained_least_squares(problem, base, g, options, objective);
   fit.newton_steps += k.newton_steps;
+  fit.active_constraints = k.active;
   fit.parameters = k.parameters;
   fit.status = k.status;
   if (k.status == Status::NumericalIssue) {

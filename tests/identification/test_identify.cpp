@@ -14,9 +14,11 @@
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/regressor.hpp"
+#include "dynkern/robot/robot_urdf.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/sampling.hpp"
 #include "identification/planar_arm.hpp"
+#include "identification/pseudo_inertia.hpp"
 #include "identification/regressor_torques.hpp"
 #include "identification/seven_dof_arm.hpp"
 
@@ -154,6 +156,86 @@ TEST(Identify, NoisySevenDofCompletionKeepsLeastSquaresPredictions) {
               1e-11);
   }
 }
+
+// The smallest eigenvalue of link i's pseudo-inertia (pseudo_inertia.hpp).
+double pseudo_inertia_min_eigenvalue(const Vector& pi, int link) {
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(dynkern::testing::pseudo_inertia(pi.segment(10 * link, 10)))
+      .eigenvalues()(0);
+}
+
+// Plain least squares, independently of the library's normal equations and
+// base parameters: the minimum-norm solution of the stacked regressor.
+Vector stacked_least_squares(const dynkern::RobotModel& robot, const dynkern::Dataset& data) {
+  const int n = robot.dof();
+  dynkern::RneaWorkspace ws(robot);
+  Matrix y(data.X.rows() * n, dynkern::parameter_count(n)), ys(n, dynkern::parameter_count(n));
+  Vector t(data.X.rows() * n);
+  for (Index s = 0; s < data.X.rows(); ++s) {
+    const Eigen::RowVectorXd r = data.X.row(s);
+    dynkern::regressor(robot, ws, r.segment(0, n).transpose(), r.segment(n, n).transpose(),
+                       r.segment(2 * n, n).transpose(), ys);
+    y.middleRows(n * s, n) = ys;
+    t.segment(n * s, n) = data.tau.row(s).transpose();
+  }
+  return Eigen::CompleteOrthogonalDecomposition<Matrix>(y).solve(t);
+}
+
+// Noise-free data of robots whose friction lies on the constraint's
+// boundary (ur5.urdf: no <dynamics>, so viscous = Coulomb = 0; panda.urdf:
+// damping 0) and of a robot with positive friction: least squares returns
+// the zero coefficients to ±rounding, so only a boundary point completes
+// its base parameters. The consistent fit must still predict what least
+// squares predicts, to rounding, on the training states and on new ones,
+// with every pseudo-inertia PSD and every friction coefficient ≥ 0.
+class BoundaryRobot : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(BoundaryRobot, ConsistentFitEqualsLeastSquaresOnTheBoundary) {
+  const std::string name = GetParam();
+  const dynkern::RobotModel robot =
+      name == "random7" ? dynkern::random_robot(7, 21)
+                        : dynkern::load_robot_urdf(std::string(DYNKERN_SOURCE_DIR) + "/robots/" + name + ".urdf");
+  const int n = robot.dof();
+  dynkern::SimulationOptions sim;
+  sim.friction = true;
+  dynkern::StateSampling slow = dynkern::joint_sampling(robot);
+  slow.mode = dynkern::SamplingMode::Trajectory;
+  slow.trajectory.count = 5;
+  slow.trajectory.rate = 20.0;
+  slow.trajectory.band = {0.05, 0.5};
+  slow.qd = {-0.6, 0.6};
+  slow.qdd = {-1.0, 1.0};
+  const dynkern::SimulatedData train = dynkern::simulate(robot, 500, 1, slow, sim);
+  const dynkern::SimulatedData other = dynkern::simulate(robot, 300, 3, dynkern::joint_sampling(robot), sim);
+
+  const dynkern::Identification id = dynkern::identify(robot, train.data);
+  ASSERT_EQ(id.status, dynkern::Status::Successful) << id.message;
+  EXPECT_EQ(id.fit.outcome, dynkern::ConsistencyOutcome::Completion);
+  for (int i = 0; i < n; ++i)
+    EXPECT_GE(pseudo_inertia_min_eigenvalue(id.parameters, i), 0.0) << name << " link " << i + 1;
+  const Vector ls = stacked_least_squares(robot, train.data);
+  int zero_friction = 0;
+  for (int j = 0; j < n; ++j) {
+    for (auto term : {dynkern::FrictionTerm::Viscous, dynkern::FrictionTerm::Coulomb}) {
+      const Index k = dynkern::friction_parameter_index(n, j, term);
+      EXPECT_GE(id.parameters(k), 0.0) << name << " joint " << j + 1;
+      if (std::abs(ls(k)) < 1e-9) ++zero_friction;
+    }
+  }
+  // The robots with zero friction put least squares on the boundary.
+  if (name == "ur5") {
+    EXPECT_EQ(zero_friction, 2 * n);
+  } else if (name == "panda") {
+    EXPECT_EQ(zero_friction, n);
+  }
+  for (const dynkern::Dataset* d : {&train.data, &other.data}) {
+    const Matrix expected = dynkern::testing::regressor_torques(robot, d->X, ls);
+    const Matrix got = dynkern::testing::regressor_torques(robot, d->X, id.parameters);
+    EXPECT_LT(dynkern::testing::relative_rms(got, expected), 1e-9) << name;
+    EXPECT_LT(dynkern::testing::relative_rms(got, d->tau), 1e-9) << name << " against the simulator";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(ZeroAndPositiveFriction, BoundaryRobot, ::testing::Values("ur5", "panda", "random7"));
 
 // The nominal prior with CV: on noise-free data of the nominal robot the
 // completion closest to the nominal parameters is the robot itself.
