@@ -21,9 +21,15 @@ step() { echo "== run-tests: $* ($(date -u +%T), ${SECONDS} s in)"; }
 # instead of once per file, 40 % less compile time (docs/performance.md,
 # "CI time"). Plain builds (the README's) compile file by file.
 unity=(-DCMAKE_UNITY_BUILD=ON)
+# Ninja schedules objects of a target while its dependencies still link, so
+# both cores stay busy (make waits target by target); a build directory made
+# earlier keeps its generator.
+generator() {
+  if [ ! -f "$1/CMakeCache.txt" ] && command -v ninja >/dev/null; then echo "-GNinja"; fi
+}
 
 step "Release build and tests"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${unity[@]}" "${launcher[@]}"
+cmake -S . -B build $(generator build) -DCMAKE_BUILD_TYPE=Release "${unity[@]}" "${launcher[@]}"
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
@@ -47,7 +53,7 @@ ctest --test-dir build --output-on-failure -j"$jobs"
 hard=build-hardening
 if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ] || [ "$fuzz_seconds" != 0 ]; then
   step "Clang ASan + UBSan build (tests and fuzz targets)"
-  cmake -S . -B "$hard" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDYNKERN_FUZZ=ON \
+  cmake -S . -B "$hard" $(generator "$hard") -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDYNKERN_FUZZ=ON \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1" "${unity[@]}" \
     -DDYNKERN_BUILD_CLI=OFF -DDYNKERN_BUILD_BENCH=OFF -DDYNKERN_BUILD_EXAMPLES=OFF -DDYNKERN_MPI=OFF "${launcher[@]}"
   cmake --build "$hard" -j"$jobs" --target test_csv test_duplicates test_atomic_file test_kernels test_gram \

@@ -3,4 +3,9 @@ target_compile_definitions(test_model PRIVATE DYNKERN_FIXTURE_DIR="${PROJECT_SOU
 # Its own binary: it replaces operator new, malloc, pthread_mutex_lock and
 # GOMP_parallel with counting versions (the real-time checks).
 dynkern_test(test_predictor test_predictor.cpp)
+# Its replacements run before the sanitizer runtime has started its threads'
+# state: uninstrumented, they abort ASan's start-up (asan_posix.cpp
+# "tsd_key_inited"), so in the sanitizer build this test's own code is
+# instrumented too.
+target_link_libraries(test_predictor PRIVATE dynkern_sanitize)
 dynkern_test(test_rigid_body_part test_rigid_body_part.cpp)
