@@ -1,6 +1,7 @@
 // libFuzzer target of the data-set CSV reader (parse_dataset_csv). The first
 // byte chooses TauColumns (even: Optional, odd: Required). Contract checked:
-// a data set whose shape matches its header, or a DataError — nothing else.
+// a data set whose shape matches its header (robot q/qd/qdd[/tau] or general
+// x/y columns), or a DataError — nothing else.
 // Seed corpus: tests/fuzz/corpus/csv/.
 #include <cstddef>
 #include <cstdint>
@@ -22,8 +23,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto mode = (data[0] & 1) ? dynkern::TauColumns::Required : dynkern::TauColumns::Optional;
   try {
     const dynkern::Dataset d = dynkern::parse_dataset_csv(text, "fuzz", mode);
-    const bool ok = d.dof >= 1 && d.size() >= 1 && d.X.cols() == 3 * d.dof && d.X.allFinite() &&
-                    (!d.has_tau() || (d.tau.rows() == d.size() && d.tau.cols() == d.dof && d.tau.allFinite())) &&
+    // Robot rows: n × 3N inputs and n × N torques; general rows (dof 0):
+    // n × d inputs and n × k outputs, d, k ≥ 1.
+    const bool shape = d.general() ? d.X.cols() >= 1 : d.dof >= 1 && d.X.cols() == 3 * d.dof;
+    const bool ok = shape && d.size() >= 1 && d.X.allFinite() &&
+                    (!d.has_tau() || (d.tau.rows() == d.size() && d.tau.cols() == d.outputs() && d.tau.allFinite())) &&
                     (mode == dynkern::TauColumns::Optional || d.has_tau());
     if (!ok) std::abort();  // a malformed data set returned as valid
   } catch (const dynkern::DataError&) {
