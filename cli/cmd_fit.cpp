@@ -66,6 +66,8 @@ struct FitArgs {
   std::string lambda_path = "pcg";
   // the physics mean
   std::string mean;
+  std::string mean_fit = "joint";
+  CLI::Option* mean_fit_option = nullptr;
   RobotOptions robot;
   MeanArgs mean_args;
   // which options were given explicitly
@@ -106,6 +108,16 @@ void check_mean_flags(const FitArgs& a) {
   if (mean && !has_robot(a.robot)) throw_invalid("--mean rbd", "--robot FILE (the robot's URDF or JSON)", "no --robot");
   if (!mean && has_robot(a.robot)) throw InvalidArgument("--robot needs --mean rbd (fit uses a robot only for its physics mean)");
   if (!mean && a.mean_args.any_given()) throw InvalidArgument("--mean-terms, --mean-consistency and --mean-prior need --mean rbd");
+  if (!mean && a.mean_fit_option != nullptr && a.mean_fit_option->count() > 0) {
+    throw InvalidArgument("--mean-fit needs --mean rbd");
+  }
+  if (mean && a.mean_fit != "joint" && a.mean_fit != "backfit") {
+    throw_invalid("--mean-fit", "joint or backfit", "'" + a.mean_fit + "'");
+  }
+  if (mean && a.mean_fit == "joint" && a.store_variance && !no_kernel(a)) {
+    throw InvalidArgument("--store-variance with --mean rbd and a kernel needs --mean-fit backfit (the variance of a "
+                          "jointly fitted mean is not available)");
+  }
   if (!mean && no_kernel(a)) throw InvalidArgument("--kernel none needs --mean rbd (a model of the physics alone)");
   if (no_kernel(a) && (!a.lambda.empty() || !a.lambda_grid.empty() || !a.sigma_grid.empty() || a.has_sigma ||
                        a.has_rank || a.solver != "exact")) {
@@ -281,6 +293,7 @@ MeanOptions mean_options(const FitArgs& a, const RobotModel& robot, const Datase
   m.robot = robot;
   m.identify = identify_options(a.mean_args);
   if (a.cv > 0) m.identify.folds = a.cv;  // the prior's weight: contiguous CV over as many blocks
+  m.fitting = parse_mean_fitting(a.mean_fit);
   return m;
 }
 
@@ -441,8 +454,12 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--lambda-grid", args->lambda_grid, "CV grid of --lambda (default " + number_list(kDefaultLambdaGrid) + ")");
   cmd->add_option("--seed", args->seed, "seed of the CV fold partition, the Nystrom centres or the random features")->capture_default_str();
   cmd->add_option("--mean", args->mean,
-                  "rbd: add the robot's rigid-body dynamics tau = Y(q, qd, qdd) pi (pi identified first, the kernel "
-                  "fitted to the residual; docs/guide.md)");
+                  "rbd: add the robot's rigid-body dynamics tau = Y(q, qd, qdd) pi under the kernel (docs/guide.md)");
+  args->mean_fit_option =
+      cmd->add_option("--mean-fit", args->mean_fit,
+                      "joint: pi and the kernel parts at one optimum (generalised least squares for pi) | backfit: "
+                      "pi identified alone, the kernel fitted to its residual")
+          ->capture_default_str();
   add_robot_options(cmd, args->robot, "the robot of --mean rbd (dynkern JSON or URDF)");
   add_mean_options(cmd, args->mean_args, "contiguous CV: --cv K blocks, else 5");
   cmd->add_option("--lambda-path", args->lambda_path, "CV lambda path: pcg (one factorization preconditions CG) | refactor")

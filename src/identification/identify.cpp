@@ -162,6 +162,33 @@ void identification_covariance(const NormalEquations& total, const Vector& joint
   id.joint_residual_variance = sigma2;
 }
 
+// The fit's options of an identification: consistency, ADMM with the
+// identification's length scale, the nominal parameters with the prior
+// (the ridge is set by the caller).
+ParameterFitOptions parameter_fit_options(const RobotModel& robot, const IdentifyOptions& options,
+                                          const Identification& id) {
+  ParameterFitOptions fit;
+  fit.consistency = options.consistency;
+  fit.admm = options.admm;
+  fit.admm.length_scale = id.length_scale;
+  if (options.prior == MeanPrior::Nominal) fit.nominal = robot.parameters()(id.columns);
+  return fit;
+}
+
+// fit_parameters on `problem`, and its result in `id` (status, π in the 13N layout, the robot with π).
+void fit_and_record(const RobotModel& robot, const LeastSquaresProblem& problem, const ParameterLayout& layout,
+                    const ParameterFitOptions& fit, Identification& id) {
+  id.fit = fit_parameters(problem, id.base, layout, fit);
+  id.status = id.fit.status;
+  id.message = id.fit.message;
+  id.parameters = Vector();
+  if (id.fit.parameters.size() == static_cast<Index>(id.columns.size())) {
+    id.parameters = Vector::Zero(parameter_count(robot.dof()));
+    id.parameters(id.columns) = id.fit.parameters;
+    id.robot = robot.with_parameters(id.parameters);
+  }
+}
+
 }  // namespace
 
 std::vector<NormalEquations> accumulate_normal_equations(const RobotModel& robot, const MatrixCRef& x,
@@ -260,12 +287,8 @@ Identification identify(const RobotModel& robot, const Dataset& data, const Iden
   for (const NormalEquations& part : parts) total.add(part);
   const LeastSquaresProblem problem = total.stacked(options.joint_weights).restricted(id.columns);
 
-  ParameterFitOptions fit;
-  fit.consistency = options.consistency;
-  fit.admm = options.admm;
   id.length_scale = options.admm.length_scale > 0.0 ? options.admm.length_scale : robot_length_scale(robot);
-  fit.admm.length_scale = id.length_scale;
-  if (options.prior == MeanPrior::Nominal) fit.nominal = robot.parameters()(id.columns);
+  ParameterFitOptions fit = parameter_fit_options(robot, options, id);
   id.ridge = std::max(options.ridge, 0.0);
   if (cv) {
     std::vector<LeastSquaresProblem> folds;
@@ -276,15 +299,26 @@ Identification identify(const RobotModel& robot, const Dataset& data, const Iden
     id.ridge = smallest_best(options.ridge_grid, id.cv_errors, problem.target_squares);
   }
   fit.ridge = id.ridge;
-  id.fit = fit_parameters(problem, id.base, layout, fit);
-  id.status = id.fit.status;
-  id.message = id.fit.message;
-  if (id.fit.parameters.size() == static_cast<Index>(id.columns.size())) {
-    id.parameters = Vector::Zero(parameter_count(n));
-    id.parameters(id.columns) = id.fit.parameters;
-    id.robot = robot.with_parameters(id.parameters);
-  }
+  fit_and_record(robot, problem, layout, fit, id);
   if (options.covariance && id.status == Status::Successful) identification_covariance(total, options.joint_weights, id);
+  return id;
+}
+
+Identification refit_identification(const RobotModel& robot, const IdentifyOptions& options,
+                                    const Identification& first, const LeastSquaresProblem& problem) {
+  options.validate();
+  const Index p = static_cast<Index>(first.columns.size());
+  if (problem.parameters() != p) {
+    throw_invalid("problem", std::to_string(p) + " parameters (the identification's columns)",
+                  std::to_string(problem.parameters()));
+  }
+  problem.validate();
+  Identification id = first;
+  id.base_covariance = Matrix();
+  id.joint_residual_variance = Vector();
+  ParameterFitOptions fit = parameter_fit_options(robot, options, id);
+  fit.ridge = id.ridge;
+  fit_and_record(robot, problem, ParameterLayout::standard(robot.dof(), options.terms), fit, id);
   return id;
 }
 

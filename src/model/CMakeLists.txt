@@ -3,6 +3,6 @@
 # (solvers/: one file per solver, listed in solver.cpp).
 target_sources(dynkern_core PRIVATE fit.cpp model.cpp model_io.cpp model_io_detail.cpp scaling.cpp predictor.cpp solver.cpp
                                     parts/expansion.cpp parts/features.cpp parts/sparse_lowrank.cpp parts/variance.cpp
-                                    parts/rigid_body.cpp mean.cpp
+                                    parts/rigid_body.cpp mean.cpp joint_mean.cpp
                                     solvers/common.cpp solvers/exact_solver.cpp solvers/nystrom_solver.cpp
                                     solvers/rff_solver.cpp solvers/sparse_lowrank_solver.cpp)

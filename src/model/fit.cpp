@@ -185,9 +185,9 @@ FitResult fit_model(const Dataset& train, const FitOptions& options) {
     kernels.mean.reset();
     if (options.joints.empty()) {
       options.validate();
-      return detail::fit_with_mean(train, *options.mean, options.store_variance, {});
+      return detail::fit_with_mean(train, *options.mean, options, {});
     }
-    return detail::fit_with_mean(train, *options.mean, options.store_variance,
+    return detail::fit_with_mean(train, *options.mean, options,
                                  [&](const Dataset& residual) { return fit_model(residual, kernels); });
   }
   const std::vector<JointSpec> specs = joint_specs(train, options);

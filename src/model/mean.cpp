@@ -1,5 +1,6 @@
 // The physics mean: π by identification, the kernel parts on its residual
-// (back-fitting), and the model that adds both (model/mean.hpp).
+// (back-fitting, then the joint solve of joint_mean.cpp unless asked not
+// to), and the model that adds both (model/mean.hpp).
 #include "dynkern/model/mean.hpp"
 
 #include <cmath>
@@ -12,6 +13,22 @@
 #include "model/mean_fit.hpp"
 
 namespace dynkern {
+
+const char* to_string(MeanFitting fitting) {
+  switch (fitting) {
+    case MeanFitting::Backfit:
+      return "backfit";
+    case MeanFitting::Joint:
+      return "joint";
+  }
+  return "?";
+}
+
+MeanFitting parse_mean_fitting(const std::string& name) {
+  if (name == "backfit") return MeanFitting::Backfit;
+  if (name == "joint") return MeanFitting::Joint;
+  throw_invalid("mean fitting", "backfit or joint", "'" + name + "'");
+}
 
 MeanFit fit_rigid_body_mean(const Dataset& train, const MeanOptions& options) {
   if (train.general()) {
@@ -59,10 +76,15 @@ std::string describe_mean(const MeanFit& fit) {
 
 namespace detail {
 
-FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean, bool store_variance,
+FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean, const SolverOptions& solver,
                         const std::function<FitResult(const Dataset&)>& kernel_fit) {
   MeanOptions options = mean;
-  options.keep_variance = options.keep_variance || store_variance;
+  options.keep_variance = options.keep_variance || solver.store_variance;
+  const bool joint = kernel_fit && options.fitting == MeanFitting::Joint;
+  if (joint && options.keep_variance) {
+    throw InvalidArgument("the predictive variance of a physics mean fitted jointly with kernel parts is not "
+                          "available: fit it with the back-fit (MeanFitting::Backfit, fit --mean-fit backfit)");
+  }
   MeanFit m = fit_rigid_body_mean(train, options);
   FitResult result;
   if (m.identification.status != Status::Successful) {
@@ -75,6 +97,11 @@ FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean, bool stor
     residual.tau = train.tau - rigid_body_torques(m.part, train.X);
     result = kernel_fit(residual);
     if (result.status != Status::Successful) return result;
+    if (joint) {
+      result = fit_jointly(train, options, solver, m, result);
+      if (result.status != Status::Successful) return result;
+      m = std::move(*result.mean);
+    }
   } else {
     result.model.dof = train.dof;
     result.model.solver = "none";
@@ -87,6 +114,7 @@ FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean, bool stor
   info["mean"] = {{"kind", "rbd"},
                   {"summary", describe_mean(m)},
                   {"terms", m.part.terms.to_string()},
+                  {"fitting", to_string(kernel_fit ? options.fitting : MeanFitting::Backfit)},
                   {"residual_rms", std::sqrt(m.identification.fit.residual_sum_of_squares /
                                              static_cast<double>(train.size() * train.dof))}};
   model.info_json = info.dump();

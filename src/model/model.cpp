@@ -26,8 +26,8 @@ void check_part_joints(const std::string& where, const std::vector<int>& joints,
 void check_part_kernel(const std::string& where, const Kernel& kernel, PartShape shape) {
   const bool general = kernel.params().inputs > 0;
   if (general != (shape.general_inputs > 0) || kernel.input_count() != shape.inputs() ||
-      (!general && kernel.dof() != shape.dof)) {
-    throw_invalid(where + " kernel", "inputs of " + std::to_string(shape.inputs()) + " columns (N = " + std::to_string(shape.dof) + ")",
+      (!general && kernel.dof() != shape.input_joints())) {
+    throw_invalid(where + " kernel", "inputs of " + std::to_string(shape.inputs()) + " columns (N = " + std::to_string(shape.input_joints()) + ")",
                   std::to_string(kernel.input_count()) + " columns (N = " + std::to_string(kernel.dof()) + ")");
   }
 }

@@ -81,8 +81,14 @@ struct PartShape {
   int general_inputs = 0;  ///< `Model::inputs`: d on general data, 0 for the robot layout
   const InputScaling* input = nullptr;    ///< the model's scalings (finalize only; null when reading)
   const TargetScaling* target = nullptr;
+  /// The N of robot-layout inputs when it differs from the outputs (the
+  /// physics mean's joint solve fits a part with more targets than joints,
+  /// src/model/joint_mean.cpp); 0: `dof`.
+  int input_dof = 0;
+  /// N of the inputs' robot layout.
+  int input_joints() const { return input_dof > 0 ? input_dof : dof; }
   /// Columns of an input row.
-  Index inputs() const { return general_inputs > 0 ? general_inputs : 3 * static_cast<Index>(dof); }
+  Index inputs() const { return general_inputs > 0 ? general_inputs : 3 * static_cast<Index>(input_joints()); }
 };
 
 /// Whether `v` has a finite s² for every joint and factors for every λ

@@ -520,7 +520,7 @@ FitResult fit_model_cv(const Dataset& train, const CvOptions& cv, const FitOptio
     // The mean first, the kernels' CV and refit on its residual (FitOptions::mean).
     FitOptions kernels = fit;
     kernels.mean.reset();
-    return detail::fit_with_mean(train, *fit.mean, fit.store_variance,
+    return detail::fit_with_mean(train, *fit.mean, fit,
                                  [&](const Dataset& residual) { return fit_model_cv(residual, cv, kernels, out); });
   }
   check_fit_cv(train, cv, fit);

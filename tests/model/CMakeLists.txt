@@ -8,4 +8,4 @@ dynkern_test(test_predictor test_predictor.cpp)
 # "tsd_key_inited"), so in the sanitizer build this test's own code is
 # instrumented too.
 target_link_libraries(test_predictor PRIVATE dynkern_sanitize)
-dynkern_test(test_rigid_body_part test_rigid_body_part.cpp)
+dynkern_test(test_rigid_body_part test_rigid_body_part.cpp test_joint_mean.cpp)

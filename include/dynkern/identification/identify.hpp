@@ -135,6 +135,16 @@ struct Identification {
 /// numerical failure is `status` with `message`. O(n·N·p² + p³ + fit).
 Identification identify(const RobotModel& robot, const Dataset& data, const IdentifyOptions& options = {});
 
+/// Re-fits the parameters of `first` (an `identify` result of `robot` with
+/// `options`) to another least-squares problem over the same columns: the
+/// same base parameters, ridge μ (as chosen by `first`), prior, consistency
+/// and length scale; `first`'s CV record kept, its covariance dropped. The
+/// physics mean's joint solve uses it for its generalised least squares
+/// (model/mean.hpp, `MeanFitting::Joint`). Throws `InvalidArgument` when
+/// `problem` is not over `first.columns`. O(fit).
+Identification refit_identification(const RobotModel& robot, const IdentifyOptions& options,
+                                    const Identification& first, const LeastSquaresProblem& problem);
+
 /// One line for people: "64 of 91 parameters identifiable (base), condition
 /// number 48.1, consistent completion (least-squares predictions), 7 of 7
 /// links physically consistent" (what `identify` and `fit --mean rbd` print).

@@ -14,6 +14,26 @@
 
 namespace dynkern {
 
+/// How π and the kernel parts are fitted together (`fit --mean-fit`).
+enum class MeanFitting {
+  /// π identified alone, then the kernel parts fitted to its residual
+  /// τ − Y·π: π is exactly `identify`'s.
+  Backfit,
+  /// π and the kernel parts at the optimum of one objective (the residual
+  /// sum of squares plus each kernel part's ridge penalty): π by the
+  /// generalised least squares Σ_j (τ_j − Y_j·π)ᵀ(I − S_j)(τ_j − Y_j·π),
+  /// S_j the kernel part's smoother on the training rows (for exact KRR the
+  /// Schur complement λ(K + λI)⁻¹ of the joint normal equations), under the
+  /// same physical consistency and prior; the kernel's hyper-parameters
+  /// are the back-fit's CV choices (docs/guide.md, "A physics mean").
+  Joint,
+};
+
+/// "backfit" or "joint".
+const char* to_string(MeanFitting fitting);
+/// Parses "backfit" or "joint"; throws `InvalidArgument` naming the accepted names.
+MeanFitting parse_mean_fitting(const std::string& name);
+
 /// `FitOptions::mean`: the robot and how its parameters are identified.
 struct MeanOptions {
   /// The robot: its kinematics, and its own mass properties and friction as
@@ -28,6 +48,11 @@ struct MeanOptions {
   /// the part, for the predictive variance (`IdentifyOptions::covariance`;
   /// `fit_model` sets it from `SolverOptions::store_variance`).
   bool keep_variance = false;
+  /// Back-fitted or jointly fitted with the kernel parts (no effect
+  /// without them). `Joint` does not keep the variance: with
+  /// `SolverOptions::store_variance` and kernel parts, `fit_model` throws
+  /// `InvalidArgument`.
+  MeanFitting fitting = MeanFitting::Joint;
 };
 
 /// The fitted mean: the part and the identification behind it.

@@ -1,0 +1,190 @@
+// The physics mean fitted jointly with the kernel parts (MeanFitting::Joint,
+// src/model/joint_mean.cpp), against two independent references:
+// - exact KRR: the saddle-point system of the joint objective
+//   min Σ_j ‖τ_j − Y_j·π − K·α_j‖² + λ·α_jᵀKα_j, i.e.
+//   [K + λI, Y_j; Σ_j Y_jᵀ·, 0]·[α; π] = [τ; 0], solved densely here;
+// - every solver: the optimality condition in π, Σ_j Y_jᵀ(τ_j − τ̂_j) = 0
+//   (π is unpenalised), which the back-fit does not meet on the same data.
+// Data: a 3-DOF random robot with friction plus a term the physics does not
+// have (so the kernel has something to learn) and noise.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "dynkern/core/error.hpp"
+#include "dynkern/model/fit.hpp"
+#include "dynkern/robot/dataset.hpp"
+#include "dynkern/robot/random_robot.hpp"
+#include "dynkern/robot/regressor.hpp"
+#include "dynkern/tiles/gram.hpp"
+
+namespace {
+
+using dynkern::FitOptions;
+using dynkern::Index;
+using dynkern::Matrix;
+using dynkern::MeanFitting;
+using dynkern::Vector;
+
+constexpr int kDof = 3;
+
+const dynkern::RobotModel& robot() {
+  static const dynkern::RobotModel r = dynkern::random_robot(kDof, 5);
+  return r;
+}
+
+// τ of the robot (friction on) + 0.4·sin(2·q1 + j) on joint j + N(0, 0.02²).
+dynkern::Dataset data(Index n, std::uint64_t seed) {
+  dynkern::SimulationOptions so;
+  so.friction = true;
+  dynkern::Dataset d = dynkern::simulate(robot(), n, seed, dynkern::joint_sampling(robot()), so).data;
+  std::mt19937_64 rng(seed + 1);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  for (Index s = 0; s < n; ++s) {
+    for (int j = 0; j < kDof; ++j) d.tau(s, j) += 0.4 * std::sin(2.0 * d.X(s, 0) + j) + noise(rng);
+  }
+  return d;
+}
+
+// Joint j's regressor rows of every sample: n × p, one matrix per joint.
+std::vector<Matrix> regressors(const Matrix& x) {
+  dynkern::RneaWorkspace ws(robot());
+  const int p = dynkern::parameter_count(kDof);
+  std::vector<Matrix> y(kDof, Matrix(x.rows(), p));
+  Matrix block(kDof, p);
+  for (Index s = 0; s < x.rows(); ++s) {
+    const Eigen::RowVectorXd r = x.row(s);
+    dynkern::regressor(robot(), ws, r.segment(0, kDof).transpose(), r.segment(kDof, kDof).transpose(),
+                       r.segment(2 * kDof, kDof).transpose(), block);
+    for (int j = 0; j < kDof; ++j) y[static_cast<std::size_t>(j)].row(s) = block.row(j);
+  }
+  return y;
+}
+
+FitOptions options(MeanFitting fitting, dynkern::SolverKind solver) {
+  FitOptions o;
+  dynkern::JointSpec spec;
+  spec.kernel.type = dynkern::KernelType::Rbf;
+  spec.kernel.sigma = 2.0;
+  spec.lambda = 1e-2;
+  if (solver == dynkern::SolverKind::SparseLowRank) spec.taper_radius = 3.0;
+  o.joints = {spec};
+  o.solver = solver;
+  o.nystrom.rank = 40;
+  o.features.features = 200;
+  o.sparse.rank = 30;
+  o.mean = dynkern::MeanOptions{robot(), {}};
+  o.mean->identify.consistency = dynkern::MeanConsistency::None;  // π unconstrained: the references' optimum
+  o.mean->fitting = fitting;
+  return o;
+}
+
+// ‖Σ_j Y_jᵀ(τ_j − τ̂_j)‖ / ‖Σ_j Y_jᵀτ_j‖ on the training set.
+double stationarity(const dynkern::Dataset& d, const dynkern::Model& model) {
+  const std::vector<Matrix> y = regressors(d.X);
+  const Matrix residual = d.tau - model.predict(d.X);
+  Vector g = Vector::Zero(y.front().cols()), scale = Vector::Zero(y.front().cols());
+  for (int j = 0; j < kDof; ++j) {
+    g += y[static_cast<std::size_t>(j)].transpose() * residual.col(j);
+    scale += y[static_cast<std::size_t>(j)].transpose() * d.tau.col(j);
+  }
+  return g.norm() / scale.norm();
+}
+
+TEST(JointMean, ExactKrrEqualsTheSaddlePointSolution) {
+  const Index n = 90;
+  const dynkern::Dataset d = data(n, 11);
+  const dynkern::FitResult r = dynkern::fit_model(d, options(MeanFitting::Joint, dynkern::SolverKind::Exact));
+  ASSERT_EQ(r.status, dynkern::Status::Successful) << r.message;
+
+  // The reference: one dense system in (α_1..α_N, π), minimum-norm in π
+  // (the columns of Y that are not identifiable do not change Y·π).
+  const double lambda = 1e-2;
+  dynkern::KernelParams kp;
+  kp.type = dynkern::KernelType::Rbf;
+  kp.dof = kDof;
+  kp.sigma = 2.0;
+  const dynkern::Kernel kernel(kp);
+  const dynkern::PointSet points = kernel.prepare(d.X);
+  const Matrix K = dynkern::gram_symmetric(kernel, points);
+  const std::vector<Matrix> y = regressors(d.X);
+  const Index p = y.front().cols();
+  Matrix A = Matrix::Zero(kDof * n + p, kDof * n + p);
+  Vector b = Vector::Zero(kDof * n + p);
+  for (int j = 0; j < kDof; ++j) {
+    A.block(j * n, j * n, n, n) = K + lambda * Matrix::Identity(n, n);
+    A.block(j * n, kDof * n, n, p) = y[static_cast<std::size_t>(j)];
+    A.block(kDof * n, j * n, p, n) = y[static_cast<std::size_t>(j)].transpose();
+    b.segment(j * n, n) = d.tau.col(j);
+  }
+  const Vector z = A.completeOrthogonalDecomposition().solve(b);
+  ASSERT_LT((A * z - b).norm(), 1e-9 * b.norm());
+  const Vector pi = z.tail(p);
+
+  const dynkern::Dataset test = data(40, 12);
+  const dynkern::PointSet test_points = kernel.prepare(test.X);
+  const Matrix Kt = dynkern::gram_cross(kernel, test_points, points);
+  const std::vector<Matrix> yt = regressors(test.X);
+  Matrix expected(test.X.rows(), kDof);
+  for (int j = 0; j < kDof; ++j) {
+    expected.col(j) = yt[static_cast<std::size_t>(j)] * pi + Kt * z.segment(j * n, n);
+  }
+  const Matrix got = r.model.predict(test.X);
+  EXPECT_LT((got - expected).norm(), 1e-7 * expected.norm());
+
+  // The back-fit is a different model on these data: the physics first takes
+  // all it can, the joint optimum shares the smooth part with the kernel.
+  const dynkern::FitResult back = dynkern::fit_model(d, options(MeanFitting::Backfit, dynkern::SolverKind::Exact));
+  ASSERT_EQ(back.status, dynkern::Status::Successful) << back.message;
+  EXPECT_GT((back.model.predict(test.X) - expected).norm(), 1e-4 * expected.norm());
+}
+
+TEST(JointMean, EverySolverMeetsTheOptimalityConditionInPiWhereTheBackfitDoesNot) {
+  const dynkern::Dataset d = data(150, 21);
+  for (dynkern::SolverKind solver : {dynkern::SolverKind::Exact, dynkern::SolverKind::Nystrom,
+                                     dynkern::SolverKind::RandomFeatures, dynkern::SolverKind::SparseLowRank}) {
+    SCOPED_TRACE(dynkern::to_string(solver));
+    FitOptions o = options(MeanFitting::Joint, solver);
+    o.scale_inputs = true;
+    o.standardize_targets = true;  // the part's scaling held fixed in the joint solve
+    const dynkern::FitResult joint = dynkern::fit_model(d, o);
+    ASSERT_EQ(joint.status, dynkern::Status::Successful) << joint.message;
+    EXPECT_LT(stationarity(d, joint.model), 1e-8);
+    o.mean->fitting = MeanFitting::Backfit;
+    const dynkern::FitResult back = dynkern::fit_model(d, o);
+    ASSERT_EQ(back.status, dynkern::Status::Successful) << back.message;
+    EXPECT_GT(stationarity(d, back.model), 1e-6);
+  }
+}
+
+TEST(JointMean, NoiseFreePhysicsIsRecoveredExactlyUnderTheDefaultConsistency) {
+  dynkern::SimulationOptions so;
+  so.friction = true;
+  const dynkern::Dataset d = dynkern::simulate(robot(), 150, 31, dynkern::joint_sampling(robot()), so).data;
+  FitOptions o = options(MeanFitting::Joint, dynkern::SolverKind::Exact);
+  o.mean->identify.consistency = dynkern::MeanConsistency::Physical;
+  const dynkern::FitResult r = dynkern::fit_model(d, o);
+  ASSERT_EQ(r.status, dynkern::Status::Successful) << r.message;
+  dynkern::SimulationOptions fast = so;
+  const dynkern::Dataset test = dynkern::simulate(robot(), 60, 32, dynkern::joint_sampling(robot()), fast).data;
+  const Matrix got = r.model.predict(test.X);
+  EXPECT_LT((got - test.tau).norm(), 1e-8 * test.tau.norm());
+}
+
+TEST(JointMean, TheVarianceNeedsTheBackfit) {
+  const dynkern::Dataset d = data(60, 41);
+  FitOptions o = options(MeanFitting::Joint, dynkern::SolverKind::Exact);
+  o.store_variance = true;
+  EXPECT_THROW((void)dynkern::fit_model(d, o), dynkern::InvalidArgument);
+  o.mean->fitting = MeanFitting::Backfit;
+  const dynkern::FitResult r = dynkern::fit_model(d, o);
+  ASSERT_EQ(r.status, dynkern::Status::Successful) << r.message;
+  EXPECT_TRUE(r.model.has_variance());
+  EXPECT_EQ(dynkern::parse_mean_fitting("joint"), MeanFitting::Joint);
+  EXPECT_EQ(dynkern::parse_mean_fitting("backfit"), MeanFitting::Backfit);
+  EXPECT_THROW((void)dynkern::parse_mean_fitting("both"), dynkern::InvalidArgument);
+}
+
+}  // namespace
