@@ -114,10 +114,6 @@ void check_mean_flags(const FitArgs& a) {
   if (mean && a.mean_fit != "joint" && a.mean_fit != "backfit") {
     throw_invalid("--mean-fit", "joint or backfit", "'" + a.mean_fit + "'");
   }
-  if (mean && a.mean_fit == "joint" && a.store_variance && !no_kernel(a)) {
-    throw InvalidArgument("--store-variance with --mean rbd and a kernel needs --mean-fit backfit (the variance of a "
-                          "jointly fitted mean is not available)");
-  }
   if (!mean && no_kernel(a)) throw InvalidArgument("--kernel none needs --mean rbd (a model of the physics alone)");
   if (no_kernel(a) && (!a.lambda.empty() || !a.lambda_grid.empty() || !a.sigma_grid.empty() || a.has_sigma ||
                        a.has_rank || a.solver != "exact")) {

@@ -22,7 +22,8 @@ then fits on train (`--cv 3`, exact KRR, the CV driver's defaults:
 contiguous folds on these time series) and scores every test set by the
 normalised MSE (mean over joints of MSE_j / Var(tau_j) of that test set,
 computed here from the predicted CSV). Models: pol, rbf, rbfs, mkl alone;
-each with `--mean rbd`; `--mean rbd --kernel none` consistent and
+each with `--mean rbd` (fitted jointly, the default), rbf and rbfs also with
+`--mean-fit backfit` ('~backfit'); `--mean rbd --kernel none` consistent and
 `--mean-consistency none`. Then, on panda: the low-rank solvers (Nystrom
 m = 200, random features D = 1000, sparse + low-rank m = 200) alone and under
 the mean; a deliberately wrong URDF as the mean's robot for data of the true
@@ -126,18 +127,23 @@ SOLVERS = {
 
 def model_args(name, robot):
     """fit arguments of a model name: 'rbfs', 'rbfs+rbd', 'rbd', 'rbd-ls', 'rbd-nominal'
-    (the mean with --mean-prior nominal), each kernel optionally '@solver' (SOLVERS)."""
+    (the mean with --mean-prior nominal), each kernel optionally '@solver' (SOLVERS) and
+    '~backfit' (--mean-fit backfit: pi identified alone, the kernel on its residual;
+    without it the mean and the kernel are fitted jointly, the default)."""
     if name == "rbd":
         return ["--kernel", "none", "--mean", "rbd", "--robot", robot]
     if name == "rbd-ls":
         return ["--kernel", "none", "--mean", "rbd", "--robot", robot, "--mean-consistency", "none"]
     if name == "rbd-nominal":
         return ["--kernel", "none", "--mean", "rbd", "--robot", robot, "--mean-prior", "nominal"]
+    name, _, fitting = name.partition("~")
     name, _, solver = name.partition("@")
     kernel, _, mean = name.partition("+")
     args = ["--kernel", kernel, "--cv", "3"] + SOLVERS.get(solver, [])
     if mean:
         args += ["--mean", "rbd", "--robot", robot]
+    if fitting:
+        args += ["--mean-fit", fitting]
     return args
 
 
@@ -249,7 +255,7 @@ def wam_study(out, data_dir, n):
         dst.write(src.read())
     robot = os.path.join(REPO, "robots", "wam7_ias.urdf")
     rows = []
-    for name in ["rbf", "rbfs", "rbf+rbd", "rbfs+rbd", "rbd", "rbd-ls"]:
+    for name in ["rbf", "rbfs", "rbf+rbd", "rbfs+rbd", "rbf+rbd~backfit", "rbfs+rbd~backfit", "rbd", "rbd-ls"]:
         scores, seconds = evaluate(d, name, robot, WAM_TESTS)
         rows.append((name, scores, seconds))
         print("wam %-10s test nMSE %s later %s (%.1f s)" % (name, fmt(scores["test"]), fmt(scores["later"]), seconds),
@@ -299,7 +305,7 @@ def main():
     a = p.parse_args()
     n = 200 if a.quick else 500
     kernels = ["pol", "rbf", "rbfs"] + ([] if a.quick else ["mkl"])
-    names = kernels + [k + "+rbd" for k in kernels] + ["rbd", "rbd-ls"]
+    names = kernels + [k + "+rbd" for k in kernels] + [k + "+rbd~backfit" for k in ["rbf", "rbfs"]] + ["rbd", "rbd-ls"]
     started = time.time()
     load_start = os.getloadavg()[0]
     results = []

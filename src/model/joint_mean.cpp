@@ -174,6 +174,7 @@ struct JointProblem {
   Status status = Status::Successful;
   std::string message;
   LeastSquaresProblem problem;
+  std::vector<Matrix> joint_gram;  // Y_jᵀW_jY_j per joint, unweighted (the variance's)
 };
 
 JointProblem joint_problem(const Solver& solver, const KernelLayout& layout, const Matrix& scaled_x,
@@ -184,6 +185,7 @@ JointProblem joint_problem(const Solver& solver, const KernelLayout& layout, con
   q.gram = Matrix::Zero(parameters, parameters);
   q.rhs = Vector::Zero(parameters);
   q.rows = centred_tau.rows() * centred_tau.cols();
+  out.joint_gram.assign(static_cast<std::size_t>(centred_tau.cols()), Matrix::Zero(parameters, parameters));
   for (const std::vector<int>& group : layout.groups) {
     Index width = 0;
     for (int j : group) width += y[static_cast<std::size_t>(j)].y.cols() + 1;
@@ -210,13 +212,48 @@ JointProblem joint_problem(const Solver& solver, const KernelLayout& layout, con
       const Index k = r.y.cols();
       const double w2 = weights.size() > 0 ? weights(j) * weights(j) : 1.0;
       const Matrix g = r.y.transpose() * W.middleCols(at, k);
-      q.gram(r.support, r.support) += w2 * 0.5 * (g + g.transpose());
+      Matrix& joint_gram = out.joint_gram[static_cast<std::size_t>(j)];
+      joint_gram(r.support, r.support) = 0.5 * (g + g.transpose());
+      q.gram(r.support, r.support) += w2 * joint_gram(r.support, r.support);
       q.rhs(r.support) += w2 * r.y.transpose() * W.col(at + k);
       q.target_squares += w2 * centred_tau.col(j).dot(W.col(at + k));
       at += k + 1;
     }
   }
   return out;
+}
+
+// The posterior covariance of the base parameters β under the joint model,
+// a Gaussian process with explicit basis functions (Rasmussen & Williams
+// 2006, §2.7): f_j ~ GP(0, s_j²·k_j) and noise s_j²λ_j give
+//
+//   Σ_β = (Σ_j Y_B,jᵀ (s_j²(K_j + λ_jI))⁻¹ Y_B,j)⁻¹ = (Σ_j Y_B,jᵀW_jY_B,j / σ_j²)⁻¹,
+//
+// σ_j² = s_j²λ_j the fitted kernel part's noise (torque units²), Y_B,j the
+// base columns. Stored in the part as the back-fit stores its own Σ_β
+// (docs/uncertainty.md, "The physics mean"); the joint weights and a ridge
+// are not in it. Fails when the sum is not positive definite.
+Status keep_joint_variance(const JointProblem& jp, const Identification& id, const Vector& noise, RigidBodyPart& part,
+                           std::string& message) {
+  const std::vector<Index>& independent = id.base.independent;
+  const Index b = static_cast<Index>(independent.size());
+  Matrix precision = Matrix::Zero(b, b);
+  for (std::size_t j = 0; j < jp.joint_gram.size(); ++j) {
+    precision += jp.joint_gram[j](independent, independent) / noise(static_cast<Index>(j));
+  }
+  const Eigen::SelfAdjointEigenSolver<Matrix> eig(precision);
+  const Vector& e = eig.eigenvalues();
+  if (eig.info() != Eigen::Success || !e.allFinite() || !(e(0) > 1e-13 * e(b - 1))) {
+    message = "the jointly fitted mean's parameter covariance: the precision Σ_j Y_jᵀ(I − S_j)Y_j / σ_j² is singular "
+              "(the kernel explains a direction of the physics entirely); fit with the back-fit (--mean-fit backfit)";
+    return Status::NotPositiveDefinite;
+  }
+  part.covariance = eig.eigenvectors() * e.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  part.covariance = 0.5 * (part.covariance + part.covariance.transpose()).eval();
+  part.covariance_columns.clear();
+  for (Index k : independent) part.covariance_columns.push_back(id.columns[static_cast<std::size_t>(k)]);
+  part.residual_variance.assign(noise.data(), noise.data() + noise.size());
+  return Status::Successful;
 }
 
 }  // namespace
@@ -259,6 +296,16 @@ FitResult fit_jointly(const Dataset& train, const MeanOptions& mean, const Solve
   data.Y = data.target.standardise(train.tau - rigid_body_torques(joint.part, train.X));
   result = fit_parts(data, layout.specs, *solver);
   if (result.status != Status::Successful) return result;
+  if (mean.keep_variance) {
+    const Vector noise = result.model.noise_variance();
+    if (!noise.allFinite() || !(noise.minCoeff() > 0.0)) {
+      result.status = Status::NumericalIssue;
+      result.message = "the jointly fitted mean's parameter covariance: a kernel part's noise variance s²λ is not > 0";
+      return result;
+    }
+    result.status = keep_joint_variance(jp, joint.identification, noise, joint.part, result.message);
+    if (result.status != Status::Successful) return result;
+  }
   result.model.info_json = fitted.info_json;
   result.mean = std::move(joint);
   return result;

@@ -81,10 +81,6 @@ FitResult fit_with_mean(const Dataset& train, const MeanOptions& mean, const Sol
   MeanOptions options = mean;
   options.keep_variance = options.keep_variance || solver.store_variance;
   const bool joint = kernel_fit && options.fitting == MeanFitting::Joint;
-  if (joint && options.keep_variance) {
-    throw InvalidArgument("the predictive variance of a physics mean fitted jointly with kernel parts is not "
-                          "available: fit it with the back-fit (MeanFitting::Backfit, fit --mean-fit backfit)");
-  }
   MeanFit m = fit_rigid_body_mean(train, options);
   FitResult result;
   if (m.identification.status != Status::Successful) {

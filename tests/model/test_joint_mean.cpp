@@ -5,6 +5,7 @@
 //   [K + λI, Y_j; Σ_j Y_jᵀ·, 0]·[α; π] = [τ; 0], solved densely here;
 // - every solver: the optimality condition in π, Σ_j Y_jᵀ(τ_j − τ̂_j) = 0
 //   (π is unpenalised), which the back-fit does not meet on the same data.
+// With store_variance, the covariance of π is the joint model's posterior.
 // Data: a 3-DOF random robot with friction plus a term the physics does not
 // have (so the kernel has something to learn) and noise.
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
+#include <variant>
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/model/fit.hpp"
@@ -173,15 +175,55 @@ TEST(JointMean, NoiseFreePhysicsIsRecoveredExactlyUnderTheDefaultConsistency) {
   EXPECT_LT((got - test.tau).norm(), 1e-8 * test.tau.norm());
 }
 
-TEST(JointMean, TheVarianceNeedsTheBackfit) {
-  const dynkern::Dataset d = data(60, 41);
+// With store_variance the mean keeps the posterior covariance of the base
+// parameters under the joint model (a GP with explicit basis functions):
+// Σ_β = (Σ_j Y_B,jᵀ (s_j²(K + λI))⁻¹ Y_B,j)⁻¹, s_j² = r_jᵀ(K + λI)⁻¹r_j / n of
+// the final residual r_j = τ_j − Y_j·π, computed densely here.
+TEST(JointMean, StoredCovarianceIsTheJointModelsPosterior) {
+  const Index n = 90;
+  const double lambda = 1e-2;
+  const dynkern::Dataset d = data(n, 41);
   FitOptions o = options(MeanFitting::Joint, dynkern::SolverKind::Exact);
   o.store_variance = true;
-  EXPECT_THROW((void)dynkern::fit_model(d, o), dynkern::InvalidArgument);
-  o.mean->fitting = MeanFitting::Backfit;
   const dynkern::FitResult r = dynkern::fit_model(d, o);
   ASSERT_EQ(r.status, dynkern::Status::Successful) << r.message;
-  EXPECT_TRUE(r.model.has_variance());
+  ASSERT_TRUE(r.model.has_variance());
+  const dynkern::RigidBodyPart* part = nullptr;
+  for (const dynkern::ModelPart& p : r.model.parts) {
+    if (const auto* rb = std::get_if<dynkern::RigidBodyPart>(&p)) part = rb;
+  }
+  ASSERT_NE(part, nullptr);
+  const Index b = static_cast<Index>(part->covariance_columns.size());
+  ASSERT_GT(b, 0);
+
+  dynkern::KernelParams kp;
+  kp.type = dynkern::KernelType::Rbf;
+  kp.dof = kDof;
+  kp.sigma = 2.0;
+  const dynkern::Kernel kernel(kp);
+  const Matrix K = dynkern::gram_symmetric(kernel, kernel.prepare(d.X));
+  const Eigen::LLT<Matrix> A(K + lambda * Matrix::Identity(n, n));
+  const std::vector<Matrix> y = regressors(d.X);
+  Matrix precision = Matrix::Zero(b, b);
+  for (int j = 0; j < kDof; ++j) {
+    const Matrix& yj = y[static_cast<std::size_t>(j)];
+    const Vector residual = d.tau.col(j) - yj * part->parameters;
+    const double s2 = residual.dot(A.solve(residual)) / static_cast<double>(n);
+    EXPECT_NEAR(part->residual_variance[static_cast<std::size_t>(j)], s2 * lambda, 1e-8 * s2 * lambda);
+    const Matrix yb = yj(Eigen::all, part->covariance_columns);
+    precision += yb.transpose() * A.solve(yb) / s2;
+  }
+  const Matrix expected = precision.ldlt().solve(Matrix::Identity(b, b));
+  EXPECT_LT((part->covariance - expected).norm(), 1e-6 * expected.norm());
+
+  // The back-fit keeps the identification's (least-squares) covariance instead.
+  o.mean->fitting = MeanFitting::Backfit;
+  const dynkern::FitResult back = dynkern::fit_model(d, o);
+  ASSERT_EQ(back.status, dynkern::Status::Successful) << back.message;
+  ASSERT_TRUE(back.mean.has_value());
+  EXPECT_LT((std::get<dynkern::RigidBodyPart>(back.model.parts.back()).covariance - back.mean->identification.base_covariance).norm(),
+            1e-12 * back.mean->identification.base_covariance.norm());
+
   EXPECT_EQ(dynkern::parse_mean_fitting("joint"), MeanFitting::Joint);
   EXPECT_EQ(dynkern::parse_mean_fitting("backfit"), MeanFitting::Backfit);
   EXPECT_THROW((void)dynkern::parse_mean_fitting("both"), dynkern::InvalidArgument);

@@ -43,6 +43,7 @@ SimulatedData mean_var_data(const RobotModel& robot, Index n, std::uint64_t seed
 FitOptions mean_var_options(const RobotModel& robot, bool store = true) {
   FitOptions o;
   o.mean = MeanOptions{robot, {}};
+  o.mean->fitting = dynkern::MeanFitting::Backfit;  // the identification's Σ_β (the joint fit's: test_joint_mean.cpp)
   o.store_variance = store;
   return o;
 }

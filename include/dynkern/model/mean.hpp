@@ -49,9 +49,9 @@ struct MeanOptions {
   /// `fit_model` sets it from `SolverOptions::store_variance`).
   bool keep_variance = false;
   /// Back-fitted or jointly fitted with the kernel parts (no effect
-  /// without them). `Joint` does not keep the variance: with
-  /// `SolverOptions::store_variance` and kernel parts, `fit_model` throws
-  /// `InvalidArgument`.
+  /// without them). With `keep_variance`, `Joint` keeps the posterior
+  /// covariance of the joint model (docs/uncertainty.md), `Backfit` the
+  /// identification's.
   MeanFitting fitting = MeanFitting::Joint;
 };
 
