@@ -66,7 +66,7 @@ struct FitArgs {
   std::string lambda_path = "pcg";
   // the physics mean
   std::string mean;
-  std::string mean_fit = "joint";
+  std::string mean_fit = "backfit";
   CLI::Option* mean_fit_option = nullptr;
   RobotOptions robot;
   MeanArgs mean_args;
@@ -453,8 +453,8 @@ void add_fit_command(CLI::App& app) {
                   "rbd: add the robot's rigid-body dynamics tau = Y(q, qd, qdd) pi under the kernel (docs/guide.md)");
   args->mean_fit_option =
       cmd->add_option("--mean-fit", args->mean_fit,
-                      "joint: pi and the kernel parts at one optimum (generalised least squares for pi) | backfit: "
-                      "pi identified alone, the kernel fitted to its residual")
+                      "backfit: pi identified alone, the kernel fitted to its residual | joint: pi and the kernel "
+                      "parts at one optimum (generalised least squares for pi; docs/guide.md)")
           ->capture_default_str();
   add_robot_options(cmd, args->robot, "the robot of --mean rbd (dynkern JSON or URDF)");
   add_mean_options(cmd, args->mean_args, "contiguous CV: --cv K blocks, else 5");

@@ -22,8 +22,8 @@ then fits on train (`--cv 3`, exact KRR, the CV driver's defaults:
 contiguous folds on these time series) and scores every test set by the
 normalised MSE (mean over joints of MSE_j / Var(tau_j) of that test set,
 computed here from the predicted CSV). Models: pol, rbf, rbfs, mkl alone;
-each with `--mean rbd` (fitted jointly, the default), rbf and rbfs also with
-`--mean-fit backfit` ('~backfit'); `--mean rbd --kernel none` consistent and
+each with `--mean rbd` (back-fitted, the default), rbf and rbfs also with
+`--mean-fit joint` ('~joint'); `--mean rbd --kernel none` consistent and
 `--mean-consistency none`. Then, on panda: the low-rank solvers (Nystrom
 m = 200, random features D = 1000, sparse + low-rank m = 200) alone and under
 the mean; a deliberately wrong URDF as the mean's robot for data of the true
@@ -128,16 +128,16 @@ SOLVERS = {
 def model_args(name, robot):
     """fit arguments of a model name: 'rbfs', 'rbfs+rbd', 'rbd', 'rbd-ls', 'rbd-nominal'
     (the mean with --mean-prior nominal), each kernel optionally '@solver' (SOLVERS) and
-    '~backfit' (--mean-fit backfit: pi identified alone, the kernel on its residual;
-    without it the mean and the kernel are fitted jointly, the default)."""
+    '~joint' (--mean-fit joint: pi and the kernel at one optimum; without it the
+    back-fit, the default: pi identified alone, the kernel on its residual)."""
     if name == "rbd":
         return ["--kernel", "none", "--mean", "rbd", "--robot", robot]
     if name == "rbd-ls":
         return ["--kernel", "none", "--mean", "rbd", "--robot", robot, "--mean-consistency", "none"]
     if name == "rbd-nominal":
         return ["--kernel", "none", "--mean", "rbd", "--robot", robot, "--mean-prior", "nominal"]
-    name, _, fitting = name.partition("~")
     name, _, solver = name.partition("@")
+    name, _, fitting = name.partition("~")
     kernel, _, mean = name.partition("+")
     args = ["--kernel", kernel, "--cv", "3"] + SOLVERS.get(solver, [])
     if mean:
@@ -255,7 +255,7 @@ def wam_study(out, data_dir, n):
         dst.write(src.read())
     robot = os.path.join(REPO, "robots", "wam7_ias.urdf")
     rows = []
-    for name in ["rbf", "rbfs", "rbf+rbd", "rbfs+rbd", "rbf+rbd~backfit", "rbfs+rbd~backfit", "rbd", "rbd-ls"]:
+    for name in ["rbf", "rbfs", "rbf+rbd", "rbfs+rbd", "rbf+rbd~joint", "rbfs+rbd~joint", "rbd", "rbd-ls"]:
         scores, seconds = evaluate(d, name, robot, WAM_TESTS)
         rows.append((name, scores, seconds))
         print("wam %-10s test nMSE %s later %s (%.1f s)" % (name, fmt(scores["test"]), fmt(scores["later"]), seconds),
@@ -284,7 +284,7 @@ def wrong_urdfs(out):
 
 
 # Models run with each wrong URDF as the mean's robot.
-WRONG_MODELS = {"inertia": ["rbd", "rbd-nominal", "rbfs+rbd"], "kinematics": ["rbd", "rbfs+rbd"]}
+WRONG_MODELS = {"inertia": ["rbd", "rbd-nominal", "rbfs+rbd"], "kinematics": ["rbd", "rbfs+rbd", "rbfs+rbd~joint"]}
 # Solvers under the mean (panda): the kernel alone and on the mean's residual.
 SOLVER_MODELS = ["rbfs@nystrom", "rbfs+rbd@nystrom", "rbfs@rff", "rbfs+rbd@rff", "rbfs@sparse-lowrank",
                  "rbfs+rbd@sparse-lowrank"]
@@ -305,7 +305,7 @@ def main():
     a = p.parse_args()
     n = 200 if a.quick else 500
     kernels = ["pol", "rbf", "rbfs"] + ([] if a.quick else ["mkl"])
-    names = kernels + [k + "+rbd" for k in kernels] + [k + "+rbd~backfit" for k in ["rbf", "rbfs"]] + ["rbd", "rbd-ls"]
+    names = kernels + [k + "+rbd" for k in kernels] + [k + "+rbd~joint" for k in ["rbf", "rbfs"]] + ["rbd", "rbd-ls"]
     started = time.time()
     load_start = os.getloadavg()[0]
     results = []
@@ -341,7 +341,7 @@ def main():
             # Exact KRR with CV up to 2000 samples; Nystrom with m = 1000 above (exact CV at 5000 would take
             # several minutes per model on this machine).
             large = size > 2000
-            for name in ["rbfs", "rbfs+rbd", "rbd"]:
+            for name in ["rbfs", "rbfs+rbd", "rbfs+rbd~joint", "rbd"]:
                 run_name = name + "@nystrom1000" if large and name != "rbd" else name
                 scores, seconds = evaluate(d, run_name, urdf, ["new", "3x"])
                 sweep.append((cond, size, run_name, scores, seconds))

@@ -168,6 +168,17 @@ Residual smoother_residual(const Solver& solver, const JointSpec& spec, const Ma
   return out;
 }
 
+// The tie-break ε of the generalised least squares: it minimises
+// Σ_j r_jᵀ(W_j + εI)r_j, the joint objective plus ε times the physics' own
+// residual sum of squares. W_j's eigenvalues lie in [0, 1]; in a direction of
+// π the kernel explains to within ε (a noise-free training set, where CV
+// picks λ at the grid's edge, and the kernel then reproduces smooth
+// regressor columns) the joint objective is flat — there rounding alone
+// would decide, and the normal matrix can come out indefinite — and ε gives
+// that direction to the physics, as the back-fit does. Elsewhere it moves π
+// by a relative ε.
+constexpr double kTieBreak = 1e-9;
+
 // The generalised least squares in π (over the identification's columns):
 // Σ_j w_j² Y_jᵀW_jY_j, Σ_j w_j² Y_jᵀW_jτ̃_j, Σ_j w_j² τ̃_jᵀW_jτ̃_j.
 struct JointProblem {
@@ -214,9 +225,12 @@ JointProblem joint_problem(const Solver& solver, const KernelLayout& layout, con
       const Matrix g = r.y.transpose() * W.middleCols(at, k);
       Matrix& joint_gram = out.joint_gram[static_cast<std::size_t>(j)];
       joint_gram(r.support, r.support) = 0.5 * (g + g.transpose());
-      q.gram(r.support, r.support) += w2 * joint_gram(r.support, r.support);
-      q.rhs(r.support) += w2 * r.y.transpose() * W.col(at + k);
-      q.target_squares += w2 * centred_tau.col(j).dot(W.col(at + k));
+      // W_j + εI in the problem (kTieBreak); the variance's precision is W_j's alone.
+      const Vector wt = W.col(at + k) + kTieBreak * centred_tau.col(j);
+      q.gram(r.support, r.support) +=
+          w2 * (joint_gram(r.support, r.support) + kTieBreak * r.y.transpose() * r.y);
+      q.rhs(r.support) += w2 * r.y.transpose() * wt;
+      q.target_squares += w2 * centred_tau.col(j).dot(wt);
       at += k + 1;
     }
   }

@@ -1,6 +1,6 @@
 // The physics mean: π by identification, the kernel parts on its residual
-// (back-fitting, then the joint solve of joint_mean.cpp unless asked not
-// to), and the model that adds both (model/mean.hpp).
+// (back-fitting; then, when asked, the joint solve of joint_mean.cpp), and
+// the model that adds both (model/mean.hpp).
 #include "dynkern/model/mean.hpp"
 
 #include <cmath>

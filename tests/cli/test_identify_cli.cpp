@@ -208,19 +208,19 @@ TEST_F(IdentifyCli, FitMeanBadInputIsOneLineAndWritesNothing) {
   for (const char* args : cases) expect_one_line_error(args, "fit", {"m.dkm"});
 }
 
-// --mean-fit: the default fits the mean and the kernel jointly, `backfit`
-// keeps identify's π under the kernel; the two are different models on noisy
-// data, and the back-fit's mean is the mean alone's (`--kernel none`).
-TEST_F(IdentifyCli, MeanFitJointByDefaultBackfitKeepsIdentifysParameters) {
+// --mean-fit: the default (backfit) keeps identify's π under the kernel —
+// the mean alone's (`--kernel none`) — and `joint` refits it with the kernel
+// parts, a different model on noisy data; the model's info says which.
+TEST_F(IdentifyCli, MeanFitBackfitByDefaultJointOnRequest) {
   ASSERT_EQ(run("simulate --robot robot.json --samples 300 --seed 3 --friction --noise 0.05 --trajectory "
                 "--trajectory-count 3 --trajectory-rate 20 --out noisy.csv")
                 .code,
             0);
   const std::string kernel = " --kernel rbfs --sigma 2 --lambda 1e-2 --scale-inputs";
   ASSERT_EQ(run("fit --data noisy.csv --robot robot.json --mean rbd --kernel none --model alone.dkm").code, 0);
-  const dynkern::testing::CliResult joint = run("fit --data noisy.csv --robot robot.json --mean rbd --model joint.dkm" + kernel);
-  ASSERT_EQ(joint.code, 0) << joint.err;
-  ASSERT_EQ(run("fit --data noisy.csv --robot robot.json --mean rbd --mean-fit backfit --model back.dkm" + kernel).code, 0);
+  const dynkern::testing::CliResult back = run("fit --data noisy.csv --robot robot.json --mean rbd --model back.dkm" + kernel);
+  ASSERT_EQ(back.code, 0) << back.err;
+  ASSERT_EQ(run("fit --data noisy.csv --robot robot.json --mean rbd --mean-fit joint --model joint.dkm" + kernel).code, 0);
   const auto mean_parameters = [&](const std::string& file) {
     const dynkern::Model m = dynkern::load_model(path(file));
     return std::get<dynkern::RigidBodyPart>(m.parts.back()).parameters;
@@ -228,8 +228,7 @@ TEST_F(IdentifyCli, MeanFitJointByDefaultBackfitKeepsIdentifysParameters) {
   const Vector alone = mean_parameters("alone.dkm");
   EXPECT_EQ(mean_parameters("back.dkm"), alone);
   EXPECT_GT((mean_parameters("joint.dkm") - alone).norm(), 1e-6 * alone.norm());
-  const nlohmann::json info = nlohmann::json::parse(dynkern::load_model(path("joint.dkm")).info_json);
-  EXPECT_EQ(info["mean"]["fitting"], "joint");
+  EXPECT_EQ(nlohmann::json::parse(dynkern::load_model(path("joint.dkm")).info_json)["mean"]["fitting"], "joint");
   EXPECT_EQ(nlohmann::json::parse(dynkern::load_model(path("back.dkm")).info_json)["mean"]["fitting"], "backfit");
 }
 

@@ -14,7 +14,8 @@
 
 namespace dynkern {
 
-/// How π and the kernel parts are fitted together (`fit --mean-fit`).
+/// How π and the kernel parts are fitted together (`fit --mean-fit`; the
+/// back-fit by default: docs/generalisation.md measures both).
 enum class MeanFitting {
   /// π identified alone, then the kernel parts fitted to its residual
   /// τ − Y·π: π is exactly `identify`'s.
@@ -52,7 +53,7 @@ struct MeanOptions {
   /// without them). With `keep_variance`, `Joint` keeps the posterior
   /// covariance of the joint model (docs/uncertainty.md), `Backfit` the
   /// identification's.
-  MeanFitting fitting = MeanFitting::Joint;
+  MeanFitting fitting = MeanFitting::Backfit;
 };
 
 /// The fitted mean: the part and the identification behind it.
