@@ -160,16 +160,9 @@ void write_outputs(const distributed::Communicator& world, const PredictArgs& a,
 // The model (read by every rank), refused for --std/--interval without its variance factors.
 Model load_predicting_model(const PredictArgs& a, bool uncertain) {
   Model model = load_model(a.model);
-  if (uncertain && !model.has_variance() && !model.parts_of<RigidBodyPart>().empty() &&
-      model.parts_of<RigidBodyPart>().front()->covariance.size() == 0) {
-    throw DataError(a.model + ": no parameter covariance stored for its physics mean (--mean rbd, fitted without "
-                    "--store-variance): refit it with 'dynkern fit ... --mean rbd --store-variance' to use --std or --interval");
-  }
   if (uncertain && !model.has_variance()) {
-    const bool record = !model.signal_variance().array().isNaN().all();
-    throw DataError(a.model + ": no predictive variance stored (" +
-                    (record ? "fitted without --store-variance" : "no variance record: a format-1 file, or lambda = 0 with a low-rank solver") +
-                    "): refit it with 'dynkern fit ... --store-variance' to use --std or --interval");
+    throw DataError(a.model + ": " + model.missing_variance() + ": refit it with 'dynkern fit ... --store-variance' to use "
+                    "--std or --interval");
   }
   return model;
 }

@@ -175,6 +175,20 @@ Matrix Model::predict_row_major(const RowMatrixCRef& X, const TileOptions& tiles
   return out;
 }
 
+std::string Model::missing_variance() const {
+  if (parts.empty()) return "no parts";
+  // The physics mean's reason first: a kernel part's is the generic one.
+  std::string kernel_reason;
+  for (const ModelPart& part : parts) {
+    const std::string why =
+        detail::visit_part(part, [](const auto& p, auto traits) { return decltype(traits)::missing_variance(p); });
+    if (why.empty()) continue;
+    if (std::holds_alternative<RigidBodyPart>(part)) return why;
+    if (kernel_reason.empty()) kernel_reason = why;
+  }
+  return kernel_reason;
+}
+
 bool Model::has_variance() const {
   if (parts.empty()) return false;
   for (const ModelPart& part : parts) {

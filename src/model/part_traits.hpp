@@ -27,6 +27,8 @@
 //   static Kind read(const json&, const std::string& field, PartShape shape, const ArrayReader&);
 //   static bool has_variance(const Kind&);
 //       whether the part keeps what `variance` needs
+//   static std::string missing_variance(const Kind&);
+//       why not, for people (empty when has_variance)
 //   static JointVariances joint_variances(const Kind&);
 //       the signal variance s² and the noise variance of each of its joints
 //       (standardised units; NaN: unknown)
@@ -94,6 +96,8 @@ struct PartShape {
 /// Whether `v` has a finite s² for every joint and factors for every λ
 /// (src/model/parts/variance.cpp).
 bool has_variance(const PartVariance& v, const std::vector<double>& lambda);
+/// Why `has_variance` is false, for people; empty when it is true.
+std::string missing_variance(const PartVariance& v, const std::vector<double>& lambda);
 /// s² and s²·λ per joint (NaN without a record).
 JointVariances joint_variances(const PartVariance& v, const std::vector<double>& lambda);
 
@@ -102,6 +106,7 @@ JointVariances joint_variances(const PartVariance& v, const std::vector<double>&
 template <class Kind>
 struct KernelPartVariance {
   static bool has_variance(const Kind& part) { return detail::has_variance(part.variance, part.lambda); }
+  static std::string missing_variance(const Kind& part) { return detail::missing_variance(part.variance, part.lambda); }
   static JointVariances joint_variances(const Kind& part) { return detail::joint_variances(part.variance, part.lambda); }
 };
 
@@ -161,6 +166,7 @@ struct PartTraits<RigidBodyPart> {
   static std::unique_ptr<PredictorPart> predictor(const RigidBodyPart& part, bool variance);
   // Whether Σ_β (its factor) and the residual variances are stored.
   static bool has_variance(const RigidBodyPart& part);
+  static std::string missing_variance(const RigidBodyPart& part);
   // signal NaN (no prior), noise σ̂_j² / scale_j².
   static JointVariances joint_variances(const RigidBodyPart& part);
   // Adds (+=, after the kernel parts) y_j(x)ᵀΣ_β y_j(x) / scale_j² to latent and prior.

@@ -220,7 +220,7 @@ TEST(Cli, PredictStdAndInterval) {
   // Without the factors, or with a bad level or kind: one line, no output.
   ASSERT_EQ(run_cli(dir, "fit --data train.csv --kernel rbfs --sigma 2 --lambda 1e-3 --model plain.dkm").code, 0);
   expect_failure(dir, "predict --model plain.dkm --data test.csv --out p2.csv --std", "p2.csv",
-                 "plain.dkm: no predictive variance stored (fitted without --store-variance)");
+                 "plain.dkm: no predictive variance stored (fitted without SolverOptions::store_variance, fit --store-variance)");
   expect_failure(dir, "predict --model plain.dkm --data test.csv --out p2.csv --interval 0.95", "p2.csv", "--store-variance");
   expect_failure(dir, "predict --model m.dkm --data test.csv --out p2.csv --interval 1.5", "p2.csv",
                  "--interval: expected a coverage probability in (0, 1)");

@@ -188,6 +188,13 @@ TEST(JointMean, StoredCovarianceIsTheJointModelsPosterior) {
   const dynkern::FitResult r = dynkern::fit_model(d, o);
   ASSERT_EQ(r.status, dynkern::Status::Successful) << r.message;
   ASSERT_TRUE(r.model.has_variance());
+  EXPECT_EQ(r.model.missing_variance(), "");
+  o.store_variance = false;
+  const dynkern::FitResult plain = dynkern::fit_model(d, o);
+  ASSERT_EQ(plain.status, dynkern::Status::Successful) << plain.message;
+  EXPECT_EQ(plain.model.missing_variance().rfind("no parameter covariance stored for its physics mean", 0), 0u)
+      << plain.model.missing_variance();
+  o.store_variance = true;
   const dynkern::RigidBodyPart* part = nullptr;
   for (const dynkern::ModelPart& p : r.model.parts) {
     if (const auto* rb = std::get_if<dynkern::RigidBodyPart>(&p)) part = rb;

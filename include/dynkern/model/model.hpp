@@ -81,6 +81,10 @@ class Model {
   /// A physics mean (`RigidBodyPart`) needs its parameter covariance Σ_β
   /// (also fitted with `store_variance`).
   bool has_variance() const;
+  /// Why `has_variance` is false, one clause for people ("no predictive
+  /// variance stored (fitted without SolverOptions::store_variance, ...)";
+  /// the physics mean's reason before a kernel part's); empty when true.
+  std::string missing_variance() const;
 
   /// s² of each joint in torque units² (scale_j²·s_j²; SPEC §8: the maximum
   /// likelihood signal variance given λ), NaN where unknown (format-1 files)

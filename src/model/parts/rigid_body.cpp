@@ -224,6 +224,12 @@ bool PartTraits<RigidBodyPart>::has_variance(const RigidBodyPart& part) {
   return part.covariance_factor.size() > 0 && part.residual_variance.size() == part.joints.size();
 }
 
+std::string PartTraits<RigidBodyPart>::missing_variance(const RigidBodyPart& part) {
+  if (has_variance(part)) return {};
+  return "no parameter covariance stored for its physics mean (fitted without SolverOptions::store_variance, fit "
+         "--mean rbd --store-variance)";
+}
+
 JointVariances PartTraits<RigidBodyPart>::joint_variances(const RigidBodyPart& part) {
   // No prior signal variance (the parameters have no prior); the noise is
   // the identification's residual variance, σ̂_j² / scale_j² standardised.

@@ -117,13 +117,21 @@ void check_variance(const PartVariance& v, const std::vector<double>& lambda, co
   }
 }
 
-bool has_variance(const PartVariance& v, const std::vector<double>& lambda) {
-  if (v.signal.size() != lambda.size() || v.factors.empty()) return false;
-  for (std::size_t c = 0; c < lambda.size(); ++c) {
-    if (!std::isfinite(v.signal[c]) || v.factors.find(lambda[c]) < 0) return false;
+std::string missing_variance(const PartVariance& v, const std::vector<double>& lambda) {
+  bool record = v.signal.size() == lambda.size();
+  for (double s : v.signal) record = record && std::isfinite(s);
+  if (!record) {
+    return "no predictive variance stored (no variance record: a format-1 file, or lambda = 0 with a low-rank solver)";
   }
-  return true;
+  for (double l : lambda) {
+    if (v.factors.empty() || v.factors.find(l) < 0) {
+      return "no predictive variance stored (fitted without SolverOptions::store_variance, fit --store-variance)";
+    }
+  }
+  return {};
 }
+
+bool has_variance(const PartVariance& v, const std::vector<double>& lambda) { return missing_variance(v, lambda).empty(); }
 
 JointVariances joint_variances(const PartVariance& v, const std::vector<double>& lambda) {
   JointVariances out{std::vector<double>(lambda.size(), std::nan("")), std::vector<double>(lambda.size(), std::nan(""))};
