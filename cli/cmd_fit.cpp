@@ -293,6 +293,27 @@ MeanOptions mean_options(const FitArgs& a, const RobotModel& robot, const Datase
   return m;
 }
 
+// The fit (with the CV's progress line when `cv` is given), over the ranks
+// when there are several; its failure is the same exception on every rank.
+FitResult fit_with_flags(const distributed::Communicator& world, const distributed::LocalDataset& local, CvOptions* cv,
+                         const FitOptions& options, CvResult& cv_result) {
+  const bool spread = world.size() > 1;
+  FitResult result;
+  if (cv != nullptr) {
+    Progress progress("cv");
+    if (world.rank() == 0) cv->progress = [&](int done, int all) { progress.update(done, all); };
+    result = spread ? fit_model_cv(local, *cv, options, &cv_result) : fit_model_cv(local.data, *cv, options, &cv_result);
+    if (world.rank() == 0) progress.finish();
+    cv->progress = nullptr;  // it refers to `progress`
+  } else {
+    result = spread ? fit_model(local, options) : fit_model(local.data, options);
+  }
+  world.run([&] {  // the same outcome on every rank
+    if (result.status != Status::Successful) throw std::runtime_error(result.message);
+  });
+  return result;
+}
+
 void run_fit(const FitArgs& a) {
   // Everything is checked before any data are read.
   check_mean_flags(a);
@@ -345,20 +366,9 @@ void run_fit(const FitArgs& a) {
   });
 
   Stopwatch fit_clock;
-  FitResult result;
   CvResult cv_result;
   const bool spread = world.size() > 1;
-  if (kernel && a.cv > 0) {
-    Progress progress("cv");
-    if (world.rank() == 0) cv.progress = [&](int done, int all) { progress.update(done, all); };
-    result = spread ? fit_model_cv(local, cv, options, &cv_result) : fit_model_cv(train, cv, options, &cv_result);
-    if (world.rank() == 0) progress.finish();
-  } else {
-    result = spread ? fit_model(local, options) : fit_model(train, options);
-  }
-  world.run([&] {  // the same outcome on every rank
-    if (result.status != Status::Successful) throw std::runtime_error(result.message);
-  });
+  const FitResult result = fit_with_flags(world, local, kernel && a.cv > 0 ? &cv : nullptr, options, cv_result);
   const double fit_seconds = fit_clock.seconds();
   world.run([&] {
     if (world.rank() == 0) save_model(a.model, result.model);

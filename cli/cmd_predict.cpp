@@ -177,18 +177,54 @@ Dataset reference_rows(const PredictArgs& a) {
   return other;
 }
 
+// The kind of --std (checked) and --interval's level.
+Uncertainty uncertainty_kind(const PredictArgs& a) {
+  if (!a.std_kind.empty() && a.std_kind != "latent" && a.std_kind != "predictive") {
+    throw_invalid("--std", "latent or predictive (no value: predictive)", "'" + a.std_kind + "'");
+  }
+  if (a.has_interval && !(a.interval > 0.0 && a.interval < 1.0)) {
+    throw_invalid("--interval", "a coverage probability in (0, 1), e.g. 0.95", format_value(a.interval));
+  }
+  return a.std_kind.empty() ? Uncertainty::Predictive : parse_uncertainty(a.std_kind);
+}
+
+// The errors of the predictions (when the data have torques), over all rows
+// and over the rows not in --exclude-rows-of, and the metrics file's text.
+struct SubsetReport {
+  std::optional<ErrorSummary> all, rest;
+  std::int64_t kept = 0;  // rows not in the reference set, over all ranks
+  std::string csv = "subset,joint,n,mse,nmse,rms,pe\n";
+};
+
+SubsetReport subset_report(const distributed::Communicator& world, const PredictArgs& a, const Dataset& data,
+                           const Dataset& other, const Matrix& predicted, long total) {
+  SubsetReport e;
+  if (!data.has_tau()) return e;
+  e.all = subset_errors(world, predicted, data.tau, !a.metrics_out.empty());
+  append_metrics(e.csv, "all", total, *e.all);
+  if (a.exclude_rows_of.empty()) return e;
+  std::vector<Index> keep;
+  world.run([&] {  // every rank looks up its own rows
+    const std::vector<bool> found = rows_found_in(data, other);
+    for (Index i = 0; i < data.size(); ++i) {
+      if (!found[static_cast<std::size_t>(i)]) keep.push_back(i);
+    }
+  });
+  e.kept = static_cast<std::int64_t>(keep.size());
+  world.sum(&e.kept, 1);
+  if (e.kept > 0) {
+    e.rest = subset_errors(world, predicted(keep, Eigen::all), data.tau(keep, Eigen::all), !a.metrics_out.empty());
+    append_metrics(e.csv, "not-in-reference", static_cast<long>(e.kept), *e.rest);
+  }
+  return e;
+}
+
 // Under mpirun every rank predicts its own rows of --data (CSV byte range or
 // HDF5 rows); the errors are reduced over the ranks, rank 0 prints them and
 // writes the metrics, the predictions file is written by all (each its rows).
 void run_predict(const PredictArgs& a) {
   const bool uncertain = a.std || a.has_interval;
-  if (!a.std_kind.empty() && a.std_kind != "latent" && a.std_kind != "predictive") {
-    throw_invalid("--std", "latent or predictive (no value: predictive)", "'" + a.std_kind + "'");
-  }
-  const Uncertainty kind = a.std_kind.empty() ? Uncertainty::Predictive : parse_uncertainty(a.std_kind);
-  if (a.has_interval && !(a.interval > 0.0 && a.interval < 1.0)) {
-    throw_invalid("--interval", "a coverage probability in (0, 1), e.g. 0.95", format_value(a.interval));
-  }
+  const Uncertainty kind = uncertainty_kind(a);
   const distributed::Communicator& world = distributed::world();
   // Every file checked, everything computed, then the outputs written together.
   const CommandFiles files = CommandFiles()
@@ -236,39 +272,18 @@ void run_predict(const PredictArgs& a) {
                    "torques are too large)");
   });
 
-  std::optional<ErrorSummary> all, rest;
-  std::vector<Index> keep;
-  std::int64_t kept = 0;
-  std::string csv = "subset,joint,n,mse,nmse,rms,pe\n";
-  if (data.has_tau()) {
-    all = subset_errors(world, predicted, data.tau, !a.metrics_out.empty());
-    append_metrics(csv, "all", total, *all);
-    if (!a.exclude_rows_of.empty()) {
-      world.run([&] {  // every rank looks up its own rows
-        const std::vector<bool> found = rows_found_in(data, other);
-        for (Index i = 0; i < data.size(); ++i) {
-          if (!found[static_cast<std::size_t>(i)]) keep.push_back(i);
-        }
-      });
-      kept = static_cast<std::int64_t>(keep.size());
-      world.sum(&kept, 1);
-      if (kept > 0) {
-        rest = subset_errors(world, predicted(keep, Eigen::all), data.tau(keep, Eigen::all), !a.metrics_out.empty());
-        append_metrics(csv, "not-in-reference", static_cast<long>(kept), *rest);
-      }
-    }
-  }
-  write_outputs(world, a, header, table, csv);
+  const SubsetReport errors = subset_report(world, a, data, other, predicted, total);
+  write_outputs(world, a, header, table, errors.csv);
 
   std::fprintf(report, "predict: %ld samples, N = %d, %.3f s (%.2f us per sample); predictions%s written to %s\n", total,
                model.dof, seconds, 1e6 * seconds / static_cast<double>(total),
                uncertain ? (std::string(" with ") + to_string(kind) + " std").c_str() : "", a.out.c_str());
-  if (all) print_errors(report, *all, model.dof, data.general());
+  if (errors.all) print_errors(report, *errors.all, model.dof, data.general());
   if (!a.exclude_rows_of.empty()) {
     std::fprintf(report, "rows not in %s: %ld of %ld (%ld rows are exact duplicates)\n", a.exclude_rows_of.c_str(),
-                 static_cast<long>(kept), total, total - static_cast<long>(kept));
-    if (rest) {
-      print_errors(report, *rest, model.dof, data.general());
+                 static_cast<long>(errors.kept), total, total - static_cast<long>(errors.kept));
+    if (errors.rest) {
+      print_errors(report, *errors.rest, model.dof, data.general());
     } else {
       std::fprintf(report, "(no rows left: no errors to report)\n");
     }

@@ -16,10 +16,11 @@ void SimulationOptions::validate() const {
   if (!std::isfinite(noise) || noise < 0.0) throw_invalid("noise", "a finite standard deviation >= 0", format_value(noise));
 }
 
-SimulatedData simulate(const RobotModel& robot, Index n, std::uint64_t seed, const StateSampling& sampling,
-                       const SimulationOptions& options) {
-  const int dof = robot.dof();
-  if (dof < 1) throw_invalid("robot", "a robot with at least one link", "none");
+namespace {
+
+// simulate's checks of its arguments (before anything is allocated).
+void check_simulation(const RobotModel& robot, Index n, const SimulationOptions& options) {
+  if (robot.dof() < 1) throw_invalid("robot", "a robot with at least one link", "none");
   if (n < 1) throw_invalid("samples", "an integer >= 1", std::to_string(n));
   options.validate();
   robot.check_physical();
@@ -31,6 +32,14 @@ SimulatedData simulate(const RobotModel& robot, Index n, std::uint64_t seed, con
                   std::string("one computed ") + (*robot.torque_scale_friction() ? "with" : "without") +
                       " friction (generate with matching friction, or from a robot file without torque_scale)");
   }
+}
+
+}  // namespace
+
+SimulatedData simulate(const RobotModel& robot, Index n, std::uint64_t seed, const StateSampling& sampling,
+                       const SimulationOptions& options) {
+  check_simulation(robot, n, options);
+  const int dof = robot.dof();
   const StateSampler sampler(dof, seed, sampling);
 
   SimulatedData out;
