@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/progress.hpp"
 #include "dynkern/solvers/exact.hpp"
 #include "model/mean_fit.hpp"
 
@@ -134,7 +135,8 @@ FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& spec
   model.solver = to_string(solver.kind());
   model.input = data.input;
   model.target = data.target;
-  for (const std::vector<int>& joints : group_joints(specs, solver.uses_taper_radius())) {
+  const std::vector<std::vector<int>> groups = group_joints(specs, solver.uses_taper_radius());
+  for (const std::vector<int>& joints : groups) {
     const JointSpec& spec = specs[static_cast<std::size_t>(joints.front())];
     const Kernel base(spec.kernel);
     const PointSet points = base.prepare(data.X);
@@ -154,6 +156,7 @@ FitResult fit_parts(const TrainingData& data, const std::vector<JointSpec>& spec
       return result;
     }
     model.parts.push_back(std::move(*fit.part));
+    detail::progress_step(static_cast<Index>(model.parts.size()), static_cast<Index>(groups.size()));
   }
   model.finalize();
   result.status = Status::Successful;
@@ -179,6 +182,7 @@ std::vector<JointSpec> joint_specs(const Dataset& train, const FitOptions& optio
 }  // namespace
 
 FitResult fit_model(const Dataset& train, const FitOptions& options) {
+  const detail::ProgressScope progress(options.progress);
   check_training_data(train, train.size());
   if (options.mean) {
     FitOptions kernels = options;

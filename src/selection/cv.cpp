@@ -18,6 +18,7 @@
 #include "dynkern/selection/folds.hpp"
 #include "model/mean_fit.hpp"
 #include "core/numbers.hpp"
+#include "core/progress.hpp"
 
 namespace dynkern {
 
@@ -501,7 +502,9 @@ void check_fit_cv(const Dataset& train, const CvOptions& cv, const FitOptions& f
 }
 
 // The refit of the chosen parameters, the CV record in the model.
-FitResult refit(const TrainingData& data, CvResult& r, const CvOptions& o, const Solver& solver, CvResult* out) {
+FitResult refit(const TrainingData& data, CvResult& r, const CvOptions& o, const Solver& solver,
+              const ProgressCallback& progress, CvResult* out) {
+  const detail::ProgressScope scope(progress);
   FitResult model = fit_parts(data, r.chosen(), solver);
   if (model.status == Status::Successful) {
     nlohmann::json info;
@@ -531,7 +534,7 @@ FitResult fit_model_cv(const Dataset& train, const CvOptions& cv, const FitOptio
   o.general_inputs = train.general();
   // Raw targets, centred per fold: standardising by the scale would not change the choice.
   CvResult r = cross_validate(data.X, train.tau, o, *solver);
-  return refit(data, r, o, *solver, out);
+  return refit(data, r, o, *solver, fit.progress, out);
 }
 
 FitResult fit_model_cv(const distributed::LocalDataset& train, const CvOptions& cv, const FitOptions& fit,
@@ -550,7 +553,7 @@ FitResult fit_model_cv(const distributed::LocalDataset& train, const CvOptions& 
   o.center_targets = fit.standardize_targets;
   o.general_inputs = train.data.general();
   CvResult r = cross_validate(rows, data.X, train.data.tau, o, *solver);
-  return refit(data, r, o, *solver, out);
+  return refit(data, r, o, *solver, ProgressCallback{}, out);
 }
 
 }  // namespace dynkern

@@ -6,7 +6,10 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <chrono>
 #include <utility>
+
+#include "core/progress.hpp"
 
 namespace dynkern::cholesky_detail {
 
@@ -42,6 +45,11 @@ class ErrorTrap {
   std::atomic<bool> failed_{false};
   std::exception_ptr error_;
 };
+
+// With a progress hook: the factorization's regions last about this long
+// (the hook's interval), the first one this many flops.
+constexpr double kStepSeconds = 0.2;
+constexpr double kFirstStepFlops = 1e9;
 
 // Eigen's blocked LLT of one diagonal tile; the first column whose pivot is
 // not positive (Eigen stops there) or not finite (Eigen carries a NaN on), or
@@ -88,55 +96,83 @@ Index factor_tiled(double* a, Index n, Index lda, Index tile) {
   std::atomic<Index> failed{-1};
   ErrorTrap trap;
   const auto live = [&] { return failed.load(std::memory_order_relaxed) < 0 && !trap.failed(); };
+  const auto cube = [](Index m) { return static_cast<double>(m) * static_cast<double>(m) * static_cast<double>(m); };
 
+  // The tasks are created in steps (k, j): j == k, tile column k's diagonal
+  // tile and the tiles below it; j > k, its update of tile column j. Without
+  // a progress hook all steps run in one parallel region; with one
+  // (core/progress.hpp) in regions of about kStepSeconds each, the hook
+  // called between them. The dependencies order every tile's updates by
+  // their creation, which is the same either way: the same bits.
+  const bool steps = detail::progress_active();
+  const Index total_steps = t * (t + 1) / 2;
+  Index k = 0;
+  Index j = 0;
+  Index done = 0;
+  double budget = kFirstStepFlops;  // flops per region; adapted to the measured rate
+  while (k < t) {
+    double flops = 0.0;
+    const auto started = std::chrono::steady_clock::now();
 #pragma omp parallel if (t > 1)
 #pragma omp single
-  for (Index k = 0; k < t; ++k) {
-    double* akk = at(k, k);
-    const Index nk = size(k);
+    for (; k < t && (!steps || flops < budget); ++done) {
+      double* akk = at(k, k);
+      const Index nk = size(k);
+      if (j == k) {
 #pragma omp task default(shared) firstprivate(k, akk, nk) depend(inout : akk[0])
-    trap.run([&] {
-      if (!live()) return;
-      const Index f = factor_diagonal_block(akk, nk, lda);
-      if (f >= 0) failed.store(k * tile + f, std::memory_order_relaxed);
-    });
-    for (Index i = k + 1; i < t; ++i) {
-      double* aik = at(i, k);
-      const Index ni = size(i);
-#pragma omp task default(shared) firstprivate(aik, akk, ni, nk) depend(in : akk[0]) depend(inout : aik[0])
-      trap.run([&] {
-        if (!live()) return;
-        const ConstBlock lkk(akk, nk, nk, Eigen::OuterStride<>(lda));
-        Block bik(aik, ni, nk, Eigen::OuterStride<>(lda));
-        lkk.triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(bik);
-      });
-    }
-    for (Index j = k + 1; j < t; ++j) {
-      double* ajk = at(j, k);
-      double* ajj = at(j, j);
-      const Index nj = size(j);
-#pragma omp task default(shared) firstprivate(ajk, ajj, nj, nk) depend(in : ajk[0]) depend(inout : ajj[0])
-      trap.run([&] {
-        if (!live()) return;
-        const ConstBlock ljk(ajk, nj, nk, Eigen::OuterStride<>(lda));
-        Block cjj(ajj, nj, nj, Eigen::OuterStride<>(lda));
-        cjj.selfadjointView<Eigen::Lower>().rankUpdate(ljk, -1.0);
-      });
-      for (Index i = j + 1; i < t; ++i) {
-        double* aik = at(i, k);
-        double* aij = at(i, j);
-        const Index ni = size(i);
-#pragma omp task default(shared) firstprivate(aik, ajk, aij, ni, nj, nk) depend(in : aik[0], ajk[0]) \
-    depend(inout : aij[0])
         trap.run([&] {
           if (!live()) return;
-          const ConstBlock lik(aik, ni, nk, Eigen::OuterStride<>(lda));
-          const ConstBlock ljk(ajk, nj, nk, Eigen::OuterStride<>(lda));
-          Block cij(aij, ni, nj, Eigen::OuterStride<>(lda));
-          cij.noalias() -= lik * ljk.transpose();
+          const Index f = factor_diagonal_block(akk, nk, lda);
+          if (f >= 0) failed.store(k * tile + f, std::memory_order_relaxed);
         });
+        for (Index i = k + 1; i < t; ++i) {
+          double* aik = at(i, k);
+          const Index ni = size(i);
+#pragma omp task default(shared) firstprivate(aik, akk, ni, nk) depend(in : akk[0]) depend(inout : aik[0])
+          trap.run([&] {
+            if (!live()) return;
+            const ConstBlock lkk(akk, nk, nk, Eigen::OuterStride<>(lda));
+            Block bik(aik, ni, nk, Eigen::OuterStride<>(lda));
+            lkk.triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(bik);
+          });
+        }
+        flops += cube(nk) * (1.0 / 3.0 + static_cast<double>(t - k - 1));
+      } else {
+        double* ajk = at(j, k);
+        double* ajj = at(j, j);
+        const Index nj = size(j);
+#pragma omp task default(shared) firstprivate(ajk, ajj, nj, nk) depend(in : ajk[0]) depend(inout : ajj[0])
+        trap.run([&] {
+          if (!live()) return;
+          const ConstBlock ljk(ajk, nj, nk, Eigen::OuterStride<>(lda));
+          Block cjj(ajj, nj, nj, Eigen::OuterStride<>(lda));
+          cjj.selfadjointView<Eigen::Lower>().rankUpdate(ljk, -1.0);
+        });
+        for (Index i = j + 1; i < t; ++i) {
+          double* aik = at(i, k);
+          double* aij = at(i, j);
+          const Index ni = size(i);
+#pragma omp task default(shared) firstprivate(aik, ajk, aij, ni, nj, nk) depend(in : aik[0], ajk[0]) \
+    depend(inout : aij[0])
+          trap.run([&] {
+            if (!live()) return;
+            const ConstBlock lik(aik, ni, nk, Eigen::OuterStride<>(lda));
+            const ConstBlock ljk(ajk, nj, nk, Eigen::OuterStride<>(lda));
+            Block cij(aij, ni, nj, Eigen::OuterStride<>(lda));
+            cij.noalias() -= lik * ljk.transpose();
+          });
+        }
+        flops += cube(nk) * (1.0 + 2.0 * static_cast<double>(t - j - 1));
+      }
+      if (++j == t) {
+        ++k;
+        j = k;
       }
     }
+    if (!steps || !live()) break;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (seconds > 0.0) budget = std::clamp(flops / seconds * kStepSeconds, kFirstStepFlops, 1e3 * kFirstStepFlops);
+    detail::progress_step(done, total_steps);
   }
   trap.rethrow();
   return failed.load();

@@ -11,6 +11,7 @@
 #include "dynkern/core/resources.hpp"
 #include "dynkern/solvers/exact.hpp"
 #include "dynkern/tiles/gram.hpp"
+#include "core/progress.hpp"
 #include "solvers/lowrank_detail.hpp"
 
 namespace dynkern {
@@ -296,6 +297,7 @@ void accumulate_features(const distributed::Partition& rows, const FeatureMap& m
       } else {
         ridge.add(z, targets.middleRows(r0, r));
       }
+      detail::progress_step(r0 + r, X.rows());
     }
   });
   ridge.sum_over(*rows.comm);

@@ -16,6 +16,7 @@
 #include "solvers/sparse_cholesky.hpp"
 #include "solvers/sparse_lowrank_detail.hpp"
 #include "core/numbers.hpp"
+#include "core/progress.hpp"
 
 namespace dynkern {
 
@@ -420,6 +421,8 @@ bool prediction_weights(const Matrix& l, Matrix& ut_alpha, Matrix& ut) {
 SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const PointSet& train, const MatrixCRef& targets,
                                                  const std::vector<double>& lambda, const std::vector<Index>& centres,
                                                  double taper_radius, const SparseLowRankOptions& options) {
+  // The stages reported to a progress hook: basis, neighbours, residuals, analysis, factorizations and solves.
+  constexpr Index kStages = 5;
   const auto start = Clock::now();
   validate_solver_options(options);
   check_taper_radius(taper_radius);
@@ -434,6 +437,7 @@ SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const Poi
   auto t = Clock::now();
   LowRank lr = low_rank_basis(kernel, train, centres, options);
   st.basis_seconds = seconds_since(t);
+  detail::progress_step(1, kStages);
   if (lr.chol.status != Status::Successful) {
     fit.status = lr.chol.status;
     fit.message = lr.chol.message;
@@ -447,6 +451,7 @@ SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const Poi
   SparseSymmetric s;
   Status status = neighbour_pattern(train, index, taper_radius, options, s, &st.neighbour_search, &fit.message);
   st.neighbour_seconds = seconds_since(t);
+  detail::progress_step(2, kStages);
   if (status != Status::Successful) {
     fit.status = status;
     return fit;
@@ -454,12 +459,14 @@ SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const Poi
   t = Clock::now();
   fill_residuals(kernel, train, lr.ut, s, &fit.taper, nullptr);
   st.assembly_seconds = seconds_since(t);
+  detail::progress_step(3, kStages);
 
   t = Clock::now();
   detail::SparseCholesky chol;
   status = analyse(chol, s, options, nullptr, &fit.message);
   st.analysis_seconds = seconds_since(t);
   fill_stats(st, s, chol, m);
+  detail::progress_step(4, kStages);
   if (status != Status::Successful) {
     fit.status = status;
     return fit;
@@ -473,6 +480,7 @@ SparseLowRankFit fit_sparse_lowrank_with_centres(const Kernel& kernel, const Poi
     return fit;
   }
   st.factor_bytes = chol.peak_bytes();
+  detail::progress_step(5, kStages);
   fit.target_quadratic = (targets.array() * fit.alpha.array()).colwise().sum().transpose();
   if (options.keep_variance) fit.variance.prior = lr.chol.l.triangularView<Eigen::Lower>();
   if (!prediction_weights(lr.chol.l, ut_alpha, lr.ut)) {

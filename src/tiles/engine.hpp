@@ -18,10 +18,14 @@
 
 #include "dynkern/core/types.hpp"
 #include "dynkern/kernels/point_set.hpp"
+#include "core/progress.hpp"
 #include "tiles/threshold.hpp"
 
 namespace dynkern::engine {
 
+
+/// With a progress hook, kernel entries computed between two calls of it.
+inline constexpr double kStepEntries = 8.0e6;
 
 inline Index blocks(Index n, Index t) { return n <= 0 ? 0 : (n + t - 1) / t; }
 
@@ -104,7 +108,7 @@ void gram_symmetric(const K& k, const PointSet& x, double* out, Index ld, bool f
   const Index nb = blocks(n, t);
   const Index tiles = nb * (nb + 1) / 2;
   const double entries = 0.5 * static_cast<double>(n) * static_cast<double>(n + 1);
-  run_tasks(tiles, worth_parallel(entries, tiles), [&](Index q) {
+  const auto tile_task = [&](Index q) {
     Index bi = 0;
     Index bj = 0;
     lower_tile(q, bi, bj);
@@ -137,7 +141,22 @@ void gram_symmetric(const K& k, const PointSet& x, double* out, Index ld, bool f
         if (fill_upper) transpose_into(below, ld, r1 - ce, m, out + c + ce * ld, ld);
       }
     }
-  });
+  };
+  if (!detail::progress_active()) {
+    run_tasks(tiles, worth_parallel(entries, tiles), tile_task);
+    return;
+  }
+  // With a progress hook: panels of whole block rows of about kStepEntries
+  // entries, one parallel region each, the hook after each (the tiles are
+  // independent: the same bits).
+  for (Index b0 = 0; b0 < nb;) {
+    Index b1 = b0;
+    for (double e = 0.0; b1 < nb && e < kStepEntries; ++b1) e += static_cast<double>(t) * static_cast<double>(std::min(n, (b1 + 1) * t));
+    const Index q0 = b0 * (b0 + 1) / 2;
+    run_tasks(b1 * (b1 + 1) / 2 - q0, worth_parallel(entries, tiles), [&](Index q) { tile_task(q0 + q); });
+    detail::progress_step(b1, nb);
+    b0 = b1;
+  }
 }
 
 /// K(X[xr0, xr1), Y) into out ((xr1 − xr0) × n_y, leading dimension ld).

@@ -118,6 +118,7 @@ void for_each_row_block(const Kernel& kernel, const PointSet& x, const PointSet&
       engine::gram_cross(k, x, r0, r0 + r, y, block.data(), block.rows(), options.tile_size);
     });
     consume(r0, block.topRows(r));
+    detail::progress_step(r0 + r, nx);
   }
 }
 

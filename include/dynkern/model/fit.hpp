@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/core/progress.hpp"
 #include "dynkern/distributed/data.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/kernels/kernel.hpp"
@@ -43,6 +44,15 @@ struct FitOptions : SolverOptions {
   /// a mean), and the model adds both. With `joints` empty (and no CV) the
   /// model is the mean alone: identification (`--kernel none`).
   std::optional<MeanOptions> mean;
+  /// Progress and interruption (dynkern/core/progress.hpp): called on the
+  /// calling thread at the step boundaries of the fit's long stages (the
+  /// kernel matrix's row panels, the tiled Cholesky every ~0.2 s, the
+  /// Nyström and random-feature row blocks, the sparse + low-rank stages,
+  /// each part). An exception it throws propagates out of `fit_model`
+  /// unchanged. `fit_model_cv` calls it during the refit (the CV itself
+  /// reports through `CvOptions::progress`). Not called by the distributed
+  /// overloads. Empty: none, and the stages run without steps.
+  ProgressCallback progress;
 
   /// Everything that can be checked before the data are seen: the solver's
   /// options, each joint spec's kernel parameters (dof 0 = from the data)

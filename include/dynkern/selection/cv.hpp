@@ -18,6 +18,7 @@
 /// basis and residual pattern per configuration, one ordering per radius,
 /// one factorization per (radius, fold, λ).
 
+#include "dynkern/core/progress.hpp"
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -166,7 +167,7 @@ struct CvOptions {
   LambdaPathOptions lambda_path;
   /// Called after each kernel configuration with (folds done, folds in all):
   /// configurations × folds units.
-  std::function<void(int done, int total)> progress;
+  ProgressCallback progress;
 };
 
 /// One grid point and its mean squared validation error per output

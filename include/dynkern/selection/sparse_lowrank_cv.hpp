@@ -7,6 +7,7 @@
 /// SolverKind::SparseLowRank`. These spellings remain as thin wrappers for
 /// one release (CHANGELOG.md).
 
+#include "dynkern/core/progress.hpp"
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -24,7 +25,7 @@ struct [[deprecated("use CvOptions (taper radii in grid.taper_radius)")]] Sparse
   int folds = 3;
   std::uint64_t seed = 0;
   bool center_targets = false;
-  std::function<void(int done, int total)> progress;
+  ProgressCallback progress;
 };
 
 /// Deprecated: the candidates are `CvCandidate`s (with `taper_radius`).
