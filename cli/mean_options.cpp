@@ -1,27 +1,8 @@
 #include "mean_options.hpp"
 
-#include <initializer_list>
-#include <utility>
-
-#include "dynkern/core/error.hpp"
+#include "dynkern/identification/mean_settings.hpp"
 
 namespace dynkern::cli {
-
-namespace {
-
-// The value named `text` among `choices`; InvalidArgument naming `option` otherwise.
-template <class E>
-E parse_choice(const std::string& option, const std::string& text,
-               std::initializer_list<std::pair<const char*, E>> choices) {
-  std::string names;
-  for (const auto& [name, value] : choices) {
-    if (text == name) return value;
-    names += names.empty() ? name : std::string(" or ") + name;
-  }
-  throw_invalid(option, names, "'" + text + "'");
-}
-
-}  // namespace
 
 bool MeanArgs::any_given() const {
   for (const CLI::Option* o : options) {
@@ -43,12 +24,8 @@ void add_mean_options(CLI::App* cmd, MeanArgs& args, const std::string& prior_cv
 }
 
 IdentifyOptions identify_options(const MeanArgs& a) {
-  IdentifyOptions o;
-  o.terms = MeanTerms::parse(a.terms, "--mean-terms");
-  o.consistency = parse_choice<MeanConsistency>("--mean-consistency", a.consistency,
-                                                {{"consistent", MeanConsistency::Physical}, {"none", MeanConsistency::None}});
-  o.prior = parse_choice<MeanPrior>("--mean-prior", a.prior, {{"none", MeanPrior::None}, {"nominal", MeanPrior::Nominal}});
-  return o;
+  return dynkern::identify_options(MeanSettingsText{a.terms, a.consistency, a.prior},
+                          MeanSettingsNames{"--mean-terms", "--mean-consistency", "--mean-prior"});
 }
 
 }  // namespace dynkern::cli

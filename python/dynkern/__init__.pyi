@@ -70,6 +70,10 @@ class Robot:
     def from_json(path: _Path) -> "Robot": ...
     @staticmethod
     def from_json_text(text: str, source: str = "robot json") -> "Robot": ...
+    @staticmethod
+    def from_urdf(path: _Path, base_link: Optional[str] = None, tip_link: Optional[str] = None) -> "Robot": ...
+    @staticmethod
+    def from_file(path: _Path, base_link: Optional[str] = None, tip_link: Optional[str] = None) -> "Robot": ...
     def to_json(self) -> str: ...
     def save_json(self, path: _Path) -> None: ...
     @property
@@ -142,6 +146,8 @@ class KernelRidge(RegressorMixin, BaseEstimator):
     cv_results_: Optional[Dict[str, Any]]
     best_index_: Optional[np.ndarray]
     fit_info_: Dict[str, Any]
+    mean_parameters_: np.ndarray
+    mean_summary_: str
     def __init__(
         self,
         kernel: str = "rbf",
@@ -176,8 +182,11 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         lambda_path: str = "pcg",
         seed: int = 0,
         n_threads: Optional[int] = None,
-        robot: None = None,
-        mean: None = None,
+        robot: Union[None, Robot, _Path] = None,
+        mean: Optional[str] = None,
+        mean_terms: Optional[str] = None,
+        mean_consistency: Optional[str] = None,
+        mean_prior: Optional[str] = None,
     ) -> None: ...
     def fit(self, X: ArrayLike, Y: ArrayLike, progress: Optional[Callable[[int, int], object]] = None) -> "KernelRidge": ...
     def predict(self, X: ArrayLike) -> np.ndarray: ...

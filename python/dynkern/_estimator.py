@@ -1,6 +1,7 @@
 """dynkern.KernelRidge: a scikit-learn regressor over dynkern's C++ core."""
 
 import numbers
+import os
 
 import numpy as np
 import scipy.sparse
@@ -90,9 +91,10 @@ class KernelRidge(RegressorMixin, BaseEstimator):
 
     Parameters
     ----------
-    kernel : {'rbf', 'rbfs', 'pol', 'mkl'}, default 'rbf'
+    kernel : {'rbf', 'rbfs', 'pol', 'mkl', 'none'}, default 'rbf'
         The kernel (SPEC section 2): rbf on the raw inputs, rbfs on
-        (cos q, sin q, qd, qdd), pol the structured kernel, mkl = pol + rbfs.
+        (cos q, sin q, qd, qdd), pol the structured kernel, mkl = pol + rbfs;
+        'none' (with mean='rbd'): the physics mean alone (``--kernel none``).
     solver : {'exact', 'nystrom', 'rff', 'sparse-lowrank'}, default 'exact'
     sigma, sigma_rbfs, delta : float, optional
         Kernel parameters (pol/rbf/rbfs sigma, mkl's pol sigma; mkl's rbfs
@@ -130,8 +132,20 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         Seed of the CV folds, the Nystrom centres and the random features.
     n_threads : int, optional
         Threads for fit and predict (0: all cores; None: leave the setting).
-    robot, mean : None
-        The physics mean (SPEC section 7) when it lands; must be None for now.
+    robot : None, dynkern.Robot or path
+        The robot of the physics mean (``--robot``): a dynkern.Robot, or a
+        robot file, dynkern JSON or URDF (read by ``Robot.from_file``). Its N
+        must be Y's. Only with mean='rbd'.
+    mean : None or 'rbd'
+        ``--mean rbd``: tau = Y(q, qd, qdd) pi + kernel parts, pi (the robot's
+        lumped parameters) identified first, the kernels fitted to the
+        residual (docs/guide.md, "A physics mean").
+    mean_terms, mean_consistency, mean_prior : str, optional
+        ``--mean-terms`` (a subset of 'rigid,viscous,coulomb,offset', the
+        default), ``--mean-consistency`` ('consistent', the default, or
+        'none'), ``--mean-prior`` ('none', the default, or 'nominal': towards
+        the robot's own parameters, the weight by contiguous CV over cv blocks,
+        5 with cv=0). Only with mean='rbd'. None: the default.
 
     Attributes
     ----------
@@ -151,6 +165,11 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         ``param_ignore_q``, ``param_taper_radius``, ``mean_test_mse`` and
         ``rank_test_mse`` (n_candidates x N: each joint chooses its own),
         ``best_index`` (per joint) and ``folds`` (fold of each sample).
+    mean_parameters_ : ndarray of shape (13N,)
+        With mean='rbd': the identified parameters pi in the 13N layout
+        (docs/identification.md; 0 for unused columns).
+    mean_summary_ : str
+        With mean='rbd': the mean's one-line summary, as ``dynkern fit`` prints it.
     best_index_ : ndarray of shape (N,) or None
         Per joint, the chosen row of ``cv_results_``.
     fit_info_ : dict
@@ -167,7 +186,7 @@ class KernelRidge(RegressorMixin, BaseEstimator):
                  centres="uniform", pivot_pool=20000, nystrom_formulation="auto", pol_features="auto",
                  taper_radius=None, taper_radius_grid=None, taper_smoothness=1, sparse_factorization="auto",
                  max_factor_mib=8192.0, tile_size=128, cholesky="tiled", lambda_path="pcg", seed=0, n_threads=None,
-                 robot=None, mean=None):
+                 robot=None, mean=None, mean_terms=None, mean_consistency=None, mean_prior=None):
         self.kernel = kernel
         self.solver = solver
         self.sigma = sigma
@@ -201,14 +220,14 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         self.n_threads = n_threads
         self.robot = robot
         self.mean = mean
+        self.mean_terms = mean_terms
+        self.mean_consistency = mean_consistency
+        self.mean_prior = mean_prior
 
     def _settings(self):
         """The keywords as the C++ adapter's FitSettings (types checked; values checked in C++)."""
-        for name in ("robot", "mean"):
-            if getattr(self, name) is not None:
-                raise ValueError(f"{name}: the physics mean (SPEC section 7) is not in this build of dynkern yet; "
-                                 f"expected None, got {getattr(self, name)!r}")
         s = _dynkern.FitSettings()
+        self._mean_settings(s)
         for name in _STRINGS:
             value = getattr(self, name)
             if not isinstance(value, str):
@@ -240,13 +259,32 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         check_thread_count(self.n_threads)
         return s
 
+    def _mean_settings(self, s):
+        """robot, mean and mean_* into the FitSettings (combinations checked in C++, as the CLI's flags)."""
+        robot = self.robot
+        if isinstance(robot, (str, os.PathLike)):
+            s.robot_source = os.fspath(robot)
+            robot = _dynkern.Robot.from_file(robot)
+        elif robot is not None and not isinstance(robot, _dynkern.Robot):
+            raise ValueError(f"robot: expected None, a dynkern.Robot or a robot file (URDF or JSON), got {robot!r}")
+        s.robot = robot
+        for name in ("mean", "mean_terms", "mean_consistency", "mean_prior"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, str):
+                raise ValueError(f"{name}: expected None or a string, got {value!r}")
+        s.mean = "" if self.mean is None else self.mean
+        s.mean_terms, s.mean_consistency, s.mean_prior = self.mean_terms, self.mean_consistency, self.mean_prior
+
     def fit(self, X, Y, progress=None):
         """Fits the model to X (n x 3N) and Y (n x N, or n for N = 1), or rbf to general X (n x d), Y (n x k); returns self.
 
         The GIL is released during the fit. ``progress(done, total)`` is called
         after each kernel configuration of the cross-validation (done counts
-        folds); Ctrl-C (KeyboardInterrupt) stops a cross-validated fit at the
-        next configuration, leaving the estimator as it was.
+        folds) and at the step boundaries of the fit itself (without CV, and
+        the refit after it: done counts the steps of the stage running, e.g.
+        the kernel matrix's panels, the Cholesky's, the parts). Ctrl-C
+        (KeyboardInterrupt), or an exception raised by ``progress``, stops the
+        fit at the next call, leaving the estimator as it was.
         float64 arrays are used as they are (copied once into the library's
         data set), float32 and integer arrays converted once. ValueError for
         invalid settings or data (shapes, NaN/Inf), dynkern.NumericalError when
@@ -276,6 +314,12 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         self.n_outputs_ = model.dof
         if cv is not None:
             info["cv_split"], info["cv_split_reason"] = cv["split"], cv["split_reason"]
+        if "mean_parameters" in info:
+            self.mean_parameters_ = info.pop("mean_parameters")
+            self.mean_summary_ = info.pop("mean_summary")
+        else:
+            for name in ("mean_parameters_", "mean_summary_"):
+                self.__dict__.pop(name, None)
         self.fit_info_ = info
         joints = model.joints
         for key in ("sigma", "sigma_rbfs", "delta", "lambda", "taper_radius"):

@@ -1,4 +1,5 @@
 // FitSettings and _fit: the entry of dynkern.KernelRidge.fit into the fit adapter.
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -15,6 +16,13 @@ namespace py = pybind11;
 
 py::dict to_dict(const JointChoice& c) {
   py::dict d;
+  if (!c.has_kernel) {  // the physics mean alone (kernel='none')
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    d["kernel"] = "none";
+    for (const char* key : {"sigma", "sigma_rbfs", "delta", "trace_scale", "lambda", "taper_radius"}) d[key] = nan;
+    d["ignore_q"] = py::tuple();
+    return d;
+  }
   d["kernel"] = to_string(c.kernel.type);
   d["sigma"] = c.kernel.sigma;
   d["sigma_rbfs"] = c.kernel.sigma_rbfs;
@@ -28,8 +36,9 @@ py::dict to_dict(const JointChoice& c) {
 
 namespace {
 
-// The library's progress hook, called on the fitting thread between the
-// cross-validation's kernel configurations: takes the GIL, lets Python handle signals
+// The library's progress hook (FitOptions::progress, CvOptions::progress),
+// called on the fitting thread between the cross-validation's kernel
+// configurations and at the fit's step boundaries: takes the GIL, lets Python handle signals
 // (Ctrl-C: KeyboardInterrupt) and calls the user's callback; a Python
 // exception from either stops the fit (`PythonErrorPending`).
 ProgressCallback python_progress(const py::object& callback) {
@@ -85,6 +94,10 @@ py::tuple fit_entry(const FitSettings& settings, py::handle X, py::handle Y, con
   py::list parts;
   for (const PartSummary& p : out.parts) parts.append(part_dict(p));
   info["parts"] = parts;
+  if (out.mean_parameters) {
+    info["mean_parameters"] = to_numpy(Vector(*out.mean_parameters));
+    info["mean_summary"] = out.mean_summary;
+  }
   py::object cv = out.cv ? py::object(cv_dict(*out.cv)) : py::none();
   return py::make_tuple(std::make_shared<Model>(std::move(out.model)), cv, info);
 }
@@ -102,7 +115,9 @@ void bind_fit(py::module_& m) {
       DYNKERN_FIELD(seed) DYNKERN_FIELD(rank) DYNKERN_FIELD(centres) DYNKERN_FIELD(pivot_pool)
       DYNKERN_FIELD(nystrom_formulation) DYNKERN_FIELD(pol_features) DYNKERN_FIELD(taper_radius)
       DYNKERN_FIELD(taper_radius_grid) DYNKERN_FIELD(taper_smoothness) DYNKERN_FIELD(sparse_factorization)
-      DYNKERN_FIELD(max_factor_mib) DYNKERN_FIELD(tile_size) DYNKERN_FIELD(cholesky) DYNKERN_FIELD(lambda_path);
+      DYNKERN_FIELD(max_factor_mib) DYNKERN_FIELD(tile_size) DYNKERN_FIELD(cholesky) DYNKERN_FIELD(lambda_path)
+      DYNKERN_FIELD(robot) DYNKERN_FIELD(robot_source) DYNKERN_FIELD(mean) DYNKERN_FIELD(mean_terms)
+      DYNKERN_FIELD(mean_consistency) DYNKERN_FIELD(mean_prior);
 #undef DYNKERN_FIELD
   m.def("_fit", &fit_entry, py::arg("settings"), py::arg("X"), py::arg("Y"), py::arg("progress") = py::none(),
         "Fits `settings` to X (n x 3N) and Y (n x N) without the GIL: (Model, cross-validation record or None, "

@@ -10,6 +10,7 @@
 #include "bindings.hpp"
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
+#include "dynkern/robot/robot_file.hpp"
 #include "dynkern/robot/rnea.hpp"
 #include "dynkern/robot/robot_json.hpp"
 #include "errors.hpp"
@@ -69,6 +70,13 @@ py::dict link_dict(const LinkParameters& l) {
   return d;
 }
 
+// A robot file read by `Load` with the chain of base_link / tip_link (None: the reader's default).
+template <RobotModel (*Load)(const std::string&, const ChainSelection&)>
+RobotPtr load_chain(const std::filesystem::path& path, const std::optional<std::string>& base_link,
+                    const std::optional<std::string>& tip_link) {
+  return std::make_shared<RobotModel>(Load(path.string(), ChainSelection{base_link.value_or(""), tip_link.value_or("")}));
+}
+
 void bind_robot_class(py::module_& m) {
   py::class_<RobotModel, RobotPtr>(m, "Robot",
                                    "A serial chain of revolute joints: standard Denavit-Hartenberg parameters, rigid-body "
@@ -80,6 +88,15 @@ void bind_robot_class(py::module_& m) {
                   "(the robot of `dynkern simulate --dof N --robot-seed S`).")
       .def_static("from_json", [](const std::filesystem::path& path) { return std::make_shared<RobotModel>(load_robot_json(path.string())); },
                   py::arg("path"), "Reads a robot file (docs/robot.md); OSError if unreadable, ValueError naming the field.")
+      .def_static("from_urdf", &load_chain<load_robot_urdf>, py::arg("path"), py::arg("base_link") = py::none(),
+                  py::arg("tip_link") = py::none(),
+                  "Reads a URDF file: the chain from `base_link` (None: the root link) to `tip_link` (None: the one "
+                  "leaf reached through movable joints), as `--robot FILE --base-link --tip-link` (docs/robot.md, "
+                  "\"Robot files\"). OSError if unreadable, ValueError for bad content.")
+      .def_static("from_file", &load_chain<load_robot>, py::arg("path"), py::arg("base_link") = py::none(),
+                  py::arg("tip_link") = py::none(),
+                  "Reads a robot file of either format, dynkern JSON or URDF (told apart by content), as `--robot` "
+                  "does; base_link / tip_link select a URDF chain (ValueError for a JSON file).")
       .def_static("from_json_text",
                   [](const std::string& text, const std::string& source) {
                     return std::make_shared<RobotModel>(parse_robot_json(text, source));

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "dynkern/core/error.hpp"
+#include "dynkern/identification/mean_settings.hpp"
 #include "dynkern/io/csv.hpp"
 #include "dynkern/model/fit.hpp"
 #include "dynkern/selection/cv.hpp"
@@ -51,8 +52,54 @@ void with_keyword_names(const std::function<void()>& check) {
   }
 }
 
+// kernel='none': the physics mean alone, so no kernel's settings.
+bool no_kernel(const FitSettings& s) { return s.kernel == "none"; }
+
+// The mean's settings: mean='rbd' needs a robot, and its options need the mean (check_mean_flags).
+void check_mean_settings(const FitSettings& s) {
+  if (!s.mean.empty() && s.mean != "rbd") {
+    throw_invalid("mean", "None or 'rbd' (the rigid-body dynamics of robot)", "'" + s.mean + "'");
+  }
+  const bool mean = s.mean == "rbd";
+  if (mean && !s.robot) throw_invalid("mean='rbd'", "robot=a dynkern.Robot or a robot file (URDF or JSON)", "robot=None");
+  if (!mean && s.robot) throw InvalidArgument("robot needs mean='rbd' (fit uses a robot only for its physics mean)");
+  if (!mean && (s.mean_terms || s.mean_consistency || s.mean_prior)) {
+    throw InvalidArgument("mean_terms, mean_consistency and mean_prior need mean='rbd'");
+  }
+  if (!mean && no_kernel(s)) throw InvalidArgument("kernel='none' needs mean='rbd' (a model of the physics alone)");
+  if (no_kernel(s) && (!s.lam.empty() || !s.lambda_grid.empty() || !s.sigma_grid.empty() || s.sigma || s.rank ||
+                       s.solver != "exact")) {
+    throw InvalidArgument("kernel='none' takes no kernel or solver settings (lam, sigma, solver, rank, grids)");
+  }
+}
+
+IdentifyOptions identify_options(const FitSettings& s) {
+  const MeanSettingsText defaults;
+  return identify_options(MeanSettingsText{s.mean_terms.value_or(defaults.terms),
+                                           s.mean_consistency.value_or(defaults.consistency),
+                                           s.mean_prior.value_or(defaults.prior)},
+                          MeanSettingsNames{"mean_terms", "mean_consistency", "mean_prior"});
+}
+
+// The physics mean of mean='rbd' (the robot checked against the data's N, as require_robot_dof).
+MeanOptions mean_options(const FitSettings& s, const Dataset& train) {
+  if (train.general() || s.robot->dof() != train.dof) {
+    const std::string data = train.general() ? "general data (X not 3N columns for the N of Y)"
+                                             : "the N of Y";
+    throw_invalid("robot", "a robot with " + std::to_string(train.outputs()) + " joints (" + data + ")",
+                  std::to_string(s.robot->dof()) + " joints" +
+                      (s.robot_source.empty() ? std::string() : " in '" + s.robot_source + "'"));
+  }
+  MeanOptions m;
+  m.robot = *s.robot;
+  m.identify = identify_options(s);
+  if (s.cv > 0) m.identify.folds = s.cv;  // the prior's weight: contiguous CV over as many blocks
+  return m;
+}
+
 KernelParams kernel_params(const FitSettings& s) {
   KernelParams kp;
+  if (no_kernel(s)) return kp;
   kp.type = parse_kernel_type(s.kernel);
   kp.sigma = s.sigma.value_or(1.0);
   kp.sigma_rbfs = s.sigma_rbfs.value_or(1.0);
@@ -95,6 +142,7 @@ FitOptions fit_options(const FitSettings& s) {
 // Settings that belong to another kernel, solver or mode are refused rather than ignored.
 void check_combinations(const FitSettings& s, KernelType type, SolverKind solver) {
   if (s.cv < 0 || s.cv == 1) throw_invalid("cv", "a number of folds >= 2 (0 = no cross-validation)", std::to_string(s.cv));
+  if (no_kernel(s)) return;
   const bool mkl = type == KernelType::Mkl;
   if (!mkl && (s.delta || !s.delta_grid.empty())) throw InvalidArgument("delta and delta_grid need kernel='mkl'");
   if (!mkl && (s.sigma_rbfs || !s.sigma_rbfs_grid.empty())) {
@@ -179,7 +227,10 @@ CvRecord record_of(const CvResult& r) {
 void prepare(const FitSettings& s, const KernelParams& kp, FitOptions& options, CvOptions& cv) {
   check_combinations(s, kp.type, options.solver);
   with_keyword_names([&] {
-    if (s.cv > 0) {
+    if (s.mean == "rbd") (void)identify_options(s);
+    if (no_kernel(s)) {
+      // the mean alone: no joint specs, no CV of kernels
+    } else if (s.cv > 0) {
       cv = cv_options(s, kp);
     } else {
       for (double l : s.lam) options.joints.push_back({kp, l, s.taper_radius.value_or(0.0)});
@@ -191,13 +242,15 @@ void prepare(const FitSettings& s, const KernelParams& kp, FitOptions& options, 
 }  // namespace
 
 FitOutcome fit(const FitSettings& s, const StridedView& X, const StridedView& Y, const ProgressCallback& progress) {
+  check_mean_settings(s);
   const KernelParams kp = kernel_params(s);
   FitOptions options = fit_options(s);
   CvOptions cv;
   prepare(s, kp, options, cv);
   const Dataset train = training_set(s, kp.type, X, Y);
   const int outputs = train.outputs();
-  if (s.cv == 0 && options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(outputs)) {
+  if (s.robot) options.mean = mean_options(s, train);
+  if (!no_kernel(s) && s.cv == 0 && options.joints.size() != 1 && options.joints.size() != static_cast<std::size_t>(outputs)) {
     throw_invalid("lam",
                   "1 value or " + std::string(train.general() ? "k = " : "N = ") + std::to_string(outputs) +
                       " values (one per " + (train.general() ? "output)" : "joint)"),
@@ -209,8 +262,9 @@ FitOutcome fit(const FitSettings& s, const StridedView& X, const StridedView& Y,
   }
   FitOutcome out;
   FitResult result;
+  options.progress = progress;
   try {
-    if (s.cv > 0) {
+    if (!no_kernel(s) && s.cv > 0) {
       cv.progress = progress;
       CvResult r;
       result = fit_model_cv(train, cv, options, &r);
@@ -229,18 +283,24 @@ FitOutcome fit(const FitSettings& s, const StridedView& X, const StridedView& Y,
   out.scale_inputs = options.scale_inputs;
   out.standardize_targets = options.standardize_targets;
   out.parts = std::move(result.parts);
+  if (result.mean) {
+    out.mean_parameters = result.mean->identification.parameters;
+    out.mean_summary = describe_mean(*result.mean);
+  }
   return out;
 }
 
 std::vector<JointChoice> joint_choices(const Model& model) {
   std::vector<JointChoice> joints(static_cast<std::size_t>(model.dof));
+  for (JointChoice& j : joints) j.has_kernel = false;
   for (const ModelPart& part : model.parts) {
+    if (std::holds_alternative<RigidBodyPart>(part)) continue;  // the physics mean: no kernel
     const std::vector<int>& js = part_joints(part);
     const std::vector<double>& lambda = part_lambda(part);
     const auto* sparse = std::get_if<SparseLowRankPart>(&part);
     for (std::size_t c = 0; c < js.size(); ++c) {
       joints[static_cast<std::size_t>(js[c])] = {part_kernel(part), c < lambda.size() ? lambda[c] : 0.0,
-                                                 sparse != nullptr ? sparse->taper.radius : 0.0};
+                                                 sparse != nullptr ? sparse->taper.radius : 0.0, true};
     }
   }
   return joints;

@@ -9,14 +9,17 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "dynkern/core/progress.hpp"
 #include "dynkern/core/types.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "dynkern/model/model.hpp"
 #include "dynkern/model/solver.hpp"
+#include "dynkern/robot/robot.hpp"
 #include "views.hpp"
 
 namespace dynkern::python {
@@ -52,6 +55,11 @@ struct FitSettings {
   long tile_size = 128;
   std::string cholesky = "tiled";
   std::string lambda_path = "pcg";
+  // The physics mean (--robot, --mean, --mean-terms, --mean-consistency, --mean-prior).
+  std::shared_ptr<RobotModel> robot;  ///< --robot (null: none); a dynkern.Robot or read from a file
+  std::string robot_source;           ///< the robot's file for messages ("": a dynkern.Robot)
+  std::string mean;                   ///< --mean: "" (none) or "rbd"
+  std::optional<std::string> mean_terms, mean_consistency, mean_prior;  ///< not given: the CLI's defaults
 };
 
 /// The hyper-parameters one joint (output) was fitted with.
@@ -59,6 +67,7 @@ struct JointChoice {
   KernelParams kernel;
   double lambda = 0.0;
   double taper_radius = 0.0;  ///< sparse + low-rank only (0 otherwise)
+  bool has_kernel = true;     ///< false: the joint has only the physics mean (kernel='none')
 };
 
 /// One cross-validation candidate and its mean squared validation error per output.
@@ -83,12 +92,11 @@ struct FitOutcome {
   bool scale_inputs = false;   ///< what was applied
   bool standardize_targets = false;
   std::vector<PartSummary> parts;  ///< what each part's solver did, in model order
+  /// With mean='rbd': the identified parameters π (13N layout, `Identification::parameters`)
+  /// and the mean's one-line summary (`describe_mean`, as `dynkern fit` prints it).
+  std::optional<Vector> mean_parameters;
+  std::string mean_summary;
 };
-
-/// Called after each cross-validation kernel configuration with (folds done, folds in all).
-/// It may throw to stop the fit (the exception leaves the library unwinding
-/// cleanly: no state is kept between calls).
-using ProgressCallback = std::function<void(int done, int total)>;
 
 /// A numerical failure (a status other than Successful, or cross-validation
 /// in which every candidate failed): `dynkern.NumericalError` in Python.
@@ -102,7 +110,8 @@ class NumericalFailure : public std::runtime_error {
 /// data; when X does not have 3N columns, to general data (SPEC §9: X n × d,
 /// Y n × k; kernel rbf only, as `dynkern fit` on an x1..xd,y1..yk file). Throws `InvalidArgument` for invalid settings or data (the messages
 /// name the Python keywords), `NumericalFailure` for a numerical failure, and
-/// whatever `progress` throws. X and Y are copied once into the library's
+/// whatever `progress` throws (called between the CV's configurations and
+/// at the fit's step boundaries: `FitOptions::progress`). X and Y are copied once into the library's
 /// data set (any layout; float32 widened). Long: call without the GIL.
 FitOutcome fit(const FitSettings& settings, const StridedView& X, const StridedView& Y,
                const ProgressCallback& progress);

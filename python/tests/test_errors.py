@@ -60,7 +60,7 @@ def with_value(a, index, value):
      "taper_radius is required with solver='sparse-lowrank' (or cross-validate with cv=K)"),
     (dict(cv=0, lam=1, n_threads=-1), "n_threads: expected None or an integer >= 0 (0 = all cores), got -1"),
     (dict(cv=0, lam=1, mean="rigid-body"),
-     "mean: the physics mean (SPEC section 7) is not in this build of dynkern yet; expected None, got 'rigid-body'"),
+     "mean: expected None or 'rbd' (the rigid-body dynamics of robot), got 'rigid-body'"),
 ])
 def test_invalid_settings(kwargs, message, xy):
     with raises(ValueError, message):

@@ -63,7 +63,69 @@ def test_progress_callback_sees_every_configuration(data3):
     est.fit(train.X, train.tau, progress=lambda done, total: calls.append((done, total)))
     # one call per kernel configuration (sigma values x joint selections), counting its folds
     configurations, folds = 2 * 2, 3
-    assert calls == [(folds * i, configurations * folds) for i in range(1, configurations + 1)]
+    assert calls[:configurations] == [(folds * i, configurations * folds) for i in range(1, configurations + 1)]
+    # then the refit's steps (FitOptions::progress), the parts' last: one part per distinct kernel
+    refit = calls[configurations:]
+    assert refit and all(0 <= done <= total for done, total in refit)
+    parts = len(est.fit_info_["parts"])
+    assert refit[-1] == (parts, parts)
+
+
+def test_progress_without_cv_reports_the_fit_steps(data3):
+    train, _ = data3
+    calls = []
+    est = dynkern.KernelRidge(kernel="rbfs", sigma=2.0, lam=1e-3)
+    est.fit(train.X, train.tau, progress=lambda done, total: calls.append((done, total)))
+    # the Gram matrix's panel(s), the factorization's region(s), the one part
+    assert len(calls) >= 3 and all(0 <= done <= total for done, total in calls), calls
+    assert calls[-1] == (1, 1)
+
+
+def test_keyboard_interrupt_from_the_callback_stops_a_fit_without_cv(data3):
+    train, test = data3
+    est = dynkern.KernelRidge(kernel="rbfs", sigma=2.0, lam=1e-3).fit(train.X[:100], train.tau[:100])
+    before = est.predict(test.X)
+    calls = []
+
+    def interrupt(done, total):
+        calls.append((done, total))
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        est.set_params(lam=1e-4).fit(train.X, train.tau, progress=interrupt)
+    assert len(calls) == 2  # stopped at once
+    est.set_params(lam=1e-3)
+    np.testing.assert_array_equal(est.predict(test.X), before)  # the previous model, untouched
+    assert est.n_features_in_ == 9
+
+
+def test_sigint_stops_an_exact_fit_without_cv_within_a_second():
+    # n = 4000: one exact fit takes seconds here; SIGINT (a real signal, from a timer thread)
+    # after 0.3 s must raise KeyboardInterrupt about a step later.
+    sim = dynkern.simulate(dynkern.Robot.random(3, seed=2), 4000, seed=2)
+    est = dynkern.KernelRidge(kernel="rbfs", sigma=2.0, lam=1e-3)
+    t0 = time.monotonic()
+    est.fit(sim.X, sim.tau)
+    full = time.monotonic() - t0
+    sent = []
+
+    def send():
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    timer = threading.Timer(0.3, send)
+    t0 = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        est.fit(sim.X, sim.tau)
+        time.sleep(5)  # the fit finished before the signal: fail below, not hang
+    stopped = time.monotonic()
+    timer.join()
+    assert sent, "no signal sent"
+    latency = stopped - sent[0]
+    assert latency < max(1.0, 0.25 * full), (latency, full)
+    assert stopped - t0 < 0.75 * full, (stopped - t0, full)  # well before the fit's end
 
 
 def test_an_exception_in_the_callback_stops_the_fit(data3):
