@@ -146,6 +146,11 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         'none'), ``--mean-prior`` ('none', the default, or 'nominal': towards
         the robot's own parameters, the weight by contiguous CV over cv blocks,
         5 with cv=0). Only with mean='rbd'. None: the default.
+    mean_fit : {None, 'joint', 'backfit'}
+        ``--mean-fit``: pi and the kernel parts at the optimum of one objective
+        ('joint', the default) or pi identified alone and the kernels fitted to
+        its residual ('backfit'; docs/guide.md, "A physics mean"). Only with
+        mean='rbd'.
 
     Attributes
     ----------
@@ -186,7 +191,7 @@ class KernelRidge(RegressorMixin, BaseEstimator):
                  centres="uniform", pivot_pool=20000, nystrom_formulation="auto", pol_features="auto",
                  taper_radius=None, taper_radius_grid=None, taper_smoothness=1, sparse_factorization="auto",
                  max_factor_mib=8192.0, tile_size=128, cholesky="tiled", lambda_path="pcg", seed=0, n_threads=None,
-                 robot=None, mean=None, mean_terms=None, mean_consistency=None, mean_prior=None):
+                 robot=None, mean=None, mean_terms=None, mean_consistency=None, mean_prior=None, mean_fit=None):
         self.kernel = kernel
         self.solver = solver
         self.sigma = sigma
@@ -223,6 +228,7 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         self.mean_terms = mean_terms
         self.mean_consistency = mean_consistency
         self.mean_prior = mean_prior
+        self.mean_fit = mean_fit
 
     def _settings(self):
         """The keywords as the C++ adapter's FitSettings (types checked; values checked in C++)."""
@@ -268,12 +274,13 @@ class KernelRidge(RegressorMixin, BaseEstimator):
         elif robot is not None and not isinstance(robot, _dynkern.Robot):
             raise ValueError(f"robot: expected None, a dynkern.Robot or a robot file (URDF or JSON), got {robot!r}")
         s.robot = robot
-        for name in ("mean", "mean_terms", "mean_consistency", "mean_prior"):
+        for name in ("mean", "mean_terms", "mean_consistency", "mean_prior", "mean_fit"):
             value = getattr(self, name)
             if value is not None and not isinstance(value, str):
                 raise ValueError(f"{name}: expected None or a string, got {value!r}")
         s.mean = "" if self.mean is None else self.mean
         s.mean_terms, s.mean_consistency, s.mean_prior = self.mean_terms, self.mean_consistency, self.mean_prior
+        s.mean_fit = self.mean_fit
 
     def fit(self, X, Y, progress=None):
         """Fits the model to X (n x 3N) and Y (n x N, or n for N = 1), or rbf to general X (n x d), Y (n x k); returns self.

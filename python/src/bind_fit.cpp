@@ -117,7 +117,7 @@ void bind_fit(py::module_& m) {
       DYNKERN_FIELD(taper_radius_grid) DYNKERN_FIELD(taper_smoothness) DYNKERN_FIELD(sparse_factorization)
       DYNKERN_FIELD(max_factor_mib) DYNKERN_FIELD(tile_size) DYNKERN_FIELD(cholesky) DYNKERN_FIELD(lambda_path)
       DYNKERN_FIELD(robot) DYNKERN_FIELD(robot_source) DYNKERN_FIELD(mean) DYNKERN_FIELD(mean_terms)
-      DYNKERN_FIELD(mean_consistency) DYNKERN_FIELD(mean_prior);
+      DYNKERN_FIELD(mean_consistency) DYNKERN_FIELD(mean_prior) DYNKERN_FIELD(mean_fit);
 #undef DYNKERN_FIELD
   m.def("_fit", &fit_entry, py::arg("settings"), py::arg("X"), py::arg("Y"), py::arg("progress") = py::none(),
         "Fits `settings` to X (n x 3N) and Y (n x N) without the GIL: (Model, cross-validation record or None, "

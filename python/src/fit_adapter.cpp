@@ -66,6 +66,10 @@ void check_mean_settings(const FitSettings& s) {
   if (!mean && (s.mean_terms || s.mean_consistency || s.mean_prior)) {
     throw InvalidArgument("mean_terms, mean_consistency and mean_prior need mean='rbd'");
   }
+  if (!mean && s.mean_fit) throw InvalidArgument("mean_fit needs mean='rbd'");
+  if (mean && s.mean_fit && *s.mean_fit != "joint" && *s.mean_fit != "backfit") {
+    throw_invalid("mean_fit", "'joint' or 'backfit'", "'" + *s.mean_fit + "'");
+  }
   if (!mean && no_kernel(s)) throw InvalidArgument("kernel='none' needs mean='rbd' (a model of the physics alone)");
   if (no_kernel(s) && (!s.lam.empty() || !s.lambda_grid.empty() || !s.sigma_grid.empty() || s.sigma || s.rank ||
                        s.solver != "exact")) {
@@ -93,6 +97,7 @@ MeanOptions mean_options(const FitSettings& s, const Dataset& train) {
   MeanOptions m;
   m.robot = *s.robot;
   m.identify = identify_options(s);
+  if (s.mean_fit) m.fitting = parse_mean_fitting(*s.mean_fit);
   if (s.cv > 0) m.identify.folds = s.cv;  // the prior's weight: contiguous CV over as many blocks
   return m;
 }

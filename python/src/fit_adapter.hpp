@@ -55,11 +55,12 @@ struct FitSettings {
   long tile_size = 128;
   std::string cholesky = "tiled";
   std::string lambda_path = "pcg";
-  // The physics mean (--robot, --mean, --mean-terms, --mean-consistency, --mean-prior).
+  // The physics mean (--robot, --mean, --mean-terms, --mean-consistency, --mean-prior, --mean-fit).
   std::shared_ptr<RobotModel> robot;  ///< --robot (null: none); a dynkern.Robot or read from a file
   std::string robot_source;           ///< the robot's file for messages ("": a dynkern.Robot)
   std::string mean;                   ///< --mean: "" (none) or "rbd"
   std::optional<std::string> mean_terms, mean_consistency, mean_prior;  ///< not given: the CLI's defaults
+  std::optional<std::string> mean_fit;  ///< --mean-fit: "joint" (not given: the default) or "backfit"
 };
 
 /// The hyper-parameters one joint (output) was fitted with.

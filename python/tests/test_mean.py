@@ -88,13 +88,15 @@ def test_the_consistent_mean_alone_predicts_the_simulator(ur5, ur5_data):
     assert relative(est.predict(test.X), test.tau) < 1e-6  # consistent: the barrier's tolerance
 
 
-def test_mean_with_kernel_equals_the_cli_model(cli, tmp_path, ur5, ur5_data):
+@pytest.mark.parametrize("mean_fit, flags", [(None, []), ("backfit", ["--mean-fit", "backfit"])])
+def test_mean_with_kernel_equals_the_cli_model(cli, tmp_path, ur5, ur5_data, mean_fit, flags):
     train, test = ur5_data
     noisy = train.tau + 0.01 * np.random.default_rng(4).standard_normal(train.tau.shape)
     write_dataset(tmp_path / "d.csv", train.X, noisy)
-    cli("fit", "--data", tmp_path / "d.csv", "--robot", UR5, "--mean", "rbd", "--mean-prior", "nominal",
+    cli("fit", "--data", tmp_path / "d.csv", "--robot", UR5, "--mean", "rbd", "--mean-prior", "nominal", *flags,
         "--kernel", "rbfs", "--sigma", 2, "--lambda", 1e-2, "--model", tmp_path / "cli.dkm")
-    est = dynkern.KernelRidge(kernel="rbfs", sigma=2.0, lam=1e-2, cv=0, robot=UR5, mean="rbd", mean_prior="nominal")
+    est = dynkern.KernelRidge(kernel="rbfs", sigma=2.0, lam=1e-2, cv=0, robot=UR5, mean="rbd", mean_prior="nominal",
+                              mean_fit=mean_fit)
     est.fit(train.X, noisy)
     want = dynkern.load_model(tmp_path / "cli.dkm").predict(test.X)
     got = est.predict(test.X)
@@ -111,6 +113,8 @@ def test_mean_with_kernel_equals_the_cli_model(cli, tmp_path, ur5, ur5_data):
     (dict(mean="physics", robot=UR5), r"^mean: expected None or 'rbd' .*, got 'physics'$"),
     (dict(robot=UR5), r"^robot needs mean='rbd'"),
     (dict(mean_prior="nominal"), r"^mean_terms, mean_consistency and mean_prior need mean='rbd'$"),
+    (dict(mean_fit="backfit"), r"^mean_fit needs mean='rbd'$"),
+    (dict(mean="rbd", robot=UR5, mean_fit="both"), r"^mean_fit: expected 'joint' or 'backfit', got 'both'$"),
     (dict(kernel="none"), r"^kernel='none' needs mean='rbd'"),
     (dict(kernel="none", mean="rbd", robot=UR5, lam=1e-3), r"^kernel='none' takes no kernel or solver settings"),
     (dict(kernel="none", mean="rbd", robot=UR5, solver="nystrom"), r"^kernel='none' takes no kernel"),

@@ -82,6 +82,9 @@ Index factor_eigen(double* a, Index n, Index lda) {
   return factor_diagonal_block(a, n, lda);
 }
 
+// One function of ~95 lines: the tasks' `depend` and `default(shared)`
+// clauses refer to this frame's variables, which must outlive every task
+// (splitting the producer into helpers or lambdas would leave them dangling).
 Index factor_tiled(double* a, Index n, Index lda, Index tile) {
   if (n <= 0) return -1;
   tile = std::max<Index>(1, tile);

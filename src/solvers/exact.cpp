@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/progress.hpp"
 #include "distributed/scalapack.hpp"
 #include "dynkern/core/resources.hpp"
 #include "solvers/pivot_check.hpp"
@@ -80,7 +81,12 @@ ExactFit fit_exact(const Kernel& kernel, const PointSet& train, const MatrixCRef
     }
     Matrix rhs(n, static_cast<Index>(columns.size()));
     for (std::size_t c = 0; c < columns.size(); ++c) rhs.col(static_cast<Index>(c)) = targets.col(columns[c]);
-    cholesky_solve_in_place(work, rhs);
+    // cholesky_solve_in_place's two halves, a progress step after each (each
+    // streams the n x n factor once: ~0.4 s at n = 20000)
+    solve_lower_in_place(work, rhs);
+    detail::progress_step(1, 2);
+    solve_lower_transpose_in_place(work, rhs);
+    detail::progress_step(2, 2);
     if (!rhs.allFinite()) {
       fit.status = Status::NumericalIssue;
       fit.message = "the coefficients are not finite (lambda = " + format_value(lam[j]) + "): increase lambda";

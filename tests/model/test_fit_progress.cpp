@@ -115,10 +115,11 @@ void check_solver(SolverKind solver, Index n, std::size_t min_calls) {
 }
 
 // The guaranteed calls per part: exact, the Gram matrix (one panel at n = 1600),
-// the factorization (>= 1: one after its last region) and the part; Nyström
+// the factorization (>= 1: one after its last region), the two triangular
+// solves and the part; Nyström
 // and random features, 5 row blocks and the part (more from the centres'
 // small Gram matrices); sparse + low-rank, its 5 stages and the part.
-TEST(FitProgress, Exact) { check_solver(SolverKind::Exact, 1600, 6); }
+TEST(FitProgress, Exact) { check_solver(SolverKind::Exact, 1600, 10); }
 TEST(FitProgress, Nystrom) { check_solver(SolverKind::Nystrom, 1500, 10); }
 TEST(FitProgress, RandomFeatures) { check_solver(SolverKind::RandomFeatures, 1500, 10); }
 TEST(FitProgress, SparseLowRank) { check_solver(SolverKind::SparseLowRank, 600, 12); }
