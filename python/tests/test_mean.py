@@ -85,7 +85,7 @@ def test_the_mean_alone_predicts_the_simulator_on_new_states(ur5, ur5_data):
 def test_the_consistent_mean_alone_predicts_the_simulator(ur5, ur5_data):
     train, test = ur5_data
     est = dynkern.KernelRidge(kernel="none", mean="rbd", robot=str(UR5), cv=0).fit(train.X, train.tau)
-    assert relative(est.predict(test.X), test.tau) < 1e-6  # consistent: the barrier's tolerance
+    assert relative(est.predict(test.X), test.tau) < 1e-8  # noise-free data: pi is feasible
 
 
 @pytest.mark.parametrize("mean_fit, flags", [(None, []), ("backfit", ["--mean-fit", "backfit"])])

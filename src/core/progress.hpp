@@ -7,8 +7,6 @@
 // and a Cholesky panel need no extra parameter, and so that fits on other
 // threads see no hook. Without a hook a step costs one thread-local load.
 
-#include <algorithm>
-
 #include "dynkern/core/progress.hpp"
 #include "dynkern/core/types.hpp"
 

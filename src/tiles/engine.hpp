@@ -151,7 +151,9 @@ void gram_symmetric(const K& k, const PointSet& x, double* out, Index ld, bool f
   // independent: the same bits).
   for (Index b0 = 0; b0 < nb;) {
     Index b1 = b0;
-    for (double e = 0.0; b1 < nb && e < kStepEntries; ++b1) e += static_cast<double>(t) * static_cast<double>(std::min(n, (b1 + 1) * t));
+    for (double e = 0.0; b1 < nb && e < kStepEntries; ++b1) {
+      e += static_cast<double>(t) * static_cast<double>(std::min(n, (b1 + 1) * t));
+    }
     const Index q0 = b0 * (b0 + 1) / 2;
     run_tasks(b1 * (b1 + 1) / 2 - q0, worth_parallel(entries, tiles), [&](Index q) { tile_task(q0 + q); });
     detail::progress_step(b1, nb);
