@@ -28,17 +28,11 @@ generator() {
   if [ ! -f "$1/CMakeCache.txt" ] && command -v ninja >/dev/null; then echo "-GNinja"; fi
 }
 
-# The two builds run at the same time, each with -j$jobs: alone, each leaves
-# a core idle for about a quarter of its wall time (a target's last large
-# unity object, the links); together they keep both busy (docs/performance.md,
-# "CI time"). Each writes its own log, printed when it ends, so that their
-# lines do not interleave.
-logs=$(mktemp -d)
-trap 'rm -rf "$logs"' EXIT
-build_release() {
-  cmake -S . -B build $(generator build) -DCMAKE_BUILD_TYPE=Release "${unity[@]}" "${launcher[@]}"
-  cmake --build build -j"$jobs"
-}
+step "Release build and tests"
+cmake -S . -B build $(generator build) -DCMAKE_BUILD_TYPE=Release "${unity[@]}" "${launcher[@]}"
+cmake --build build -j"$jobs"
+ctest --test-dir build --output-on-failure -j"$jobs"
+
 # Hardening: one Clang build with AddressSanitizer + UndefinedBehaviorSanitizer
 # (and libFuzzer coverage) of the core layer (dynkern::core with the numerics
 # and robot layers below it; the experiment layer is not built), the test
@@ -57,16 +51,27 @@ build_release() {
 # would be reported as leaks, and the build then checks the single-process
 # (no MPI) variant of the library too.
 hard=build-hardening
-build_hardening() {
+if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ] || [ "$fuzz_seconds" != 0 ]; then
+  step "Clang ASan + UBSan build (tests and fuzz targets)"
   cmake -S . -B "$hard" $(generator "$hard") -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDYNKERN_FUZZ=ON \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1" "${unity[@]}" \
     -DDYNKERN_BUILD_CLI=OFF -DDYNKERN_BUILD_BENCH=OFF -DDYNKERN_BUILD_EXAMPLES=OFF -DDYNKERN_MPI=OFF "${launcher[@]}"
   cmake --build "$hard" -j"$jobs" --target test_csv test_duplicates test_atomic_file test_kernels test_gram \
     test_solvers_cholesky test_lowrank test_sparse_lowrank test_model test_predictor fuzz_model fuzz_csv fuzz_robot
-}
-hardening=0
-if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ] || [ "$fuzz_seconds" != 0 ]; then hardening=1; fi
+fi
+export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
+if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ]; then
+  step "tests under ASan + UBSan"
+  ctest --test-dir "$hard" --output-on-failure -j"$jobs" -E "_NOT_BUILT|LowrankMemory|Package"
+fi
+
+# The three fuzz targets run at the same time (3 processes on the cores,
+# fuzz_seconds of wall time each; 64 s → 21 s), their outputs printed one
+# after another. (The two builds at the same time were tried and rejected:
+# 1398 s for both against 916 s one after the other, docs/performance.md.)
+logs=$(mktemp -d)
+trap 'rm -rf "$logs"' EXIT
 # Waits for background job $1 (named $2, logging to $3), prints its log and
 # returns its status.
 finish() {
@@ -76,34 +81,6 @@ finish() {
   if [ "$status" != 0 ]; then echo "== run-tests: $2 failed (exit $status)"; fi
   return "$status"
 }
-
-if [ "$hardening" = 1 ]; then
-  step "Release build and Clang ASan + UBSan build (tests and fuzz targets), at the same time"
-else
-  step "Release build"
-fi
-build_release > "$logs/release.log" 2>&1 &
-release_pid=$!
-if [ "$hardening" = 1 ]; then
-  build_hardening > "$logs/hardening.log" 2>&1 &
-  hardening_pid=$!
-fi
-failed=0
-finish "$release_pid" "the Release build" "$logs/release.log" || failed=1
-if [ "$hardening" = 1 ]; then finish "$hardening_pid" "the Clang ASan + UBSan build" "$logs/hardening.log" || failed=1; fi
-[ "$failed" = 0 ]
-
-step "Release tests"
-ctest --test-dir build --output-on-failure -j"$jobs"
-export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-
-if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ]; then
-  step "tests under ASan + UBSan"
-  ctest --test-dir "$hard" --output-on-failure -j"$jobs" -E "_NOT_BUILT|LowrankMemory|Package"
-fi
-
-# The three fuzz targets run at the same time (3 processes on the cores,
-# fuzz_seconds of wall time each), their outputs printed one after another.
 if [ "$fuzz_seconds" != 0 ]; then
   step "libFuzzer targets, ${fuzz_seconds} s each, at the same time"
   pids=()
