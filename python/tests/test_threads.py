@@ -100,32 +100,38 @@ def test_keyboard_interrupt_from_the_callback_stops_a_fit_without_cv(data3):
     assert est.n_features_in_ == 9
 
 
-def test_sigint_stops_an_exact_fit_without_cv_within_a_second():
-    # n = 4000: one exact fit takes seconds here; SIGINT (a real signal, from a timer thread)
-    # after 0.3 s must raise KeyboardInterrupt about a step later.
-    sim = dynkern.simulate(dynkern.Robot.random(3, seed=2), 4000, seed=2)
+def test_sigint_stops_an_exact_fit_without_cv_at_the_next_step():
+    # A real SIGINT from another thread while the fit runs in C++ (GIL released)
+    # raises KeyboardInterrupt at the hook's next step: counted in steps, not
+    # seconds (the time a step takes is the machine's; bench/fit_progress.py
+    # measures the interval between steps).
+    sim = dynkern.simulate(dynkern.Robot.random(3, seed=2), 3000, seed=2)
     est = dynkern.KernelRidge(kernel="rbfs", sigma=2.0, lam=1e-3)
-    t0 = time.monotonic()
-    est.fit(sim.X, sim.tau)
-    full = time.monotonic() - t0
-    sent = []
+    full = []
+    est.fit(sim.X, sim.tau, progress=lambda done, total: full.append(done))
+    assert len(full) > 4, full  # enough steps to stop in between
+    calls = []
+    first_step = threading.Event()
+    sent_at = []
+
+    def progress(done, total):
+        calls.append(done)
+        first_step.set()
 
     def send():
-        sent.append(time.monotonic())
+        first_step.wait(60)
+        sent_at.append(len(calls))
         os.kill(os.getpid(), signal.SIGINT)
 
-    timer = threading.Timer(0.3, send)
-    t0 = time.monotonic()
-    timer.start()
+    sender = threading.Thread(target=send)
+    sender.start()
     with pytest.raises(KeyboardInterrupt):
-        est.fit(sim.X, sim.tau)
+        est.fit(sim.X, sim.tau, progress=progress)
         time.sleep(5)  # the fit finished before the signal: fail below, not hang
-    stopped = time.monotonic()
-    timer.join()
-    assert sent, "no signal sent"
-    latency = stopped - sent[0]
-    assert latency < max(1.0, 0.25 * full), (latency, full)
-    assert stopped - t0 < 0.75 * full, (stopped - t0, full)  # well before the fit's end
+    sender.join()
+    assert sent_at, "no signal sent"
+    assert len(calls) <= sent_at[0] + 2, (sent_at, len(calls))  # stopped at the next step
+    assert len(calls) < len(full), (len(calls), len(full))  # before the fit's end
 
 
 def test_an_exception_in_the_callback_stops_the_fit(data3):
