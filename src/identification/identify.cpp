@@ -47,14 +47,11 @@ void accumulate_rows(const RobotModel& robot, const MatrixCRef& x, const MatrixC
   const Index p = parameter_count(n);
   RneaWorkspace ws(robot);
   Matrix y(kRegressorBlock * n, p);
-  Vector q(n), qd(n), qdd(n);
+  Vector state(3 * n);
   for (Index s0 = r0; s0 < r1; s0 += kRegressorBlock) {
     const Index m = std::min(kRegressorBlock, r1 - s0);
     for (Index s = 0; s < m; ++s) {
-      q = x.row(s0 + s).segment(0, n).transpose();
-      qd = x.row(s0 + s).segment(n, n).transpose();
-      qdd = x.row(s0 + s).segment(2 * n, n).transpose();
-      regressor(robot, ws, q.data(), qd.data(), qdd.data(), y.data() + s * n, y.rows(), regressor_options);
+      regressor_of_row(robot, ws, x, s0 + s, state.data(), y.data() + s * n, y.rows(), regressor_options);
     }
     out.add(y.topRows(m * n), tau.middleRows(s0, m));
   }
@@ -234,12 +231,9 @@ BaseParameters robot_base_parameters(const RobotModel& robot, const std::vector<
   const Matrix x = sample_states(n, states, options.seed, joint_sampling(robot));
   Matrix y(states * n, p);
   RneaWorkspace ws(robot);
-  Vector q(n), qd(n), qdd(n);
+  Vector state(3 * n);
   for (Index s = 0; s < states; ++s) {
-    q = x.row(s).segment(0, n).transpose();
-    qd = x.row(s).segment(n, n).transpose();
-    qdd = x.row(s).segment(2 * n, n).transpose();
-    regressor(robot, ws, q.data(), qd.data(), qdd.data(), y.data() + s * n, y.rows(), options.regressor);
+    regressor_of_row(robot, ws, x, s, state.data(), y.data() + s * n, y.rows(), options.regressor);
   }
   return find_base_parameters(y(Eigen::all, columns), options.qr);
 }

@@ -51,12 +51,9 @@ void for_each_regressor(const RobotModel& robot, const MatrixCRef& x, const Regr
   const int N = robot.dof();
   RneaWorkspace ws(robot);
   Matrix block(N, parameter_count(N));
-  Vector q(N), qd(N), qdd(N);
+  Vector state(3 * N);
   for (Index s = 0; s < x.rows(); ++s) {
-    q = x.row(s).segment(0, N).transpose();
-    qd = x.row(s).segment(N, N).transpose();
-    qdd = x.row(s).segment(2 * N, N).transpose();
-    regressor(robot, ws, q.data(), qd.data(), qdd.data(), block.data(), block.rows(), options);
+    regressor_of_row(robot, ws, x, s, state.data(), block.data(), block.rows(), options);
     f(s, block);
   }
 }

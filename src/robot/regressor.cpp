@@ -34,6 +34,13 @@ void RegressorOptions::validate() const {
   }
 }
 
+void regressor_of_row(const RobotModel& model, RneaWorkspace& ws, const MatrixCRef& x, Index s, double* state,
+                      double* y, Index ldy, const RegressorOptions& options) {
+  const Index n = 3 * static_cast<Index>(model.dof());
+  for (Index c = 0; c < n; ++c) state[c] = x(s, c);
+  regressor(model, ws, state, state + n / 3, state + 2 * n / 3, y, ldy, options);
+}
+
 void regressor(const RobotModel& model, RneaWorkspace& ws, const double* q, const double* qd, const double* qdd,
                double* y, Index ldy, const RegressorOptions& options) {
   const int n = model.dof();

@@ -46,4 +46,11 @@ void regressor(const RobotModel& model, RneaWorkspace& ws, const VectorCRef& q, 
 void regressor(const RobotModel& model, RneaWorkspace& ws, const double* q, const double* qd, const double* qdd,
                double* y, Index ldy, const RegressorOptions& options = {});
 
+/// As the raw-array `regressor` for row `s` of a data set's inputs `x`
+/// (n × 3N: the q, q̇, q̈ columns), copied through `state` (3N doubles of
+/// scratch): what the identification and the physics mean's joint solve
+/// call for each training row.
+void regressor_of_row(const RobotModel& model, RneaWorkspace& ws, const MatrixCRef& x, Index s, double* state,
+                      double* y, Index ldy, const RegressorOptions& options = {});
+
 }  // namespace dynkern
