@@ -16,11 +16,12 @@ launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
 step() { echo "== run-tests: $* ($(date -u +%T), ${SECONDS} s in)"; }
 
-# Both builds are unity builds (CMake's UNITY_BUILD: a target's sources
-# compiled in batches of 8): Eigen's templates are instantiated once per batch
-# instead of once per file, 40 % less compile time (docs/performance.md,
-# "CI time"). Plain builds (the README's) compile file by file.
-unity=(-DCMAKE_UNITY_BUILD=ON)
+# Both builds are unity builds (CMake's UNITY_BUILD), each target's sources
+# compiled as one file (batch size 0; CMake's default is batches of 8):
+# Eigen's templates are instantiated once per target instead of once per
+# file or batch (docs/performance.md, "CI time"). Plain builds (the README's)
+# compile file by file.
+unity=(-DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=0)
 # Ninja schedules objects of a target while its dependencies still link, so
 # both cores stay busy (make waits target by target); a build directory made
 # earlier keeps its generator.

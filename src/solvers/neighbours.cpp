@@ -33,6 +33,13 @@ inline double canonical_squared_distance(const double* a, Index stride_a, const 
 // Coordinates the tree reads on this thread (the cost estimate of `Auto`).
 thread_local std::uint64_t tree_reads = 0;
 
+}  // namespace
+
+// The types RadiusNeighbours::Impl holds are in a named namespace: in an
+// anonymous one GCC warns (-Wsubobject-linkage) when this file is compiled
+// inside a unity batch.
+namespace neighbours_detail {
+
 // nanoflann's view of the row-major copy of the points.
 struct RowMajorPoints {
   std::vector<double> data;
@@ -65,6 +72,14 @@ struct RadiusCandidates {
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Adaptor<double, RowMajorPoints, double, std::uint32_t>,
                                                  RowMajorPoints, -1, std::uint32_t>;
 
+}  // namespace neighbours_detail
+
+namespace {
+
+using neighbours_detail::RadiusCandidates;
+using neighbours_detail::RowMajorPoints;
+using neighbours_detail::Tree;
+
 // Leaf size of the tree (nanoflann's suggested range is 10–50).
 constexpr std::size_t kLeafSize = 16;
 
@@ -95,9 +110,9 @@ void check_radius(double radius) {
 }  // namespace
 
 struct RadiusNeighbours::Impl {
-  RowMajorPoints points;
+  neighbours_detail::RowMajorPoints points;
   Vector norms;  // ‖p_j‖², for the scan's filter
-  std::unique_ptr<Tree> tree;
+  std::unique_ptr<neighbours_detail::Tree> tree;
 
   // Tree candidates of a contiguous query, decided canonically, ascending.
   void tree_find(const double* query, double r2, std::vector<Index>& out) const {
