@@ -1,11 +1,11 @@
 #include "identification/admm.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "core/symmetric_eigen.hpp"
 #include "identification/packing.hpp"
 
 namespace dynkern::detail {
@@ -15,7 +15,7 @@ namespace {
 constexpr int kCheckEvery = 10;
 
 Eigen::Vector4d eigenvalues(const double* v) {
-  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(unpack(v), Eigen::EigenvaluesOnly).eigenvalues();
+  return symmetric_eigen<Eigen::Matrix4d>(unpack(v), false).values;
 }
 
 }  // namespace
@@ -69,10 +69,10 @@ void ConsistentCone::project(Eigen::Ref<Vector> v) const {
   for (Index i = 0; i < links; ++i) {
     double* block = v.data() + 10 * i;
     const double eps = margin[static_cast<std::size_t>(i)];
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(block));
-    if (eig.eigenvalues().minCoeff() >= eps) continue;  // already inside: keep v exactly
-    const Eigen::Vector4d clamped = eig.eigenvalues().cwiseMax(eps);
-    pack(eig.eigenvectors() * clamped.asDiagonal() * eig.eigenvectors().transpose(), block);
+    const SymmetricEigen<Eigen::Matrix4d> eig = symmetric_eigen<Eigen::Matrix4d>(unpack(block));
+    if (eig.values.minCoeff() >= eps) continue;  // already inside: keep v exactly
+    const Eigen::Vector4d clamped = eig.values.cwiseMax(eps);
+    pack(eig.vectors * clamped.asDiagonal() * eig.vectors.transpose(), block);
   }
   for (Index f = 0; f < nonnegative; ++f) v(10 * links + f) = std::max(v(10 * links + f), 0.0);
 }

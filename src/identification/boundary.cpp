@@ -1,11 +1,11 @@
 #include "identification/boundary.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 
+#include "core/symmetric_eigen.hpp"
 #include "identification/consistent_fit.hpp"
 #include "identification/packing.hpp"
 
@@ -65,8 +65,7 @@ Matrix face_basis(const Matrix& c, Index p) {
 bool inside_cone(const ConsistencyGeometry& g, const Vector& s) {
   const Index links = static_cast<Index>(g.map.links.size());
   for (Index i = 0; i < links; ++i) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i), Eigen::EigenvaluesOnly);
-    if (!(eig.eigenvalues()(0) > 0.0)) return false;
+    if (!(symmetric_eigen<Eigen::Matrix4d>(unpack(s.data() + kPacked * i), false).values(0) > 0.0)) return false;
   }
   for (Index k = 0; k < static_cast<Index>(g.map.nonnegative.size()); ++k) {
     if (!(s(kPacked * links + k) >= 0.0)) return false;
@@ -108,25 +107,25 @@ bool extend_face(const ConsistencyGeometry& g, const Vector& pi, ConeFace& face)
   bool grew = false;
   const Index links = static_cast<Index>(g.map.links.size());
   for (Index i = 0; i < links; ++i) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i));
+    const SymmetricEigen<Eigen::Matrix4d> eig = symmetric_eigen<Eigen::Matrix4d>(unpack(s.data() + kPacked * i));
     int k = 0;
-    while (k < 4 && eig.eigenvalues()(k) <= kRoundingLevel * g.link_size[static_cast<std::size_t>(i)]) ++k;
+    while (k < 4 && eig.values(k) <= kRoundingLevel * g.link_size[static_cast<std::size_t>(i)]) ++k;
     const double rounding = kRoundingLevel * g.link_size[static_cast<std::size_t>(i)];
     const auto at = std::find(face.links.begin(), face.links.end(), i);
     const std::size_t f = static_cast<std::size_t>(at - face.links.begin());
     if (at != face.links.end() && k <= face.nullity[f]) {
-      face.eigenvectors[f] = eig.eigenvectors();
-      grew = grew || eig.eigenvalues()(0) < -rounding;
+      face.eigenvectors[f] = eig.vectors;
+      grew = grew || eig.values(0) < -rounding;
       continue;
     }
     if (k == 0) continue;
     grew = true;
     if (at == face.links.end()) {
       face.links.push_back(i);
-      face.eigenvectors.push_back(eig.eigenvectors());
+      face.eigenvectors.push_back(eig.vectors);
       face.nullity.push_back(k);
     } else {
-      face.eigenvectors[f] = eig.eigenvectors();
+      face.eigenvectors[f] = eig.vectors;
       face.nullity[f] = k;
     }
   }
@@ -150,12 +149,12 @@ Index ConeFace::equations() const {
 ConeFace face_of(const ConsistentCone& cone, const VectorCRef& s, const std::vector<double>& level) {
   ConeFace face;
   for (Index i = 0; i < cone.links; ++i) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i));
+    const SymmetricEigen<Eigen::Matrix4d> eig = symmetric_eigen<Eigen::Matrix4d>(unpack(s.data() + kPacked * i));
     int k = 0;
-    while (k < 4 && eig.eigenvalues()(k) <= level[static_cast<std::size_t>(i)]) ++k;
+    while (k < 4 && eig.values(k) <= level[static_cast<std::size_t>(i)]) ++k;
     if (k == 0) continue;
     face.links.push_back(i);
-    face.eigenvectors.push_back(eig.eigenvectors());
+    face.eigenvectors.push_back(eig.vectors);
     face.nullity.push_back(k);
   }
   for (Index k = 0; k < cone.nonnegative; ++k) {
@@ -179,10 +178,10 @@ FacePoint fit_on_face(const ConsistencyGeometry& g, const BaseObjective& objecti
   Vector s = g.m * pi;
   for (std::size_t f = 0; f < face.links.size(); ++f) {
     const Index i = face.links[f];
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i));
-    Eigen::Vector4d lambda = eig.eigenvalues();
+    const SymmetricEigen<Eigen::Matrix4d> eig = symmetric_eigen<Eigen::Matrix4d>(unpack(s.data() + kPacked * i));
+    Eigen::Vector4d lambda = eig.values;
     lambda.head(face.nullity[f]).setConstant(shift * g.link_size[static_cast<std::size_t>(i)]);
-    pack(eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose(), s.data() + kPacked * i);
+    pack(eig.vectors * lambda.asDiagonal() * eig.vectors.transpose(), s.data() + kPacked * i);
   }
   const Index r0 = kPacked * static_cast<Index>(g.map.links.size());
   for (Index k : face.zero_entries) s(r0 + k) = 0.0;

@@ -1,10 +1,10 @@
 #include "identification/consistent_fit.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
+#include "core/symmetric_eigen.hpp"
 #include "identification/barrier.hpp"
 #include "identification/packing.hpp"
 
@@ -144,18 +144,18 @@ ConeFace cheap_face(const ConsistencyGeometry& g, const BarrierProblem& p, const
   const Vector gradient = p.hessian * (z - p.centre) + p.linear;
   ConeFace face;
   for (Index i = 0; i < p.blocks; ++i) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(unpack(s.data() + kPacked * i));
+    const SymmetricEigen<Eigen::Matrix4d> eig = symmetric_eigen<Eigen::Matrix4d>(unpack(s.data() + kPacked * i));
     int k = 0;
     for (; k < 4; ++k) {
       Vector direction = Vector::Zero(s.size());
-      pack(eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose(), direction.data() + kPacked * i);
-      const double lambda = eig.eigenvalues()(k);
+      pack(eig.vectors.col(k) * eig.vectors.col(k).transpose(), direction.data() + kPacked * i);
+      const double lambda = eig.values(k);
       if (lambda > kHoldSize * g.link_size[static_cast<std::size_t>(i)]) break;
       if (hold_cost(g, p, gradient, direction, lambda) > limit) break;
     }
     if (k == 0) continue;
     face.links.push_back(i);
-    face.eigenvectors.push_back(eig.eigenvectors());
+    face.eigenvectors.push_back(eig.vectors);
     face.nullity.push_back(k);
   }
   for (Index k = 0; k < p.scalars; ++k) {

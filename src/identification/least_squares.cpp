@@ -1,8 +1,8 @@
 #include "dynkern/identification/least_squares.hpp"
 #include "core/numbers.hpp"
+#include "core/symmetric_eigen.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 
@@ -42,11 +42,9 @@ BaseLeastSquares fit_base_least_squares(const LeastSquaresProblem& problem, cons
   Vector d(b);
   for (Index k = 0; k < b; ++k) d(k) = g(k, k) > 0.0 ? 1.0 / std::sqrt(g(k, k)) : 1.0;
   const Matrix ge = d.asDiagonal() * g * d.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Matrix> eig_scaled(ge, Eigen::EigenvaluesOnly);
   // cond₂(W) = sqrt(cond₂(WᵀW)).
-  fit.condition_number = std::sqrt(eigenvalue_ratio(eig_scaled.eigenvalues()));
-  fit.condition_number_unscaled =
-      std::sqrt(eigenvalue_ratio(Eigen::SelfAdjointEigenSolver<Matrix>(g, Eigen::EigenvaluesOnly).eigenvalues()));
+  fit.condition_number = std::sqrt(eigenvalue_ratio(detail::symmetric_eigen<Matrix>(ge, false).values));
+  fit.condition_number_unscaled = std::sqrt(eigenvalue_ratio(detail::symmetric_eigen<Matrix>(g, false).values));
 
   const double s = g.trace() > 0.0 ? g.trace() / static_cast<double>(b) : 1.0;
   const double mu = options.ridge * s;
@@ -55,11 +53,11 @@ BaseLeastSquares fit_base_least_squares(const LeastSquaresProblem& problem, cons
   Vector rhs = problem.rhs;
   if (mu > 0.0 && options.ridge_target.size() == b) rhs += mu * options.ridge_target;
   const Matrix ae = d.asDiagonal() * a * d.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Matrix> eig_a(ae);
-  const double cond_a = eigenvalue_ratio(eig_a.eigenvalues());
+  const detail::SymmetricEigen<Matrix> eig_a = detail::symmetric_eigen<Matrix>(ae);
+  const double cond_a = eigenvalue_ratio(eig_a.values);
   if (!(cond_a <= kSingularCondition)) {
     Index worst = 0;
-    eig_a.eigenvectors().col(0).cwiseAbs().maxCoeff(&worst);
+    eig_a.vectors.col(0).cwiseAbs().maxCoeff(&worst);
     fit.status = Status::NotPositiveDefinite;
     fit.message = "the data do not excite base parameter " + std::to_string(worst + 1) +
                   " (normal matrix condition number " + format_value(cond_a) +

@@ -1,9 +1,9 @@
 #include "dynkern/identification/parameters.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <array>
 #include <cmath>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/error.hpp"
 
 namespace dynkern {
@@ -113,8 +113,7 @@ Vector link_parameters_from_pseudo_inertia(const MatrixCRef& pseudo) {
 
 Vector pseudo_inertia_eigenvalues(const VectorCRef& link) {
   const Matrix j = pseudo_inertia(link);
-  Eigen::SelfAdjointEigenSolver<Matrix> eig(j, Eigen::EigenvaluesOnly);
-  return eig.eigenvalues();
+  return detail::symmetric_eigen<Matrix>(j, false).values;
 }
 
 bool is_physically_consistent(const VectorCRef& link, double tolerance) {

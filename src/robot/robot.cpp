@@ -1,9 +1,9 @@
 #include "dynkern/robot/robot.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <string>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/error.hpp"
 #include "robot/chain.hpp"
 #include "robot/trig.hpp"
@@ -189,8 +189,7 @@ void detail::check_mass_properties(double mass, const Eigen::Vector3d& com, cons
       }
     }
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (in + in.transpose()), Eigen::EigenvaluesOnly);
-  const Eigen::Vector3d p = eig.eigenvalues();  // ascending
+  const Eigen::Vector3d p = detail::symmetric_eigen<Eigen::Matrix3d>(0.5 * (in + in.transpose()), false).values;  // ascending
   const std::string moments = "principal moments " + format_triple(p(0), p(1), p(2));
   if (!(p(0) > 0.0)) throw_invalid(field(where, "inertia"), "a positive definite matrix", moments);
   if (p(2) > p(0) + p(1) + 1e-9 * (p(0) + p(1) + p(2))) {

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/threads.hpp"
 #include "dynkern/identification/identify.hpp"
@@ -159,8 +160,8 @@ TEST(Identify, NoisySevenDofCompletionKeepsLeastSquaresPredictions) {
 
 // The smallest eigenvalue of link i's pseudo-inertia (pseudo_inertia.hpp).
 double pseudo_inertia_min_eigenvalue(const Vector& pi, int link) {
-  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(dynkern::testing::pseudo_inertia(pi.segment(10 * link, 10)))
-      .eigenvalues()(0);
+  return dynkern::detail::symmetric_eigen<Eigen::Matrix4d>(dynkern::testing::pseudo_inertia(pi.segment(10 * link, 10)))
+      .values(0);
 }
 
 // Plain least squares, independently of the library's normal equations and

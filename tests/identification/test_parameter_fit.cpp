@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/identification/base_parameters.hpp"
 #include "dynkern/identification/normal_equations.hpp"
@@ -29,7 +30,7 @@ using dynkern::testing::PlanarArm;
 Eigen::Matrix4d pseudo(const Vector& p) { return dynkern::testing::pseudo_inertia(p); }
 
 double min_eigenvalue(const Vector& link) {
-  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(pseudo(link)).eigenvalues()(0);
+  return dynkern::detail::symmetric_eigen<Eigen::Matrix4d>(pseudo(link)).values(0);
 }
 
 struct Problem {
@@ -167,12 +168,12 @@ std::pair<double, double> kkt_residual(const Problem& p, const Vector& pi) {
   std::vector<Vector> columns;
   std::vector<std::pair<int, Eigen::MatrixXd>> blocks;  // link, V_i
   for (int i = 0; i < 2; ++i) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(pseudo(pi.segment(10 * i, 10)));
-    const double top = eig.eigenvalues().cwiseAbs().maxCoeff();
+    const auto eig = dynkern::detail::symmetric_eigen<Eigen::Matrix4d>(pseudo(pi.segment(10 * i, 10)));
+    const double top = eig.values.cwiseAbs().maxCoeff();
     int k = 0;
-    while (k < 4 && eig.eigenvalues()(k) < 1e-5 * top) ++k;
+    while (k < 4 && eig.values(k) < 1e-5 * top) ++k;
     if (k == 0) continue;
-    const Eigen::MatrixXd v = eig.eigenvectors().leftCols(k);
+    const Eigen::MatrixXd v = eig.vectors.leftCols(k);
     blocks.push_back({i, v});
     for (int a = 0; a < k; ++a) {
       for (int b = a; b < k; ++b) {
@@ -209,7 +210,7 @@ std::pair<double, double> kkt_residual(const Problem& p, const Vector& pi) {
     for (Index r = 0; r < k; ++r) {
       for (Index c = r; c < k; ++c) zi(r, c) = zi(c, r) = (r == c ? 1.0 : 0.5) * z(at++);
     }
-    dual_min = std::min(dual_min, Eigen::SelfAdjointEigenSolver<Matrix>(zi).eigenvalues()(0) / z.norm());
+    dual_min = std::min(dual_min, dynkern::detail::symmetric_eigen<Matrix>(zi).values(0) / z.norm());
   }
   for (std::size_t b = 0; b < bounds.size(); ++b) dual_min = std::min(dual_min, z(at++) / z.norm());
   return {(a * z - grad).norm() / p.ls.rhs.norm(), dual_min};

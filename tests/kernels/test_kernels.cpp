@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/kernels/kernel.hpp"
 #include "kernels/reference.hpp"
@@ -273,9 +274,9 @@ TEST(Kernels, GramMatricesArePositiveSemiDefinite) {
         const Kernel k(p);
         const PointSet a = k.prepare(X);
         const Matrix K = tile_of(k, a, a);
-        Eigen::SelfAdjointEigenSolver<Matrix> eig(K, Eigen::EigenvaluesOnly);
-        ASSERT_EQ(eig.info(), Eigen::Success);
-        EXPECT_GE(eig.eigenvalues().minCoeff(), -1e-10 * K.trace()) << to_string(p.type) << " N=" << N;
+        const dynkern::detail::SymmetricEigen<Matrix> eig = dynkern::detail::symmetric_eigen<Matrix>(K, false);
+        ASSERT_TRUE(eig.converged);
+        EXPECT_GE(eig.values.minCoeff(), -1e-10 * K.trace()) << to_string(p.type) << " N=" << N;
       }
     }
   }

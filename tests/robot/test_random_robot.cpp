@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/random.hpp"
 #include "dynkern/robot/random_robot.hpp"
@@ -53,8 +54,7 @@ TEST(RandomRobot, ParametersLieInTheirRangesAndArePhysical) {
       // Inertia: exactly symmetric, positive definite, triangle inequality,
       // and principal moments Σ_j + Σ_k with Σ = m·s², s in the spread range.
       EXPECT_EQ(l.inertia, l.inertia.transpose());
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(l.inertia);
-      const Eigen::Vector3d pm = eig.eigenvalues();
+      const Eigen::Vector3d pm = dynkern::detail::symmetric_eigen<Eigen::Matrix3d>(l.inertia).values;
       EXPECT_GT(pm(0), 0.0);
       EXPECT_LE(pm(2), pm(0) + pm(1));
       const double lo = 2.0 * l.mass * o.spread.lo * o.spread.lo, hi = 2.0 * l.mass * o.spread.hi * o.spread.hi;

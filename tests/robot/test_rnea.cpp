@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/core/random.hpp"
 #include "dynkern/robot/random_robot.hpp"
@@ -120,8 +121,7 @@ TEST_P(RneaRandomRobot, MassMatrixIsSymmetricPositiveDefiniteAndMatchesKineticEn
     dynkern::mass_matrix(robot, ws, q, m);
     const double scale = m.lpNorm<Eigen::Infinity>();
     EXPECT_LE((m - m.transpose()).lpNorm<Eigen::Infinity>(), 1e-13 * scale);
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (m + m.transpose()));
-    EXPECT_GT(eig.eigenvalues()(0), 0.0);
+    EXPECT_GT(dynkern::detail::symmetric_eigen<Eigen::MatrixXd>(0.5 * (m + m.transpose())).values(0), 0.0);
     EXPECT_LE((m - el.mass_matrix(q)).lpNorm<Eigen::Infinity>(), 1e-12 * scale);
   }
 }
@@ -272,8 +272,7 @@ TEST_P(RneaRandomRobot, GeneralChainMatchesEulerLagrange) {
       Eigen::MatrixXd m(n, n);
       dynkern::mass_matrix(robot, ws, q, m);
       EXPECT_LE((m - el.mass_matrix(q)).lpNorm<Eigen::Infinity>(), 1e-12 * m.lpNorm<Eigen::Infinity>());
-      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (m + m.transpose()));
-      EXPECT_GT(eig.eigenvalues()(0), 0.0);
+      EXPECT_GT(dynkern::detail::symmetric_eigen<Eigen::MatrixXd>(0.5 * (m + m.transpose())).values(0), 0.0);
       VectorXd bias(n), grav(n);
       dynkern::bias_torques(robot, ws, q, qd, bias);
       dynkern::gravity_torques(robot, ws, q, grav);

@@ -8,6 +8,7 @@
 #include <functional>
 #include <numeric>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/threads.hpp"
 #include "dynkern/solvers/exact.hpp"
 #include "dynkern/solvers/nystrom.hpp"
@@ -139,8 +140,9 @@ TEST(Nystrom, AutoFormulationFollowsTheConditionOfKmm) {
     ASSERT_EQ(fit.status, Status::Successful) << fit.message;
     const Matrix xc = X(centres, Eigen::all);
     const Matrix kmm = naive_gram(xc, xc, [&](const Vector& a, const Vector& b) { return naive_rbf(a, b, c.sigma); });
-    const Eigen::SelfAdjointEigenSolver<Matrix> es(kmm + fit.jitter * Matrix::Identity(kmm.rows(), kmm.rows()));
-    const double kappa = es.eigenvalues().maxCoeff() / es.eigenvalues().minCoeff();
+    const Vector e =
+        dynkern::detail::symmetric_eigen<Matrix>(kmm + fit.jitter * Matrix::Identity(kmm.rows(), kmm.rows())).values;
+    const double kappa = e.maxCoeff() / e.minCoeff();
     // The planted cases are far from the threshold on either side.
     if (c.expected == NystromFormulation::Normal) {
       ASSERT_LT(kappa * static_cast<double>(centres.size()), kNystromNormalMaxCondition) << c.sigma;

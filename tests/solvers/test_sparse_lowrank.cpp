@@ -12,6 +12,7 @@
 #include <functional>
 #include <numeric>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/threads.hpp"
 #include "dynkern/solvers/nystrom.hpp"
 #include "dynkern/solvers/sparse_lowrank.hpp"
@@ -141,7 +142,7 @@ TEST(WendlandTaper, MatchesTheClosedFormsAndIsPositiveDefinite) {
       for (Index i = 0; i < 250; ++i) {
         for (Index j = 0; j < 250; ++j) T(i, j) = t.of_squared_distance((X.row(i).head(d) - X.row(j).head(d)).squaredNorm());
       }
-      const double lo = Eigen::SelfAdjointEigenSolver<Matrix>(T, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+      const double lo = dynkern::detail::symmetric_eigen<Matrix>(T, false).values.minCoeff();
       EXPECT_GT(lo, -1e-10) << "d " << d << " k " << k;
     }
   }
@@ -180,7 +181,7 @@ TEST(SparseLowRank, TaperedResidualMatchesDenseFormulaAndIsPositiveSemiDefinite)
       }
       EXPECT_EQ(s.nnz(), within);
       EXPECT_LT(s.nnz(), n * (n + 1) / 2);  // sparse for these radii
-      const double lo = Eigen::SelfAdjointEigenSolver<Matrix>(S, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+      const double lo = dynkern::detail::symmetric_eigen<Matrix>(S, false).values.minCoeff();
       EXPECT_GT(lo, -1e-10 * d.K.norm()) << c.kernel.describe() << " r " << radius;
     }
   }

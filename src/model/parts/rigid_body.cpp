@@ -2,12 +2,12 @@
 // batch and real-time prediction by an O(N) RNEA with the lumped parameters
 // π plus the friction terms, the predictive variance y_j(x)ᵀΣ_β y_j(x)
 // through the regressor row of each joint, the model file.
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/identification/parameters.hpp"
 #include "dynkern/robot/regressor.hpp"
@@ -157,8 +157,8 @@ void finalize_covariance(RigidBodyPart& part, const std::string& where) {
   if ((cov - cov.transpose()).cwiseAbs().maxCoeff() > 1e-12 * size) {
     throw_invalid(where + " covariance", "a symmetric matrix", "an asymmetric one");
   }
-  const Eigen::SelfAdjointEigenSolver<Matrix> eig(cov);
-  const Vector& values = eig.eigenvalues();
+  const SymmetricEigen<Matrix> eig = symmetric_eigen<Matrix>(cov);
+  const Vector& values = eig.values;
   if (values.minCoeff() < -1e-9 * std::max(values.maxCoeff(), 0.0)) {
     throw_invalid(where + " covariance", "positive semi-definite", "eigenvalue " + format_value(values.minCoeff()));
   }
@@ -167,7 +167,7 @@ void finalize_covariance(RigidBodyPart& part, const std::string& where) {
   for (Index k = 0; k < values.size(); ++k) r += values[k] > 0.0;
   part.covariance_factor = Matrix::Zero(r, static_cast<Index>(b));
   for (Index k = values.size() - r, row = 0; k < values.size(); ++k, ++row) {
-    part.covariance_factor.row(row) = std::sqrt(values[k]) * eig.eigenvectors().col(k).transpose();
+    part.covariance_factor.row(row) = std::sqrt(values[k]) * eig.vectors.col(k).transpose();
   }
   if (r == 0) part.covariance_factor = Matrix::Zero(1, static_cast<Index>(b));  // Σ_β = 0: v = 0, but stored
 }
