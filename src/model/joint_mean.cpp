@@ -25,6 +25,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/symmetric_eigen.hpp"
 #include "dynkern/core/error.hpp"
 #include "dynkern/identification/identify.hpp"
 #include "dynkern/model/fit.hpp"
@@ -113,20 +114,15 @@ KernelLayout kernel_layout(const Model& model) {
 }
 
 // W·T = (I − S)·T: the kernel part of `spec` fitted to the columns of T
-// (λ[c] each) and its residual on the training rows. Exact KRR and sparse +
-// low-rank solve (K̃ + λI)·α = T on the training rows, so there it is λ·α
-// exactly: no cancellation when λ is small and S·T ≈ T (a CV on the
-// rounding-level residual of noise-free data picks λ at the grid's edge).
-// Nyström and random features: T − S·T, S·T predicted on the training rows.
+// (λ[c] each) and its residual on the training rows, as its solver computes
+// it (`Solver::training_residual`: λ·α where the fit solves (K̃ + λI)·α = T,
+// no cancellation when λ is small and S·T ≈ T — a CV on the rounding-level
+// residual of noise-free data picks λ at the grid's edge; otherwise T − S·T).
 struct Residual {
   Status status = Status::Successful;
   std::string message;
   Matrix values;
 };
-
-Matrix scaled_columns(const Matrix& alpha, const std::vector<double>& lambda) {
-  return alpha * Eigen::Map<const Vector>(lambda.data(), static_cast<Index>(lambda.size())).asDiagonal();
-}
 
 Residual smoother_residual(const Solver& solver, const JointSpec& spec, const MatrixCRef& X, const MatrixCRef& T,
                            const std::vector<double>& lambda) {
@@ -135,33 +131,15 @@ Residual smoother_residual(const Solver& solver, const JointSpec& spec, const Ma
   const Kernel kernel = base.fitted_to(points);
   std::vector<int> columns(static_cast<std::size_t>(T.cols()));
   for (std::size_t c = 0; c < columns.size(); ++c) columns[c] = static_cast<int>(c);
-  PartFit fit = solver.fit({kernel, points, X, T, columns, lambda, spec.taper_radius, nullptr});
+  const PartProblem problem{kernel, points, X, T, columns, lambda, spec.taper_radius, nullptr};
+  PartFit fit = solver.fit(problem);
   Residual out;
   if (fit.status != Status::Successful) {
     out.status = fit.status;
     out.message = "the mean's joint solve: " + fit.message;
     return out;
   }
-  if (solver.kind() == SolverKind::Exact) {
-    out.values = scaled_columns(std::get<ExpansionPart>(*fit.part).alpha, lambda);
-    return out;
-  }
-  if (solver.kind() == SolverKind::SparseLowRank) {
-    out.values = scaled_columns(std::get<SparseLowRankPart>(*fit.part).alpha, lambda);
-    return out;
-  }
-  Matrix smoothed = Matrix::Zero(T.rows(), T.cols());
-  PartShape shape;
-  shape.dof = static_cast<int>(T.cols());
-  shape.input_dof = spec.kernel.dof;
-  std::visit(
-      [&](auto& p) {
-        using Kind = std::decay_t<decltype(p)>;
-        PartTraits<Kind>::finalize(p, shape, "joint solve");
-        PartTraits<Kind>::predict(p, X, TileOptions{}, smoothed);
-      },
-      *fit.part);
-  out.values = T - smoothed;
+  out.values = solver.training_residual(std::move(*fit.part), problem);
   return out;
 }
 
@@ -252,14 +230,14 @@ Status keep_joint_variance(const JointProblem& jp, const Identification& id, con
   for (std::size_t j = 0; j < jp.joint_gram.size(); ++j) {
     precision += jp.joint_gram[j](independent, independent) / noise(static_cast<Index>(j));
   }
-  const Eigen::SelfAdjointEigenSolver<Matrix> eig(precision);
-  const Vector& e = eig.eigenvalues();
-  if (eig.info() != Eigen::Success || !e.allFinite() || !(e(0) > 1e-13 * e(b - 1))) {
+  const SymmetricEigen<Matrix> eig = symmetric_eigen<Matrix>(precision);
+  const Vector& e = eig.values;
+  if (!eig.converged || !e.allFinite() || !(e(0) > 1e-13 * e(b - 1))) {
     message = "the jointly fitted mean's parameter covariance: the precision Σ_j Y_jᵀ(I − S_j)Y_j / σ_j² is singular "
               "(the kernel explains a direction of the physics entirely); fit with the back-fit (--mean-fit backfit)";
     return Status::NotPositiveDefinite;
   }
-  part.covariance = eig.eigenvectors() * e.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  part.covariance = eig.vectors * e.cwiseInverse().asDiagonal() * eig.vectors.transpose();
   part.covariance = 0.5 * (part.covariance + part.covariance.transpose()).eval();
   part.covariance_columns.clear();
   for (Index k : independent) part.covariance_columns.push_back(id.columns[static_cast<std::size_t>(k)]);

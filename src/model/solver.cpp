@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "model/part_traits.hpp"
 #include "model/solvers/solvers.hpp"
 
 namespace dynkern {
@@ -63,6 +64,18 @@ void SolverOptions::validate() const { (void)make_solver(*this); }
 std::unique_ptr<Solver> make_solver(const SolverOptions& options) { return entry(options.solver).make(options); }
 
 std::vector<double> Solver::default_taper_radii(const PointSet&) const { return {}; }
+
+Matrix Solver::training_residual(ModelPart part, const PartProblem& problem) const {
+  detail::PartShape shape;
+  shape.dof = static_cast<int>(problem.Y.cols());
+  shape.input_dof = problem.kernel.dof();
+  Matrix smoothed = Matrix::Zero(problem.Y.rows(), problem.Y.cols());
+  detail::visit_part(part, [&](auto& p, auto traits) {
+    traits.finalize(p, shape, "training residual");
+    traits.predict(p, problem.X, TileOptions{}, smoothed);
+  });
+  return problem.Y - smoothed;
+}
 
 Index PartSummary::rank() const {
   return std::visit(

@@ -12,11 +12,13 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <variant>
 
 #include "dynkern/core/error.hpp"
 #include "dynkern/model/fit.hpp"
+#include "dynkern/model/solver.hpp"
 #include "dynkern/robot/dataset.hpp"
 #include "dynkern/robot/random_robot.hpp"
 #include "dynkern/robot/regressor.hpp"
@@ -158,6 +160,36 @@ TEST(JointMean, EverySolverMeetsTheOptimalityConditionInPiWhereTheBackfitDoesNot
     const dynkern::FitResult back = dynkern::fit_model(d, o);
     ASSERT_EQ(back.status, dynkern::Status::Successful) << back.message;
     EXPECT_GT(stationarity(d, back.model), 1e-6);
+  }
+}
+
+// The joint solve's W·T (Solver::training_residual): λ·α for the exact and
+// sparse + low-rank solvers, against the targets minus the part's own
+// predictions at the training inputs (Solver's default, a second algorithm).
+TEST(JointMean, TrainingResidualIsTheTargetsMinusTheFitAtTheTrainingInputs) {
+  const dynkern::Dataset d = data(120, 23);
+  for (dynkern::SolverKind kind : {dynkern::SolverKind::Exact, dynkern::SolverKind::SparseLowRank}) {
+    SCOPED_TRACE(dynkern::to_string(kind));
+    const FitOptions o = options(MeanFitting::Joint, kind);
+    dynkern::SolverOptions so;
+    so.solver = kind;
+    so.sparse = o.sparse;
+    const std::unique_ptr<dynkern::Solver> solver = dynkern::make_solver(so);
+    dynkern::KernelParams params = o.joints.front().kernel;
+    params.dof = kDof;
+    const dynkern::Kernel base(params);
+    const dynkern::PointSet points = base.prepare(d.X);
+    const dynkern::Kernel kernel = base.fitted_to(points);
+    const std::vector<int> joints{0, 1, 2};
+    const std::vector<double> lambda{1e-2, 1e-3, 1e-1};
+    const dynkern::PartProblem problem{kernel, points, d.X, d.tau, joints, lambda, o.joints.front().taper_radius};
+    const dynkern::PartFit fit = solver->fit(problem);
+    ASSERT_EQ(fit.status, dynkern::Status::Successful) << fit.message;
+    const Matrix own = solver->training_residual(*fit.part, problem);
+    const Matrix predicted = solver->Solver::training_residual(*fit.part, problem);
+    EXPECT_LT((own - predicted).norm(), 1e-8 * d.tau.norm());
+    EXPECT_GT(own.norm(), 1e-3 * d.tau.norm());  // a residual, not zero
+    EXPECT_LT(own.norm(), 0.5 * d.tau.norm());   // the kernel explains most of τ
   }
 }
 

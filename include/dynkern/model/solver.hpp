@@ -216,6 +216,14 @@ class Solver {
   /// (inputs after the model's scaling): 0 for the exact solver; NaN when
   /// K_mm cannot be factorized. O(s²·d + s·m² + m³) (features: s²·D).
   virtual double kernel_error(const ModelPart& part, const MatrixCRef& sample) const = 0;
+  /// The training residual (I − S)·Y of `part`, a part this solver fitted
+  /// to `problem` (S its smoother: the part's predictions at the training
+  /// inputs X are S·Y). The physics mean's joint solve needs it
+  /// (docs/generalisation.md, "Back-fitted or fitted jointly"). By default
+  /// Y minus the part's predictions at X; solvers whose part is the solution
+  /// α of (K̃ + λI)α = Y (exact, sparse + low-rank) return λ·α, which has no
+  /// cancellation at small λ.
+  virtual Matrix training_residual(ModelPart part, const PartProblem& problem) const;
 };
 
 /// The solver of `options.solver` with its options (validated: throws

@@ -21,6 +21,10 @@ Matrix centred_targets(const MatrixCRef& Y, bool center, const distributed::Part
   return targets;
 }
 
+Matrix ridge_residual(const Matrix& alpha, const std::vector<double>& lambda) {
+  return alpha * Eigen::Map<const Vector>(lambda.data(), static_cast<Index>(lambda.size())).asDiagonal();
+}
+
 CvErrors lowrank_cv_errors(Status status, const std::string& message, Matrix mean_mse) {
   CvErrors e;
   e.status = status;

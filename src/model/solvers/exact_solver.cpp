@@ -193,6 +193,10 @@ class ExactSolver final : public Solver {
     return "K + lambda*I was not numerically positive definite in some fold: include larger lambda values";
   }
   double kernel_error(const ModelPart&, const MatrixCRef&) const override { return 0.0; }
+  // Y − Kα = λα for α = (K + λI)⁻¹Y.
+  Matrix training_residual(ModelPart part, const PartProblem& problem) const override {
+    return ridge_residual(std::get<ExpansionPart>(part).alpha, problem.lambda);
+  }
 
  private:
   ExactOptions options_;

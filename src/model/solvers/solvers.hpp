@@ -18,6 +18,10 @@ std::unique_ptr<Solver> make_sparse_lowrank_solver(const SolverOptions& options)
 /// `rows`, Y is this rank's rows and the mean is over all ranks (collective).
 Matrix centred_targets(const MatrixCRef& Y, bool center, const distributed::Partition* rows = nullptr);
 
+/// λ·α, column j of α times λ[j]: the training residual (I − S)·Y of a part
+/// whose coefficients solve (K̃ + λI)α = Y (`Solver::training_residual`).
+Matrix ridge_residual(const Matrix& alpha, const std::vector<double>& lambda);
+
 /// One λ × outputs error matrix of a one-pass CV as `CvErrors` (non-finite
 /// entries — overflow — become +inf, as failures).
 CvErrors lowrank_cv_errors(Status status, const std::string& message, Matrix mean_mse);

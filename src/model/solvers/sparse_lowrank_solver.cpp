@@ -71,6 +71,10 @@ class SparseLowRankSolver final : public Solver {
     const SparseLowRankPart& p = std::get<SparseLowRankPart>(part);
     return sparse_lowrank_kernel_error(p.kernel, p.prepared_centres, p.kernel.prepare(sample), p.taper, options_.tiles);
   }
+  // Y − K̃α = λα for α = (K̃ + λI)⁻¹Y, K̃ the low-rank plus tapered residual kernel.
+  Matrix training_residual(ModelPart part, const PartProblem& problem) const override {
+    return ridge_residual(std::get<SparseLowRankPart>(part).alpha, problem.lambda);
+  }
 
  private:
   SparseLowRankOptions options_;
