@@ -111,9 +111,7 @@ void check_mean_flags(const FitArgs& a) {
   if (!mean && a.mean_fit_option != nullptr && a.mean_fit_option->count() > 0) {
     throw InvalidArgument("--mean-fit needs --mean rbd");
   }
-  if (mean && a.mean_fit != "joint" && a.mean_fit != "backfit") {
-    throw_invalid("--mean-fit", "joint or backfit", "'" + a.mean_fit + "'");
-  }
+  if (mean) (void)parse_mean_fitting(a.mean_fit, "--mean-fit");
   if (!mean && no_kernel(a)) throw InvalidArgument("--kernel none needs --mean rbd (a model of the physics alone)");
   if (no_kernel(a) && (!a.lambda.empty() || !a.lambda_grid.empty() || !a.sigma_grid.empty() || a.has_sigma ||
                        a.has_rank || a.solver != "exact")) {
@@ -289,7 +287,7 @@ MeanOptions mean_options(const FitArgs& a, const RobotModel& robot, const Datase
   m.robot = robot;
   m.identify = identify_options(a.mean_args);
   if (a.cv > 0) m.identify.folds = a.cv;  // the prior's weight: contiguous CV over as many blocks
-  m.fitting = parse_mean_fitting(a.mean_fit);
+  m.fitting = parse_mean_fitting(a.mean_fit, "--mean-fit");
   return m;
 }
 

@@ -24,10 +24,10 @@ const char* to_string(MeanFitting fitting) {
   return "?";
 }
 
-MeanFitting parse_mean_fitting(const std::string& name) {
+MeanFitting parse_mean_fitting(const std::string& name, std::string_view field) {
   if (name == "backfit") return MeanFitting::Backfit;
   if (name == "joint") return MeanFitting::Joint;
-  throw_invalid("mean fitting", "backfit or joint", "'" + name + "'");
+  throw_invalid(field, "backfit or joint", "'" + name + "'");
 }
 
 MeanFit fit_rigid_body_mean(const Dataset& train, const MeanOptions& options) {

@@ -6,6 +6,7 @@
 /// "A physics mean: --mean rbd"; docs/identification.md for the fit of π).
 
 #include <string>
+#include <string_view>
 
 #include "dynkern/identification/identify.hpp"
 #include "dynkern/io/csv.hpp"
@@ -32,8 +33,10 @@ enum class MeanFitting {
 
 /// "backfit" or "joint".
 const char* to_string(MeanFitting fitting);
-/// Parses "backfit" or "joint"; throws `InvalidArgument` naming the accepted names.
-MeanFitting parse_mean_fitting(const std::string& name);
+/// Parses "backfit" or "joint"; throws `InvalidArgument` naming `field`
+/// (the caller's name of the setting, e.g. the CLI's "--mean-fit") and the
+/// accepted names.
+MeanFitting parse_mean_fitting(const std::string& name, std::string_view field = "mean fitting");
 
 /// `FitOptions::mean`: the robot and how its parameters are identified.
 struct MeanOptions {
