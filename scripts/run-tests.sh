@@ -37,8 +37,8 @@ ctest --test-dir build --output-on-failure -j"$jobs"
 # Hardening: one Clang build with AddressSanitizer + UndefinedBehaviorSanitizer
 # (and libFuzzer coverage) of the core layer (dynkern::core with the numerics
 # and robot layers below it; the experiment layer is not built), the test
-# binaries of the areas that parse files and compute — io (test_csv,
-# test_duplicates, test_atomic_file), kernels (test_kernels),
+# binaries of the areas that parse files and compute — io (test_io: CSV,
+# the duplicate search, atomic files), kernels (test_kernels),
 # tiles (test_gram), solvers (test_solvers_cholesky: the tiled Cholesky;
 # test_lowrank; test_sparse_lowrank: the CHOLMOD wrapper and the sparse +
 # low-rank solver), model (test_model, test_predictor) — and the fuzz
@@ -57,7 +57,7 @@ if [ "${DYNKERN_SANITIZE_TESTS:-1}" != 0 ] || [ "$fuzz_seconds" != 0 ]; then
   cmake -S . -B "$hard" $(generator "$hard") -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDYNKERN_FUZZ=ON \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1" "${unity[@]}" \
     -DDYNKERN_BUILD_CLI=OFF -DDYNKERN_BUILD_BENCH=OFF -DDYNKERN_BUILD_EXAMPLES=OFF -DDYNKERN_MPI=OFF "${launcher[@]}"
-  cmake --build "$hard" -j"$jobs" --target test_csv test_duplicates test_atomic_file test_kernels test_gram \
+  cmake --build "$hard" -j"$jobs" --target test_io test_kernels test_gram \
     test_solvers_cholesky test_lowrank test_sparse_lowrank test_model test_predictor fuzz_model fuzz_csv fuzz_robot
 fi
 export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

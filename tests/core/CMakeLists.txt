@@ -1,5 +1,3 @@
-dynkern_test(test_core_random test_random.cpp)
-dynkern_test(test_core_metrics test_metrics.cpp)
-dynkern_test(test_core_error test_error.cpp)
-dynkern_test(test_core_resources test_resources.cpp)
-dynkern_test(test_core_symmetric_eigen test_symmetric_eigen.cpp)
+# One binary for the core area's tests (one compile of GoogleTest's templates
+# instead of one per file).
+dynkern_test(test_core test_random.cpp test_metrics.cpp test_error.cpp test_resources.cpp test_symmetric_eigen.cpp)

@@ -1,3 +1,3 @@
-dynkern_test(test_csv test_csv.cpp)
-dynkern_test(test_duplicates test_duplicates.cpp)
-dynkern_test(test_atomic_file test_atomic_file.cpp)
+# One binary for the io area's tests: CSV reading and writing, the duplicate
+# search, atomic files.
+dynkern_test(test_io test_csv.cpp test_duplicates.cpp test_atomic_file.cpp)

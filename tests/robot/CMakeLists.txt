@@ -7,24 +7,15 @@ target_compile_definitions(test_robot_rnea PRIVATE DYNKERN_TEST_WITH_KDL)
 target_include_directories(test_robot_rnea SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(test_robot_rnea PRIVATE ${orocos_kdl_LIBRARIES})
 
-dynkern_test(test_robot_random_robot test_random_robot.cpp)
-
-dynkern_test(test_robot_model test_robot_model.cpp)
-
-dynkern_test(test_robot_json test_robot_json.cpp)
-target_link_libraries(test_robot_json PRIVATE nlohmann_json::nlohmann_json)
-
-dynkern_test(test_robot_sampling test_sampling.cpp)
-
-dynkern_test(test_robot_dataset test_dataset.cpp)
-
-dynkern_test(test_robot_pol_end_to_end test_pol_end_to_end.cpp)
+# The robot's tests without a reference library or flags of their own, in one
+# binary (one compile of GoogleTest's and Eigen's templates instead of seven).
+dynkern_test(test_robot test_random_robot.cpp test_robot_model.cpp test_robot_json.cpp test_sampling.cpp
+             test_dataset.cpp test_pol_end_to_end.cpp test_regressor.cpp)
+target_link_libraries(test_robot PRIVATE nlohmann_json::nlohmann_json)
 
 # White-box test of the private trig kernels: compiled like src/robot/.
 dynkern_test(test_robot_trig test_trig.cpp)
 target_compile_options(test_robot_trig PRIVATE -ffp-contract=off)
-
-dynkern_test(test_robot_regressor test_regressor.cpp)
 
 # URDF robots against KDL built from the same file by kdl_parser
 # (libkdl-parser-dev). Its CMake config pulls in ROS 2's ament, so the
