@@ -1,5 +1,6 @@
 #include "dynkern/model/solver.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -66,15 +67,26 @@ std::unique_ptr<Solver> make_solver(const SolverOptions& options) { return entry
 std::vector<double> Solver::default_taper_radii(const PointSet&) const { return {}; }
 
 Matrix Solver::training_residual(ModelPart part, const PartProblem& problem) const {
+  // The part writes its predictions into its joints' columns of an n × N
+  // matrix; column c of Y is joint problem.joints[c].
   detail::PartShape shape;
-  shape.dof = static_cast<int>(problem.Y.cols());
-  shape.input_dof = problem.kernel.dof();
-  Matrix smoothed = Matrix::Zero(problem.Y.rows(), problem.Y.cols());
+  shape.dof = problem.joints.empty() ? 0 : *std::max_element(problem.joints.begin(), problem.joints.end()) + 1;
+  const KernelParams params = problem.kernel.params();
+  if (params.inputs > 0) {
+    shape.general_inputs = params.inputs;
+  } else {
+    shape.input_dof = problem.kernel.dof();
+  }
+  Matrix predicted = Matrix::Zero(problem.Y.rows(), shape.dof);
   detail::visit_part(part, [&](auto& p, auto traits) {
     traits.finalize(p, shape, "training residual");
-    traits.predict(p, problem.X, TileOptions{}, smoothed);
+    traits.predict(p, problem.X, TileOptions{}, predicted);
   });
-  return problem.Y - smoothed;
+  Matrix residual(problem.Y.rows(), problem.Y.cols());
+  for (Index c = 0; c < residual.cols(); ++c) {
+    residual.col(c) = problem.Y.col(c) - predicted.col(problem.joints[static_cast<std::size_t>(c)]);
+  }
+  return residual;
 }
 
 Index PartSummary::rank() const {

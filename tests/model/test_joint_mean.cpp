@@ -193,6 +193,45 @@ TEST(JointMean, TrainingResidualIsTheTargetsMinusTheFitAtTheTrainingInputs) {
   }
 }
 
+// The default for a part whose joints are not 0..k−1 (column c of Y is joint
+// joints[c]): one target, joint 2, for the solvers that use the default,
+// against Y minus the same part's predictions in a model (Model::predict;
+// a second part covers joints 0 and 1).
+TEST(JointMean, TrainingResidualOfAPartOnOneLaterJoint) {
+  const dynkern::Dataset d = data(120, 29);
+  for (dynkern::SolverKind kind : {dynkern::SolverKind::Nystrom, dynkern::SolverKind::RandomFeatures}) {
+    SCOPED_TRACE(dynkern::to_string(kind));
+    const FitOptions o = options(MeanFitting::Joint, kind);
+    const std::unique_ptr<dynkern::Solver> solver = dynkern::make_solver(o);
+    dynkern::KernelParams params = o.joints.front().kernel;
+    params.dof = kDof;
+    const dynkern::Kernel base(params);
+    const dynkern::PointSet points = base.prepare(d.X);
+    const dynkern::Kernel kernel = base.fitted_to(points);
+    const std::vector<int> joints{2};
+    const std::vector<double> lambda{1e-2};
+    const Matrix y = d.tau.col(2);
+    const dynkern::PartProblem problem{kernel, points, d.X, y, joints, lambda, 0.0};
+    const dynkern::PartFit fit = solver->fit(problem);
+    ASSERT_EQ(fit.status, dynkern::Status::Successful) << fit.message;
+    const Matrix own = solver->training_residual(*fit.part, problem);
+    ASSERT_EQ(own.rows(), d.X.rows());
+    ASSERT_EQ(own.cols(), 1);
+    const std::vector<int> others{0, 1};
+    const std::vector<double> others_lambda{1e-2, 1e-2};
+    const Matrix y01 = d.tau.leftCols(2);
+    const dynkern::PartFit rest = solver->fit({kernel, points, d.X, y01, others, others_lambda, 0.0});
+    ASSERT_EQ(rest.status, dynkern::Status::Successful) << rest.message;
+    dynkern::Model model;
+    model.dof = kDof;
+    model.parts = {*rest.part, *fit.part};
+    model.finalize();
+    const Matrix reference = y - model.predict(d.X).col(2);
+    EXPECT_LT((own - reference).norm(), 1e-12 * y.norm());
+    EXPECT_GT(own.norm(), 1e-3 * y.norm());
+  }
+}
+
 TEST(JointMean, NoiseFreePhysicsIsRecoveredExactlyUnderTheDefaultConsistency) {
   dynkern::SimulationOptions so;
   so.friction = true;
