@@ -12,6 +12,7 @@ build (a clean clone: .ci/run).
 import argparse
 import collections
 import os
+import signal
 import sys
 
 
@@ -48,6 +49,7 @@ def report(build, top):
 
 
 def main():
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # quiet when piped into head
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("builds", nargs="+")
     parser.add_argument("--top", type=int, default=10)
