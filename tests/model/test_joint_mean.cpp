@@ -14,6 +14,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <utility>
 #include <variant>
 
 #include "dynkern/core/error.hpp"
@@ -163,6 +164,21 @@ TEST(JointMean, EverySolverMeetsTheOptimalityConditionInPiWhereTheBackfitDoesNot
   }
 }
 
+// The kernel of o's joint spec fitted to X, and X's prepared points: a part
+// problem's first two fields.
+struct PreparedKernel {
+  dynkern::Kernel kernel;
+  dynkern::PointSet points;
+};
+PreparedKernel prepared_kernel(const FitOptions& o, const Matrix& X) {
+  dynkern::KernelParams params = o.joints.front().kernel;
+  params.dof = kDof;
+  const dynkern::Kernel base(params);
+  dynkern::PointSet points = base.prepare(X);
+  dynkern::Kernel kernel = base.fitted_to(points);
+  return {std::move(kernel), std::move(points)};
+}
+
 // The joint solve's W·T (Solver::training_residual): λ·α for the exact and
 // sparse + low-rank solvers, against the targets minus the part's own
 // predictions at the training inputs (Solver's default, a second algorithm).
@@ -171,18 +187,11 @@ TEST(JointMean, TrainingResidualIsTheTargetsMinusTheFitAtTheTrainingInputs) {
   for (dynkern::SolverKind kind : {dynkern::SolverKind::Exact, dynkern::SolverKind::SparseLowRank}) {
     SCOPED_TRACE(dynkern::to_string(kind));
     const FitOptions o = options(MeanFitting::Joint, kind);
-    dynkern::SolverOptions so;
-    so.solver = kind;
-    so.sparse = o.sparse;
-    const std::unique_ptr<dynkern::Solver> solver = dynkern::make_solver(so);
-    dynkern::KernelParams params = o.joints.front().kernel;
-    params.dof = kDof;
-    const dynkern::Kernel base(params);
-    const dynkern::PointSet points = base.prepare(d.X);
-    const dynkern::Kernel kernel = base.fitted_to(points);
+    const std::unique_ptr<dynkern::Solver> solver = dynkern::make_solver(o);
+    const PreparedKernel k = prepared_kernel(o, d.X);
     const std::vector<int> joints{0, 1, 2};
     const std::vector<double> lambda{1e-2, 1e-3, 1e-1};
-    const dynkern::PartProblem problem{kernel, points, d.X, d.tau, joints, lambda, o.joints.front().taper_radius};
+    const dynkern::PartProblem problem{k.kernel, k.points, d.X, d.tau, joints, lambda, o.joints.front().taper_radius};
     const dynkern::PartFit fit = solver->fit(problem);
     ASSERT_EQ(fit.status, dynkern::Status::Successful) << fit.message;
     const Matrix own = solver->training_residual(*fit.part, problem);
@@ -203,15 +212,11 @@ TEST(JointMean, TrainingResidualOfAPartOnOneLaterJoint) {
     SCOPED_TRACE(dynkern::to_string(kind));
     const FitOptions o = options(MeanFitting::Joint, kind);
     const std::unique_ptr<dynkern::Solver> solver = dynkern::make_solver(o);
-    dynkern::KernelParams params = o.joints.front().kernel;
-    params.dof = kDof;
-    const dynkern::Kernel base(params);
-    const dynkern::PointSet points = base.prepare(d.X);
-    const dynkern::Kernel kernel = base.fitted_to(points);
+    const PreparedKernel k = prepared_kernel(o, d.X);
     const std::vector<int> joints{2};
     const std::vector<double> lambda{1e-2};
     const Matrix y = d.tau.col(2);
-    const dynkern::PartProblem problem{kernel, points, d.X, y, joints, lambda, 0.0};
+    const dynkern::PartProblem problem{k.kernel, k.points, d.X, y, joints, lambda, 0.0};
     const dynkern::PartFit fit = solver->fit(problem);
     ASSERT_EQ(fit.status, dynkern::Status::Successful) << fit.message;
     const Matrix own = solver->training_residual(*fit.part, problem);
@@ -220,7 +225,7 @@ TEST(JointMean, TrainingResidualOfAPartOnOneLaterJoint) {
     const std::vector<int> others{0, 1};
     const std::vector<double> others_lambda{1e-2, 1e-2};
     const Matrix y01 = d.tau.leftCols(2);
-    const dynkern::PartFit rest = solver->fit({kernel, points, d.X, y01, others, others_lambda, 0.0});
+    const dynkern::PartFit rest = solver->fit({k.kernel, k.points, d.X, y01, others, others_lambda, 0.0});
     ASSERT_EQ(rest.status, dynkern::Status::Successful) << rest.message;
     dynkern::Model model;
     model.dof = kDof;
